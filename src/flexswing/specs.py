@@ -1,0 +1,342 @@
+"""Frozen, validated specifications of a swing: robot, club, torque, release rule, options.
+
+Every value is in SI units. Each spec checks its fields when built and raises
+:class:`SpecError` naming the field, the value and the allowed range. Defaults are the
+paper's (Suzuki & Inooka, Table 1 and section 4.2); see ``docs/model.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping, Union
+
+
+class SpecError(ValueError):
+    """A specification field has a value outside its allowed range."""
+
+    def __init__(self, field_name: str, value: Any, allowed: str):
+        self.field_name = field_name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field_name} = {value!r} is out of range: allowed {allowed}")
+
+
+def _check(name: str, value: Any, low: float | None = None, high: float | None = None,
+           *, low_open: bool = False, high_open: bool = False, unit: str = "") -> float:
+    """Return ``value`` as a float, or raise SpecError if it is not finite or outside the range."""
+    lo_br = "(" if low_open else "["
+    hi_br = ")" if high_open else "]"
+    lo_txt = "-inf" if low is None else f"{low:g}"
+    hi_txt = "inf" if high is None else f"{high:g}"
+    allowed = f"{lo_br}{lo_txt}, {hi_txt}{hi_br}" + (f" {unit}" if unit else "")
+    if isinstance(value, bool):
+        raise SpecError(name, value, allowed)
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise SpecError(name, value, allowed) from None
+    if not math.isfinite(x):
+        raise SpecError(name, value, allowed)
+    if low is not None and (x < low or (low_open and x == low)):
+        raise SpecError(name, value, allowed)
+    if high is not None and (x > high or (high_open and x == high)):
+        raise SpecError(name, value, allowed)
+    return x
+
+
+def _from_mapping(cls, data: Mapping[str, Any]):
+    """Build a spec from a mapping, rejecting unknown keys by name."""
+    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise SpecError(f"{cls.__name__}.{unknown[0]}", data[unknown[0]],
+                        "one of the keys " + ", ".join(names))
+    return cls(**dict(data))
+
+
+@dataclass(frozen=True)
+class Robot:
+    """The two-link robot: an arm driven at the shoulder and a grip part on a braked wrist.
+
+    ``arm_inertia_kgm2`` is about the shoulder, ``grip_inertia_kgm2`` about the wrist (the
+    paper's coefficients C1 and C3 imply this). The arm's centre of mass is at mid-length,
+    the grip part's at mid-length. ``plane_tilt_rad`` is the swing plane's angle from the
+    horizontal, so gravity acts in the plane as ``gravity_mps2 * sin(plane_tilt_rad)``.
+    """
+
+    arm_length_m: float = 0.4
+    arm_mass_kg: float = 5.0
+    arm_inertia_kgm2: float = 0.27
+    grip_length_m: float = 0.1
+    grip_mass_kg: float = 1.0
+    grip_inertia_kgm2: float = 3.3e-3
+    plane_tilt_rad: float = math.pi / 3
+    gravity_mps2: float = 9.81
+
+    def __post_init__(self):
+        for name, lo, hi in (("arm_length_m", 0.0, 5.0), ("arm_mass_kg", 0.0, 500.0),
+                             ("arm_inertia_kgm2", 0.0, 500.0), ("grip_length_m", 0.0, 2.0),
+                             ("grip_mass_kg", 0.0, 100.0), ("grip_inertia_kgm2", 0.0, 100.0)):
+            object.__setattr__(self, name, _check(f"Robot.{name}", getattr(self, name), lo, hi,
+                                                  low_open=name.endswith("length_m")))
+        object.__setattr__(self, "plane_tilt_rad",
+                           _check("Robot.plane_tilt_rad", self.plane_tilt_rad, 0.0, math.pi / 2, unit="rad"))
+        object.__setattr__(self, "gravity_mps2",
+                           _check("Robot.gravity_mps2", self.gravity_mps2, 0.0, 100.0, unit="m/s^2"))
+
+    @property
+    def in_plane_gravity_mps2(self) -> float:
+        """Gravity's component in the swing plane, along -Y0."""
+        return self.gravity_mps2 * math.sin(self.plane_tilt_rad)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Robot":
+        return _from_mapping(cls, data)
+
+
+def sphere_inertia_kgm2(mass_kg: float, radius_m: float) -> float:
+    """Own moment of inertia of a solid sphere about its centre: 2/5 m r^2."""
+    return 0.4 * mass_kg * radius_m**2
+
+
+@dataclass(frozen=True)
+class Club:
+    """A club: uniform shaft clamped in the grip part, a spherical head on its tip.
+
+    The head's centre lies ``head_radius_m`` beyond the shaft tip along the tip tangent.
+    ``head_inertia_kgm2`` is the head's own inertia about its centre; ``None`` means a
+    solid sphere, 2/5 Mp Rp^2 (the paper does not say; see docs/choices.md).
+    Defaults are the paper's lightest club with EI = 80 N m^2.
+    """
+
+    shaft_length_m: float = 1.0
+    shaft_mass_kg: float = 0.075
+    shaft_ei_nm2: float = 80.0
+    head_mass_kg: float = 0.20
+    head_radius_m: float = 0.025
+    head_inertia_kgm2: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "shaft_length_m",
+                           _check("Club.shaft_length_m", self.shaft_length_m, 0.0, 3.0, low_open=True, unit="m"))
+        object.__setattr__(self, "shaft_mass_kg",
+                           _check("Club.shaft_mass_kg", self.shaft_mass_kg, 0.0, 5.0, low_open=True, unit="kg"))
+        object.__setattr__(self, "shaft_ei_nm2",
+                           _check("Club.shaft_ei_nm2", self.shaft_ei_nm2, 0.0, 1.0e5, low_open=True, unit="N m^2"))
+        object.__setattr__(self, "head_mass_kg",
+                           _check("Club.head_mass_kg", self.head_mass_kg, 0.0, 5.0, unit="kg"))
+        object.__setattr__(self, "head_radius_m",
+                           _check("Club.head_radius_m", self.head_radius_m, 0.0, 0.5, unit="m"))
+        if self.head_inertia_kgm2 is None:
+            object.__setattr__(self, "head_inertia_kgm2",
+                               sphere_inertia_kgm2(self.head_mass_kg, self.head_radius_m))
+        else:
+            object.__setattr__(self, "head_inertia_kgm2",
+                               _check("Club.head_inertia_kgm2", self.head_inertia_kgm2, 0.0, 1.0, unit="kg m^2"))
+
+    @property
+    def head_centre_distance_m(self) -> float:
+        """Distance from the shaft's root O' to the head centre on the straight shaft."""
+        return self.shaft_length_m + self.head_radius_m
+
+    @property
+    def moment_of_inertia_kgm2(self) -> float:
+        """Ic: the club's (shaft + head) moment of inertia about the grip end of the shaft, O'.
+
+        Ic = M3 L3^2 / 3 + Mp (L3 + Rp)^2 + Ip, on the straight shaft. The grip part (hand
+        plus grip, L2) belongs to the robot. See docs/choices.md for why this definition.
+        """
+        return (self.shaft_mass_kg * self.shaft_length_m**2 / 3.0
+                + self.head_mass_kg * self.head_centre_distance_m**2 + self.head_inertia_kgm2)
+
+    @classmethod
+    def from_moment_of_inertia(cls, moment_of_inertia_kgm2: float, *, shaft_mass_kg: float = 0.075,
+                               shaft_ei_nm2: float = 80.0, shaft_length_m: float = 1.0,
+                               head_radius_m: float = 0.025) -> "Club":
+        """A club given by Ic and shaft mass: the (solid-sphere) head mass is solved for.
+
+        Raises SpecError when Ic is below what the bare shaft already has, or needs a head
+        heavier than 5 kg.
+        """
+        ic = _check("Club.moment_of_inertia_kgm2", moment_of_inertia_kgm2, 0.0, 10.0,
+                    low_open=True, unit="kg m^2")
+        shaft_part = shaft_mass_kg * shaft_length_m**2 / 3.0
+        per_head_kg = (shaft_length_m + head_radius_m) ** 2 + 0.4 * head_radius_m**2
+        head_mass = (ic - shaft_part) / per_head_kg
+        high = shaft_part + 5.0 * per_head_kg
+        if head_mass < 0.0 or head_mass > 5.0:
+            raise SpecError("Club.moment_of_inertia_kgm2", moment_of_inertia_kgm2,
+                            f"[{shaft_part:.4g}, {high:.4g}] kg m^2 for a {shaft_mass_kg:g} kg, "
+                            f"{shaft_length_m:g} m shaft (head mass 0 to 5 kg)")
+        return cls(shaft_length_m=shaft_length_m, shaft_mass_kg=shaft_mass_kg, shaft_ei_nm2=shaft_ei_nm2,
+                   head_mass_kg=head_mass, head_radius_m=head_radius_m)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Club":
+        return _from_mapping(cls, data)
+
+
+@dataclass(frozen=True)
+class TrapezoidTorque:
+    """Shoulder torque: a symmetric trapezoid of height ``tmax_nm``, base ``tu_s``, plateau ``te_s``.
+
+    The torque rises linearly over (Tu - Te)/2, holds Tmax for Te, falls linearly over
+    (Tu - Te)/2 and is zero after Tu. Tu = Te is a rectangular pulse.
+    """
+
+    tmax_nm: float = 100.0
+    tu_s: float = 0.116
+    te_s: float = 0.050
+
+    def __post_init__(self):
+        object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
+        object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
+        object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
+                                                low_open=self.te_s == 0.0, unit="s (at least te_s)"))
+
+    @property
+    def ramp_s(self) -> float:
+        return 0.5 * (self.tu_s - self.te_s)
+
+    @property
+    def corner_times_s(self) -> tuple[float, ...]:
+        """Times where the torque's slope changes; the integrator steps onto each exactly."""
+        r = self.ramp_s
+        return tuple(sorted({r, r + self.te_s, self.tu_s} - {0.0}))
+
+    def __call__(self, t_s: float) -> float:
+        """Torque at time t_s [s], in N m."""
+        return trapezoid_value(t_s, self.tmax_nm, self.tu_s, self.te_s)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TrapezoidTorque":
+        return _from_mapping(cls, data)
+
+
+def trapezoid_value(t: float, tmax: float, tu: float, te: float) -> float:
+    """The trapezoid's value at t (plain float code, shared with the compiled core)."""
+    r = 0.5 * (tu - te)
+    if t <= 0.0 or t >= tu:
+        return 0.0
+    if t < r:
+        return tmax * t / r
+    if t <= r + te:
+        return tmax
+    return tmax * (tu - t) / r
+
+
+class DeflectionSignal(str, enum.Enum):
+    """Which shaft deflection the zero-crossing release watches."""
+
+    TIP = "tip"    # y(L3): the shaft tip
+    HEAD = "head"  # y_p = y(L3) + Rp y'(L3): the head centre
+
+
+@dataclass(frozen=True)
+class ReleaseAtZeroCrossing:
+    """Free the wrist at the first negative-to-positive zero crossing of the shaft deflection."""
+
+    signal: DeflectionSignal = DeflectionSignal.TIP
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "signal", DeflectionSignal(self.signal))
+        except ValueError:
+            raise SpecError("ReleaseAtZeroCrossing.signal", self.signal, "'tip' or 'head'") from None
+
+
+@dataclass(frozen=True)
+class ReleaseAtTime:
+    """Free the wrist at a fixed time after the start."""
+
+    time_s: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "time_s", _check("ReleaseAtTime.time_s", self.time_s, 0.0, 10.0, unit="s"))
+
+
+@dataclass(frozen=True)
+class NeverRelease:
+    """Keep the wrist locked for the whole swing."""
+
+
+ReleaseRule = Union[ReleaseAtZeroCrossing, ReleaseAtTime, NeverRelease]
+
+
+class InitialShaft(str, enum.Enum):
+    """The shaft's state at t = 0 (the paper does not say)."""
+
+    STRAIGHT = "straight"  # undeflected and at rest
+    STATIC = "static"      # at rest, bent by gravity in the start posture (the default)
+
+
+# RK4's stability limit on the imaginary axis is 2*sqrt(2); the issue asks for 2.8.
+RK4_STABILITY_LIMIT = 2.8
+MAX_MODES = 6
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """How to integrate: step, number of shaft modes (0 = rigid shaft), end time, start state.
+
+    ``start_theta1_rad`` and ``start_theta2_rad`` are the paper's start posture (arm up,
+    club lagging by 90 degrees). ``post_impact_s`` bounds how long the run goes on past
+    impact to find theta_im when the club has not yet caught up with the arm.
+    """
+
+    dt_s: float = 1.0e-3
+    n_modes: int = 2
+    end_time_s: float = 1.5
+    initial_shaft: InitialShaft = InitialShaft.STATIC
+    start_theta1_rad: float = math.pi / 2
+    start_theta2_rad: float = 0.0
+    post_impact_s: float = 0.3
+
+    def __post_init__(self):
+        object.__setattr__(self, "dt_s", _check("SimulationOptions.dt_s", self.dt_s, 1.0e-7, 0.01, unit="s"))
+        is_integral = isinstance(self.n_modes, int) or (
+            isinstance(self.n_modes, float) and self.n_modes.is_integer())
+        if isinstance(self.n_modes, bool) or not is_integral or not 0 <= self.n_modes <= MAX_MODES:
+            raise SpecError("SimulationOptions.n_modes", self.n_modes, f"an integer in [0, {MAX_MODES}]")
+        object.__setattr__(self, "n_modes", int(self.n_modes))
+        object.__setattr__(self, "end_time_s",
+                           _check("SimulationOptions.end_time_s", self.end_time_s, 0.0, 20.0, low_open=True, unit="s"))
+        try:
+            object.__setattr__(self, "initial_shaft", InitialShaft(self.initial_shaft))
+        except ValueError:
+            raise SpecError("SimulationOptions.initial_shaft", self.initial_shaft, "'straight' or 'static'") from None
+        for name in ("start_theta1_rad", "start_theta2_rad"):
+            object.__setattr__(self, name, _check(f"SimulationOptions.{name}", getattr(self, name),
+                                                  -2 * math.pi, 2 * math.pi, unit="rad"))
+        object.__setattr__(self, "post_impact_s",
+                           _check("SimulationOptions.post_impact_s", self.post_impact_s, 0.0, 5.0, unit="s"))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "SimulationOptions":
+        return _from_mapping(cls, data)
+
+
+def release_from_text(text: str) -> ReleaseRule:
+    """Parse 'zero', 'zero-head', 'never' or a time in seconds into a release rule."""
+    t = str(text).strip().lower()
+    if t in ("zero", "zero-tip"):
+        return ReleaseAtZeroCrossing(DeflectionSignal.TIP)
+    if t == "zero-head":
+        return ReleaseAtZeroCrossing(DeflectionSignal.HEAD)
+    if t == "never":
+        return NeverRelease()
+    try:
+        value = float(t)
+    except ValueError:
+        raise SpecError("release", text, "'zero', 'zero-head', 'never' or a time in [0, 10] s") from None
+    return ReleaseAtTime(value)
+
+
+__all__ = [
+    "SpecError", "Robot", "Club", "TrapezoidTorque", "DeflectionSignal", "ReleaseAtZeroCrossing",
+    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "SimulationOptions",
+    "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
+]
