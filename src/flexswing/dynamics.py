@@ -30,15 +30,25 @@ class SystemArrays:
     modal_stiffness: np.ndarray    # K_ij [N/m]
     head_deflection: np.ndarray    # psi_i
     tip_deflection: np.ndarray     # phi_i(L)
+    modal_mass_inverse: np.ndarray  # Mq^-1
+    inverse_first_moment: np.ndarray  # Mq^-1 A
+    inverse_grip_coupling: np.ndarray  # Mq^-1 B
 
     @property
     def n_modes(self) -> int:
         return int(self.first_moment.shape[0])
 
     @property
-    def kernel_args(self) -> tuple:
+    def energy_args(self) -> tuple:
+        """Arguments of the kernels that evaluate J and f (mass matrix, energies)."""
         return (self.constants, self.first_moment, self.grip_coupling, self.translational_mass,
                 self.modal_mass, self.modal_stiffness)
+
+    @property
+    def kernel_args(self) -> tuple:
+        """Arguments of the kernels that integrate (derivatives, the RK4 loop)."""
+        return self.energy_args + (self.modal_mass_inverse, self.inverse_first_moment,
+                                   self.inverse_grip_coupling)
 
 
 def constants(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorque) -> np.ndarray:
@@ -64,15 +74,23 @@ def constants(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorq
 def system_arrays(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorque) -> SystemArrays:
     """Bundle the constants and the modal matrices for the kernels."""
     L2 = robot.grip_length_m
+    first_moment = np.ascontiguousarray(modes.first_moment_kg, dtype=float)
+    grip_coupling = np.ascontiguousarray(L2 * modes.first_moment_kg + modes.axial_moment_kgm, dtype=float)
+    minv = np.ascontiguousarray(np.linalg.inv(modes.modal_mass_kg)) if modes.n_modes else np.zeros((0, 0))
+    ma, mb = minv @ first_moment, minv @ grip_coupling
+    c = constants(robot, club, modes, torque)
+    c[[K.I_AA, K.I_AB, K.I_BB]] = first_moment @ ma, first_moment @ mb, grip_coupling @ mb
     return SystemArrays(
-        constants=constants(robot, club, modes, torque),
-        first_moment=np.ascontiguousarray(modes.first_moment_kg, dtype=float),
-        grip_coupling=np.ascontiguousarray(L2 * modes.first_moment_kg + modes.axial_moment_kgm, dtype=float),
+        constants=c,
+        first_moment=first_moment,
+        grip_coupling=grip_coupling,
         translational_mass=np.ascontiguousarray(modes.translational_mass_kg, dtype=float),
         modal_mass=np.ascontiguousarray(modes.modal_mass_kg, dtype=float),
         modal_stiffness=np.ascontiguousarray(modes.modal_stiffness_n_per_m, dtype=float),
         head_deflection=np.ascontiguousarray(modes.head_deflection, dtype=float),
         tip_deflection=np.ascontiguousarray(modes.tip_deflection, dtype=float),
+        modal_mass_inverse=minv, inverse_first_moment=np.ascontiguousarray(ma),
+        inverse_grip_coupling=np.ascontiguousarray(mb),
     )
 
 
@@ -85,7 +103,7 @@ def mass_matrix_and_forces(arrays: SystemArrays, t: float, y: np.ndarray) -> tup
     """J(v) and p u - h - g at time t and state y, wrist free."""
     m = 2 + arrays.n_modes
     J, f = np.zeros((m, m)), np.zeros(m)
-    K.mass_matrix_and_forces(t, np.asarray(y, float), *arrays.kernel_args, J, f)
+    K.mass_matrix_and_forces(t, np.asarray(y, float), *arrays.energy_args, J, f)
     return J, f
 
 
@@ -93,13 +111,13 @@ def derivatives(arrays: SystemArrays, t: float, y: np.ndarray, locked: bool) -> 
     """dy/dt; ``locked`` brakes the wrist."""
     m = 2 + arrays.n_modes
     dy = np.zeros_like(np.asarray(y, float))
-    K.derivatives(t, np.asarray(y, float), locked, *arrays.kernel_args, dy, np.zeros((m, m)), np.zeros(m))
+    K.derivatives(t, np.asarray(y, float), locked, *arrays.kernel_args, dy, np.zeros(m))
     return dy
 
 
 def total_energy(arrays: SystemArrays, y: np.ndarray) -> float:
     """Kinetic + gravitational + strain energy of state y [J]."""
-    return float(sum(K.energies(np.asarray(y, float), *arrays.kernel_args)))
+    return float(sum(K.energies(np.asarray(y, float), *arrays.energy_args)))
 
 
 def static_deflection(arrays: SystemArrays, theta2_rad: float) -> np.ndarray:

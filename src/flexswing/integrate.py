@@ -73,12 +73,12 @@ def integrate_adaptive(arrays: SystemArrays, y0: np.ndarray, t_end: float, break
     dim = y0.shape[0]
     args = arrays.kernel_args
     psi, sig = arrays.head_deflection, release.signal_weights
-    J, f = np.empty((m, m)), np.empty(m)
+    f = np.empty(m)
 
     def rhs(locked):
         def fun(t, y):
             dy = np.empty(dim)
-            K.derivatives(t, y, locked, *args, dy, J, f)
+            K.derivatives(t, y, locked, *args, dy, f)
             return dy
         return fun
 

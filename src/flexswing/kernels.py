@@ -4,7 +4,9 @@ Pure numeric code on floats and arrays in SI units. Every function is plain Pyth
 decorated with numba's ``njit(cache=True)``: nothing compiles at import, the first call
 compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code as pure
 Python (the benchmark's reference path). All kernels live in this one file so that
-numba's on-disk cache, which is keyed on the file, is never stale across a change.
+numba's on-disk cache, which is keyed on the file, is never stale across a change. The
+small kernels are inlined at numba's IR level (``inline="always"``): a call with a dozen
+array arguments otherwise costs as much as the arithmetic it does.
 
 State vector ``y`` (length 2 m + 1, m = 2 + n_modes):
 ``[theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]`` where W is the work
@@ -21,8 +23,8 @@ import numpy as np
 from numba import njit
 
 # Indices into the constants vector.
-I_L1, I_L2, I_LR, I_C1, I_C2, I_C3, I_G1, I_G2, I_GS, I_TMAX, I_TU, I_TE = range(12)
-N_CONSTANTS = 12
+I_L1, I_L2, I_LR, I_C1, I_C2, I_C3, I_G1, I_G2, I_GS, I_TMAX, I_TU, I_TE, I_AA, I_AB, I_BB = range(15)
+N_CONSTANTS = 15
 
 # Event kinds, also the rows of the event arrays.
 EVENT_RELEASE, EVENT_THETA_IM, EVENT_IMPACT = 0, 1, 2
@@ -37,7 +39,7 @@ OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL = 0, 1, 2
 DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shoulder_torque(t, c):
     """The trapezoid torque Q1(t) [N m]."""
     tmax, tu, te = c[I_TMAX], c[I_TU], c[I_TE]
@@ -51,9 +53,9 @@ def shoulder_torque(t, c):
     return tmax * (tu - t) / r
 
 
-@njit(cache=True)
-def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
-    """Fill J (m x m) and f = p u - h - g (m) of  J v'' + h + g = p u  with the wrist free.
+@njit(cache=True, inline="always")
+def generalized_forces(t, y, c, A, N, Kq, f):
+    """Fill f = p u - h - g with the wrist free; return (Lc, Ls, D1, D2) for the mass matrix.
 
     Derived from the kinetic and potential energies of docs/model.md (checked by a
     symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero.
@@ -73,89 +75,82 @@ def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
     for i in range(n):
         d1 += A[i] * y[2 + i]
         d1dot += A[i] * y[m + 2 + i]
+    c2, gs = c[I_C2], c[I_GS]
+    cos2 = math.cos(th2)
     for i in range(n):
         nq = 0.0
+        kq = 0.0
         for j in range(n):
             nq += N[i, j] * y[2 + j]
+            kq += Kq[i, j] * y[2 + j]
         d2 += y[2 + i] * nq
         d2dot += 2.0 * y[m + 2 + i] * nq
-    c2, gs = c[I_C2], c[I_GS]
+        f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * cos2
     k = c2 * ls - d1 * lc
+    f[0] = shoulder_torque(t, c) - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - c[I_G1] * math.cos(th1)
+    f[1] = -(-k * w1 * w1 + d2dot * w2) - (c[I_G2] * cos2 - gs * d1 * math.sin(th2))
+    return lc, ls, d1, d2
+
+
+@njit(cache=True)
+def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
+    """Fill J (m x m) and f = p u - h - g (m) of  J v'' + h + g = p u  with the wrist free."""
+    n = A.shape[0]
+    lc, ls, d1, d2 = generalized_forces(t, y, c, A, N, Kq, f)
     J[0, 0] = c[I_C1]
-    J[0, 1] = c2 * lc + d1 * ls
+    J[0, 1] = c[I_C2] * lc + d1 * ls
     J[1, 0] = J[0, 1]
     J[1, 1] = c[I_C3] + d2
-    f[0] = shoulder_torque(t, c) - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - c[I_G1] * math.cos(th1)
-    f[1] = -(-k * w1 * w1 + d2dot * w2) - (c[I_G2] * math.cos(th2) - gs * d1 * math.sin(th2))
     for i in range(n):
         J[0, 2 + i] = lc * A[i]
         J[2 + i, 0] = J[0, 2 + i]
         J[1, 2 + i] = B[i]
         J[2 + i, 1] = B[i]
-        nq = 0.0
-        kq = 0.0
         for j in range(n):
             J[2 + i, 2 + j] = Mq[i, j]
-            nq += N[i, j] * y[2 + j]
-            kq += Kq[i, j] * y[2 + j]
-        f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * math.cos(th2)
 
 
-@njit(cache=True)
-def cholesky_solve(a, b, k):
-    """Solve a[:k,:k] x = b[:k] for symmetric positive definite a; a and b are overwritten, x in b."""
-    for j in range(k):
-        s = a[j, j]
-        for p in range(j):
-            s -= a[j, p] * a[j, p]
-        if s <= 0.0:
-            s = 1e-300
-        djj = math.sqrt(s)
-        a[j, j] = djj
-        for i in range(j + 1, k):
-            s = a[i, j]
-            for p in range(j):
-                s -= a[i, p] * a[j, p]
-            a[i, j] = s / djj
-    for i in range(k):
-        s = b[i]
-        for p in range(i):
-            s -= a[i, p] * b[p]
-        b[i] = s / a[i, i]
-    for i in range(k - 1, -1, -1):
-        s = b[i]
-        for p in range(i + 1, k):
-            s -= a[p, i] * b[p]
-        b[i] = s / a[i, i]
+@njit(cache=True, inline="always")
+def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
+    """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
 
-
-@njit(cache=True)
-def derivatives(t, y, locked, c, A, B, N, Mq, Kq, dy, J, f):
-    """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint)."""
+    Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
+    MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
+    (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [Lc A, B].
+    """
     n = A.shape[0]
     m = 2 + n
-    mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f)
+    lc, ls, d1, d2 = generalized_forces(t, y, c, A, N, Kq, f)
     for i in range(m):
         dy[i] = y[m + i]
+    # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
+    au = 0.0
+    bu = 0.0
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += Minv[i, j] * f[2 + j]
+        dy[m + 2 + i] = s
+        au += A[i] * s
+        bu += B[i] * s
+    j01 = c[I_C2] * lc + d1 * ls
+    s00 = c[I_C1] - lc * lc * c[I_AA]
+    s01 = j01 - lc * c[I_AB]
+    s11 = c[I_C3] + d2 - c[I_BB]
+    r0 = f[0] - lc * au
+    r1 = f[1] - bu
     if locked:
-        # Generalised coordinates [theta, q]: project with P = d[theta1, theta2, q]/d[theta, q].
-        J[0, 0] = J[0, 0] + 2.0 * J[0, 1] + J[1, 1]
-        f[0] = f[0] + f[1]
-        for i in range(n):
-            J[0, 1 + i] = J[0, 2 + i] + J[1, 2 + i]
-            J[1 + i, 0] = J[0, 1 + i]
-            f[1 + i] = f[2 + i]
-            for j in range(n):
-                J[1 + i, 1 + j] = Mq[i, j]
-        cholesky_solve(J, f, m - 1)
-        dy[m] = f[0]
-        dy[m + 1] = f[0]
-        for i in range(n):
-            dy[m + 2 + i] = f[1 + i]
+        # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
+        a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
+        a2 = a1
     else:
-        cholesky_solve(J, f, m)
-        for i in range(m):
-            dy[m + i] = f[i]
+        det = s00 * s11 - s01 * s01
+        a1 = (s11 * r0 - s01 * r1) / det
+        a2 = (s00 * r1 - s01 * r0) / det
+    dy[m] = a1
+    dy[m + 1] = a2
+    for i in range(n):
+        dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
     dy[2 * m] = shoulder_torque(t, c) * y[m]
 
 
@@ -181,7 +176,7 @@ def energies(y, c, A, B, N, Mq, Kq):
     return kinetic, gravity, strain
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def head_kinematics(y, c, psi):
     """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
     n = psi.shape[0]
@@ -203,7 +198,7 @@ def head_kinematics(y, c, psi):
     return x, yy, vx, vy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def event_value(kind, y, c, psi, sig):
     """The scalar whose zero is the event: release signal, theta1 - theta2, or head X."""
     if kind == EVENT_RELEASE:
@@ -217,7 +212,7 @@ def event_value(kind, y, c, psi, sig):
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def hermite(y0, f0, y1, f1, h, s, out):
     """Cubic Hermite interpolant of the step at fraction s in [0, 1] (4th-order accurate)."""
     s2 = s * s
@@ -253,7 +248,9 @@ def locate_event(kind, y0, f0, y1, f1, h, s_hi, c, psi, sig, out):
             s = 0.5 * (a + b)
         hermite(y0, f0, y1, f1, h, s, out)
         gs = event_value(kind, out, c, psi, sig)
-        if gs == 0.0 or (b - a) < 1e-15:
+        if gs == 0.0:
+            return s
+        if (b - a) < 1e-15:
             break
         if (gs > 0.0) == (gb > 0.0):
             b, gb = s, gs
@@ -272,19 +269,19 @@ def locate_event(kind, y0, f0, y1, f1, h, s_hi, c, psi, sig, out):
     return s
 
 
-@njit(cache=True)
-def rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, out, k2, k3, k4, tmp, J, f):
+@njit(cache=True, inline="always")
+def rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, out, k2, k3, k4, tmp, f):
     """One classical RK4 step from (t, y) with y' = f0 known; result in out."""
     dim = y.shape[0]
     for i in range(dim):
         tmp[i] = y[i] + 0.5 * h * f0[i]
-    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, k2, J, f)
+    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k2, f)
     for i in range(dim):
         tmp[i] = y[i] + 0.5 * h * k2[i]
-    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, k3, J, f)
+    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k3, f)
     for i in range(dim):
         tmp[i] = y[i] + h * k3[i]
-    derivatives(t + h, tmp, locked, c, A, B, N, Mq, Kq, k4, J, f)
+    derivatives(t + h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k4, f)
     for i in range(dim):
         out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -298,7 +295,7 @@ def _record(k, t, y, locked, out_t, out_y, out_locked):
 
 
 @njit(cache=True)
-def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode, release_time,
+def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, Minv, MA, MB, psi, sig, release_mode, release_time,
               post_impact, out_t, out_y, out_locked, ev_t, ev_y, ev_found):
     """Integrate one swing with fixed-step RK4, stepping onto every time in ``breaks`` exactly.
 
@@ -323,7 +320,6 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
     tmp = np.empty(dim)
     ys = np.empty(dim)
     ye = np.empty(dim)
-    J = np.empty((m, m))
     f = np.empty(m)
     for e in range(N_EVENTS):
         ev_found[e] = False
@@ -336,7 +332,7 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
         ev_t[EVENT_RELEASE] = 0.0
         for i in range(dim):
             ev_y[EVENT_RELEASE, i] = y[i]
-    derivatives(t, y, locked, c, A, B, N, Mq, Kq, f0, J, f)
+    derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f0, f)
     k = 0
     _record(k, t, y, locked, out_t, out_y, out_locked)
     k += 1
@@ -345,6 +341,9 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
     nb = breaks.shape[0]
     capacity = out_t.shape[0]
     outcome = OUTCOME_OK
+    # Event values at the start of the step, carried over from the previous step's end.
+    head_x_prev = event_value(EVENT_IMPACT, y, c, psi, sig)
+    release_prev = event_value(EVENT_RELEASE, y, c, psi, sig)
     while t < t_stop - 1e-13:
         while kb < nb and breaks[kb] <= t + 1e-12:
             kb += 1
@@ -354,7 +353,7 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
         if t_next > t_stop:
             t_next = t_stop
         h = t_next - t
-        rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, y1, k2, k3, k4, tmp, J, f)
+        rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, y1, k2, k3, k4, tmp, f)
         bad = False
         for i in range(dim - 1):
             if not math.isfinite(y1[i]) or abs(y1[i]) > DIVERGENCE_LIMIT:
@@ -362,24 +361,23 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
         if bad:
             outcome = OUTCOME_DIVERGED
             break
-        derivatives(t_next, y1, locked, c, A, B, N, Mq, Kq, f1, J, f)
+        derivatives(t_next, y1, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f1, f)
 
         # Release at a zero crossing: truncate the step there and change phase.
         s_end = 1.0
         release_now = False
         if locked and release_mode == RELEASE_ZERO_CROSSING and n > 0:
-            g0 = event_value(EVENT_RELEASE, y, c, psi, sig)
             g1 = event_value(EVENT_RELEASE, y1, c, psi, sig)
-            if g0 < 0.0 and g1 >= 0.0:
+            if release_prev < 0.0 and g1 >= 0.0:
                 s_end = locate_event(EVENT_RELEASE, y, f0, y1, f1, h, 1.0, c, psi, sig, ys)
                 release_now = True
+            release_prev = g1
         # ye: the state where this step ends (the release point when it was truncated).
         for i in range(dim):
             ye[i] = ys[i] if release_now else y1[i]
+        head_x_end = event_value(EVENT_IMPACT, ye, c, psi, sig)
         if not ev_found[EVENT_IMPACT]:
-            g0 = event_value(EVENT_IMPACT, y, c, psi, sig)
-            g1 = event_value(EVENT_IMPACT, ye, c, psi, sig)
-            if g0 < 0.0 and g1 >= 0.0:
+            if head_x_prev < 0.0 and head_x_end >= 0.0:
                 s = locate_event(EVENT_IMPACT, y, f0, y1, f1, h, s_end, c, psi, sig, ys)
                 _, yhead, _, _ = head_kinematics(ys, c, psi)
                 if yhead < 0.0:
@@ -398,6 +396,7 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
                 for i in range(dim):
                     ev_y[EVENT_THETA_IM, i] = ys[i]
         t = t + s_end * h
+        head_x_prev = head_x_end
         for i in range(dim):
             y[i] = ye[i]
         if release_now or (locked and release_mode == RELEASE_AT_TIME and abs(t - release_time) < 1e-12):
@@ -406,7 +405,7 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, psi, sig, release_mode,
             ev_t[EVENT_RELEASE] = t
             for i in range(dim):
                 ev_y[EVENT_RELEASE, i] = y[i]
-            derivatives(t, y, locked, c, A, B, N, Mq, Kq, f0, J, f)
+            derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f0, f)
         else:
             for i in range(dim):
                 f0[i] = f1[i]

@@ -138,7 +138,7 @@ class SwingResult:
         m = 2 + n
         ys = self.states
         q, qd = ys[:, 2:m], ys[:, m + 2:2 * m]
-        energies = K.history_energies(np.ascontiguousarray(ys), *a.kernel_args)
+        energies = K.history_energies(np.ascontiguousarray(ys), *a.energy_args)
         head = np.array([K.head_kinematics(row, a.constants, a.head_deflection) for row in ys]).reshape(-1, 4)
         torque = np.array([K.shoulder_torque(t, a.constants) for t in self.time_s])
         out: dict[str, np.ndarray] = {
