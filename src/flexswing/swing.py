@@ -6,6 +6,7 @@ system arrays -> integrator -> :class:`~flexswing.result.SwingResult`.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from types import MappingProxyType
@@ -78,6 +79,96 @@ def _status(raw: RawSwing, release: ReleaseRule, end_time_s: float) -> tuple[Swi
     return SwingStatus.IMPACT, msg
 
 
+class PreparedSwing:
+    """A robot, club, release rule and options made ready to swing with any torque.
+
+    Modes, system arrays, the start state and the step check are built once, so that a
+    planner or a sweep pays only for the integration of each swing.
+    """
+
+    def __init__(self, club: Club | None = None, robot: Robot | None = None,
+                 release: ReleaseRule | None = None, options: SimulationOptions | None = None,
+                 method: str = "rk4"):
+        self.club = club if club is not None else Club()
+        self.robot = robot if robot is not None else Robot()
+        self.release = release if release is not None else ReleaseAtZeroCrossing()
+        self.options = options if options is not None else SimulationOptions()
+        if method not in METHODS:
+            raise SpecError("method", method, "'rk4' or 'adaptive'")
+        self.method = method
+        for name, value, kind in (("club", self.club, Club), ("robot", self.robot, Robot),
+                                  ("options", self.options, SimulationOptions)):
+            if not isinstance(value, kind):
+                raise SpecError(name, value, f"a {kind.__name__}")
+        n = self.options.n_modes
+        self.modes = uniform_shaft_modes(self.club, n)
+        self._setting = _release_setting(self.release, self.modes)
+        if method == "rk4":
+            dt_max = _largest_stable_step(self.robot, self.club, n)
+            if self.options.dt_s > dt_max:
+                raise SpecError("SimulationOptions.dt_s", self.options.dt_s,
+                                f"(0, {dt_max:.3g}] s: RK4 is unstable above omega dt = 2.8 for the highest of "
+                                f"{n} modes; the largest stable step is {dt_max:.3g} s")
+        self._arrays = system_arrays(self.robot, self.club, self.modes, TrapezoidTorque())
+        self._y0 = initial_state(self._arrays, self.options)
+
+    def _arrays_for(self, torque: TrapezoidTorque):
+        c = self._arrays.constants.copy()
+        c[[K.I_TMAX, K.I_TU, K.I_TE]] = torque.tmax_nm, torque.tu_s, torque.te_s
+        return dataclasses.replace(self._arrays, constants=c)
+
+    def integrate(self, torque: TrapezoidTorque):
+        """Integrate one swing; returns the raw record and the arrays it used."""
+        if not isinstance(torque, TrapezoidTorque):
+            raise SpecError("torque", torque, "a TrapezoidTorque")
+        arrays = self._arrays_for(torque)
+        opt = self.options
+        breaks = set(torque.corner_times_s)
+        if isinstance(self.release, ReleaseAtTime) and self.release.time_s > 0.0:
+            breaks.add(self.release.time_s)
+        breaks = np.array(sorted(b for b in breaks if b < opt.end_time_s), dtype=float)
+        if self.method == "rk4":
+            raw = integrate_fixed_step(arrays, self._y0, opt.dt_s, opt.end_time_s, breaks, self._setting,
+                                       opt.post_impact_s)
+        else:
+            raw = integrate_adaptive(arrays, self._y0, opt.end_time_s, breaks, self._setting, opt.post_impact_s)
+        return raw, arrays
+
+    def head_speed_and_theta_im(self, torque: TrapezoidTorque) -> tuple[float, float]:
+        """Hv [m/s] and theta_im [rad] of a swing (NaN where not reached), without a full result."""
+        raw, arrays = self.integrate(torque)
+        if raw.diverged:
+            return math.nan, math.nan
+        hv = math.nan
+        if raw.event_found[2]:
+            _, _, vx, vy = K.head_kinematics(raw.event_states[2], arrays.constants, arrays.head_deflection)
+            hv = math.hypot(vx, vy)
+        theta_im = float(raw.event_states[1][0]) if raw.event_found[1] else math.nan
+        return hv, theta_im
+
+    def simulate(self, torque: TrapezoidTorque | None = None) -> SwingResult:
+        """One swing as a full :class:`SwingResult`."""
+        torque = torque if torque is not None else TrapezoidTorque()
+        raw, arrays = self.integrate(torque)
+        status, message = _status(raw, self.release, self.options.end_time_s)
+        events = {}
+        for i, name in enumerate(EVENT_NAMES):
+            if raw.event_found[i]:
+                state = np.array(raw.event_states[i], copy=True)
+                state.flags.writeable = False
+                events[name] = SwingEvent(name, float(raw.event_times_s[i]), state)
+        times = np.array(raw.time_s, copy=True)
+        states = np.array(raw.states, copy=True)
+        locked = np.array(raw.wrist_locked, copy=True)
+        for a in (times, states, locked):
+            a.flags.writeable = False
+        return SwingResult(
+            robot=self.robot, club=self.club, torque=torque, release=self.release, options=self.options,
+            method=self.method, status=status, message=message, events=MappingProxyType(events),
+            natural_frequencies_hz=tuple(float(f) for f in self.modes.frequencies_hz),
+            time_s=times, states=states, wrist_locked=locked, _arrays=arrays, modes=self.modes)
+
+
 def simulate(club: Club | None = None, torque: TrapezoidTorque | None = None, robot: Robot | None = None,
              release: ReleaseRule | None = None, options: SimulationOptions | None = None, *,
              method: str = "rk4") -> SwingResult:
@@ -99,50 +190,4 @@ def simulate(club: Club | None = None, torque: TrapezoidTorque | None = None, ro
     >>> r.status.value
     'impact'
     """
-    club = club if club is not None else Club()
-    torque = torque if torque is not None else TrapezoidTorque()
-    robot = robot if robot is not None else Robot()
-    release = release if release is not None else ReleaseAtZeroCrossing()
-    options = options if options is not None else SimulationOptions()
-    if method not in METHODS:
-        raise SpecError("method", method, "'rk4' or 'adaptive'")
-    for name, value, kind in (("club", club, Club), ("torque", torque, TrapezoidTorque),
-                              ("robot", robot, Robot), ("options", options, SimulationOptions)):
-        if not isinstance(value, kind):
-            raise SpecError(name, value, f"a {kind.__name__}")
-    modes = uniform_shaft_modes(club, options.n_modes)
-    setting = _release_setting(release, modes)
-    if method == "rk4":
-        dt_max = _largest_stable_step(robot, club, options.n_modes)
-        if options.dt_s > dt_max:
-            raise SpecError("SimulationOptions.dt_s", options.dt_s,
-                            f"(0, {dt_max:.3g}] s: RK4 is unstable above omega dt = 2.8 for the highest of "
-                            f"{options.n_modes} modes; the largest stable step is {dt_max:.3g} s")
-    arrays = system_arrays(robot, club, modes, torque)
-    y0 = initial_state(arrays, options)
-    breaks = set(torque.corner_times_s)
-    if isinstance(release, ReleaseAtTime) and release.time_s > 0.0:
-        breaks.add(release.time_s)
-    breaks = np.array(sorted(b for b in breaks if b < options.end_time_s), dtype=float)
-    if method == "rk4":
-        raw = integrate_fixed_step(arrays, y0, options.dt_s, options.end_time_s, breaks, setting,
-                                   options.post_impact_s)
-    else:
-        raw = integrate_adaptive(arrays, y0, options.end_time_s, breaks, setting, options.post_impact_s)
-    status, message = _status(raw, release, options.end_time_s)
-    events = {}
-    for i, name in enumerate(EVENT_NAMES):
-        if raw.event_found[i]:
-            state = np.array(raw.event_states[i], copy=True)
-            state.flags.writeable = False
-            events[name] = SwingEvent(name, float(raw.event_times_s[i]), state)
-    times = np.array(raw.time_s, copy=True)
-    states = np.array(raw.states, copy=True)
-    locked = np.array(raw.wrist_locked, copy=True)
-    for a in (times, states, locked):
-        a.flags.writeable = False
-    return SwingResult(
-        robot=robot, club=club, torque=torque, release=release, options=options, method=method,
-        status=status, message=message, events=MappingProxyType(events),
-        natural_frequencies_hz=tuple(float(f) for f in modes.frequencies_hz),
-        time_s=times, states=states, wrist_locked=locked, _arrays=arrays, modes=modes)
+    return PreparedSwing(club, robot, release, options, method).simulate(torque)
