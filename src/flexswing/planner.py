@@ -1,0 +1,456 @@
+"""Plan the shoulder torque for a club and a commanded head speed.
+
+Two methods, both returning a :class:`SwingPlan`:
+
+``"paper"``  Suzuki & Inooka, section 4.2.3: from the club's calibration (swings that meet
+             the posture condition theta_im = 3 pi / 2), fitted lines Tmax(Hv) and Tu(Hv)
+             give Tmax and a provisional Tu; five swings at 1 ms steps of Tu around it;
+             the Tu whose theta_im error is within 0.04 rad is taken.
+``"exact"``  solves Hv = commanded and theta_im = 3 pi / 2 together for (Tmax, Tu) by a
+             damped Newton iteration from the calibration curve, to |e_hv| <= 0.05 % and
+             |theta_im - 3 pi / 2| <= 1e-4 rad.
+
+The calibration of a club (its *posture curve*: for each Tmax on a grid, the Tu that meets
+the posture condition and the Hv it gives) is cached per club, robot and settings.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .result import SwingResult
+from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions, SpecError,
+                    TrapezoidTorque, _check)
+from .swing import PreparedSwing
+
+POSTURE_ANGLE_RAD = 1.5 * math.pi
+PAPER_THETA_TOLERANCE_RAD = 0.04
+PAPER_TU_STEP_S = 1.0e-3
+PAPER_TRIALS = 5
+EXACT_SPEED_TOLERANCE = 5.0e-4      # |e_hv| <= 0.05 %
+EXACT_THETA_TOLERANCE_RAD = 1.0e-4
+EXACT_MAX_SIMULATIONS = 40
+METHODS = ("paper", "exact")
+
+
+class PlanningError(ValueError):
+    """A plan cannot be made: the speed is out of reach, or the posture cannot be met."""
+
+
+@dataclass(frozen=True)
+class PlanBounds:
+    """Search limits for the torque: Tmax in [tmax_min_nm, tmax_max_nm], Tu in [tu_min_s, tu_max_s]."""
+
+    tmax_max_nm: float = 500.0
+    tu_min_s: float = 0.040
+    tu_max_s: float = 0.600
+    tmax_min_nm: float = 20.0
+    tmax_step_nm: float = 10.0   # calibration grid spacing
+    tu_scan_points: int = 28     # Tu samples per Tmax when looking for every posture root
+
+    def __post_init__(self):
+        object.__setattr__(self, "tmax_max_nm", _check("PlanBounds.tmax_max_nm", self.tmax_max_nm, 1.0, 5000.0, unit="N m"))
+        object.__setattr__(self, "tmax_min_nm", _check("PlanBounds.tmax_min_nm", self.tmax_min_nm, 0.0, self.tmax_max_nm,
+                                                       low_open=True, unit="N m (below tmax_max_nm)"))
+        object.__setattr__(self, "tu_max_s", _check("PlanBounds.tu_max_s", self.tu_max_s, 0.0, 5.0, low_open=True, unit="s"))
+        object.__setattr__(self, "tu_min_s", _check("PlanBounds.tu_min_s", self.tu_min_s, 0.0, self.tu_max_s,
+                                                    high_open=True, unit="s (below tu_max_s)"))
+        object.__setattr__(self, "tmax_step_nm", _check("PlanBounds.tmax_step_nm", self.tmax_step_nm, 0.1, 500.0, unit="N m"))
+        if isinstance(self.tu_scan_points, bool) or not isinstance(self.tu_scan_points, int) or not 4 <= self.tu_scan_points <= 1000:
+            raise SpecError("PlanBounds.tu_scan_points", self.tu_scan_points, "an integer in [4, 1000]")
+
+
+@dataclass(frozen=True)
+class PosturePoint:
+    """A swing that meets the posture condition: (Tmax, Tu) and the Hv it gives."""
+
+    tmax_nm: float
+    tu_s: float
+    head_speed_mps: float
+    theta_im_rad: float
+    rising: bool  # theta_im increases with Tu through the root (the regular branch of Fig. 9)
+
+
+@dataclass(frozen=True)
+class FittedLine:
+    """y = slope * x + intercept, fitted by least squares, with R^2 and the residuals."""
+
+    slope: float
+    intercept: float
+    r_squared: float
+    residuals: tuple[float, ...]
+    n_points: int
+
+    def __call__(self, x: float) -> float:
+        return self.slope * x + self.intercept
+
+    @classmethod
+    def fit(cls, x: np.ndarray, y: np.ndarray) -> "FittedLine":
+        slope, intercept = np.polyfit(x, y, 1)
+        res = y - (slope * x + intercept)
+        ss_tot = float(np.sum((y - y.mean()) ** 2))
+        r2 = 1.0 - float(np.sum(res**2)) / ss_tot if ss_tot > 0 else 1.0
+        return cls(float(slope), float(intercept), r2, tuple(float(r) for r in res), int(len(x)))
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A club's posture curve and the paper's two fitted lines over ``fit_speed_range_mps``.
+
+    ``curve`` holds, for each Tmax on the grid, the posture solution the planner uses (the
+    smallest Tu on the rising branch); ``all_roots`` every posture root that was found.
+    ``tmax_line`` is Tmax [N m] against Hv [m/s]; ``tu_line`` is Tu [s] against Hv [m/s].
+    """
+
+    club: Club
+    robot: Robot
+    te_s: float
+    bounds: PlanBounds
+    fit_speed_range_mps: tuple[float, float]
+    curve: tuple[PosturePoint, ...]
+    all_roots: tuple[PosturePoint, ...]
+    tmax_line: FittedLine | None
+    tu_line: FittedLine | None
+    fit_points: tuple[PosturePoint, ...]
+    simulations: int
+
+    @property
+    def reachable_speed_mps(self) -> tuple[float, float]:
+        """Lowest and highest Hv met with the posture condition on the calibration grid."""
+        speeds = [p.head_speed_mps for p in self.curve]
+        return (min(speeds), max(speeds))
+
+
+@dataclass(frozen=True)
+class SwingPlan:
+    """A planned torque for a commanded head speed, with what the model predicts for it."""
+
+    method: str
+    status: str                 # "ok", or "posture_not_met" (paper's method, no trial within 0.04 rad)
+    message: str
+    commanded_speed_mps: float
+    torque: TrapezoidTorque
+    head_speed_mps: float
+    theta_im_rad: float
+    simulations: int            # swings simulated for this plan (calibration not included)
+    calibration_simulations: int
+    swing: SwingResult = field(repr=False)
+    trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
+
+    @property
+    def tmax_nm(self) -> float:
+        return self.torque.tmax_nm
+
+    @property
+    def tu_s(self) -> float:
+        return self.torque.tu_s
+
+    @property
+    def te_s(self) -> float:
+        return self.torque.te_s
+
+    @property
+    def e_hv_percent(self) -> float:
+        """e_hv = 100 (Hv - Hvs) / Hvs, the paper's eq. (8) (the second one)."""
+        return 100.0 * (self.head_speed_mps - self.commanded_speed_mps) / self.commanded_speed_mps
+
+    @property
+    def theta_im_error_rad(self) -> float:
+        return self.theta_im_rad - POSTURE_ANGLE_RAD
+
+    def summary(self) -> dict:
+        """JSON-ready figures of the plan."""
+        def num(x):
+            return None if x is None or not math.isfinite(x) else float(x)
+        return {
+            "status": self.status, "message": self.message, "method": self.method,
+            "commanded_speed_mps": self.commanded_speed_mps,
+            "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
+            "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
+            "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
+            "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
+            "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
+            "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
+        }
+
+
+class _CountingSwing:
+    """Hv and theta_im of swings with one club, counting the simulations."""
+
+    def __init__(self, prepared: PreparedSwing, te_s: float):
+        self.prepared = prepared
+        self.te_s = te_s
+        self.count = 0
+
+    def __call__(self, tmax_nm: float, tu_s: float) -> tuple[float, float]:
+        self.count += 1
+        return self.prepared.head_speed_and_theta_im(TrapezoidTorque(tmax_nm, tu_s, self.te_s))
+
+    def theta_error(self, tmax_nm: float, tu_s: float) -> float:
+        return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
+
+
+def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds) -> list[PosturePoint]:
+    """Every Tu in the bounds where theta_im = 3 pi / 2 for this Tmax.
+
+    theta_im is not monotonic in Tu and jumps where the release or the catch-up event
+    appears or vanishes: the Tu range is scanned, each sign change refined by Brent's
+    method, and a sign change that does not converge to a zero (a jump) is dropped.
+    """
+    tu_lo = max(bounds.tu_min_s, swing.te_s)
+    tus = np.linspace(tu_lo, bounds.tu_max_s, bounds.tu_scan_points)
+    errs = np.array([swing.theta_error(tmax_nm, tu) for tu in tus])
+    roots = []
+    for a, b, ea, eb in zip(tus[:-1], tus[1:], errs[:-1], errs[1:]):
+        if not (np.isfinite(ea) and np.isfinite(eb)) or ea * eb > 0.0:
+            continue
+        if ea == 0.0:
+            tu = a
+        else:
+            tu = brentq(lambda x: _finite_or(swing.theta_error(tmax_nm, x), ea), a, b, xtol=1e-10, rtol=1e-12)
+        hv, theta = swing(tmax_nm, tu)
+        if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
+            roots.append(PosturePoint(tmax_nm, float(tu), hv, theta, rising=bool(ea < 0.0)))
+    return roots
+
+
+def _finite_or(x: float, fallback: float) -> float:
+    return x if math.isfinite(x) else fallback
+
+
+def choose_root(roots: list[PosturePoint]) -> PosturePoint | None:
+    """The posture solution the planner uses: the smallest Tu on the rising branch.
+
+    On the rising branch theta_im grows with Tu, as in the paper's Fig. 9; the smallest
+    such Tu is the shortest acceleration, so the least work for the shoulder. A falling
+    root is used only when no rising one exists.
+    """
+    if not roots:
+        return None
+    rising = [r for r in roots if r.rising]
+    return min(rising or roots, key=lambda r: r.tu_s)
+
+
+def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) -> list[PosturePoint]:
+    """Curve points with Hv in [lo, hi] on the first stretch where Hv grows with Tmax.
+
+    The paper's lines assume Hv rises with Tmax; where the curve turns over, a second
+    stretch would give a second Tmax for the same speed, so only one stretch is fitted.
+    """
+    runs: list[list[PosturePoint]] = []
+    for p in curve:
+        if runs and p.head_speed_mps > runs[-1][-1].head_speed_mps:
+            runs[-1].append(p)
+        else:
+            runs.append([p])
+    in_range = [[p for p in run if lo <= p.head_speed_mps <= hi] for run in runs]
+    for pts in in_range:
+        if len(pts) >= 3:
+            return pts
+    return max(in_range, key=len, default=[])
+
+
+@functools.lru_cache(maxsize=64)
+def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = 0.050,
+              bounds: PlanBounds | None = None, fit_speed_range_mps: tuple[float, float] = (32.0, 43.0),
+              release: ReleaseRule | None = None, options: SimulationOptions | None = None) -> Calibration:
+    """The club's posture curve on a Tmax grid and the paper's fitted lines (cached).
+
+    For each Tmax from ``bounds.tmax_min_nm`` to ``bounds.tmax_max_nm`` every posture root in
+    Tu is found; :func:`choose_root` picks one. The lines Tmax(Hv) and Tu(Hv) are fitted to
+    the curve's points with Hv in ``fit_speed_range_mps`` on its first rising stretch.
+    """
+    club = club or Club()
+    robot = robot or Robot()
+    bounds = bounds or PlanBounds()
+    te = _check("te_s", te_s, 0.0, bounds.tu_max_s, high_open=True, unit="s (below the largest Tu)")
+    lo, hi = (float(v) for v in fit_speed_range_mps)
+    if not (0.0 < lo < hi):
+        raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
+    swing = _CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
+                                         options or SimulationOptions()), te)
+    grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
+    curve, every = [], []
+    for tmax in grid:
+        roots = posture_roots(swing, float(tmax), bounds)
+        every.extend(roots)
+        chosen = choose_root(roots)
+        if chosen is not None:
+            curve.append(chosen)
+    fit = _monotone_fit_points(tuple(curve), lo, hi)
+    tmax_line = tu_line = None
+    if len(fit) >= 3:
+        hv = np.array([p.head_speed_mps for p in fit])
+        tmax_line = FittedLine.fit(hv, np.array([p.tmax_nm for p in fit]))
+        tu_line = FittedLine.fit(hv, np.array([p.tu_s for p in fit]))
+    return Calibration(club, robot, te, bounds, (lo, hi), tuple(curve), tuple(every), tmax_line, tu_line,
+                       tuple(fit), swing.count)
+
+
+def _initial_guess(cal: Calibration, speed: float) -> tuple[float, float]:
+    """(Tmax, Tu) interpolated on the posture curve where it first reaches the speed."""
+    curve = cal.curve
+    for a, b in zip(curve[:-1], curve[1:]):
+        lo, hi = sorted((a.head_speed_mps, b.head_speed_mps))
+        if lo <= speed <= hi and b.tmax_nm - a.tmax_nm <= 1.5 * cal.bounds.tmax_step_nm:
+            w = 0.0 if hi == lo else (speed - a.head_speed_mps) / (b.head_speed_mps - a.head_speed_mps)
+            return a.tmax_nm + w * (b.tmax_nm - a.tmax_nm), a.tu_s + w * (b.tu_s - a.tu_s)
+    nearest = min(curve, key=lambda p: abs(p.head_speed_mps - speed))
+    return nearest.tmax_nm, nearest.tu_s
+
+
+def _check_reachable(cal: Calibration, speed: float) -> None:
+    if not cal.curve:
+        raise PlanningError(
+            f"the posture condition theta_im = 3 pi/2 cannot be met for this club (EI {cal.club.shaft_ei_nm2:g} N m^2, "
+            f"Ic {cal.club.moment_of_inertia_kgm2:.4g} kg m^2) with Tmax {cal.bounds.tmax_min_nm:g}-"
+            f"{cal.bounds.tmax_max_nm:g} N m and Tu {cal.bounds.tu_min_s * 1e3:g}-{cal.bounds.tu_max_s * 1e3:g} ms")
+    lo, hi = cal.reachable_speed_mps
+    if not lo <= speed <= hi:
+        raise PlanningError(
+            f"head speed {speed:g} m/s is out of reach for this club: with the posture condition met, "
+            f"Tmax {cal.bounds.tmax_min_nm:g}-{cal.bounds.tmax_max_nm:g} N m and Tu {cal.bounds.tu_min_s * 1e3:g}-"
+            f"{cal.bounds.tu_max_s * 1e3:g} ms it reaches Hv {lo:.2f}-{hi:.2f} m/s")
+
+
+def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+    if cal.tmax_line is None or cal.tu_line is None:
+        raise PlanningError(
+            f"the paper's method needs at least 3 posture points with Hv in {cal.fit_speed_range_mps} m/s "
+            f"to fit its lines; this club's calibration has {len(cal.fit_points)}")
+    tmax = cal.tmax_line(speed)
+    tu0 = cal.tu_line(speed)
+    if not (cal.bounds.tmax_min_nm <= tmax <= cal.bounds.tmax_max_nm):
+        raise PlanningError(f"the paper's line gives Tmax {tmax:.1f} N m for {speed:g} m/s, outside the bounds")
+    half = PAPER_TRIALS // 2
+    trials = []
+    for k in range(-half, half + 1):
+        tu = tu0 + k * PAPER_TU_STEP_S
+        if tu < max(cal.bounds.tu_min_s, cal.te_s) or tu > cal.bounds.tu_max_s:
+            continue
+        hv, theta = swing(tmax, tu)
+        trials.append((tu, hv, theta))
+    valid = [t for t in trials if math.isfinite(t[2]) and math.isfinite(t[1])]
+    if not valid:
+        raise PlanningError(f"none of the paper's {len(trials)} trial swings around Tu {tu0 * 1e3:.1f} ms "
+                            f"reached theta1 = theta2 with an impact")
+    best = min(valid, key=lambda t: abs(t[2] - POSTURE_ANGLE_RAD))
+    err = best[2] - POSTURE_ANGLE_RAD
+    if abs(err) <= PAPER_THETA_TOLERANCE_RAD:
+        status, msg = "ok", f"trial Tu {best[0] * 1e3:.1f} ms meets the posture condition (error {err:+.4f} rad)"
+    else:
+        status = "posture_not_met"
+        msg = (f"no trial within +/-{PAPER_THETA_TOLERANCE_RAD} rad of 3 pi/2: the best, Tu {best[0] * 1e3:.1f} ms, "
+               f"is off by {err:+.4f} rad")
+    return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
+
+
+def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
+    b = cal.bounds
+    lo_x = np.array([b.tmax_min_nm, max(b.tu_min_s, cal.te_s)])
+    hi_x = np.array([b.tmax_max_nm, b.tu_max_s])
+    scale = np.array([1.0, 1.0e-3])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+
+    def residual(x):
+        hv, theta = swing(x[0], x[1])
+        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD]), hv, theta
+
+    def norm(F):
+        return math.hypot(F[0] / EXACT_SPEED_TOLERANCE, F[1] / EXACT_THETA_TOLERANCE_RAD)
+
+    def converged(F):
+        return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
+
+    def jacobian(x, F):
+        Jm = np.empty((2, 2))
+        for j, dx in enumerate((0.25, 0.25e-3)):
+            xp = x.copy()
+            xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
+            Fp, _, _ = residual(xp)
+            if not np.all(np.isfinite(Fp)):
+                return None
+            Jm[:, j] = (Fp - F) / (xp[j] - x[j]) * scale[j]
+        return Jm
+
+    x = np.array(_initial_guess(cal, speed))
+    F, hv, theta = residual(x)
+    if not np.all(np.isfinite(F)):
+        raise PlanningError(f"the calibration's starting point for {speed:g} m/s gave no impact or no catch-up")
+    Jm = jacobian(x, F)
+    while not converged(F):
+        if swing.count >= EXACT_MAX_SIMULATIONS or Jm is None:
+            break
+        step = -np.linalg.solve(Jm, F) * scale
+        accepted = False
+        for _ in range(5):
+            x_new = np.clip(x + step, lo_x, hi_x)
+            F_new, hv_new, th_new = residual(x_new)
+            if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
+                accepted = True
+                break
+            step *= 0.5
+            if swing.count >= EXACT_MAX_SIMULATIONS:
+                break
+        if not accepted:
+            Jm = jacobian(x, F)  # the model went stale: refresh it by finite differences
+            continue
+        dx = (x_new - x) / scale
+        dF = F_new - F
+        if dx @ dx > 0:
+            Jm = Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx)  # Broyden's good update
+        x, F, hv, theta = x_new, F_new, hv_new, th_new
+    if not converged(F):
+        raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
+                            f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")
+    msg = (f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2")
+    return TrapezoidTorque(float(x[0]), float(x[1]), cal.te_s), "ok", msg, ()
+
+
+def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
+         method: str = "exact", *, te_s: float = 0.050, bounds: PlanBounds | None = None,
+         fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
+         options: SimulationOptions | None = None) -> SwingPlan:
+    """Plan the trapezoid torque that swings ``club`` at ``head_speed_mps`` with theta_im = 3 pi / 2.
+
+    Raises :class:`PlanningError` when the speed is out of reach (the message names the
+    reachable range) or the posture condition cannot be met, and ``SpecError`` for a bad value.
+
+    Examples
+    --------
+    >>> import flexswing
+    >>> p = flexswing.plan(flexswing.Club(shaft_ei_nm2=100.0), 38.0)
+    >>> abs(p.e_hv_percent) <= 0.05
+    True
+    """
+    if method not in METHODS:
+        raise SpecError("method", method, "'paper' or 'exact'")
+    speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
+    club = club or Club()
+    robot = robot or Robot()
+    bounds = bounds or PlanBounds()
+    release = release or ReleaseAtZeroCrossing()
+    options = options or SimulationOptions()
+    cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
+                    release=release, options=options)
+    _check_reachable(cal, speed)
+    prepared = PreparedSwing(club, robot, release, options)
+    swing = _CountingSwing(prepared, cal.te_s)
+    if method == "paper":
+        torque, status, msg, trials = _plan_paper(cal, swing, speed)
+    else:
+        torque, status, msg, trials = _plan_exact(cal, swing, speed)
+    result = prepared.simulate(torque)
+    return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
+                     simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
+                     trials=trials)
+
+
+__all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
+           "PlanningError", "posture_roots", "choose_root", "POSTURE_ANGLE_RAD"]
