@@ -1,0 +1,133 @@
+"""The planner: the paper's method keeps its claim, the exact method meets its tolerances."""
+
+import math
+import re
+
+import pytest
+
+import flexswing as fs
+from flexswing.planner import (EXACT_MAX_SIMULATIONS, POSTURE_ANGLE_RAD, PlanBounds, PlanningError, _CountingSwing,
+                               calibrate, choose_root, plan, posture_roots)
+from flexswing.swing import PreparedSwing
+
+SPEEDS = range(33, 43)
+EVALUATION_CLUB = fs.Club(shaft_ei_nm2=100.0)  # the paper's Fig. 11 club: light club, EI 100
+
+
+@pytest.fixture(scope="module")
+def paper_plans():
+    return {v: plan(EVALUATION_CLUB, float(v), method="paper") for v in SPEEDS}
+
+
+@pytest.fixture(scope="module")
+def exact_plans():
+    return {v: plan(EVALUATION_CLUB, float(v), method="exact") for v in SPEEDS}
+
+
+def test_paper_method_keeps_the_papers_claim(paper_plans):
+    # The paper (section 5, Fig. 11): |e_hv| <= 3 % over 33..42 m/s, and its step (5)
+    # accepts a Tu only within 0.04 rad of the posture angle.
+    worst_e = max(abs(p.e_hv_percent) for p in paper_plans.values())
+    worst_theta = max(abs(p.theta_im_error_rad) for p in paper_plans.values())
+    print(f"paper's method, EI 100: worst |e_hv| {worst_e:.2f} %, worst |theta_im error| {worst_theta:.4f} rad")
+    assert all(p.status == "ok" for p in paper_plans.values())
+    assert worst_e <= 3.0
+    assert worst_theta <= 0.04
+    assert all(p.simulations == 5 for p in paper_plans.values())
+
+
+def test_paper_trials_are_five_1ms_steps_around_the_line(paper_plans):
+    cal = calibrate(EVALUATION_CLUB, fs.Robot())
+    p = paper_plans[37]
+    tus = [t[0] for t in p.trials]
+    assert len(tus) == 5
+    assert tus[2] == pytest.approx(cal.tu_line(37.0), abs=1e-15)
+    assert [b - a for a, b in zip(tus, tus[1:])] == pytest.approx([1e-3] * 4, abs=1e-12)
+    assert p.tmax_nm == pytest.approx(cal.tmax_line(37.0), abs=1e-12)
+
+
+def test_exact_method_meets_its_tolerances(exact_plans):
+    for v, p in exact_plans.items():
+        assert p.status == "ok"
+        assert abs(p.e_hv_percent) <= 0.05, v
+        assert abs(p.theta_im_rad - POSTURE_ANGLE_RAD) <= 1e-4, v
+        assert p.simulations <= EXACT_MAX_SIMULATIONS, v
+    print("exact: simulations per plan", [p.simulations for p in exact_plans.values()])
+
+
+def test_planned_swing_resimulated_through_simulate_reproduces_the_plan(exact_plans, paper_plans):
+    for p in (exact_plans[35], paper_plans[40]):
+        r = fs.simulate(club=EVALUATION_CLUB, torque=fs.TrapezoidTorque(p.tmax_nm, p.tu_s, p.te_s))
+        # The same deterministic computation: agreement to rounding.
+        assert r.head_speed_mps == pytest.approx(p.head_speed_mps, rel=1e-12)
+        assert r.theta_im_rad == pytest.approx(p.theta_im_rad, rel=1e-12)
+
+
+def test_out_of_range_speed_names_the_reachable_range():
+    lo, hi = calibrate(EVALUATION_CLUB, fs.Robot()).reachable_speed_mps
+    for speed in (hi + 5.0, max(lo - 5.0, 1.0)):
+        with pytest.raises(PlanningError) as err:
+            plan(EVALUATION_CLUB, speed)
+        m = re.search(r"reaches Hv (\d+\.\d+)-(\d+\.\d+) m/s", str(err.value))
+        assert m, str(err.value)
+        assert float(m.group(1)) == pytest.approx(lo, abs=0.01)
+        assert float(m.group(2)) == pytest.approx(hi, abs=0.01)
+
+
+def test_a_club_whose_posture_cannot_be_met_says_so():
+    bounds = PlanBounds(tmax_min_nm=20.0, tmax_max_nm=40.0, tu_min_s=0.05, tu_max_s=0.08)
+    with pytest.raises(PlanningError, match="posture condition .* cannot be met"):
+        plan(EVALUATION_CLUB, 35.0, bounds=bounds)
+
+
+def test_every_root_is_found_and_the_rising_smallest_tu_is_chosen():
+    # At Tmax 20 N m, EI 100, theta_im crosses 3 pi/2 twice in Tu (falling then rising).
+    swing = _CountingSwing(PreparedSwing(EVALUATION_CLUB), 0.05)
+    roots = posture_roots(swing, 20.0, PlanBounds())
+    assert len(roots) >= 2
+    assert {r.rising for r in roots} == {True, False}
+    for r in roots:
+        assert abs(r.theta_im_rad - POSTURE_ANGLE_RAD) < 1e-6
+    chosen = choose_root(roots)
+    assert chosen.rising
+    assert chosen.tu_s == min(r.tu_s for r in roots if r.rising)
+
+
+def test_calibration_is_cached_and_reports_its_fit():
+    a = calibrate(EVALUATION_CLUB, fs.Robot())
+    b = calibrate(fs.Club(shaft_ei_nm2=100.0), fs.Robot())  # equal values, new object
+    assert a is b
+    for line in (a.tmax_line, a.tu_line):
+        assert 0.9 <= line.r_squared <= 1.0
+        assert len(line.residuals) == line.n_points >= 3
+    # Every calibration point meets the posture condition.
+    assert all(abs(p.theta_im_rad - POSTURE_ANGLE_RAD) < 1e-6 for p in a.curve)
+
+
+def test_club_given_by_ic_plans():
+    club = fs.Club.from_moment_of_inertia(0.227, shaft_mass_kg=0.075, shaft_ei_nm2=100.0)
+    assert club.moment_of_inertia_kgm2 == pytest.approx(0.227, rel=1e-12)
+    p = plan(club, 38.0)
+    assert abs(p.e_hv_percent) <= 0.05
+    with pytest.raises(fs.SpecError, match="moment_of_inertia"):
+        fs.Club.from_moment_of_inertia(0.01, shaft_mass_kg=0.075)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"head_speed_mps": -3.0}, "head_speed_mps"),
+    ({"head_speed_mps": math.nan}, "head_speed_mps"),
+    ({"method": "newton"}, "method"),
+    ({"te_s": -0.01}, "te_s"),
+])
+def test_bad_planner_input_names_the_field(kwargs, field):
+    args = {"club": EVALUATION_CLUB, "head_speed_mps": 35.0, **kwargs}
+    with pytest.raises(fs.SpecError) as err:
+        plan(**args)
+    assert field in str(err.value)
+
+
+def test_plan_summary_has_the_documented_keys(exact_plans):
+    s = exact_plans[35].summary()
+    for key in ("status", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "e_hv_percent",
+                "method", "simulations"):
+        assert key in s
