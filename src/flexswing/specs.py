@@ -77,11 +77,11 @@ class Robot:
     gravity_mps2: float = 9.81
 
     def __post_init__(self):
-        for name, lo, hi in (("arm_length_m", 0.0, 5.0), ("arm_mass_kg", 0.0, 500.0),
-                             ("arm_inertia_kgm2", 0.0, 500.0), ("grip_length_m", 0.0, 2.0),
-                             ("grip_mass_kg", 0.0, 100.0), ("grip_inertia_kgm2", 0.0, 100.0)):
+        for name, lo, hi, unit in (("arm_length_m", 0.0, 5.0, "m"), ("arm_mass_kg", 0.0, 500.0, "kg"),
+                                   ("arm_inertia_kgm2", 0.0, 500.0, "kg m^2"), ("grip_length_m", 0.0, 2.0, "m"),
+                                   ("grip_mass_kg", 0.0, 100.0, "kg"), ("grip_inertia_kgm2", 0.0, 100.0, "kg m^2")):
             object.__setattr__(self, name, _check(f"Robot.{name}", getattr(self, name), lo, hi,
-                                                  low_open=name.endswith("length_m")))
+                                                  low_open=unit == "m", unit=unit))
         object.__setattr__(self, "plane_tilt_rad",
                            _check("Robot.plane_tilt_rad", self.plane_tilt_rad, 0.0, math.pi / 2, unit="rad"))
         object.__setattr__(self, "gravity_mps2",

@@ -1,0 +1,31 @@
+"""Shared, expensive results for the physics tests (each swing is simulated once per session)."""
+
+from __future__ import annotations
+
+import pytest
+
+import flexswing as fs
+
+
+@pytest.fixture(scope="session")
+def base_rk4() -> fs.SwingResult:
+    """The paper's base case with the package defaults: RK4 at 1 ms, 2 modes, zero-crossing release."""
+    return fs.simulate()
+
+
+@pytest.fixture(scope="session")
+def base_adaptive() -> fs.SwingResult:
+    """The same swing by the adaptive DOP853 cross-check (tolerance 1e-11)."""
+    return fs.simulate(method="adaptive")
+
+
+@pytest.fixture(scope="session")
+def base_half_step() -> fs.SwingResult:
+    """The base case at half the step, 0.5 ms."""
+    return fs.simulate(options=fs.SimulationOptions(dt_s=5.0e-4))
+
+
+@pytest.fixture(scope="session")
+def base_quarter_step() -> fs.SwingResult:
+    """The base case at a quarter of the step, 0.25 ms."""
+    return fs.simulate(options=fs.SimulationOptions(dt_s=2.5e-4))

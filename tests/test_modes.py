@@ -1,0 +1,186 @@
+"""Shaft modes: the characteristic equation, boundary conditions, eq. (7) orthonormality.
+
+Every reference figure is computed here independently of flexswing.modes' own
+quadrature: closed-form cantilever roots, scipy's adaptive quadrature of the mode
+shapes, finite differences, Rayleigh's estimate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad_vec
+from scipy.optimize import brentq
+
+import flexswing as fs
+from flexswing.modes import characteristic_function, characteristic_roots, uniform_shaft_modes
+
+N_MODES = 6
+CLUBS = {
+    "paper": fs.Club(),
+    "odd": fs.Club(shaft_length_m=1.07, shaft_mass_kg=0.093, shaft_ei_nm2=97.0, head_mass_kg=0.231,
+                   head_radius_m=0.031, head_inertia_kgm2=1.7e-4),
+}
+
+
+@pytest.fixture(scope="module", params=list(CLUBS), ids=list(CLUBS))
+def club_modes(request):
+    club = CLUBS[request.param]
+    return club, uniform_shaft_modes(club, N_MODES)
+
+
+def _quad(fun, L):
+    # Adaptive Gauss-Kronrod to 1e-14 absolute: independent of the module's 128-node rule.
+    value, err = quad_vec(fun, 0.0, L, epsabs=1e-14, epsrel=1e-14, limit=400)
+    return value
+
+
+def test_bare_cantilever_roots():
+    # Textbook roots of 1 + cos(l) cosh(l) = 0, and a fresh root-finding of that equation.
+    lam = characteristic_roots(3, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose(lam, [1.87510407, 4.69409113, 7.85475744], rtol=0, atol=1e-8)
+    ref = [brentq(lambda x: 1.0 + math.cos(x) * math.cosh(x), a, b, xtol=1e-15)
+           for a, b in ((1.5, 2.5), (4.5, 5.0), (7.5, 8.0))]
+    # Brent's method stops at xtol 1e-14 in the module; 1e-12 is a safe joint tolerance.
+    np.testing.assert_allclose(lam, ref, rtol=0, atol=1e-12)
+
+
+def test_characteristic_function_vanishes_at_roots_and_changes_sign():
+    mu, r, kappa = 0.2 / 0.075, 0.025, 5e-5 / 0.075
+    lam = characteristic_roots(4, mu, r, kappa)
+    assert np.all(np.diff(lam) > 0)
+    for x in lam:
+        # A simple root: opposite signs 1e-6 either side (a lost or doubled root fails here).
+        assert characteristic_function(x - 1e-6, mu, r, kappa) * characteristic_function(x + 1e-6, mu, r, kappa) < 0
+
+
+def test_vanishing_head_gives_the_bare_cantilever_frequencies():
+    club = fs.Club(head_mass_kg=1e-9, head_radius_m=0.0)
+    modes = uniform_shaft_modes(club, 3)
+    L, m3, ei = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
+    lam0 = np.array([1.8751040687119611, 4.694091132974174, 7.854757438237613])
+    bare = lam0**2 * math.sqrt(ei / (m3 / L * L**4))
+    # A tip mass mu = Mp/M3 = 1.3e-8 lowers omega by O(mu) (first-order Rayleigh shift
+    # mu phi(L)^2 / 2 <= 2 mu relative for these modes): 1e-6 relative is 40x that.
+    np.testing.assert_allclose(modes.omega_rad_s, bare, rtol=1e-6)
+    # Adding mass can only lower the frequencies (Rayleigh's principle).
+    assert np.all(modes.omega_rad_s < bare)
+    heavy = uniform_shaft_modes(fs.Club(), 3)
+    assert np.all(heavy.omega_rad_s < bare)
+
+
+def test_modal_mass_is_eq7_orthonormal(club_modes):
+    club, modes = club_modes
+    L, m3 = club.shaft_length_m, club.shaft_mass_kg
+    mp, rp, ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
+    rho_a = m3 / L
+    shaft = _quad(lambda x: rho_a * np.outer(modes.shape(x)[:, 0], modes.shape(x)[:, 0]), L)
+    p0, p1 = modes.shape([L])[:, 0], modes.shape([L], derivative=1)[:, 0]
+    eq7 = shaft + mp * (np.outer(p0, p0) + rp * (np.outer(p0, p1) + np.outer(p1, p0))) \
+        + (mp * rp**2 + ip) * np.outer(p1, p1)
+    # Eq. (7): M3 * identity; the quadrature is good to 1e-14, the modes' normalisation to
+    # the 128-node rule (1e-15): 1e-10 of M3 is a wide but meaningful margin.
+    np.testing.assert_allclose(eq7, m3 * np.eye(N_MODES), rtol=0, atol=1e-10 * m3)
+    np.testing.assert_allclose(modes.modal_mass_kg, m3 * np.eye(N_MODES), rtol=0, atol=1e-10 * m3)
+    # The translational part (without the head's rotation), which the dynamics uses as N.
+    psi = p0 + rp * p1
+    np.testing.assert_allclose(modes.translational_mass_kg, shaft + mp * np.outer(psi, psi), rtol=0, atol=1e-10 * m3)
+
+
+def test_modal_stiffness_is_m3_omega_squared(club_modes):
+    club, modes = club_modes
+    L, m3, ei = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
+    k = _quad(lambda x: ei * np.outer(modes.shape(x, 2)[:, 0], modes.shape(x, 2)[:, 0]), L)
+    expected = np.diag(m3 * modes.omega_rad_s**2)
+    scale = np.sqrt(np.outer(np.diag(expected), np.diag(expected)))  # off-diagonals on sqrt(Kii Kjj)
+    # Rayleigh quotient identity (integration by parts with the tip conditions): to 1e-9
+    # relative, limited only by quadrature and root precision (1e-13 seen).
+    assert np.all(np.abs(k - expected) <= 1e-9 * scale)
+    assert np.all(np.abs(modes.modal_stiffness_n_per_m - expected) <= 1e-9 * scale)
+
+
+def test_mode_shapes_satisfy_boundary_conditions(club_modes):
+    club, modes = club_modes
+    L, ei = club.shaft_length_m, club.shaft_ei_nm2
+    mp, rp, ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
+    w2 = modes.omega_rad_s**2
+    lam = modes.eigenvalues
+    d = [modes.shape([L], derivative=k)[:, 0] for k in range(4)]
+    psi = d[0] + rp * d[1]
+    # Each side is of the order EI (lambda/L)^k |phi|; the root (xtol 1e-14) and the null
+    # vector (SVD, 1e-15) leave residuals of ~1e-13 of it; 1e-10 asserted.
+    shear_scale = ei * (lam / L) ** 3
+    moment_scale = ei * (lam / L) ** 2
+    np.testing.assert_allclose(-ei * d[3], w2 * mp * psi, rtol=0, atol=1e-10 * shear_scale.max())
+    assert np.all(np.abs(-ei * d[3] - w2 * mp * psi) <= 1e-10 * shear_scale)
+    assert np.all(np.abs(ei * d[2] - w2 * (mp * rp * psi + ip * d[1])) <= 1e-10 * moment_scale)
+    # Clamped root.
+    assert np.all(np.abs(modes.shape([0.0])[:, 0]) <= 1e-12)
+    assert np.all(np.abs(modes.shape([0.0], derivative=1)[:, 0]) <= 1e-12 * lam / L)
+    # Sign convention: positive tip deflection.
+    assert np.all(modes.tip_deflection > 0)
+    np.testing.assert_allclose(modes.tip_deflection, d[0], rtol=1e-14)
+    np.testing.assert_allclose(modes.tip_slope_per_m, d[1], rtol=1e-14)
+    np.testing.assert_allclose(modes.head_deflection, psi, rtol=1e-14, atol=1e-15)
+
+
+def test_mode_shapes_solve_the_beam_equation(club_modes):
+    """EI phi'''' = omega^2 rho A phi inside the shaft, and shape(x, k) are true derivatives."""
+    club, modes = club_modes
+    L, m3, ei = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
+    x = np.linspace(0.05, 0.95, 19) * L
+    h = 1e-4 * L
+    lam = modes.eigenvalues[:, None]
+    for k in range(3):
+        fd = (modes.shape(x + h, k) - modes.shape(x - h, k)) / (2 * h)
+        # Central difference: truncation (lam h / L)^2 / 6 <= 5e-7 relative to
+        # (lam/L)^(k+1) for lambda <= 17; 1e-5 of that scale asserted.
+        assert np.all(np.abs(fd - modes.shape(x, k + 1)) <= 1e-5 * (lam / L) ** (k + 1))
+    fourth = (modes.shape(x + h, 3) - modes.shape(x - h, 3)) / (2 * h)
+    rhs = modes.omega_rad_s[:, None] ** 2 * (m3 / L) * modes.shape(x) / ei
+    assert np.all(np.abs(fourth - rhs) <= 1e-5 * (lam / L) ** 4)
+
+
+def test_frequencies_units_and_truncation(club_modes):
+    club, modes = club_modes
+    np.testing.assert_allclose(modes.frequencies_hz, modes.omega_rad_s / (2 * math.pi), rtol=1e-15)
+    np.testing.assert_allclose(modes.frequencies_cpm, 60.0 * modes.frequencies_hz, rtol=1e-15)
+    # Fewer modes are the same lowest modes (the eigenproblem does not depend on truncation).
+    two = uniform_shaft_modes(club, 2)
+    np.testing.assert_allclose(two.omega_rad_s, modes.omega_rad_s[:2], rtol=1e-13)
+    np.testing.assert_allclose(two.shape(np.linspace(0, club.shaft_length_m, 7)),
+                               modes.shape(np.linspace(0, club.shaft_length_m, 7))[:2], rtol=0, atol=1e-12)
+
+
+def test_first_moments_by_quadrature(club_modes):
+    """The modal integrals the dynamics consumes, against adaptive quadrature."""
+    club, modes = club_modes
+    L, m3 = club.shaft_length_m, club.shaft_mass_kg
+    mp, rp, ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
+    rho_a = m3 / L
+    int_phi = _quad(lambda x: rho_a * modes.shape(x)[:, 0], L)
+    int_x_phi = _quad(lambda x: rho_a * x * modes.shape(x)[:, 0], L)
+    psi = modes.head_deflection
+    # Quadrature to 1e-14; moments are O(0.1 kg): 1e-12 absolute.
+    np.testing.assert_allclose(modes.first_moment_kg, int_phi + mp * psi, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(modes.axial_moment_kgm,
+                               int_x_phi + mp * (L + rp) * psi + ip * modes.tip_slope_per_m, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("radius_m, max_excess", [(0.0, 1e-3), (0.025, 0.05)])
+def test_first_frequency_against_rayleigh(radius_m, max_excess):
+    """Rayleigh's estimate with the static tip-load shape: omega^2 = 3 EI / L^3 / (Mp + 33/140 M3).
+
+    The estimate is an upper bound (Rayleigh's principle). With the head centre on the tip
+    (Rp = 0, Ip = 0) the cubic static shape is very close to the mode: measured 1e-4 above.
+    With Rp = 25 mm the head sits beyond the tip and turns with the tip slope, adding
+    inertia the formula ignores (and Ip): the exact frequency is 3.5 % lower, so the
+    estimate is "within a few percent", still from above.
+    """
+    club = fs.Club(head_mass_kg=0.2, shaft_mass_kg=0.075, shaft_ei_nm2=80.0, shaft_length_m=1.0,
+                   head_radius_m=radius_m)
+    w1 = uniform_shaft_modes(club, 1).omega_rad_s[0]
+    rayleigh = math.sqrt(3 * 80.0 / 1.0**3 / (0.2 + 33 / 140 * 0.075))
+    assert 0.0 < rayleigh / w1 - 1.0 < max_excess

@@ -1,0 +1,261 @@
+"""Whole swings: energy budget, integrator order and agreement, step limit, statuses.
+
+Figures quoted in comments were measured on this code (2 modes, base case unless said).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import flexswing as fs
+from flexswing import dynamics, integrate, kernels, swing
+from flexswing.modes import uniform_shaft_modes
+
+NO_TORQUE = fs.TrapezoidTorque(tmax_nm=0.0)
+
+
+def _rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+# --- (a), (b) energy --------------------------------------------------------------------
+
+@pytest.mark.parametrize("release", [fs.ReleaseAtTime(0.0), fs.NeverRelease()], ids=["free", "locked"])
+def test_energy_conserved_without_torque(release):
+    """No torque: gravity and the shaft's strain only exchange energy with the motion.
+
+    Free wrist from t = 0 and, as a check that the brake does no work, the wrist locked
+    throughout. Drift is measured against the largest kinetic energy reached (1.1 J free):
+    the potential's zero is arbitrary, the energy exchanged is not. RK4 at 0.1 ms puts
+    omega h at <= 0.07 for the highest mode; its energy error per unit time scales with
+    (omega h)^4: measured 2.8e-9 of the kinetic energy over 0.3 s; 1e-8 asserted.
+    """
+    r = fs.simulate(torque=NO_TORQUE, release=release,
+                    options=fs.SimulationOptions(dt_s=1e-4, end_time_s=0.3, post_impact_s=5.0))
+    h = r.histories
+    assert r.time_s[-1] == pytest.approx(0.3, abs=1e-12)   # the check covers the whole span
+    np.testing.assert_array_equal(h["work_j"], 0.0)
+    e = h["total_energy_j"]
+    ke_max = h["kinetic_energy_j"].max()
+    assert ke_max > 0.5                                     # gravity really drove the swing
+    assert np.abs(e - e[0]).max() <= 1e-8 * ke_max
+
+
+def test_energy_gained_equals_work_of_the_shoulder(base_rk4, base_half_step, base_quarter_step, base_adaptive):
+    """E - W is constant: the brake does no work, friction is absent, the release is lossless.
+
+    The shoulder does 53.7 J. RK4 drift of E - W at 1 / 0.5 / 0.25 ms: 7.4e-4, 2.6e-5,
+    8.6e-7 J (a 4th-order method with errors falling faster here; 16x per halving is the
+    floor). Asserted: below 1e-4 of the work at 1 ms, at least 12x smaller per halving
+    (16 minus slack), and DOP853 at tolerance 1e-11 below 1e-8 of the work (2.4e-11 J seen).
+    """
+    drifts = []
+    for r in (base_rk4, base_half_step, base_quarter_step, base_adaptive):
+        assert r.status is fs.SwingStatus.IMPACT
+        h = r.histories
+        budget = h["total_energy_j"] - h["work_j"]
+        drifts.append(np.abs(budget - budget[0]).max())
+    work = base_rk4.histories["work_j"][-1]
+    assert work == pytest.approx(base_adaptive.histories["work_j"][-1], rel=1e-4)
+    assert 40.0 < work < 70.0        # docs/model.md: at most ~70 J from this pulse
+    assert drifts[0] <= 1e-4 * work
+    assert drifts[0] / drifts[1] >= 12.0 and drifts[1] / drifts[2] >= 12.0
+    assert drifts[3] <= 1e-8 * work
+
+
+def test_static_start_is_shaft_equilibrium():
+    """InitialShaft.STATIC: at rest with the grip held, the modal forces balance (gravity vs strain)."""
+    club, robot = fs.Club(), fs.Robot()
+    arrays = dynamics.system_arrays(robot, club, uniform_shaft_modes(club, 2), fs.TrapezoidTorque())
+    y0 = swing.initial_state(arrays, fs.SimulationOptions())
+    _, f = dynamics.mass_matrix_and_forces(arrays, 0.0, y0)
+    # Each modal force is gs*A_i*cos(theta2) ~ 0.6 N, balanced to rounding.
+    gravity_scale = robot.in_plane_gravity_mps2 * np.abs(arrays.first_moment).max()
+    assert np.abs(f[2:]).max() <= 1e-12 * gravity_scale
+    assert y0[2] < 0.0        # bent downwards (-Y0) by gravity with the club along +X0
+
+
+# --- (c) order -----------------------------------------------------------------------------
+
+def _final_state(release, dt, end=0.25):
+    r = fs.simulate(release=release, options=fs.SimulationOptions(dt_s=dt, end_time_s=end, post_impact_s=5.0))
+    assert r.time_s[-1] == pytest.approx(end, abs=1e-12)
+    return r.states[-1, :-1]
+
+
+def _observed_orders(release, dts, dt_ref):
+    ref = _final_state(release, dt_ref)
+    errs = np.array([np.abs(_final_state(release, dt) - ref).max() for dt in dts])
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    return slope, np.log2(errs[:-1] / errs[1:])
+
+
+def test_rk4_observed_order_is_four():
+    """Locked wrist, torque pulse with three corners stepped onto exactly: order 4.
+
+    Final-state error at t = 0.25 s against dt = 1/64 ms: fitted slope 4.03 (pairs 4.02,
+    4.04, 4.03). Stepping over a corner would drop the order to 2; [3.7, 4.3] asserted.
+    """
+    dts = np.array([1e-3, 5e-4, 2.5e-4, 1.25e-4])
+    slope, pairs = _observed_orders(fs.NeverRelease(), dts, 1e-3 / 64)
+    assert 3.7 <= slope <= 4.3
+    assert np.all((pairs >= 3.7) & (pairs <= 4.3))
+
+
+def test_rk4_order_free_wrist_at_least_four():
+    """Free wrist from t = 0: the higher free-system frequencies (~700 rad/s) leave the
+    errors pre-asymptotic down to 31 us: pairwise orders 4.8, 4.7, 4.5, approaching 4 from
+    above. A method of order below 4 cannot show this; >= 3.7 asserted.
+    """
+    dts = np.array([2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5])
+    slope, pairs = _observed_orders(fs.ReleaseAtTime(0.0), dts, 1e-3 / 256)
+    assert slope >= 3.7 and np.all(pairs >= 3.7)
+
+
+# --- (d) locked wrist ----------------------------------------------------------------------
+
+def test_locked_wrist_keeps_relative_angle(base_rk4):
+    for r in (base_rk4, fs.simulate(release=fs.NeverRelease())):
+        lock = r.wrist_locked
+        assert lock.sum() > 50
+        h = r.histories
+        rel = h["theta2_rad"][lock] - h["theta1_rad"][lock]
+        # theta1 and theta2 get identical increments in every stage: only rounding of
+        # |theta| ~ 5 rad over a few hundred steps remains (~1e-13); 1e-12 asserted.
+        assert np.abs(rel - rel[0]).max() <= 1e-12
+        assert rel[0] == pytest.approx(-math.pi / 2, abs=1e-15)
+        np.testing.assert_array_equal(h["omega1_rad_s"][lock], h["omega2_rad_s"][lock])
+    # Base case: locked only before the release, free from it on (the release sample is
+    # recorded in the free phase).
+    t_rel = base_rk4.release_time_s
+    np.testing.assert_array_equal(base_rk4.wrist_locked, base_rk4.time_s < t_rel)
+
+
+# --- (e), (f), (g) agreement and convergence -----------------------------------------------
+
+def test_rk4_agrees_with_adaptive(base_rk4, base_half_step, base_quarter_step, base_adaptive):
+    """Hv 17.9798 (RK4, 1 ms) vs 17.9832 m/s (DOP853): 0.019 %; release times 1e-9 s apart.
+
+    The contract: Hv within 0.5 %, release within 1 ms. Stronger: the RK4 error in Hv
+    (against DOP853 at 1e-11) falls 18.6x and 18x per halving of the step (16x for order 4,
+    event location on a 4th-order Hermite interpolant included); >= 10x asserted.
+    """
+    hv_ad = base_adaptive.head_speed_mps
+    assert base_adaptive.status is fs.SwingStatus.IMPACT
+    assert _rel(base_rk4.head_speed_mps, hv_ad) < 5e-3
+    assert abs(base_rk4.release_time_s - base_adaptive.release_time_s) < 1e-3
+    errs = [abs(r.head_speed_mps - hv_ad) for r in (base_rk4, base_half_step, base_quarter_step)]
+    assert errs[0] / errs[1] >= 10.0 and errs[1] / errs[2] >= 10.0
+    # The events too: impact and theta_im times agree to well within one step.
+    assert abs(base_rk4.impact_time_s - base_adaptive.impact_time_s) < 1e-4
+    assert abs(base_rk4.theta_im_time_s - base_adaptive.theta_im_time_s) < 1e-4
+
+
+def test_halving_the_step_changes_hv_little(base_rk4, base_half_step):
+    # Measured 0.018 %; the contract is 0.1 %.
+    assert _rel(base_half_step.head_speed_mps, base_rk4.head_speed_mps) < 1e-3
+
+
+def test_third_mode_changes_hv_little(base_rk4):
+    # The third mode (clamped 241 Hz) is barely excited by a ~0.1 s pulse: Hv 17.9685 vs
+    # 17.9798 m/s, 0.06 %; 1 % asserted.
+    r3 = fs.simulate(options=fs.SimulationOptions(n_modes=3))
+    assert r3.status is fs.SwingStatus.IMPACT
+    assert _rel(r3.head_speed_mps, base_rk4.head_speed_mps) < 1e-2
+
+
+# --- (h) step limit ------------------------------------------------------------------------
+
+def test_step_too_large_is_refused_and_limit_is_real():
+    limit = fs.largest_stable_step(n_modes=6)
+    with pytest.raises(fs.SpecError) as info:
+        fs.simulate(options=fs.SimulationOptions(dt_s=1e-3, n_modes=6))
+    msg = str(info.value)
+    assert "dt_s" in msg and "0.001" in msg and f"{limit:.3g}" in msg
+    assert info.value.field_name == "SimulationOptions.dt_s"
+    # Interlacing: freeing the joints of a clamped shaft cannot lower its highest frequency,
+    # so the limit is at or below 2.8 / omega_6 of the clamped shaft (3.776e-4 s vs 3.755e-4).
+    w_top = uniform_shaft_modes(fs.Club(), 6).omega_rad_s[-1]
+    assert limit <= 2.8 / w_top
+    # Just below the limit the swing runs; just above it (5 %) RK4 blows up within 0.1 s.
+    r = fs.simulate(options=fs.SimulationOptions(dt_s=0.99 * limit, n_modes=6))
+    assert r.status is fs.SwingStatus.IMPACT
+    club = fs.Club()
+    arrays = dynamics.system_arrays(fs.Robot(), club, uniform_shaft_modes(club, 6), fs.TrapezoidTorque())
+    y0 = swing.initial_state(arrays, fs.SimulationOptions(n_modes=6))
+    raw = integrate.integrate_fixed_step(
+        arrays, y0, 1.05 * limit, 0.5, np.array(fs.TrapezoidTorque().corner_times_s),
+        integrate.ReleaseSetting(kernels.RELEASE_NEVER, 0.0, np.zeros(6)), 0.3)
+    assert raw.diverged and raw.time_s[-1] < 0.1
+
+
+# --- (i) statuses --------------------------------------------------------------------------
+
+def test_statuses():
+    r = fs.simulate(release=fs.NeverRelease())
+    assert r.status is fs.SwingStatus.IMPACT and "impact" in r.message
+    # Locked throughout, the club keeps lagging the arm by 90 degrees: theta1 = theta2 is
+    # never reached and the message says so.
+    assert math.isnan(r.theta_im_rad) and "arm leads the club" in r.message
+
+    with pytest.raises(fs.SpecError) as info:
+        fs.simulate(options=fs.SimulationOptions(n_modes=0))
+    assert "rigid" in str(info.value) and "release" in str(info.value)
+
+    # 1 N m: the shaft never swings through zero from below in 0.3 s.
+    r = fs.simulate(torque=fs.TrapezoidTorque(tmax_nm=1.0), options=fs.SimulationOptions(end_time_s=0.3))
+    assert r.status is fs.SwingStatus.NEVER_RELEASED
+    assert "never released" in r.message and "0.3" in r.message
+    assert np.all(r.histories["tip_deflection_m"] < 0.0)   # consistent: no zero crossing
+    assert r.wrist_locked.all() and math.isnan(r.release_time_s)
+
+
+# --- (j) release timing --------------------------------------------------------------------
+
+def test_release_event_is_a_located_zero_crossing(base_rk4):
+    ev = base_rk4.events["release"].state
+    arrays = base_rk4._arrays
+    m = 2 + arrays.n_modes
+    # Located on the step's interpolant to ~1e-15 in time: the tip deflection there is
+    # ~1e-18 m; 1e-12 m asserted. It crosses from below, so its rate is positive.
+    assert abs(ev[2:m] @ arrays.tip_deflection) < 1e-12
+    assert ev[m + 2:2 * m] @ arrays.tip_deflection > 0.0
+    tip = base_rk4.histories["tip_deflection_m"]
+    before = base_rk4.time_s < base_rk4.release_time_s
+    assert tip[before][-1] < 0.0
+
+
+def test_fixed_release_times(base_rk4):
+    """Release at the base zero crossing (134.5 ms here; the paper says 140) and +/- 20 ms.
+
+    Measured Hv: 17.980 (zero crossing), 19.770 (-20 ms), 19.115 (+20 ms) m/s (DOP853:
+    17.983, 19.796, 19.098): both
+    fixed times give a *higher* Hv here, against the paper's Fig. 4; nothing asserted on
+    that. What physics fixes: a fixed release at the zero-crossing time is the same swing;
+    the torque ends at Tu = 116 ms, so every release after it gets the same work; each
+    swing keeps its energy budget.
+    """
+    tz = base_rk4.release_time_s
+    same = fs.simulate(release=fs.ReleaseAtTime(tz))
+    # Both runs share every step before the release; they differ only in the release
+    # step's end state (Hermite interpolant vs an RK4 sub-step, local errors ~1e-8):
+    # measured 5e-8 relative; 1e-6 asserted.
+    assert _rel(same.head_speed_mps, base_rk4.head_speed_mps) < 1e-6
+    work = base_rk4.histories["work_j"][-1]
+    for shift in (-0.020, 0.020):
+        r = fs.simulate(release=fs.ReleaseAtTime(tz + shift))
+        assert r.status is fs.SwingStatus.IMPACT
+        assert r.release_time_s == pytest.approx(tz + shift, abs=1e-12)
+        np.testing.assert_array_equal(r.wrist_locked, r.time_s < tz + shift)
+        h = r.histories
+        budget = h["total_energy_j"] - h["work_j"]
+        # Off-timed releases leave a more violent free phase: measured 0.9e-3 and 1.0e-3 of
+        # the work at 1 ms, falling ~28x per halving of the step (DOP853: 2e-10 J), so this
+        # is truncation, not a leak; 2.5e-3 asserted.
+        assert np.abs(budget - budget[0]).max() <= 2.5e-3 * work
+        if tz + shift >= fs.TrapezoidTorque().tu_s:
+            # Same locked motion while the torque acts: identical work up to rounding.
+            assert h["work_j"][-1] == pytest.approx(work, rel=1e-12)
