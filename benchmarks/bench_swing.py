@@ -1,0 +1,286 @@
+"""Speed of one swing, in one run: compiled vs pure Python, warm vs cold, and the import.
+
+    python benchmarks/bench_swing.py [--json PATH] [--repeats N] [--pure-repeats N]
+
+Measures the paper's base case (RK4 at 1 ms, two shaft modes, release at the zero
+crossing), all on this machine and in this run, so the ratios are like for like:
+
+(a) warm, compiled: the kernel loop alone (``integrate_fixed_step`` on prebuilt arrays, as
+    ``simulate`` builds them) and the whole ``flexswing.simulate()`` call; median of many;
+(b) the same kernel loop in pure Python: a subprocess with ``NUMBA_DISABLE_JIT=1`` runs the
+    very same kernel code uncompiled; the ratio pure / compiled;
+(c) cold: a fresh interpreter with an empty numba cache (``NUMBA_CACHE_DIR`` a new temp
+    dir) timing ``import flexswing`` and the first ``simulate()`` (which compiles), then
+    a second fresh interpreter on the same cache dir (loads the compiled code from disk).
+    The import must compile nothing: the cache dir must still be empty after it and no
+    kernel may have a compiled signature.
+
+Targets: warm loop <= 0.5 ms per swing; compiled >= 100x faster than pure Python; import
+under 1 s and compiling nothing. The exit status is 0 even when a target is
+missed; each target is printed as PASS or MISS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parent.parent / "src"
+TARGET_LOOP_US = 500.0
+TARGET_RATIO = 100.0
+TARGET_IMPORT_S = 1.0
+
+
+def _ensure_importable() -> None:
+    if SRC.is_dir() and str(SRC) not in sys.path:
+        sys.path.insert(0, str(SRC))
+
+
+def base_case():
+    """The arguments simulate() hands to integrate_fixed_step for the base case."""
+    import numpy as np
+
+    import flexswing
+    from flexswing.dynamics import system_arrays
+    from flexswing.modes import uniform_shaft_modes
+    from flexswing.swing import _release_setting, initial_state
+
+    club, torque, robot = flexswing.Club(), flexswing.TrapezoidTorque(), flexswing.Robot()
+    options, release = flexswing.SimulationOptions(dt_s=1e-3, n_modes=2), flexswing.ReleaseAtZeroCrossing()
+    modes = uniform_shaft_modes(club, options.n_modes)
+    arrays = system_arrays(robot, club, modes, torque)
+    y0 = initial_state(arrays, options)
+    breaks = np.array(sorted(b for b in torque.corner_times_s if b < options.end_time_s), dtype=float)
+    setting = _release_setting(release, modes)
+    return (arrays, y0, options.dt_s, options.end_time_s, breaks, setting, options.post_impact_s)
+
+
+def time_loop(repeats: int) -> dict:
+    """Median and min wall time [us] of the kernel loop on prebuilt arrays, and what it found."""
+    from flexswing.integrate import integrate_fixed_step
+
+    args = base_case()
+    raw = integrate_fixed_step(*args)  # warm-up (compiles or loads from cache when compiled)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        integrate_fixed_step(*args)
+        times.append((time.perf_counter_ns() - t0) / 1e3)
+    return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats,
+            "steps": int(raw.time_s.shape[0] - 1), "event_times_s": [float(t) for t in raw.event_times_s]}
+
+
+def time_simulate(repeats: int) -> dict:
+    import flexswing
+
+    flexswing.simulate()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        flexswing.simulate()
+        times.append((time.perf_counter_ns() - t0) / 1e3)
+    return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats}
+
+
+def time_prepared(repeats: int) -> dict | None:
+    """The planner's path: PreparedSwing.head_speed_and_theta_im (no SwingResult built)."""
+    from flexswing import swing
+
+    if not hasattr(swing, "PreparedSwing"):
+        return None
+    import flexswing
+
+    prepared, torque = swing.PreparedSwing(), flexswing.TrapezoidTorque()
+    prepared.head_speed_and_theta_im(torque)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        prepared.head_speed_and_theta_im(torque)
+        times.append((time.perf_counter_ns() - t0) / 1e3)
+    return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats}
+
+
+def _files_under(path: str) -> int:
+    return sum(len(files) for _, _, files in os.walk(path))
+
+
+def worker_import(cache_dir: str) -> dict:
+    """In a fresh interpreter: time ``import flexswing`` alone and check that it compiled nothing."""
+    t0 = time.perf_counter()
+    import flexswing  # noqa: F401
+    t_import = time.perf_counter() - t0
+    from flexswing import kernels
+    from numba.core.registry import CPUDispatcher
+
+    dispatchers = [v for v in vars(kernels).values() if isinstance(v, CPUDispatcher)]
+    return {"import_s": t_import, "signatures_compiled_by_import": sum(len(d.signatures) for d in dispatchers),
+            "cache_files_after_import": _files_under(cache_dir)}
+
+
+def worker_cold(cache_dir: str) -> dict:
+    """In a fresh interpreter: time the import, check it compiled nothing, time two simulate() calls."""
+    t0 = time.perf_counter()
+    import flexswing
+    t_import = time.perf_counter() - t0
+    from flexswing import kernels
+    from numba.core.registry import CPUDispatcher
+
+    dispatchers = [v for v in vars(kernels).values() if isinstance(v, CPUDispatcher)]
+    compiled_at_import = sum(len(d.signatures) for d in dispatchers)
+    files_after_import = _files_under(cache_dir)
+    t1 = time.perf_counter()
+    flexswing.simulate()
+    t_first = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    flexswing.simulate()
+    t_second = time.perf_counter() - t2
+    return {"import_s": t_import, "first_simulate_s": t_first, "second_simulate_s": t_second,
+            "kernels": len(dispatchers), "signatures_compiled_by_import": compiled_at_import,
+            "cache_files_after_import": files_after_import, "cache_files_after_run": _files_under(cache_dir)}
+
+
+def _run_worker(kind: str, env_extra: dict, extra_args: list[str], timeout: float = 1800.0) -> dict:
+    env = dict(os.environ)
+    env.pop("NUMBA_DISABLE_JIT", None)
+    env.update(env_extra)
+    env["PYTHONPATH"] = os.pathsep.join([str(SRC), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    proc = subprocess.run([sys.executable, __file__, "--worker", kind, *extra_args], capture_output=True,
+                          text=True, env=env, timeout=timeout)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{kind} worker failed ({proc.returncode}):\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _verdict(ok: bool) -> str:
+    return "PASS" if ok else "MISS"
+
+
+def run(repeats: int, pure_repeats: int) -> dict:
+    _ensure_importable()
+    import numba
+    import numpy as np
+
+    import flexswing
+
+    loop = time_loop(repeats)
+    sim = time_simulate(repeats)
+    prepared = time_prepared(repeats)
+    pure = _run_worker("pure", {"NUMBA_DISABLE_JIT": "1"}, ["--repeats", str(pure_repeats)])
+    same_events = float(np.nanmax(np.abs(np.array(pure["event_times_s"]) - np.array(loop["event_times_s"]))))
+    with tempfile.TemporaryDirectory(prefix="flexswing-numba-cache-") as cache:
+        imports = [_run_worker("import", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache]) for _ in range(5)]
+        cold = _run_worker("cold", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache])
+        cached = _run_worker("cold", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache])
+    ratio = pure["median_us"] / loop["median_us"]
+    import_s = [w["import_s"] for w in imports]
+    import_alone = {"median_s": statistics.median(import_s), "max_s": max(import_s), "runs": len(import_s),
+                    "signatures_compiled_by_import": max(w["signatures_compiled_by_import"] for w in imports),
+                    "cache_files_after_import": max(w["cache_files_after_import"] for w in imports)}
+    targets = {
+        "warm kernel loop <= 0.5 ms per swing": loop["median_us"] <= TARGET_LOOP_US,
+        "compiled >= 100x faster than pure Python": ratio >= TARGET_RATIO,
+        "import flexswing < 1 s (median of fresh interpreters)": import_alone["median_s"] < TARGET_IMPORT_S,
+        "import compiles nothing (empty cache dir, no signatures)": (
+            import_alone["cache_files_after_import"] == 0 and import_alone["signatures_compiled_by_import"] == 0
+            and cold["cache_files_after_import"] == 0 and cold["signatures_compiled_by_import"] == 0
+            and cached["signatures_compiled_by_import"] == 0),
+    }
+    return {
+        "case": "paper base case: RK4 dt 1 ms, 2 modes, zero-crossing release, static initial shaft",
+        "machine": {"python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__,
+                    "flexswing": flexswing.__version__, "platform": platform.platform(),
+                    "processor": _cpu_name(), "cpu_count": os.cpu_count()},
+        "compiled_loop": loop, "compiled_simulate": sim, "compiled_prepared_swing": prepared, "pure_python_loop": pure,
+        "pure_over_compiled": ratio, "pure_vs_compiled_event_time_difference_s": same_events,
+        "import_alone": import_alone, "cold_empty_cache": cold, "cold_with_disk_cache": cached,
+        "targets": {k: _verdict(v) for k, v in targets.items()},
+    }
+
+
+def _cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def report(r: dict) -> str:
+    loop, sim, pure = r["compiled_loop"], r["compiled_simulate"], r["pure_python_loop"]
+    cold, cached, imp = r["cold_empty_cache"], r["cold_with_disk_cache"], r["import_alone"]
+    m = r["machine"]
+    rows = [
+        ("compiled kernel loop, warm", f"{loop['median_us']:10.1f} us/swing",
+         f"median of {loop['repeats']}, min {loop['min_us']:.1f} us, {loop['steps']} steps"),
+        ("simulate(), warm", f"{sim['median_us']:10.1f} us/swing", f"median of {sim['repeats']}"),
+    ]
+    if r.get("compiled_prepared_swing"):
+        p = r["compiled_prepared_swing"]
+        rows.append(("PreparedSwing, Hv and theta_im", f"{p['median_us']:10.1f} us/swing",
+                     f"median of {p['repeats']}; the planner's path, no SwingResult"))
+    rows += [
+        ("pure-Python kernel loop", f"{pure['median_us']:10.0f} us/swing",
+         f"NUMBA_DISABLE_JIT=1, median of {pure['repeats']}"),
+        ("pure / compiled", f"{r['pure_over_compiled']:10.0f} x",
+         f"event times agree to {r['pure_vs_compiled_event_time_difference_s']:.1e} s"),
+        ("import flexswing alone", f"{imp['median_s']:10.3f} s",
+         f"median of {imp['runs']} fresh interpreters (max {imp['max_s']:.3f} s); empty cache: "
+         f"{imp['cache_files_after_import']} cache files, {imp['signatures_compiled_by_import']} "
+         "compiled signatures after import"),
+        ("cold: import + first simulate()", f"{cold['import_s'] + cold['first_simulate_s']:10.2f} s",
+         f"empty cache: import {cold['import_s']:.3f} s, simulate() {cold['first_simulate_s']:.2f} s"),
+        ("", "", f"the first simulate() compiles {cold['kernels']} kernels and writes "
+                 f"{cold['cache_files_after_run']} cache files"),
+        ("cached: import + first simulate()", f"{cached['import_s'] + cached['first_simulate_s']:10.2f} s",
+         f"next fresh interpreter, same cache dir: import {cached['import_s']:.3f} s, "
+         f"simulate() {cached['first_simulate_s']:.3f} s"),
+    ]
+    w0 = max(len(a) for a, _, _ in rows)
+    w1 = max(len(b) for _, b, _ in rows)
+    lines = [f"flexswing {m['flexswing']} swing benchmark: {r['case']}",
+             f"python {m['python']}, numba {m['numba']}, numpy {m['numpy']}; {m['processor']}, "
+             f"{m['cpu_count']} CPUs", ""]
+    lines += [f"{a:<{w0}}  {b:<{w1}}   {c}" for a, b, c in rows]
+    lines += ["", "targets:"]
+    lines += [f"  {v}  {k}" for k, v in r["targets"].items()]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--json", metavar="PATH", help="also write the figures to PATH as JSON")
+    p.add_argument("--repeats", type=int, default=500, help="repetitions of the warm compiled timings (default 500)")
+    p.add_argument("--pure-repeats", type=int, default=5, help="repetitions of the pure-Python loop (default 5)")
+    p.add_argument("--worker", choices=("pure", "cold", "import"), help=argparse.SUPPRESS)
+    p.add_argument("--cache-dir", help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.worker == "pure":
+        _ensure_importable()
+        print(json.dumps(time_loop(args.repeats)))
+        return 0
+    if args.worker == "import":
+        print(json.dumps(worker_import(args.cache_dir)))
+        return 0
+    if args.worker == "cold":
+        print(json.dumps(worker_cold(args.cache_dir)))
+        return 0
+    result = run(args.repeats, args.pure_repeats)
+    print(report(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
+        print(f"\nwritten to {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,367 @@
+"""The ``flexswing`` command line: parse flags, call the public API, print.
+
+A thin layer over :func:`flexswing.simulate` and the specs; nothing here that Python
+cannot do. Flags are in SI units (s, N m, kg, N m^2), as the specs are; the readable
+table converts times to ms and angles to degrees, at this edge only.
+
+Each subcommand is a pair: ``add_<name>_parser(subparsers)`` registers its flags and sets
+``func`` to ``cmd_<name>(args) -> int``. :data:`SUBCOMMANDS` lists the registration
+functions; a new subcommand appends its own. The flag helpers (:func:`add_club_arguments`
+with :func:`club_from_args`, and the same for torque and options) are shared by
+subcommands, and :data:`FLAG_FOR_FIELD` maps a :class:`~flexswing.SpecError` field back to
+the flag that set it, so a bad value is reported as ``--ei = -5.0 is out of range: ...``.
+
+Exit status: 0 when the swing was simulated (whatever its status: the status is in the
+output), 2 for a bad flag or value, 1 when an output file cannot be written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from . import __version__
+from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, SimulationOptions, SpecError,
+                    TrapezoidTorque, release_from_text)
+
+PROG = "flexswing"
+
+# SpecError.field_name -> (flag, argparse dest). Subcommands may add their own entries.
+FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
+    "Club.shaft_ei_nm2": ("--ei", "ei"),
+    "Club.shaft_mass_kg": ("--shaft-mass", "shaft_mass"),
+    "Club.head_mass_kg": ("--head-mass", "head_mass"),
+    "Club.moment_of_inertia_kgm2": ("--ic", "ic"),
+    "TrapezoidTorque.tmax_nm": ("--tmax", "tmax"),
+    "TrapezoidTorque.tu_s": ("--tu", "tu"),
+    "TrapezoidTorque.te_s": ("--te", "te"),
+    "release": ("--release", "release"),
+    "ReleaseAtTime.time_s": ("--release", "release"),
+    "ReleaseAtZeroCrossing.signal": ("--release", "release"),
+    "SimulationOptions.n_modes": ("--modes", "modes"),
+    "SimulationOptions.dt_s": ("--dt", "dt"),
+    "SimulationOptions.end_time_s": ("--end-time", "end_time"),
+    "SimulationOptions.initial_shaft": ("--initial-shaft", "initial_shaft"),
+    "method": ("--method", "method"),
+}
+
+
+class CliError(Exception):
+    """A usage error found after parsing (conflicting flags, an unwritable path): exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2."""
+
+    def error(self, message: str):  # noqa: D102 (argparse API)
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _number(text: str) -> float | str:
+    """argparse type: a float, or the text unchanged so that the spec reports it with its range."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _default(cls, name: str) -> Any:
+    """A spec field's default, for help texts (the specs are the one source of defaults)."""
+    return getattr(cls, name)
+
+
+# --- shared flag groups --------------------------------------------------------------------
+def add_club_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the club flags: --ei, --shaft-mass, and --head-mass or --ic (mutually exclusive)."""
+    g = parser.add_argument_group("club (defaults: the Club spec's, the paper's lightest club with EI 80 N m^2)")
+    g.add_argument("--ei", type=_number, metavar="NM2",
+                   help=f"shaft bending stiffness EI [N m^2] (default {_default(Club, 'shaft_ei_nm2'):g})")
+    g.add_argument("--shaft-mass", type=_number, metavar="KG",
+                   help=f"shaft mass M3 [kg] (default {_default(Club, 'shaft_mass_kg'):g})")
+    heads = g.add_mutually_exclusive_group()
+    heads.add_argument("--head-mass", type=_number, metavar="KG",
+                       help=f"head mass Mp [kg] (default {_default(Club, 'head_mass_kg'):g})")
+    heads.add_argument("--ic", type=_number, metavar="KGM2",
+                       help="club moment of inertia Ic about the shaft's grip end [kg m^2]; "
+                            "the (solid-sphere) head mass is solved for. Instead of --head-mass")
+
+
+def club_from_args(args: argparse.Namespace) -> Club:
+    """The Club the club flags describe; unset flags keep the spec defaults. Raises SpecError."""
+    kw: dict[str, Any] = {}
+    if args.ei is not None:
+        kw["shaft_ei_nm2"] = args.ei
+    if args.shaft_mass is not None:
+        kw["shaft_mass_kg"] = args.shaft_mass
+    if getattr(args, "ic", None) is not None:
+        shaft = Club(**kw)  # checks --ei and --shaft-mass first, so their errors name them
+        return Club.from_moment_of_inertia(args.ic, shaft_mass_kg=shaft.shaft_mass_kg,
+                                           shaft_ei_nm2=shaft.shaft_ei_nm2, shaft_length_m=shaft.shaft_length_m,
+                                           head_radius_m=shaft.head_radius_m)
+    if args.head_mass is not None:
+        kw["head_mass_kg"] = args.head_mass
+    return Club(**kw)
+
+
+def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the shoulder-torque flags --tmax, --tu, --te."""
+    g = parser.add_argument_group("shoulder torque, a symmetric trapezoid (defaults: the paper's base case)")
+    g.add_argument("--tmax", type=_number, metavar="NM",
+                   help=f"torque height Tmax [N m] (default {_default(TrapezoidTorque, 'tmax_nm'):g})")
+    g.add_argument("--tu", type=_number, metavar="S",
+                   help=f"total duration Tu [s] (default {_default(TrapezoidTorque, 'tu_s'):g})")
+    g.add_argument("--te", type=_number, metavar="S",
+                   help=f"plateau duration Te [s] (default {_default(TrapezoidTorque, 'te_s'):g})")
+
+
+def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
+    """The TrapezoidTorque the torque flags describe. Raises SpecError."""
+    kw = {name: getattr(args, dest) for name, dest in (("tmax_nm", "tmax"), ("tu_s", "tu"), ("te_s", "te"))
+          if getattr(args, dest, None) is not None}
+    return TrapezoidTorque(**kw)
+
+
+def add_options_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the release and integration flags: --release, --modes/--rigid, --dt, --end-time, ..."""
+    g = parser.add_argument_group("release and integration")
+    g.add_argument("--release", metavar="RULE",
+                   help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
+                        "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
+                        "'never', or a time in seconds")
+    modes = g.add_mutually_exclusive_group()
+    modes.add_argument("--modes", type=_number, metavar="N",
+                       help=f"number of shaft bending modes, 0 to 6 (default {_default(SimulationOptions, 'n_modes')})")
+    modes.add_argument("--rigid", action="store_true",
+                       help="rigid shaft (same as --modes 0); needs --release SECONDS or --release never")
+    g.add_argument("--dt", type=_number, metavar="S",
+                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive")
+    g.add_argument("--end-time", type=_number, metavar="S",
+                   help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
+    g.add_argument("--initial-shaft", choices=("straight", "static"),
+                   help="shaft at t = 0: straight, or statically bent by gravity (default "
+                        f"{_default(SimulationOptions, 'initial_shaft').value})")
+    g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
+                   help="fixed-step compiled RK4 (default) or scipy's adaptive DOP853 as a cross-check")
+
+
+def options_from_args(args: argparse.Namespace) -> SimulationOptions:
+    """The SimulationOptions the flags describe (--rigid is n_modes = 0). Raises SpecError."""
+    kw: dict[str, Any] = {}
+    if getattr(args, "rigid", False):
+        kw["n_modes"] = 0
+    elif args.modes is not None:
+        kw["n_modes"] = args.modes
+    for name, dest in (("dt_s", "dt"), ("end_time_s", "end_time"), ("initial_shaft", "initial_shaft")):
+        if getattr(args, dest, None) is not None:
+            kw[name] = getattr(args, dest)
+    return SimulationOptions(**kw)
+
+
+def release_from_args(args: argparse.Namespace, options: SimulationOptions):
+    """The release rule from --release; a rigid shaft with a zero-crossing release is a CliError."""
+    release = release_from_text(args.release) if args.release is not None else ReleaseAtZeroCrossing()
+    if options.n_modes == 0 and isinstance(release, ReleaseAtZeroCrossing):
+        how = "--rigid" if getattr(args, "rigid", False) else "--modes 0"
+        given = f"--release {args.release}" if args.release is not None else "the default zero-crossing release"
+        raise CliError(f"{how} cannot use {given}: a rigid shaft has no deflection to cross zero; "
+                       "give --release SECONDS (e.g. --release 0.14) or --release never")
+    return release
+
+
+# --- error text ----------------------------------------------------------------------------
+def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> str:
+    """One line naming the flag behind a SpecError, its value and the allowed range."""
+    flag, dest = FLAG_FOR_FIELD.get(err.field_name, (err.field_name, None))
+    allowed = err.allowed
+    prefix = err.field_name.rpartition(".")[0]
+    for field, (other_flag, _) in FLAG_FOR_FIELD.items():  # "at least te_s" -> "at least --te"
+        cls, _, short = field.rpartition(".")
+        if cls and cls == prefix:
+            allowed = re.sub(rf"\b{re.escape(short)}\b", other_flag, allowed)
+    value = err.value
+    note = ""
+    if args is not None and dest is not None and getattr(args, dest, None) is None:
+        note = " (the default)"
+    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method"):
+        return f"{flag} = {value!r} is not a number: allowed {allowed}"
+    if isinstance(value, str):
+        return f"{flag} = {value!r} is not valid: allowed {allowed}"
+    return f"{flag} = {value!r}{note} is out of range: allowed {allowed}"
+
+
+# --- output --------------------------------------------------------------------------------
+def _finite_or_none(obj: Any) -> Any:
+    """Replace NaN and infinities by None, recursively, so the output is strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_none(v) for v in obj]
+    return obj
+
+
+def summary_json(result) -> str:
+    """The result's summary() as one strict JSON object (NaN becomes null)."""
+    return json.dumps(_finite_or_none(result.summary()), indent=2, allow_nan=False)
+
+
+def describe_release(rule) -> str:
+    if isinstance(rule, ReleaseAtZeroCrossing):
+        return f"first zero crossing of the {rule.signal.value} deflection"
+    if isinstance(rule, ReleaseAtTime):
+        return f"at {rule.time_s * 1e3:g} ms"
+    if isinstance(rule, NeverRelease):
+        return "never (wrist locked throughout)"
+    return repr(rule)
+
+
+def _ms(t_s: float) -> str:
+    return "not reached" if not math.isfinite(t_s) else f"{t_s * 1e3:.2f} ms"
+
+
+def _clean(x: float) -> float:
+    """Round away the -0.000 a position of order 1e-16 would print as."""
+    return 0.0 if abs(x) < 5e-7 else x
+
+
+def format_summary(result) -> str:
+    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
+    club, torque, opts = result.club, result.torque, result.options
+    step = f"dt {opts.dt_s * 1e3:g} ms" if result.method == "rk4" else "adaptive DOP853"
+    shaft = "rigid shaft" if opts.n_modes == 0 else f"{opts.n_modes} shaft modes"
+    rows = [
+        ("inputs", f"EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, "
+                   f"head {club.head_mass_kg:.4g} kg; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
+                   f"Te {torque.te_s * 1e3:g} ms"),
+        ("", f"release {describe_release(result.release)}; {shaft}, {step}, "
+             f"{opts.initial_shaft.value} initial shaft"),
+        ("status", result.status.value),
+        ("message", result.message),
+        ("release time", _ms(result.release_time_s)),
+        ("impact time", _ms(result.impact_time_s)),
+    ]
+    hv = result.head_speed_mps
+    rows.append(("head speed Hv", "not reached" if not math.isfinite(hv) else f"{hv:.3f} m/s"))
+    th = result.theta_im_rad
+    if math.isfinite(th):
+        rows.append(("theta_im", f"{th:.4f} rad = {math.degrees(th):.2f} deg "
+                                 f"(posture target 3pi/2 = {1.5 * math.pi:.4f} rad = 270 deg)"))
+    else:
+        rows.append(("theta_im", "not reached (theta1 = theta2 did not occur)"))
+    hx, hy = result.head_position_m
+    rows.append(("head position", "not reached" if not math.isfinite(hx)
+                 else f"X = {_clean(hx):.3f} m, Y = {_clean(hy):.3f} m (at impact)"))
+    freqs = result.natural_frequencies_hz
+    if freqs:
+        rows.append(("natural frequencies", ", ".join(f"{f:.4g}" for f in freqs) + " Hz = "
+                     + ", ".join(f"{60 * f:.5g}" for f in freqs) + " cpm"))
+    else:
+        rows.append(("natural frequencies", "none (rigid shaft)"))
+    rows.append(("club Ic", f"{club.moment_of_inertia_kgm2:.4f} kg m^2 (shaft and head about the shaft's grip end)"))
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def _check_output_path(flag: str, path: str | None) -> None:
+    if path is None:
+        return
+    parent = Path(path).expanduser().resolve().parent
+    if not parent.is_dir():
+        raise CliError(f"{flag} {path}: the directory {str(parent)!r} does not exist")
+    if Path(path).is_dir():
+        raise CliError(f"{flag} {path}: is a directory, not a file")
+
+
+# --- subcommands ---------------------------------------------------------------------------
+def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "simulate", help="simulate one swing (defaults: the paper's base case)",
+        description="Simulate one swing of the robot with a flexible shaft and print Hv, the release and impact "
+                    "times, theta_im and the shaft's natural frequencies. Every flag defaults to the specs' "
+                    "defaults, the paper's base case (Tmax 100 N m, Tu 116 ms, Te 50 ms, EI 80 N m^2, RK4 at "
+                    "1 ms, two modes). Units are SI.", allow_abbrev=False)
+    add_club_arguments(p)
+    add_torque_arguments(p)
+    add_options_arguments(p)
+    out = p.add_argument_group("output")
+    out.add_argument("--json", action="store_true", help="print one JSON object (the result's summary) instead of the table")
+    out.add_argument("--csv", metavar="PATH", help="write every time history to PATH as CSV, units in the header")
+    out.add_argument("--out-json", metavar="PATH", help="write the summary to PATH as JSON")
+    p.set_defaults(func=cmd_simulate)
+    return p
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .swing import simulate
+
+    _check_output_path("--csv", args.csv)
+    _check_output_path("--out-json", args.out_json)
+    club = club_from_args(args)
+    torque = torque_from_args(args)
+    options = options_from_args(args)
+    release = release_from_args(args, options)
+    result = simulate(club=club, torque=torque, release=release, options=options, method=args.method)
+    written = []
+    try:
+        if args.csv is not None:
+            result.to_csv(args.csv)
+            written.append(f"histories written to {args.csv}")
+        if args.out_json is not None:
+            result.to_json(args.out_json)
+            written.append(f"summary written to {args.out_json}")
+    except OSError as exc:
+        print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(summary_json(result))
+    else:
+        print(format_summary(result))
+        for line in written:
+            print(line)
+    return 0
+
+
+# Registration functions, in the order the subcommands are listed by --help.
+SUBCOMMANDS: list[Callable] = [add_simulate_parser]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, allow_abbrev=False,
+                     description="Simulate a golf swing robot with a flexible shaft (Suzuki & Inooka).")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for register in SUBCOMMANDS:
+        p = register(sub)
+        p.set_defaults(prog=p.prog)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 output failure, 2 bad usage)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version and argparse errors
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    try:
+        return int(args.func(args))
+    except SpecError as exc:
+        print(f"{args.prog}: error: {spec_error_text(exc, args)}", file=sys.stderr)
+        return 2
+    except CliError as exc:
+        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{args.prog}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

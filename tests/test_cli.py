@@ -1,0 +1,199 @@
+"""The command line: flags reach the specs, output equals the Python API, bad values exit 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+
+import flexswing
+from flexswing import Club, ReleaseAtTime, SimulationOptions, TrapezoidTorque
+from flexswing.cli import FLAG_FOR_FIELD, build_parser, club_from_args, main
+
+SUMMARY_KEYS = {"status", "message", "method", "head_speed_mps", "release_time_s", "impact_time_s",
+                "theta_im_rad", "theta_im_time_s", "head_position_m", "natural_frequencies_hz",
+                "natural_frequencies_cpm", "inputs"}
+
+
+def run_json(capsys, *argv) -> dict:
+    code = main(["simulate", "--json", *argv])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    return json.loads(out)  # exactly one JSON object on stdout
+
+
+def same_as_api(data: dict, result) -> None:
+    expected = json.loads(json.dumps(result.summary()))
+    for key in ("status", "head_speed_mps", "release_time_s", "impact_time_s", "theta_im_rad",
+                "head_position_m", "natural_frequencies_hz"):
+        assert data[key] == expected[key], key
+
+
+def test_default_json_equals_a_direct_simulate_call(capsys):
+    data = run_json(capsys)
+    assert SUMMARY_KEYS <= set(data)
+    assert data["status"] == "impact"
+    same_as_api(data, flexswing.simulate())
+    assert data["inputs"]["club"]["shaft_ei_nm2"] == Club().shaft_ei_nm2
+    assert data["inputs"]["torque"] == {"tmax_nm": 100.0, "tu_s": 0.116, "te_s": 0.05}
+
+
+def test_flags_reach_the_specs(capsys):
+    argv = ["--ei", "95", "--shaft-mass", "0.1", "--head-mass", "0.22", "--tmax", "120", "--tu", "0.2",
+            "--te", "0.06", "--release", "0.15", "--modes", "1", "--dt", "5e-4", "--end-time", "1.2",
+            "--initial-shaft", "straight"]
+    data = run_json(capsys, *argv)
+    result = flexswing.simulate(
+        club=Club(shaft_ei_nm2=95, shaft_mass_kg=0.1, head_mass_kg=0.22),
+        torque=TrapezoidTorque(tmax_nm=120, tu_s=0.2, te_s=0.06), release=ReleaseAtTime(0.15),
+        options=SimulationOptions(n_modes=1, dt_s=5e-4, end_time_s=1.2, initial_shaft="straight"))
+    same_as_api(data, result)
+    assert data["release_time_s"] == pytest.approx(0.15, abs=1e-12)
+    assert data["inputs"]["options"]["n_modes"] == 1
+    assert data["inputs"]["options"]["initial_shaft"] == "straight"
+
+
+@pytest.mark.parametrize("text, rule", [("zero", "ReleaseAtZeroCrossing"), ("zero-head", "ReleaseAtZeroCrossing"),
+                                        ("never", "NeverRelease"), ("0.14", "ReleaseAtTime")])
+def test_release_rules(capsys, text, rule):
+    data = run_json(capsys, "--release", text)
+    assert data["inputs"]["release"]["rule"] == rule
+    same_as_api(data, flexswing.simulate(release=flexswing.specs.release_from_text(text)))
+
+
+def test_rigid_with_a_fixed_release_is_modes_zero(capsys):
+    rigid = run_json(capsys, "--rigid", "--release", "0.14")
+    modes0 = run_json(capsys, "--modes", "0", "--release", "0.14")
+    assert rigid == modes0
+    assert rigid["natural_frequencies_hz"] == []
+    same_as_api(rigid, flexswing.simulate(release=ReleaseAtTime(0.14), options=SimulationOptions(n_modes=0)))
+
+
+def test_ic_gives_the_club_by_its_moment_of_inertia(capsys):
+    data = run_json(capsys, "--ic", "0.25", "--ei", "90")
+    assert data["inputs"]["club_moment_of_inertia_kgm2"] == pytest.approx(0.25, rel=1e-12)
+    same_as_api(data, flexswing.simulate(club=Club.from_moment_of_inertia(0.25, shaft_ei_nm2=90.0)))
+
+
+def test_adaptive_method(capsys):
+    data = run_json(capsys, "--method", "adaptive")
+    assert data["method"] == "adaptive"
+    assert data["head_speed_mps"] == pytest.approx(flexswing.simulate().head_speed_mps, rel=1e-3)
+
+
+def test_table_output(capsys):
+    assert main(["simulate"]) == 0
+    out = capsys.readouterr().out
+    r = flexswing.simulate()
+    for label in ("status", "message", "release time", "impact time", "head speed Hv", "theta_im",
+                  "head position", "natural frequencies", "club Ic"):
+        assert label in out
+    assert f"{r.head_speed_mps:.3f} m/s" in out
+    assert f"{r.release_time_s * 1e3:.2f} ms" in out
+    assert f"{r.theta_im_rad:.4f} rad = {math.degrees(r.theta_im_rad):.2f} deg" in out
+    assert "cpm" in out and "Hz" in out
+
+
+def test_csv_and_json_files(tmp_path, capsys):
+    csv_path, json_path = tmp_path / "h.csv", tmp_path / "s.json"
+    assert main(["simulate", "--csv", str(csv_path), "--out-json", str(json_path)]) == 0
+    assert str(csv_path) in capsys.readouterr().out
+    with open(csv_path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header[0] == "time_s [s]"
+    assert "theta1_rad [rad]" in header and "head_speed_mps [m/s]" in header and "torque_nm [N m]" in header
+    r = flexswing.simulate()
+    assert len(rows) - 1 == r.time_s.shape[0]
+    assert all(len(row) == len(header) for row in rows)
+    saved = json.loads(json_path.read_text())
+    assert saved["head_speed_mps"] == r.head_speed_mps
+
+
+def test_json_flag_prints_only_json_even_with_files(tmp_path, capsys):
+    assert main(["simulate", "--json", "--csv", str(tmp_path / "h.csv")]) == 0
+    json.loads(capsys.readouterr().out)
+    assert (tmp_path / "h.csv").exists()
+
+
+@pytest.mark.parametrize("argv, flag, allowed", [
+    (["--ei", "-5"], "--ei", "(0, 100000] N m^2"),
+    (["--ei", "abc"], "--ei", "(0, 100000] N m^2"),
+    (["--ei", "nan"], "--ei", "(0, 100000] N m^2"),
+    (["--shaft-mass", "0"], "--shaft-mass", "(0, 5] kg"),
+    (["--head-mass", "9"], "--head-mass", "[0, 5] kg"),
+    (["--ic", "0.01"], "--ic", "kg m^2"),
+    (["--tmax", "-1"], "--tmax", "[0, 5000] N m"),
+    (["--tu", "0.01"], "--tu", "at least --te"),
+    (["--te", "-0.1"], "--te", "[0, 5] s"),
+    (["--release", "soon"], "--release", "'zero', 'zero-head', 'never'"),
+    (["--release", "11"], "--release", "[0, 10] s"),
+    (["--modes", "7"], "--modes", "an integer in [0, 6]"),
+    (["--modes", "1.5"], "--modes", "an integer in [0, 6]"),
+    (["--dt", "0.005"], "--dt", "RK4 is unstable"),
+    (["--dt", "0"], "--dt", "[1e-07, 0.01] s"),
+    (["--end-time", "0"], "--end-time", "(0, 20] s"),
+    (["--initial-shaft", "bent"], "--initial-shaft", "'straight', 'static'"),
+    (["--method", "euler"], "--method", "'rk4', 'adaptive'"),
+    (["--rigid"], "--rigid", "--release SECONDS"),
+    (["--modes", "0"], "--modes 0", "--release never"),
+    (["--rigid", "--modes", "2"], "--rigid", "not allowed"),
+    (["--head-mass", "0.2", "--ic", "0.23"], "--ic", "not allowed"),
+    (["--csv", "/no/such/dir/h.csv"], "--csv", "does not exist"),
+])
+def test_bad_values_exit_2_naming_the_flag(capsys, argv, flag, allowed):
+    assert main(["simulate", *argv]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.startswith("flexswing simulate: error: ")
+    assert err.count("\n") == 1, err  # one line
+    assert flag in err and allowed in err
+    assert "Traceback" not in err
+
+
+def test_the_documented_error_message(capsys):
+    assert main(["simulate", "--ei", "-5"]) == 2
+    assert capsys.readouterr().err == (
+        "flexswing simulate: error: --ei = -5.0 is out of range: allowed (0, 100000] N m^2\n")
+
+
+def test_every_spec_field_the_flags_set_maps_to_a_flag():
+    parser = build_parser()
+    flags = set()
+    for action in parser._subparsers._group_actions[0].choices["simulate"]._actions:
+        flags.update(action.option_strings)
+    assert {flag for flag, _ in FLAG_FOR_FIELD.values()} <= flags
+
+
+def test_club_from_args_is_reusable():
+    parser = build_parser()
+    args = parser.parse_args(["simulate", "--ei", "100", "--head-mass", "0.25"])
+    assert club_from_args(args) == Club(shaft_ei_nm2=100.0, head_mass_kg=0.25)
+
+
+def test_version_and_help(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
+    assert main(["simulate", "--help"]) == 0
+    assert "--ei" in capsys.readouterr().out
+    assert main([]) == 2
+    assert "required" in capsys.readouterr().err
+
+
+def test_python_dash_m_in_a_subprocess():
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    ok = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--json"], capture_output=True,
+                        text=True, env=env, timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    data = json.loads(ok.stdout)
+    same_as_api(data, flexswing.simulate())
+    bad = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--ei", "-5"], capture_output=True,
+                         text=True, env=env, timeout=300)
+    assert bad.returncode == 2
+    assert bad.stdout == ""
+    assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed (0, 100000] N m^2\n"

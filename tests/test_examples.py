@@ -1,0 +1,130 @@
+"""Examples are tests: every script in examples/ and every command shown in the README runs.
+
+The README's console blocks (``$ command`` followed by its output) are run and their output
+compared line by line; its Python blocks are run and, where a bare block introduced by
+"prints" follows, their output compared; the benchmark command is run with few repetitions.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+README = (ROOT / "README.md").read_text()
+FENCE = re.compile(r"^```(\w*)\n(.*?)^```\n", re.S | re.M)
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env.pop("NUMBA_DISABLE_JIT", None)
+    return env
+
+
+def _blocks() -> list[tuple[str, str, str]]:
+    """(language, body, text between this block and the next) for each fenced block of the README."""
+    found = list(FENCE.finditer(README))
+    out = []
+    for i, m in enumerate(found):
+        after = README[m.end():found[i + 1].start()] if i + 1 < len(found) else README[m.end():]
+        out.append((m.group(1), m.group(2), after))
+    return out
+
+
+def _console_commands() -> list[tuple[str, str]]:
+    cmds = []
+    for lang, body, _ in _blocks():
+        if lang != "console":
+            continue
+        for chunk in re.split(r"^\$ ", body, flags=re.M)[1:]:
+            command, _, output = chunk.partition("\n")
+            cmds.append((command.strip(), output))
+    return cmds
+
+
+def _python_blocks() -> list[tuple[str, str | None]]:
+    blocks = _blocks()
+    out = []
+    for i, (lang, body, after) in enumerate(blocks):
+        if lang == "python":
+            expected = None
+            if i + 1 < len(blocks) and blocks[i + 1][0] == "" and after.strip() == "prints":
+                expected = blocks[i + 1][1]
+            out.append((body, expected))
+    return out
+
+
+def test_there_are_examples_and_readme_commands():
+    assert EXAMPLES, "examples/ holds no scripts"
+    assert _console_commands() and _python_blocks()
+
+
+@pytest.mark.parametrize("script", EXAMPLES, ids=[p.name for p in EXAMPLES])
+def test_example_runs(script, tmp_path):
+    proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True,
+                          env=_env(), timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip()
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("command, expected", _console_commands(), ids=[c for c, _ in _console_commands()])
+def test_readme_console_command(command, expected, tmp_path):
+    argv = shlex.split(command)
+    assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
+    proc = subprocess.run([sys.executable, "-m", "flexswing", *argv[1:]], cwd=tmp_path, capture_output=True,
+                          text=True, env=_env(), timeout=600)
+    shown_error = ": error:" in expected
+    assert proc.returncode == (2 if shown_error else 0), proc.stderr
+    got = (proc.stdout + proc.stderr).rstrip().splitlines()
+    assert [line.rstrip() for line in got] == [line.rstrip() for line in expected.rstrip().splitlines()]
+
+
+@pytest.mark.parametrize("index", range(len(_python_blocks())))
+def test_readme_python_block(index, tmp_path):
+    code, expected = _python_blocks()[index]
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                          env=_env(), timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    if expected is not None:
+        assert proc.stdout.rstrip().splitlines() == expected.rstrip().splitlines()
+
+
+def test_readme_setup_commands_are_what_ci_runs():
+    lang, body, _ = _blocks()[0]
+    assert lang == "bash"
+    install, test = body.strip().splitlines()
+    assert install == 'python -m pip install -e ".[test]" && flexswing simulate'
+    assert test == 'python -m pip install -e ".[test]" && python -m pytest -q'
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert '-m pip install -e ".[test]"' in ci
+    assert "\npython -m pytest -q\n" in ci
+
+
+def test_readme_benchmark_command(tmp_path):
+    commands = [line for lang, body, _ in _blocks() if lang == "bash" for line in body.splitlines()
+                if line.startswith("python benchmarks/")]
+    assert commands, "the README shows no benchmark command"
+    for command in commands:
+        argv = shlex.split(command)
+        argv = [sys.executable, str(ROOT / argv[1]), *argv[2:]]
+        argv = [str(tmp_path / "bench.json") if a == "bench.json" else a for a in argv]
+        proc = subprocess.run([*argv, "--repeats", "5", "--pure-repeats", "1"], cwd=tmp_path,
+                              capture_output=True, text=True, env=_env(), timeout=900)
+        assert proc.returncode == 0, proc.stderr
+        for word in ("compiled kernel loop", "pure / compiled", "targets:"):
+            assert word in proc.stdout
+        data = json.loads((tmp_path / "bench.json").read_text())
+        assert data["compiled_loop"]["median_us"] > 0
+        assert set(data["targets"].values()) <= {"PASS", "MISS"}
+        assert data["import_alone"]["signatures_compiled_by_import"] == 0
+        assert data["import_alone"]["cache_files_after_import"] == 0
