@@ -6,7 +6,9 @@ compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code
 Python (the benchmark's reference path). All kernels live in this one file so that
 numba's on-disk cache, which is keyed on the file, is never stale across a change. The
 small kernels are inlined at numba's IR level (``inline="always"``): a call with a dozen
-array arguments otherwise costs as much as the arithmetic it does.
+array arguments otherwise costs as much as the arithmetic it does. ``error_model="numpy"``
+lets a division by zero give inf/NaN (caught as divergence) instead of raising, which
+removes an exception branch from every division and made the loop three times faster.
 
 State vector ``y`` (length 2 m + 1, m = 2 + n_modes):
 ``[theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]`` where W is the work
@@ -39,7 +41,7 @@ OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL = 0, 1, 2
 DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def shoulder_torque(t, c):
     """The trapezoid torque Q1(t) [N m]."""
     tmax, tu, te = c[I_TMAX], c[I_TU], c[I_TE]
@@ -53,9 +55,9 @@ def shoulder_torque(t, c):
     return tmax * (tu - t) / r
 
 
-@njit(cache=True, inline="always")
-def generalized_forces(t, y, c, A, N, Kq, f):
-    """Fill f = p u - h - g with the wrist free; return (Lc, Ls, D1, D2) for the mass matrix.
+@njit(cache=True, inline="always", error_model="numpy")
+def generalized_forces(q1, y, c, A, N, Kq, f):
+    """Fill f = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2) for the mass matrix.
 
     Derived from the kinetic and potential energies of docs/model.md (checked by a
     symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero.
@@ -87,16 +89,16 @@ def generalized_forces(t, y, c, A, N, Kq, f):
         d2dot += 2.0 * y[m + 2 + i] * nq
         f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * cos2
     k = c2 * ls - d1 * lc
-    f[0] = shoulder_torque(t, c) - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - c[I_G1] * math.cos(th1)
+    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - c[I_G1] * math.cos(th1)
     f[1] = -(-k * w1 * w1 + d2dot * w2) - (c[I_G2] * cos2 - gs * d1 * math.sin(th2))
     return lc, ls, d1, d2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
     """Fill J (m x m) and f = p u - h - g (m) of  J v'' + h + g = p u  with the wrist free."""
     n = A.shape[0]
-    lc, ls, d1, d2 = generalized_forces(t, y, c, A, N, Kq, f)
+    lc, ls, d1, d2 = generalized_forces(shoulder_torque(t, c), y, c, A, N, Kq, f)
     J[0, 0] = c[I_C1]
     J[0, 1] = c[I_C2] * lc + d1 * ls
     J[1, 0] = J[0, 1]
@@ -110,7 +112,7 @@ def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
             J[2 + i, 2 + j] = Mq[i, j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
     """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
 
@@ -120,7 +122,8 @@ def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
     """
     n = A.shape[0]
     m = 2 + n
-    lc, ls, d1, d2 = generalized_forces(t, y, c, A, N, Kq, f)
+    q1 = shoulder_torque(t, c)
+    lc, ls, d1, d2 = generalized_forces(q1, y, c, A, N, Kq, f)
     for i in range(m):
         dy[i] = y[m + i]
     # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
@@ -151,10 +154,10 @@ def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
     dy[m + 1] = a2
     for i in range(n):
         dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
-    dy[2 * m] = shoulder_torque(t, c) * y[m]
+    dy[2 * m] = q1 * y[m]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energies(y, c, A, B, N, Mq, Kq):
     """(kinetic, gravitational potential, strain energy) [J] of the state y."""
     n = A.shape[0]
@@ -176,7 +179,7 @@ def energies(y, c, A, B, N, Mq, Kq):
     return kinetic, gravity, strain
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def head_kinematics(y, c, psi):
     """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
     n = psi.shape[0]
@@ -198,7 +201,7 @@ def head_kinematics(y, c, psi):
     return x, yy, vx, vy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def event_value(kind, y, c, psi, sig):
     """The scalar whose zero is the event: release signal, theta1 - theta2, or head X."""
     if kind == EVENT_RELEASE:
@@ -212,7 +215,7 @@ def event_value(kind, y, c, psi, sig):
     return x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def hermite(y0, f0, y1, f1, h, s, out):
     """Cubic Hermite interpolant of the step at fraction s in [0, 1] (4th-order accurate)."""
     s2 = s * s
@@ -225,7 +228,7 @@ def hermite(y0, f0, y1, f1, h, s, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def locate_event(kind, y0, f0, y1, f1, h, s_hi, c, psi, sig, out):
     """Fraction s in (0, s_hi] of the step where the event function crosses zero (Illinois method).
 
@@ -269,7 +272,7 @@ def locate_event(kind, y0, f0, y1, f1, h, s_hi, c, psi, sig, out):
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, out, k2, k3, k4, tmp, f):
     """One classical RK4 step from (t, y) with y' = f0 known; result in out."""
     dim = y.shape[0]
@@ -286,7 +289,7 @@ def rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, out, k2, k3,
         out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _record(k, t, y, locked, out_t, out_y, out_locked):
     out_t[k] = t
     out_locked[k] = locked
@@ -294,7 +297,7 @@ def _record(k, t, y, locked, out_t, out_y, out_locked):
         out_y[k, i] = y[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, Minv, MA, MB, psi, sig, release_mode, release_time,
               post_impact, out_t, out_y, out_locked, ev_t, ev_y, ev_found):
     """Integrate one swing with fixed-step RK4, stepping onto every time in ``breaks`` exactly.
@@ -419,7 +422,7 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, Minv, MA, MB, psi, sig,
     return k, outcome
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def history_energies(ys, c, A, B, N, Mq, Kq):
     """Kinetic, gravitational and strain energy for each row of a state history, shape (k, 3)."""
     out = np.empty((ys.shape[0], 3))
