@@ -1,6 +1,6 @@
 """The ``flexswing`` command line: parse flags, call the public API, print.
 
-A thin layer over :func:`flexswing.simulate` and the specs; nothing here that Python
+A thin layer over :func:`flexswing.simulate`, :func:`flexswing.plan` and the specs; nothing here that Python
 cannot do. Flags are in SI units (s, N m, kg, N m^2), as the specs are; the readable
 table converts times to ms and angles to degrees, at this edge only.
 
@@ -12,7 +12,8 @@ subcommands, and :data:`FLAG_FOR_FIELD` maps a :class:`~flexswing.SpecError` fie
 the flag that set it, so a bad value is reported as ``--ei = -5.0 is out of range: ...``.
 
 Exit status: 0 when the swing was simulated (whatever its status: the status is in the
-output), 2 for a bad flag or value, 1 when an output file cannot be written.
+output) or every speed planned, 2 for a bad flag or value, 1 when an output file cannot be
+written or a speed cannot be planned (out of reach: the message names the reachable range).
 """
 
 from __future__ import annotations
@@ -327,8 +328,118 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+FLAG_FOR_FIELD.update({
+    "head_speed_mps": ("--head-speed", "head_speed"),
+    "te_s": ("--te", "te"),
+    "PlanBounds.tmax_max_nm": ("--tmax-max", "tmax_max"),
+    "PlanBounds.tu_min_s": ("--tu-min", "tu_min"),
+    "PlanBounds.tu_max_s": ("--tu-max", "tu_max"),
+})
+
+
+def parse_speeds(text: str) -> list[float]:
+    """'35' -> [35.0]; 'START:STOP:STEP' -> START, START+STEP, ... up to STOP inclusive."""
+    parts = str(text).split(":")
+    if len(parts) == 1:
+        return [_number(parts[0])]
+    if len(parts) != 3:
+        raise CliError(f"--head-speed {text}: give one speed (35) or START:STOP:STEP (33:42:1), in m/s")
+    try:
+        start, stop, step = (float(x) for x in parts)
+    except ValueError:
+        raise CliError(f"--head-speed {text}: START, STOP and STEP must be numbers in m/s") from None
+    if not (step > 0.0 and stop >= start and (stop - start) / step <= 1000):
+        raise CliError(f"--head-speed {text}: need STEP > 0, STOP >= START and at most 1000 speeds")
+    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    return [round(start + k * step, 10) for k in range(count)]
+
+
+def add_plan_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "plan", help="plan the shoulder torque for a club and a commanded head speed",
+        description="Find the trapezoid shoulder torque (Tmax, Tu) that swings the club at the commanded head "
+                    "speed with the impact posture theta_im = 3 pi/2: by the paper's method (fitted lines and five "
+                    "trial swings, +/-3 %) or exactly (|e_hv| <= 0.05 %). The club's calibration (~1 s) is done "
+                    "once per run and reused for every speed of a series.", allow_abbrev=False)
+    p.add_argument("--head-speed", required=True, metavar="MPS",
+                   help="commanded head speed Hvs [m/s], or a series START:STOP:STEP (e.g. 33:42:1)")
+    add_club_arguments(p)
+    g = p.add_argument_group("planner")
+    g.add_argument("--method", choices=("paper", "exact"), default="exact",
+                   help="the paper's lines-and-five-trials method, or the exact solver (default)")
+    g.add_argument("--te", type=_number, metavar="S", help="torque plateau Te [s] (default 0.05)")
+    g.add_argument("--tmax-max", type=_number, metavar="NM", help="largest Tmax searched [N m] (default 500)")
+    g.add_argument("--tu-min", type=_number, metavar="S", help="shortest Tu searched [s] (default 0.04)")
+    g.add_argument("--tu-max", type=_number, metavar="S", help="longest Tu searched [s] (default 0.6)")
+    out = p.add_argument_group("output")
+    out.add_argument("--json", action="store_true",
+                     help="print one JSON object (a list of objects for a series) instead of the table")
+    out.add_argument("--no-progress", action="store_true", help="no progress bar, even on a terminal")
+    p.set_defaults(func=cmd_plan)
+    return p
+
+
+def _plan_row(plan) -> str:
+    return (f"{plan.commanded_speed_mps:8.2f} {plan.method:>6s} {plan.status:>16s} {plan.tmax_nm:9.2f} "
+            f"{plan.tu_s * 1e3:8.2f} {plan.te_s * 1e3:6.1f} {plan.head_speed_mps:8.3f} {plan.e_hv_percent:+8.3f} "
+            f"{plan.theta_im_rad:9.4f} {plan.simulations:6d}")
+
+
+PLAN_HEADER = (f"{'Hvs':>8s} {'method':>6s} {'status':>16s} {'Tmax':>9s} {'Tu':>8s} {'Te':>6s} {'Hv':>8s} "
+               f"{'e_hv':>8s} {'theta_im':>9s} {'swings':>6s}\n"
+               f"{'[m/s]':>8s} {'':>6s} {'':>16s} {'[N m]':>9s} {'[ms]':>8s} {'[ms]':>6s} {'[m/s]':>8s} "
+               f"{'[%]':>8s} {'[rad]':>9s} {'':>6s}")
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from .planner import PlanBounds, PlanningError, plan
+
+    speeds = parse_speeds(args.head_speed)
+    club = club_from_args(args)
+    bounds_kw = {name: getattr(args, dest) for name, dest in
+                 (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
+                 if getattr(args, dest) is not None}
+    bounds = PlanBounds(**bounds_kw)
+    te = args.te if args.te is not None else 0.050
+    progress = None
+    if len(speeds) > 1 and not args.no_progress and sys.stderr.isatty():
+        from tqdm import tqdm
+        progress = tqdm(total=len(speeds), unit="speed", desc="planning", file=sys.stderr)
+    plans, failures = [], []
+    for speed in speeds:
+        try:
+            plans.append(plan(club, speed, method=args.method, te_s=te, bounds=bounds))
+        except PlanningError as exc:
+            if len(speeds) == 1:
+                print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
+                return 1
+            failures.append((speed, str(exc)))
+            plans.append(None)
+        if progress is not None:
+            progress.update(1)
+    if progress is not None:
+        progress.close()
+    if args.json:
+        objs = []
+        for speed, pl in zip(speeds, plans):
+            objs.append(pl.summary() if pl is not None else
+                        {"status": "error", "commanded_speed_mps": speed, "method": args.method,
+                         "message": dict(failures)[speed]})
+        print(json.dumps(_finite_or_none(objs[0] if len(objs) == 1 else objs), indent=2))
+    else:
+        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+              f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2")
+        print(PLAN_HEADER)
+        for speed, pl in zip(speeds, plans):
+            print(_plan_row(pl) if pl is not None else f"{speed:8.2f} {args.method:>6s} {'error':>16s}  "
+                  + dict(failures)[speed])
+        if len(plans) == 1 and plans[0] is not None:
+            print(plans[0].message)
+    return 1 if failures else 0
+
+
 # Registration functions, in the order the subcommands are listed by --help.
-SUBCOMMANDS: list[Callable] = [add_simulate_parser]
+SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -342,11 +342,11 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
     best = min(valid, key=lambda t: abs(t[2] - POSTURE_ANGLE_RAD))
     err = best[2] - POSTURE_ANGLE_RAD
     if abs(err) <= PAPER_THETA_TOLERANCE_RAD:
-        status, msg = "ok", f"trial Tu {best[0] * 1e3:.1f} ms meets the posture condition (error {err:+.4f} rad)"
+        status, msg = "ok", f"trial Tu {best[0] * 1e3:.1f} ms meets the posture condition (error {err:+.2e} rad)"
     else:
         status = "posture_not_met"
         msg = (f"no trial within +/-{PAPER_THETA_TOLERANCE_RAD} rad of 3 pi/2: the best, Tu {best[0] * 1e3:.1f} ms, "
-               f"is off by {err:+.4f} rad")
+               f"is off by {err:+.2e} rad")
     return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
 
 

@@ -1,0 +1,74 @@
+"""`flexswing plan`: the planner through the command line."""
+
+import json
+import math
+
+import pytest
+
+import flexswing as fs
+from flexswing.cli import main, parse_speeds
+
+
+def run(capsys, *argv):
+    code = main(["plan", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_plan_json_has_the_documented_keys_and_matches_the_api(capsys):
+    code, out, err = run(capsys, "--head-speed", "38", "--ei", "100", "--json")
+    assert code == 0, err
+    obj = json.loads(out)
+    for key in ("status", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "e_hv_percent",
+                "method", "simulations"):
+        assert key in obj
+    direct = fs.plan(fs.Club(shaft_ei_nm2=100.0), 38.0)
+    assert obj["tmax_nm"] == direct.tmax_nm and obj["tu_s"] == direct.tu_s
+    assert abs(obj["e_hv_percent"]) <= 0.05
+    assert obj["method"] == "exact"
+
+
+def test_plan_series_prints_a_table_and_a_json_list(capsys):
+    code, out, _ = run(capsys, "--head-speed", "33:42:3", "--ei", "100", "--method", "paper")
+    assert code == 0
+    rows = [line for line in out.splitlines() if line.strip().startswith(("33.00", "36.00", "39.00", "42.00"))]
+    assert len(rows) == 4
+    code, out, _ = run(capsys, "--head-speed", "33:42:3", "--ei", "100", "--method", "paper", "--json")
+    objs = json.loads(out)
+    assert [o["commanded_speed_mps"] for o in objs] == [33.0, 36.0, 39.0, 42.0]
+    assert all(o["method"] == "paper" and o["simulations"] == 5 for o in objs)
+
+
+def test_plan_by_ic_solves_the_head_mass(capsys):
+    code, out, _ = run(capsys, "--head-speed", "35", "--ic", "0.227", "--ei", "70", "--json")
+    assert code == 0
+    assert json.loads(out)["club_moment_of_inertia_kgm2"] == pytest.approx(0.227, rel=1e-12)
+
+
+def test_out_of_reach_speed_names_the_range_and_exits_1(capsys):
+    code, out, err = run(capsys, "--head-speed", "80")
+    assert code == 1 and out == ""
+    assert "out of reach" in err and "reaches Hv" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--head-speed", "-3"], "--head-speed"),
+    (["--head-speed", "fast"], "--head-speed"),
+    (["--head-speed", "40:30:1"], "--head-speed"),
+    (["--head-speed", "35", "--ic", "0.001"], "--ic"),
+    (["--head-speed", "35", "--tmax-max", "-1"], "--tmax-max"),
+    (["--head-speed", "35", "--method", "newton"], "--method"),
+])
+def test_bad_plan_input_exits_2_naming_the_flag(capsys, argv, flag):
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert flag in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_parse_speeds():
+    assert parse_speeds("33:42:1") == [float(v) for v in range(33, 43)]
+    assert parse_speeds("35") == [35.0]
+    assert parse_speeds("33:34:0.5") == [33.0, 33.5, 34.0]
+    assert all(math.isfinite(v) for v in parse_speeds("1:2:0.1"))
