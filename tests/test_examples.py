@@ -83,8 +83,9 @@ def test_readme_console_command(command, expected, tmp_path):
     assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
     proc = subprocess.run([sys.executable, "-m", "flexswing", *argv[1:]], cwd=tmp_path, capture_output=True,
                           text=True, env=_env(), timeout=600)
-    shown_error = ": error:" in expected
-    assert proc.returncode == (2 if shown_error else 0), proc.stderr
+    # The exit status the shown output implies: 2 for a usage error, 1 for a plan out of reach.
+    expected_code = 2 if ": error:" in expected else 1 if ": cannot plan:" in expected else 0
+    assert proc.returncode == expected_code, proc.stderr
     got = (proc.stdout + proc.stderr).rstrip().splitlines()
     assert [line.rstrip() for line in got] == [line.rstrip() for line in expected.rstrip().splitlines()]
 
