@@ -291,3 +291,30 @@ def test_energy_matches_the_kinematics(system):
         # eps E / step ~ 1e-9 J; 1e-6 relative to the largest component covers both and
         # still catches a wrong gravity or stiffness term (>= 1e-4 of the row).
         np.testing.assert_allclose(-grad, f_rest, rtol=1e-6, atol=1e-6 * np.abs(f_rest).max())
+
+
+@pytest.mark.parametrize("n", range(1, 7))
+@pytest.mark.parametrize("locked", [False, True])
+def test_accelerations_solve_the_mass_matrix_for_every_mode_count(n, locked):
+    """The Schur-complement solve in the kernels equals a dense solve of J (checked above
+    against the symbolic derivation for 0 and 2 modes) for 1 to 6 modes, free and locked:
+    a wrong coupling entry at 3+ modes once went unseen by 2-mode tests."""
+    robot, club = ROBOTS_CLUBS["odd"]
+    arrays = dynamics.system_arrays(robot, club, uniform_shaft_modes(club, n), TORQUE)
+    m = 2 + n
+    P = np.eye(m) if not locked else np.vstack([np.r_[1.0, np.zeros(n)], np.eye(m - 1)])
+    rng = np.random.default_rng(7 + n)
+    for _ in range(5):
+        y = np.zeros(2 * m + 1)
+        y[0:2] = rng.uniform(-math.pi, math.pi, 2)
+        y[2:m] = rng.uniform(-0.05, 0.05, n)
+        y[m:m + 2] = rng.uniform(-30.0, 30.0, 2)
+        y[m + 2:2 * m] = rng.uniform(-5.0, 5.0, n)
+        if locked:
+            y[m + 1] = y[m]
+        t = rng.uniform(0.0, TORQUE.tu_s)
+        J, f = dynamics.mass_matrix_and_forces(arrays, t, y)
+        a = P @ np.linalg.solve(P.T @ J @ P, P.T @ f)
+        dy = dynamics.derivatives(arrays, t, y, locked=locked)
+        # cond(J) grows with the mode count (to ~1e6 at 6 modes): 1e-7 of the largest term.
+        np.testing.assert_allclose(dy[m:2 * m], a, rtol=1e-7, atol=1e-7 * np.abs(a).max())
