@@ -131,3 +131,5 @@ def test_plan_summary_has_the_documented_keys(exact_plans):
     for key in ("status", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "e_hv_percent",
                 "method", "simulations"):
         assert key in s
+    fit = s["calibration"]["tmax_line"]
+    assert 0.9 <= fit["r_squared"] <= 1.0 and len(fit["residuals"]) == fit["n_points"]

@@ -435,6 +435,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   + dict(failures)[speed])
         if len(plans) == 1 and plans[0] is not None:
             print(plans[0].message)
+        done = [pl for pl in plans if pl is not None]
+        if args.method == "paper" and done:
+            cal = done[0].calibration
+            print(f"paper's lines over {cal.fit_speed_range_mps[0]:g}-{cal.fit_speed_range_mps[1]:g} m/s: "
+                  f"Tmax = {cal.tmax_line.slope:.3f} Hv {cal.tmax_line.intercept:+.2f} N m (R^2 {cal.tmax_line.r_squared:.4f}), "
+                  f"Tu = {cal.tu_line.slope * 1e3:.3f} Hv {cal.tu_line.intercept * 1e3:+.1f} ms "
+                  f"(R^2 {cal.tu_line.r_squared:.4f}), {cal.tmax_line.n_points} points")
     return 1 if failures else 0
 
 

@@ -125,6 +125,22 @@ class Calibration:
         speeds = [p.head_speed_mps for p in self.curve]
         return (min(speeds), max(speeds))
 
+    def summary(self) -> dict:
+        """The fitted lines with their quality, the reachable speeds and the cost, JSON-ready."""
+        def line(fit: FittedLine | None, unit: str) -> dict | None:
+            if fit is None:
+                return None
+            return {"slope": fit.slope, "intercept": fit.intercept, "r_squared": fit.r_squared,
+                    "residuals": list(fit.residuals), "n_points": fit.n_points, "unit": unit}
+        return {
+            "tmax_line": line(self.tmax_line, "Tmax [N m] = slope * Hv [m/s] + intercept"),
+            "tu_line": line(self.tu_line, "Tu [s] = slope * Hv [m/s] + intercept"),
+            "fit_speed_range_mps": list(self.fit_speed_range_mps),
+            "reachable_speed_mps": list(self.reachable_speed_mps) if self.curve else None,
+            "posture_points": len(self.curve),
+            "simulations": self.simulations,
+        }
+
 
 @dataclass(frozen=True)
 class SwingPlan:
@@ -140,6 +156,7 @@ class SwingPlan:
     simulations: int            # swings simulated for this plan (calibration not included)
     calibration_simulations: int
     swing: SwingResult = field(repr=False)
+    calibration: Calibration = field(repr=False)
     trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
 
     @property
@@ -176,6 +193,7 @@ class SwingPlan:
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
             "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
             "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
+            "calibration": self.calibration.summary(),
         }
 
 
@@ -449,7 +467,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
-                     trials=trials)
+                     calibration=cal, trials=trials)
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
