@@ -165,8 +165,9 @@ def test_the_documented_error_message(capsys):
 def test_every_spec_field_the_flags_set_maps_to_a_flag():
     parser = build_parser()
     flags = set()
-    for action in parser._subparsers._group_actions[0].choices["simulate"]._actions:
-        flags.update(action.option_strings)
+    for sub in parser._subparsers._group_actions[0].choices.values():
+        for action in sub._actions:
+            flags.update(action.option_strings)
     assert {flag for flag, _ in FLAG_FOR_FIELD.values()} <= flags
 
 
