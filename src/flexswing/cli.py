@@ -445,8 +445,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
+    from .study.cli_reproduce import add_reproduce_parser as add
+    return add(subparsers)
+
+
 # Registration functions, in the order the subcommands are listed by --help.
-SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser]
+SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_reproduce_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,368 @@
+"""Run the reproduction: pieces in parallel, a cache keyed by the inputs, atomic files.
+
+Layout of the output folder::
+
+    report.md, report.html, summary.json
+    figures/figNN.png, figures/figNN.svg
+    data/figNN.csv (and figNN_*.csv)
+    cache/<piece>.json          one computed piece: its key, parameters, tables and facts
+    cache/<figure>.figure.json  the key its CSVs and images were made from
+
+A piece's key is the SHA-256 of its name, function and parameters, the grid,
+``flexswing.__version__`` and :data:`~flexswing.study.analyses.ANALYSES_VERSION`; a figure's
+key adds the keys of its pieces and :data:`flexswing.plot.PLOT_VERSION`. A piece or figure
+whose stored key matches (and whose files all exist) is not redone. Every file is written to
+a temporary ``.<name>.*.partial`` in its own folder and moved into place with
+:func:`os.replace`, and a figure's record is written only after its files, so an interrupted
+run leaves no half-written file and a rerun redoes only what was unfinished (stale
+``.partial`` files are removed at the start).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import os
+import signal
+import sys
+import tempfile
+import time
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
+
+from .. import __version__
+from . import analyses as A
+
+DEFAULT_OUT = Path("flexswing-output") / "reproduction"
+SUBDIRS = ("cache", "figures", "data")
+
+
+class ReproduceError(ValueError):
+    """Bad input to the reproduction (an output path that is a file, a worker count below 1)."""
+
+
+@dataclass
+class RunResult:
+    """What one run did and found."""
+
+    out_dir: Path
+    quick: bool
+    workers: int
+    cpu_count: int
+    wall_s: float
+    pieces_computed: list[str] = field(default_factory=list)
+    pieces_reused: list[str] = field(default_factory=list)
+    figures_drawn: list[str] = field(default_factory=list)
+    figures_reused: list[str] = field(default_factory=list)
+    claims: list[A.Claim] = field(default_factory=list)
+    summary: dict = field(default_factory=dict)
+    files: dict[str, list[str]] = field(default_factory=dict)  # figure -> files relative to out_dir
+
+
+# --- files ---------------------------------------------------------------------------------
+def atomic_write(path: Path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and os.replace."""
+    path = Path(path)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(raw)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_if_changed(path: Path, data: bytes | str) -> bool:
+    """Atomic write unless the file already holds exactly ``data`` (keeps its mtime)."""
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    try:
+        if path.read_bytes() == raw:
+            return False
+    except OSError:
+        pass
+    atomic_write(path, raw)
+    return True
+
+
+def remove_partials(out_dir: Path) -> list[Path]:
+    """Delete the ``*.partial`` files an interrupted run may have left in the output folders."""
+    removed = []
+    for folder in (out_dir, *(out_dir / d for d in SUBDIRS)):
+        if folder.is_dir():
+            for p in folder.glob("*.partial"):
+                if p.is_file():
+                    p.unlink()
+                    removed.append(p)
+            for p in folder.glob(".*.partial"):
+                if p.is_file():
+                    p.unlink()
+                    removed.append(p)
+    return removed
+
+
+def _json_default(obj: Any) -> Any:
+    if hasattr(obj, "item"):      # numpy scalars
+        return obj.item()
+    if hasattr(obj, "tolist"):    # numpy arrays
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")
+
+
+def to_json(obj: Any, *, strict: bool = False) -> str:
+    """JSON text; ``strict`` turns NaN and infinities into null (for files others read)."""
+    if strict:
+        obj = _finite(json.loads(json.dumps(obj, default=_json_default)))
+        return json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n"
+    return json.dumps(obj, default=_json_default, separators=(",", ":"))
+
+
+def _finite(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return obj if obj == obj and obj not in (float("inf"), float("-inf")) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def key_of(obj: Any) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=_json_default).encode()).hexdigest()
+
+
+def csv_text(table: Mapping[str, list]) -> str:
+    """A table as CSV: the header holds the column names with units; floats at full precision."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    cols = list(table)
+    w.writerow(cols)
+    w.writerows(zip(*(table[c] for c in cols)))
+    return buf.getvalue()
+
+
+# --- pieces --------------------------------------------------------------------------------
+def piece_key(spec: A.PieceSpec, grid: A.Grid) -> str:
+    return key_of({"piece": spec.name, "function": spec.function, "params": spec.params, "grid": grid.as_dict(),
+                   "flexswing": __version__, "analyses": A.ANALYSES_VERSION})
+
+
+def _piece_record(spec: A.PieceSpec, key: str, piece: A.Piece, grid: A.Grid) -> dict:
+    return {"key": key, "piece": spec.name, "function": spec.function, "params": spec.params,
+            "flexswing": __version__, "analyses": A.ANALYSES_VERSION, "grid": grid.as_dict(),
+            "tables": piece.tables, "meta": piece.meta}
+
+
+def _load_piece(path: Path, key: str) -> A.Piece | None:
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(rec, dict) or rec.get("key") != key:
+        return None
+    return A.Piece(rec["piece"], rec["tables"], rec["meta"])
+
+
+def _compute_record(spec: A.PieceSpec, grid: A.Grid, key: str) -> str:
+    """Worker task: compute one piece and return its cache record as JSON text."""
+    piece = A.compute_piece(spec, grid)
+    return to_json(_piece_record(spec, key, piece, grid))
+
+
+def _render(data: A.FigureData) -> dict[str, bytes]:
+    """Worker task: draw one figure."""
+    from .. import plot
+    return plot.render(data)
+
+
+def _worker_init() -> None:
+    # Ctrl-C goes to the whole process group: let the parent handle it and stop the pool.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class _Executor:
+    """A process pool, or in-process execution for one worker."""
+
+    def __init__(self, workers: int):
+        self.pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) if workers > 1 else None
+
+    def run(self, tasks: list[tuple[Callable, tuple, Any]], on_done: Callable[[Any, Any], None]) -> None:
+        """Run ``fn(*args)`` for each (fn, args, tag); call on_done(tag, result) as each finishes."""
+        if self.pool is None:
+            for fn, args, tag in tasks:
+                on_done(tag, fn(*args))
+            return
+        futures: dict[Future, Any] = {self.pool.submit(fn, *args): tag for fn, args, tag in tasks}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                on_done(futures[f], f.result())
+
+    def close(self, cancel: bool = False) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    class _Bar(tqdm):
+        monitor_interval = 0  # no monitor thread: the pool forks while the bar is alive
+
+    return _Bar(total=total, desc="reproduce", unit="task", disable=not enabled or total == 0, leave=False,
+                file=sys.stderr)
+
+
+# --- the run -------------------------------------------------------------------------------
+def check_inputs(out_dir: str | os.PathLike, workers: int | None) -> tuple[Path, int]:
+    """Validate the output folder and the worker count; raise ReproduceError with one line."""
+    out = Path(out_dir).expanduser()
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ReproduceError(f"--workers {workers!r}: must be a whole number >= 1")
+    if out.exists() and not out.is_dir():
+        raise ReproduceError(f"--out {out}: exists and is not a directory")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise ReproduceError(f"--out {out}: {parent} is not a directory")
+    return out, workers
+
+
+def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = False, workers: int | None = None,
+                     progress: bool | None = None, log: Callable[[str], None] | None = None) -> RunResult:
+    """Regenerate every analysis, figure, CSV, the report and summary.json into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : output folder (created).
+    quick : coarse grids (CI); see :meth:`flexswing.study.analyses.Grid.quick_grid`.
+    workers : processes for the sweeps (default: os.cpu_count()); 1 runs in-process.
+    progress : show a tqdm bar (default: when stderr is a terminal).
+    log : called with one line per notable step (default: silent).
+    """
+    t0 = time.perf_counter()
+    out, workers = check_inputs(out_dir, workers)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    say = log or (lambda s: None)
+    grid = A.Grid.quick_grid() if quick else A.Grid.full()
+    out.mkdir(parents=True, exist_ok=True)
+    for d in SUBDIRS:
+        (out / d).mkdir(exist_ok=True)
+    stale = remove_partials(out)
+    if stale:
+        say(f"removed {len(stale)} stale partial file(s) from an interrupted run")
+    result = RunResult(out, quick, workers, os.cpu_count() or 1, 0.0)
+
+    from .. import plot  # the plot module itself imports no matplotlib
+    specs = A.piece_specs(grid)
+    keys = {s.name: piece_key(s, grid) for s in specs}
+    pieces: dict[str, A.Piece] = {}
+    todo = []
+    for s in specs:
+        cached = _load_piece(out / "cache" / f"{s.name}.json", keys[s.name])
+        if cached is not None:
+            pieces[s.name] = cached
+            result.pieces_reused.append(s.name)
+        else:
+            todo.append(s)
+    todo.sort(key=lambda s: -s.cost)
+
+    fig_keys = {f.name: key_of({"figure": f.name, "pieces": [keys[p] for p in f.pieces(grid)],
+                                "plot": plot.PLOT_VERSION, "analyses": A.ANALYSES_VERSION, "flexswing": __version__})
+                for f in A.FIGURES}
+
+    def figure_files(name: str, data: A.FigureData) -> list[str]:
+        return [f"figures/{name}.png", f"figures/{name}.svg"] + [f"data/{stem}.csv" for stem in data.tables]
+
+    def figure_current(name: str, files: list[str]) -> bool:
+        try:
+            rec = json.loads((out / "cache" / f"{name}.figure.json").read_text())
+        except (OSError, ValueError):
+            return False
+        return rec.get("key") == fig_keys[name] and all((out / f).is_file() for f in files)
+
+    n_workers = max(1, min(workers, len(todo) or 1))
+    executor = _Executor(n_workers)
+    bar = _progress(len(todo) + len(A.FIGURES), progress)
+    try:
+        def piece_done(spec: A.PieceSpec, text: str) -> None:
+            atomic_write(out / "cache" / f"{spec.name}.json", text)
+            rec = json.loads(text)
+            pieces[spec.name] = A.Piece(rec["piece"], rec["tables"], rec["meta"])
+            result.pieces_computed.append(spec.name)
+            bar.update(1)
+
+        if todo:
+            say(f"computing {len(todo)} piece(s) on {n_workers} worker(s); {len(result.pieces_reused)} from the cache")
+        executor.run([(_compute_record, (s, grid, keys[s.name]), s) for s in todo], piece_done)
+
+        figs: dict[str, A.FigureData] = {}
+        to_draw = []
+        for f in A.FIGURES:
+            data = f.assemble({p: pieces[p] for p in f.pieces(grid)}, grid)
+            figs[f.name] = data
+            files = figure_files(f.name, data)
+            result.files[f.name] = files
+            if figure_current(f.name, files):
+                result.figures_reused.append(f.name)
+                bar.update(1)
+            else:
+                to_draw.append(data)
+
+        def figure_done(data: A.FigureData, images: dict[str, bytes]) -> None:
+            for stem, table in data.tables.items():
+                atomic_write(out / "data" / f"{stem}.csv", csv_text(table))
+            for fmt, raw in images.items():
+                atomic_write(out / "figures" / f"{data.name}.{fmt}", raw)
+            atomic_write(out / "cache" / f"{data.name}.figure.json",
+                         to_json({"key": fig_keys[data.name], "files": result.files[data.name]}))
+            result.figures_drawn.append(data.name)
+            bar.update(1)
+
+        if to_draw and executor.pool is None and workers > 1 and len(to_draw) > 1:
+            executor = _Executor(min(workers, len(to_draw)))
+        executor.run([(_render, (d,), d) for d in to_draw], figure_done)
+    except BaseException:
+        bar.close()
+        executor.close(cancel=True)
+        raise
+    bar.close()
+    executor.close()
+
+    claims = A.evaluate_claims(figs, grid)
+    result.claims = claims
+    result.wall_s = time.perf_counter() - t0
+    from . import report
+    run_info = {"flexswing": __version__, "quick": quick, "workers": workers, "cpu_count": result.cpu_count,
+                "wall_s": result.wall_s, "pieces_computed": len(result.pieces_computed),
+                "pieces_reused": len(result.pieces_reused), "figures_drawn": len(result.figures_drawn),
+                "figures_reused": len(result.figures_reused), "grid": grid.as_dict()}
+    summary = {"run": run_info, "headline": A.headline(figs, claims), "criteria": dict(A.CRITERIA),
+               "claims": [asdict(c) for c in claims]}
+    result.summary = summary
+    md, html = report.build_report(out, figs, claims, grid, run_info, result.files)
+    write_if_changed(out / "report.md", md)
+    write_if_changed(out / "report.html", html)
+    write_if_changed(out / "summary.json", to_json(summary, strict=True))
+    say(f"reproduction written to {out} in {result.wall_s:.1f} s "
+        f"({len(result.pieces_computed)} piece(s) computed, {len(result.pieces_reused)} reused; "
+        f"{len(result.figures_drawn)} figure(s) drawn, {len(result.figures_reused)} reused)")
+    return result
+
+
+__all__ = ["run_reproduction", "RunResult", "ReproduceError", "check_inputs", "atomic_write", "remove_partials",
+           "DEFAULT_OUT"]

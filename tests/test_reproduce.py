@@ -1,0 +1,343 @@
+"""`flexswing reproduce`: figures, CSV data, report, cache, atomic files, bad input.
+
+The quick reproduction runs once per module (into a temporary folder); the tests read
+what it wrote, check a few points against direct simulate() calls, and rerun it on copies
+to check the cache, stale partial files and an interrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import json
+import math
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import flexswing as fs
+from flexswing.study import analyses as A
+from flexswing.study import cli_reproduce, runner
+
+UNIT_HEADER = re.compile(r"^\S.* \[[^\]]+\]$")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    t0 = time.perf_counter()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    return out, res, time.perf_counter() - t0
+
+
+def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], rows[1:]
+
+
+def _column(path: Path, name: str) -> list[str]:
+    header, rows = _read_csv(path)
+    j = header.index(name)
+    return [r[j] for r in rows]
+
+
+def _rows_as_dicts(path: Path) -> list[dict[str, str]]:
+    header, rows = _read_csv(path)
+    return [dict(zip(header, r)) for r in rows]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="flexswing")
+    sub = p.add_subparsers(dest="command", required=True)
+    cli_reproduce.add_reproduce_parser(sub)
+    return p
+
+
+def _copy(out: Path, tmp_path: Path) -> Path:
+    dst = tmp_path / "copy"
+    shutil.copytree(out, dst)
+    return dst
+
+
+# --- what the run writes --------------------------------------------------------------------
+def test_quick_run_is_fast_and_complete(quick):
+    out, res, wall = quick
+    assert wall < 60.0
+    assert sorted(res.pieces_computed) == sorted(s.name for s in A.piece_specs(A.Grid.quick_grid()))
+    assert sorted(res.figures_drawn) == sorted(A.FIGURE_NAMES)
+    for name in ("report.md", "report.html", "summary.json"):
+        assert (out / name).stat().st_size > 0
+
+
+@pytest.mark.parametrize("name", A.FIGURE_NAMES)
+def test_figure_png_and_svg(quick, name):
+    import matplotlib.image
+
+    out, res, _ = quick
+    png, svg = out / "figures" / f"{name}.png", out / "figures" / f"{name}.svg"
+    assert png.stat().st_size > 1000 and svg.stat().st_size > 1000
+    img = matplotlib.image.imread(png)
+    assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
+    assert "<svg" in svg.read_text()[:2000]
+
+
+@pytest.mark.parametrize("name", A.FIGURE_NAMES)
+def test_figure_csvs_have_units_and_rows(quick, name):
+    out, res, _ = quick
+    csvs = [f for f in res.files[name] if f.endswith(".csv")]
+    assert f"data/{name}.csv" in csvs
+    for rel in csvs:
+        header, rows = _read_csv(out / rel)
+        assert header and all(UNIT_HEADER.match(h) for h in header), header
+        assert rows and all(len(r) == len(header) for r in rows)
+
+
+def test_report_claims_table_covers_every_claim(quick):
+    out, _, _ = quick
+    md = (out / "report.md").read_text()
+    section = md.split("## Claims", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| id ")]
+    cells = [re.split(r"(?<!\\)\|", r) for r in rows]  # cells split on unescaped pipes
+    ids = [c[1].strip() for c in cells]
+    assert sorted(ids) == sorted(A.CLAIM_IDS) and len(ids) == len(set(ids))
+    assert all(len(c) == 9 for c in cells)  # 7 columns
+    verdicts = [c[4].strip() for c in cells]
+    assert set(verdicts) <= {A.HOLDS, A.PARTLY, A.NOT}
+
+
+def test_report_html_is_self_contained(quick):
+    out, _, _ = quick
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == len(A.FIGURE_NAMES)
+    assert 'src="figures/' not in html
+    for cid in A.CLAIM_IDS:
+        assert cid in html
+
+
+def test_summary_json_is_strict_and_has_claims(quick):
+    out, res, _ = quick
+
+    def no_nan(name):
+        raise ValueError(f"{name} in summary.json")
+    data = json.loads((out / "summary.json").read_text(), parse_constant=no_nan)
+    assert set(data["headline"]["claims"]) == set(A.CLAIM_IDS)
+    assert data["run"]["quick"] is True and data["run"]["workers"] == 2
+    assert data["headline"]["base_case"]["release_time_s"] > 0
+
+
+def test_claims_have_reasons_and_criteria(quick):
+    _, res, _ = quick
+    assert [c.id for c in res.claims] == list(A.CLAIM_IDS)
+    for c in res.claims:
+        assert c.verdict in (A.HOLDS, A.PARTLY, A.NOT)
+        assert c.criterion and c.model and c.paper
+        if c.verdict != A.HOLDS:
+            assert c.reason
+
+
+# --- the data are the model's ------------------------------------------------------------------
+def test_fig09_points_equal_direct_simulations(quick):
+    out, _, _ = quick
+    rows = _rows_as_dicts(out / "data" / "fig09.csv")
+    picked = [r for r in rows if float(r["ei [N m^2]"]) == 90.0][::17][:3]
+    assert picked
+    for r in picked:
+        club = fs.Club(shaft_ei_nm2=float(r["ei [N m^2]"]))
+        assert float(r["head_mass [kg]"]) == club.head_mass_kg
+        tu = float(r["tu [s]"])
+        res = fs.simulate(club, fs.TrapezoidTorque(100.0, tu, 0.05))
+        theta = float(r["theta_im [rad]"])
+        if math.isnan(theta):
+            assert math.isnan(res.theta_im_rad)
+        else:
+            assert abs(theta - res.theta_im_rad) <= 1e-9
+        assert abs(float(r["head_speed [m/s]"]) - res.head_speed_mps) <= 1e-9
+
+
+def test_fig07_points_meet_the_posture_condition(quick):
+    out, _, _ = quick
+    rows = _rows_as_dicts(out / "data" / "fig07.csv")
+    for r in [r for r in rows if r["in_fit [-]"] == "True"][::4][:3]:
+        club = fs.Club(shaft_ei_nm2=float(r["ei [N m^2]"]))
+        res = fs.simulate(club, fs.TrapezoidTorque(float(r["tmax [N m]"]), float(r["tu [s]"]), 0.05))
+        assert abs(res.head_speed_mps - float(r["head_speed [m/s]"])) <= 1e-9
+        assert abs(res.theta_im_rad - 1.5 * math.pi) <= 1e-6
+
+
+def test_fig04_base_case_is_simulate_defaults(quick):
+    out, _, _ = quick
+    rows = _rows_as_dicts(out / "data" / "fig04_summary.csv")
+    base = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "zero_crossing")
+    res = fs.simulate()
+    assert float(base["release_time [s]"]) == res.release_time_s
+    assert float(base["head_speed [m/s]"]) == res.head_speed_mps
+    early = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "early")
+    res_e = fs.simulate(release=fs.ReleaseAtTime(res.release_time_s - 0.02))
+    assert abs(float(early["head_speed [m/s]"]) - res_e.head_speed_mps) <= 1e-12
+
+
+def test_fig11_e_hv_is_consistent(quick):
+    out, _, _ = quick
+    for r in _rows_as_dicts(out / "data" / "fig11.csv"):
+        if r["status [-]"] == "planning_error":
+            continue
+        v, hv, e = float(r["commanded_speed [m/s]"]), float(r["head_speed [m/s]"]), float(r["e_hv [%]"])
+        assert abs(100 * (hv - v) / v - e) <= 1e-9
+        if r["method [-]"] == "exact":
+            assert abs(e) <= 0.05
+
+
+def test_fig12_impact_frame_is_on_the_y0_axis(quick):
+    out, _, _ = quick
+    rows = _rows_as_dicts(out / "data" / "fig12.csv")
+    head = [r for r in rows if r["kind [-]"] == "impact" and r["point [-]"] == "head_centre"]
+    assert len(head) == 1
+    assert abs(float(head[0]["x [m]"])) <= 1e-9  # impact: the head centre passes the Y0 axis
+    shaft = [r for r in rows if r["kind [-]"] == "impact" and r["point [-]"] == "shaft"]
+    assert len(shaft) == A.Grid.quick_grid().shaft_points
+
+
+def test_verdicts_follow_the_data(quick):
+    out, _, _ = quick
+    grid = A.Grid.quick_grid()
+    pieces = {}
+    for s in A.piece_specs(grid):
+        rec = json.loads((out / "cache" / f"{s.name}.json").read_text())
+        pieces[s.name] = A.Piece(rec["piece"], rec["tables"], rec["meta"])
+    figs = {f.name: f.assemble({p: pieces[p] for p in f.pieces(grid)}, grid) for f in A.FIGURES}
+    before = {c.id: c.verdict for c in A.evaluate_claims(figs, grid)}
+    changed = copy.deepcopy(figs)
+    changed["fig04"].meta["cases"]["base"]["swings"]["zero_crossing"]["release_time_s"] = 0.140
+    changed["fig04"].meta["cases"]["base"]["swings"]["zero_crossing"]["theta_im_rad"] = 1.5 * math.pi + 0.01
+    for d in changed["fig07"].meta["per_ei"].values():
+        d["hv_vs_tmax_fit"]["r_squared"] = 0.5
+    after = {c.id: c.verdict for c in A.evaluate_claims(changed, grid)}
+    assert after["base_release_time"] == A.HOLDS and after["base_posture"] == A.HOLDS
+    assert after["hv_linear_tmax"] == A.NOT
+    assert before["base_posture"] == A.NOT  # theta_im = 2.93 rad in the model's base case
+
+
+# --- cache, partial files, interruption -------------------------------------------------------
+def _mtimes(out: Path) -> dict[str, int]:
+    return {str(p.relative_to(out)): p.stat().st_mtime_ns
+            for d in ("data", "cache", "figures") for p in sorted((out / d).iterdir())}
+
+
+def test_second_run_reuses_the_cache(quick, tmp_path):
+    out, _, first_wall = quick
+    out = _copy(out, tmp_path)
+    before = _mtimes(out)
+    t0 = time.perf_counter()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    wall = time.perf_counter() - t0
+    assert res.pieces_computed == [] and res.figures_drawn == []
+    assert wall < max(0.3 * first_wall, 1.0) or wall < 2.0
+    assert _mtimes(out) == before
+
+
+def test_stale_partial_files_do_not_break_a_rerun(quick, tmp_path):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    csv_before = (out / "data" / "fig09.csv").read_bytes()
+    stale = [out / "data" / ".fig09.csv.k3j2.partial", out / "cache" / ".tu_sweep_ei90.json.x1.partial",
+             out / "figures" / ".fig09.png.q7.partial", out / "report.md.partial"]
+    for p in stale:
+        p.write_text("half-written garbage")
+    (out / "cache" / "tu_sweep_ei90.json").unlink()       # the piece an interrupted run did not finish
+    (out / "figures" / "fig09.png").unlink()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    assert res.pieces_computed == ["tu_sweep_ei90"]
+    assert "fig09" in res.figures_drawn and "fig07" in res.figures_reused
+    assert not any(p.exists() for p in stale)
+    assert not list(out.rglob("*.partial"))
+    assert (out / "data" / "fig09.csv").read_bytes() == csv_before
+
+
+def test_interrupted_run_resumes_without_redoing_work(quick, tmp_path, monkeypatch):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    for name in ("tu_sweep_ei70", "tu_sweep_ei110", "tu_sweep_ic0p227"):
+        (out / "cache" / f"{name}.json").unlink()
+    real = runner._compute_record
+    calls = []
+
+    def interrupt_second(spec, grid, key):
+        calls.append(spec.name)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(spec, grid, key)
+    monkeypatch.setattr(runner, "_compute_record", interrupt_second)
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert (out / "cache" / f"{calls[0]}.json").is_file()  # the finished piece was kept
+    assert not list(out.rglob("*.partial"))
+    monkeypatch.setattr(runner, "_compute_record", real)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert sorted(res.pieces_computed) == sorted({"tu_sweep_ei70", "tu_sweep_ei110", "tu_sweep_ic0p227"} - {calls[0]})
+
+
+def test_atomic_write_replaces_whole_files(tmp_path):
+    target = tmp_path / "a.csv"
+    runner.atomic_write(target, "x [m]\n1\n")
+    runner.atomic_write(target, "x [m]\n2\n")
+    assert target.read_text() == "x [m]\n2\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+
+
+# --- command line ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("flags, needle", [
+    (["--workers", "0"], "--workers"), (["--workers", "-3"], "--workers"), (["--workers", "two"], "--workers")])
+def test_bad_workers_exit_2_with_one_line(flags, needle, tmp_path, capsys):
+    args = _parser().parse_args(["reproduce", "--out", str(tmp_path / "o"), *flags])
+    assert args.func(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_out_that_is_a_file_exits_2(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    for out in (f, f / "sub"):
+        args = _parser().parse_args(["reproduce", "--out", str(out), "--quick"])
+        assert args.func(args) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--out" in err
+
+
+def test_cli_reproduce_runs_and_prints_verdicts(quick, tmp_path, capsys):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    args = _parser().parse_args(["reproduce", "--out", str(out), "--quick", "--workers", "1"])
+    assert args.func(args) == 0
+    printed = capsys.readouterr().out
+    for cid in A.CLAIM_IDS:
+        assert cid in printed
+
+
+def test_default_out_and_workers():
+    args = _parser().parse_args(["reproduce"])
+    assert args.out == "flexswing-output/reproduction" and args.workers is None and not args.quick
+    assert args.func is cli_reproduce.run_reproduce
+
+
+def test_stick_picture_of_any_swing():
+    from flexswing import plot
+
+    fig = plot.stick_picture(fs.simulate())
+    ax = fig.axes[0]
+    assert ax.get_aspect() == 1.0 and len(ax.patches) > 10  # equal axes; one head circle per frame
+    assert plot.figure_bytes(fig)["png"][:4] == b"\x89PNG"
+
+
+def test_importing_plot_and_study_loads_no_matplotlib():
+    code = ("import sys, flexswing.plot, flexswing.study.analyses, flexswing.study.runner, "
+            "flexswing.study.cli_reproduce; assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)
