@@ -19,7 +19,7 @@ import pytest
 import sympy as sp
 
 import flexswing as fs
-from flexswing import dynamics, kernels
+from flexswing import dynamics
 from flexswing.modes import uniform_shaft_modes
 
 # The default robot and club, and an "odd" set where every parameter differs from the

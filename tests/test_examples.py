@@ -104,7 +104,7 @@ def test_readme_setup_commands_are_what_ci_runs():
     lang, body, _ = _blocks()[0]
     assert lang == "bash"
     install, test = body.strip().splitlines()
-    assert install == 'python -m pip install -e ".[test]" && flexswing simulate'
+    assert install == 'python -m pip install -e ".[test]" && flexswing reproduce'
     assert test == 'python -m pip install -e ".[test]" && python -m pytest -q'
     ci = (ROOT / ".ci" / "run").read_text()
     assert '-m pip install -e ".[test]"' in ci

@@ -341,3 +341,24 @@ def test_importing_plot_and_study_loads_no_matplotlib():
     code = ("import sys, flexswing.plot, flexswing.study.analyses, flexswing.study.runner, "
             "flexswing.study.cli_reproduce; assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_flexswing_command_line_runs_the_reproduction(quick, capsys):
+    """Through the public CLI: a rerun into the same folder reuses every piece."""
+    from flexswing.cli import main
+
+    out, _, _ = quick
+    assert main(["reproduce", "--quick", "--out", str(out), "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "(0 piece(s) computed, 16 reused; 0 figure(s) drawn, 9 reused)" in err
+    assert main(["reproduce", "--workers", "0", "--out", str(out)]) == 2
+    assert "--workers" in capsys.readouterr().err
+
+
+def test_cache_keys_cover_the_package_source(monkeypatch):
+    """A change to any source file of the package changes every key: no stale reuse."""
+    grid = A.Grid.quick_grid()
+    spec = A.piece_specs(grid)[0]
+    before = runner.piece_key(spec, grid)
+    monkeypatch.setattr(runner, "code_fingerprint", lambda: "another source")
+    assert runner.piece_key(spec, grid) != before

@@ -322,17 +322,22 @@ def _initial_guess(cal: Calibration, speed: float) -> tuple[float, float]:
     return nearest.tmax_nm, nearest.tu_s
 
 
+def _tu_low(cal: Calibration) -> float:
+    """The shortest Tu searched: the bound, or the plateau Te where that is longer."""
+    return max(cal.bounds.tu_min_s, cal.te_s)
+
+
 def _check_reachable(cal: Calibration, speed: float) -> None:
     if not cal.curve:
         raise PlanningError(
             f"the posture condition theta_im = 3 pi/2 cannot be met for this club (EI {cal.club.shaft_ei_nm2:g} N m^2, "
             f"Ic {cal.club.moment_of_inertia_kgm2:.4g} kg m^2) with Tmax {cal.bounds.tmax_min_nm:g}-"
-            f"{cal.bounds.tmax_max_nm:g} N m and Tu {cal.bounds.tu_min_s * 1e3:g}-{cal.bounds.tu_max_s * 1e3:g} ms")
+            f"{cal.bounds.tmax_max_nm:g} N m and Tu {_tu_low(cal) * 1e3:g}-{cal.bounds.tu_max_s * 1e3:g} ms")
     lo, hi = cal.reachable_speed_mps
     if not lo <= speed <= hi:
         raise PlanningError(
             f"head speed {speed:g} m/s is out of reach for this club: with the posture condition met, "
-            f"Tmax {cal.bounds.tmax_min_nm:g}-{cal.bounds.tmax_max_nm:g} N m and Tu {cal.bounds.tu_min_s * 1e3:g}-"
+            f"Tmax {cal.bounds.tmax_min_nm:g}-{cal.bounds.tmax_max_nm:g} N m and Tu {_tu_low(cal) * 1e3:g}-"
             f"{cal.bounds.tu_max_s * 1e3:g} ms it reaches Hv {lo:.2f}-{hi:.2f} m/s")
 
 
@@ -349,7 +354,7 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
     trials = []
     for k in range(-half, half + 1):
         tu = tu0 + k * PAPER_TU_STEP_S
-        if tu < max(cal.bounds.tu_min_s, cal.te_s) or tu > cal.bounds.tu_max_s:
+        if tu < _tu_low(cal) or tu > cal.bounds.tu_max_s:
             continue
         hv, theta = swing(tmax, tu)
         trials.append((tu, hv, theta))
@@ -371,13 +376,13 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
 def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
     """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
     b = cal.bounds
-    lo_x = np.array([b.tmax_min_nm, max(b.tu_min_s, cal.te_s)])
+    lo_x = np.array([b.tmax_min_nm, _tu_low(cal)])
     hi_x = np.array([b.tmax_max_nm, b.tu_max_s])
     scale = np.array([1.0, 1.0e-3])  # work in (N m, ms) so both unknowns are O(1)-O(100)
 
     def residual(x):
         hv, theta = swing(x[0], x[1])
-        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD]), hv, theta
+        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
     def norm(F):
         return math.hypot(F[0] / EXACT_SPEED_TOLERANCE, F[1] / EXACT_THETA_TOLERANCE_RAD)
@@ -390,14 +395,14 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         for j, dx in enumerate((0.25, 0.25e-3)):
             xp = x.copy()
             xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
-            Fp, _, _ = residual(xp)
+            Fp = residual(xp)
             if not np.all(np.isfinite(Fp)):
                 return None
             Jm[:, j] = (Fp - F) / (xp[j] - x[j]) * scale[j]
         return Jm
 
     x = np.array(_initial_guess(cal, speed))
-    F, hv, theta = residual(x)
+    F = residual(x)
     if not np.all(np.isfinite(F)):
         raise PlanningError(f"the calibration's starting point for {speed:g} m/s gave no impact or no catch-up")
     Jm = jacobian(x, F)
@@ -408,7 +413,7 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         accepted = False
         for _ in range(5):
             x_new = np.clip(x + step, lo_x, hi_x)
-            F_new, hv_new, th_new = residual(x_new)
+            F_new = residual(x_new)
             if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
                 accepted = True
                 break
@@ -422,7 +427,7 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         dF = F_new - F
         if dx @ dx > 0:
             Jm = Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx)  # Broyden's good update
-        x, F, hv, theta = x_new, F_new, hv_new, th_new
+        x, F = x_new, F_new
     if not converged(F):
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
                             f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")

@@ -18,9 +18,6 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-# Bump when a figure's drawing changes: it is part of the figures' cache key.
-PLOT_VERSION = 2
-
 _COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 POSTURE_ANGLE_RAD = 1.5 * math.pi
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import csv
 import enum
 import functools
+import io
 import json
 import math
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
@@ -17,6 +17,7 @@ import numpy as np
 
 from . import kernels as K
 from .dynamics import SystemArrays
+from .files import atomic_write
 from .modes import ShaftModes
 from .specs import Club, ReleaseRule, Robot, SimulationOptions, TrapezoidTorque
 
@@ -207,21 +208,17 @@ class SwingResult:
         if include_histories:
             data["histories"] = {k: v.tolist() for k, v in self.histories.items()}
             data["history_units"] = {k: self.unit_of(k) for k in self.histories}
-        _atomic_write_text(Path(path), json.dumps(data, indent=2) + "\n")
+        atomic_write(path, json.dumps(data, indent=2) + "\n")
 
     def to_csv(self, path: str | os.PathLike) -> None:
         """Write every time history as CSV, units in the column names ("theta1 [rad]")."""
         h = self.histories
         names = list(h)
-        header = [f"{n} [{self.unit_of(n)}]" for n in names]
-        cols = np.column_stack([h[n] for n in names])
-        path = Path(path)
-        tmp = path.with_name(path.name + ".partial")
-        with open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(header)
-            w.writerows(cols.tolist())
-        os.replace(tmp, path)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow([f"{n} [{self.unit_of(n)}]" for n in names])
+        w.writerows(np.column_stack([h[n] for n in names]).tolist())
+        atomic_write(path, buf.getvalue())
 
 
 def _spec_dict(spec: Any) -> dict[str, Any]:
@@ -231,9 +228,3 @@ def _spec_dict(spec: Any) -> dict[str, Any]:
 
 def _release_dict(rule: ReleaseRule) -> dict[str, Any]:
     return {"rule": type(rule).__name__, **_spec_dict(rule)}
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(text)
-    os.replace(tmp, path)

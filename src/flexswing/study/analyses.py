@@ -29,9 +29,6 @@ from ..specs import (Club, DeflectionSignal, ReleaseAtTime, ReleaseAtZeroCrossin
                      TrapezoidTorque)
 from ..swing import PreparedSwing
 
-# Bump when a computation below changes what it returns: it is part of every cache key.
-ANALYSES_VERSION = 1
-
 POSTURE_ANGLE_RAD = 1.5 * math.pi
 PAPER_BASE_TU_S = 0.116
 PAPER_BASE_RELEASE_S = 0.140
@@ -439,7 +436,7 @@ def calibration_piece(grid: Grid, club: dict) -> Piece:
             "tu_line": _line(cal.tu_line), "fit_speed_range_mps": list(cal.fit_speed_range_mps),
             "reachable_speed_mps": list(cal.reachable_speed_mps) if cal.curve else [math.nan, math.nan],
             "simulations": cal.simulations}
-    return Piece(f"calibration", {"curve": curve, "roots": roots}, meta)
+    return Piece("calibration", {"curve": curve, "roots": roots}, meta)
 
 
 def tu_sweep_piece(grid: Grid, club: dict) -> Piece:
@@ -1052,7 +1049,7 @@ def evaluate_claims(figs: Mapping[str, FigureData], grid: Grid) -> list[Claim]:
     v = combine(vs)
     claims.append(Claim(
         "theta_im_sensitive", "theta_im changes strongly with small changes of Tu (Tmax 100 N m).",
-        "; ".join(texts) + f"; at the paper's Tu 116 ms theta_im is "
+        "; ".join(texts) + "; at the paper's Tu 116 ms theta_im is "
         + ", ".join(f"{d['theta_im_at_paper_tu_rad']:.2f}" for d in per.values()) + " rad", v,
         f"the Tu change that moves theta_im by the paper's tolerance 0.04 rad is <= {C['theta_sensitive_holds_rel']:.0%} "
         f"of Tu (holds) or <= {C['theta_sensitive_partly_rel']:.0%} (partly), at the posture root of each EI",
@@ -1091,7 +1088,7 @@ def evaluate_claims(figs: Mapping[str, FigureData], grid: Grid) -> list[Claim]:
         f"(Tu/Hv) dHv/dTu <= {C['small_slope_elasticity']} (very small); both: holds, one: partly. The posture-curve "
         f"reading (Tu changing <= {C['small_tu_change_rel']:.0%} over 33-42 m/s) is reported, not scored",
         "" if v == HOLDS else
-        f"Hv is close to linear in Tu near the posture root, but the slope is not small: elasticity "
+        "Hv is close to linear in Tu near the posture root, but the slope is not small: elasticity "
         + ", ".join(f"{d['elasticity']:.2f}" for d in per.values() if "elasticity" in d)
         + f" (1 % more Tu, about {mean_el:.2f} % more Hv), because a longer pulse lets the shoulder do more work "
         "(energy budget: "

@@ -9,8 +9,9 @@ Layout of the output folder::
     cache/<figure>.figure.json  the key its CSVs and images were made from
 
 A piece's key is the SHA-256 of its name, function and parameters, the grid,
-``flexswing.__version__`` and :data:`~flexswing.study.analyses.ANALYSES_VERSION`; a figure's
-key adds the keys of its pieces and :data:`flexswing.plot.PLOT_VERSION`. A piece or figure
+``flexswing.__version__`` and :func:`code_fingerprint` (a hash of the package's source, so
+that a change to the physics, the analyses or the plots is never answered from a stale
+cache); a figure's key adds the keys of its pieces. A piece or figure
 whose stored key matches (and whose files all exist) is not redone. Every file is written to
 a temporary ``.<name>.*.partial`` in its own folder and moved into place with
 :func:`os.replace`, and a figure's record is written only after its files, so an interrupted
@@ -21,20 +22,21 @@ run leaves no half-written file and a rerun redoes only what was unfinished (sta
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import io
 import json
 import os
 import signal
 import sys
-import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Callable, Mapping
 
 from .. import __version__
+from ..files import atomic_write
 from . import analyses as A
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
@@ -64,24 +66,6 @@ class RunResult:
 
 
 # --- files ---------------------------------------------------------------------------------
-def atomic_write(path: Path, data: bytes | str) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and os.replace."""
-    path = Path(path)
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 def write_if_changed(path: Path, data: bytes | str) -> bool:
     """Atomic write unless the file already holds exactly ``data`` (keeps its mtime)."""
     raw = data.encode("utf-8") if isinstance(data, str) else data
@@ -138,6 +122,17 @@ def _finite(obj: Any) -> Any:
     return obj
 
 
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 of every Python source file of the flexswing package (names and contents)."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def key_of(obj: Any) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=_json_default).encode()).hexdigest()
 
@@ -155,12 +150,12 @@ def csv_text(table: Mapping[str, list]) -> str:
 # --- pieces --------------------------------------------------------------------------------
 def piece_key(spec: A.PieceSpec, grid: A.Grid) -> str:
     return key_of({"piece": spec.name, "function": spec.function, "params": spec.params, "grid": grid.as_dict(),
-                   "flexswing": __version__, "analyses": A.ANALYSES_VERSION})
+                   "flexswing": __version__, "code": code_fingerprint()})
 
 
 def _piece_record(spec: A.PieceSpec, key: str, piece: A.Piece, grid: A.Grid) -> dict:
     return {"key": key, "piece": spec.name, "function": spec.function, "params": spec.params,
-            "flexswing": __version__, "analyses": A.ANALYSES_VERSION, "grid": grid.as_dict(),
+            "flexswing": __version__, "code": code_fingerprint(), "grid": grid.as_dict(),
             "tables": piece.tables, "meta": piece.meta}
 
 
@@ -267,7 +262,6 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
         say(f"removed {len(stale)} stale partial file(s) from an interrupted run")
     result = RunResult(out, quick, workers, os.cpu_count() or 1, 0.0)
 
-    from .. import plot  # the plot module itself imports no matplotlib
     specs = A.piece_specs(grid)
     keys = {s.name: piece_key(s, grid) for s in specs}
     pieces: dict[str, A.Piece] = {}
@@ -282,7 +276,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     todo.sort(key=lambda s: -s.cost)
 
     fig_keys = {f.name: key_of({"figure": f.name, "pieces": [keys[p] for p in f.pieces(grid)],
-                                "plot": plot.PLOT_VERSION, "analyses": A.ANALYSES_VERSION, "flexswing": __version__})
+                                "code": code_fingerprint(), "flexswing": __version__})
                 for f in A.FIGURES}
 
     def figure_files(name: str, data: A.FigureData) -> list[str]:
