@@ -154,3 +154,11 @@ def test_results_are_immutable(base_rk4):
         r.histories["theta1_rad"] = np.zeros(3)
     with pytest.raises(TypeError):
         r.events["release"] = None
+
+
+def test_a_run_longer_than_the_step_budget_is_refused():
+    # The history lives in memory: end_time / dt is bounded (2e6 steps) with a clear range.
+    with pytest.raises(fs.SpecError) as err:
+        fs.SimulationOptions(dt_s=1e-7, end_time_s=1.5)
+    assert "dt_s" in str(err.value) and "7.5e-07" in str(err.value)
+    assert fs.SimulationOptions(dt_s=1e-6, end_time_s=1.5).dt_s == 1e-6

@@ -276,6 +276,7 @@ class InitialShaft(str, enum.Enum):
 # RK4's stability limit on the imaginary axis is 2*sqrt(2); the issue asks for 2.8.
 RK4_STABILITY_LIMIT = 2.8
 MAX_MODES = 6
+MAX_STEPS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -304,6 +305,11 @@ class SimulationOptions:
         object.__setattr__(self, "n_modes", int(self.n_modes))
         object.__setattr__(self, "end_time_s",
                            _check("SimulationOptions.end_time_s", self.end_time_s, 0.0, 20.0, low_open=True, unit="s"))
+        if self.end_time_s / self.dt_s > MAX_STEPS:
+            # The history is kept in memory: bound it (2e6 steps of 17 floats is 270 MB).
+            raise SpecError("SimulationOptions.dt_s", self.dt_s,
+                            f"[{self.end_time_s / MAX_STEPS:.3g}, 0.01] s for end_time_s = {self.end_time_s:g} s "
+                            f"(at most {MAX_STEPS:.0e} steps)")
         try:
             object.__setattr__(self, "initial_shaft", InitialShaft(self.initial_shaft))
         except ValueError:
