@@ -1,58 +1,41 @@
-"""The equations of motion as arrays: constants, modal matrices, and small helpers around them.
+"""The equations of motion as a :class:`~flexswing.kernels.ModalSystem`, and helpers around them.
 
 ``J(v) v'' + h(v, v') + g(v) = p u`` with ``v = [theta1, theta2, q_1..q_n]``. The coefficients
 follow the paper's notation (C1, C2, C3, G1, G2, D1, D2); the compiled evaluation is in
-:mod:`flexswing.kernels`. This module turns specs and modes into the flat arrays the
-kernels take, and offers the mass matrix, accelerations and energy at a state for tests
-and analysis.
+:mod:`flexswing.kernels`. This module is the one place that turns specs and modes into
+the named terms the kernels take, and offers the mass matrix, accelerations and energy at
+a state for tests and analysis.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from . import kernels as K
+from .kernels import ModalSystem
 from .modes import ShaftModes
-from .specs import RK4_STABILITY_LIMIT, Club, Robot, TrapezoidTorque
+from .specs import RK4_STABILITY_LIMIT, Club, Robot
+from .torque import TorqueProfile
+
+_NO_TORQUE = TorqueProfile((0.0, 0.0), (0.0, 0.0))
 
 
-@dataclass(frozen=True, eq=False)
-class SystemArrays:
-    """Everything the kernels need for one robot + club + torque, as float arrays."""
-
-    constants: np.ndarray          # see kernels.I_* indices
-    first_moment: np.ndarray       # A_i [kg]
-    grip_coupling: np.ndarray      # B_i = L2 A_i + axial moment [kg m]
-    translational_mass: np.ndarray  # N_ij [kg]
-    modal_mass: np.ndarray         # M3 delta_ij [kg]
-    modal_stiffness: np.ndarray    # K_ij [N/m]
-    head_deflection: np.ndarray    # psi_i
-    tip_deflection: np.ndarray     # phi_i(L)
-    modal_mass_inverse: np.ndarray  # Mq^-1
-    inverse_first_moment: np.ndarray  # Mq^-1 A
-    inverse_grip_coupling: np.ndarray  # Mq^-1 B
-
-    @property
-    def n_modes(self) -> int:
-        return int(self.first_moment.shape[0])
-
-    @property
-    def energy_args(self) -> tuple:
-        """Arguments of the kernels that evaluate J and f (mass matrix, energies)."""
-        return (self.constants, self.first_moment, self.grip_coupling, self.translational_mass,
-                self.modal_mass, self.modal_stiffness)
-
-    @property
-    def kernel_args(self) -> tuple:
-        """Arguments of the kernels that integrate (derivatives, the RK4 loop)."""
-        return self.energy_args + (self.modal_mass_inverse, self.inverse_first_moment,
-                                   self.inverse_grip_coupling)
+def _array(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
 
 
-def constants(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorque) -> np.ndarray:
-    """The constants vector: lengths, the paper's C1, C2, C3, G1, G2, in-plane gravity, torque."""
+def torque_arrays(torque) -> tuple[np.ndarray, np.ndarray]:
+    """The knots of a torque (a TrapezoidTorque or a TorqueProfile) as the kernels take them."""
+    profile = torque.profile()
+    return _array(profile.times_s), _array(profile.values_nm)
+
+
+def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
+                 damping_ratio: float = 0.0) -> ModalSystem:
+    """The named terms of the equations of motion for a robot, club (with its modes) and torque.
+
+    ``damping_ratio`` adds modal damping C = 2 zeta omega_i Mq (zero: the paper's model).
+    """
     L1, L2 = robot.arm_length_m, robot.grip_length_m
     M1, M2, Mp = robot.arm_mass_kg, robot.grip_mass_kg, club.head_mass_kg
     m3, s1, s2 = modes.shaft_mass_kg, modes.shaft_first_moment_kgm, modes.shaft_second_moment_kgm2
@@ -64,34 +47,32 @@ def constants(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorq
           + club.head_inertia_kgm2)
     g1 = (0.5 * M1 + M2 + m3 + Mp) * L1 * gs
     g2 = c2 * gs
-    c = np.zeros(K.N_CONSTANTS)
-    c[[K.I_L1, K.I_L2, K.I_LR, K.I_C1, K.I_C2, K.I_C3, K.I_G1, K.I_G2, K.I_GS]] = (
-        L1, L2, LR, c1, c2, c3, g1, g2, gs)
-    c[[K.I_TMAX, K.I_TU, K.I_TE]] = torque.tmax_nm, torque.tu_s, torque.te_s
-    return c
-
-
-def system_arrays(robot: Robot, club: Club, modes: ShaftModes, torque: TrapezoidTorque) -> SystemArrays:
-    """Bundle the constants and the modal matrices for the kernels."""
-    L2 = robot.grip_length_m
-    first_moment = np.ascontiguousarray(modes.first_moment_kg, dtype=float)
-    grip_coupling = np.ascontiguousarray(L2 * modes.first_moment_kg + modes.axial_moment_kgm, dtype=float)
-    minv = np.ascontiguousarray(np.linalg.inv(modes.modal_mass_kg)) if modes.n_modes else np.zeros((0, 0))
-    ma, mb = minv @ first_moment, minv @ grip_coupling
-    c = constants(robot, club, modes, torque)
-    c[[K.I_AA, K.I_AB, K.I_BB]] = first_moment @ ma, first_moment @ mb, grip_coupling @ mb
-    return SystemArrays(
-        constants=c,
-        first_moment=first_moment,
-        grip_coupling=grip_coupling,
-        translational_mass=np.ascontiguousarray(modes.translational_mass_kg, dtype=float),
-        modal_mass=np.ascontiguousarray(modes.modal_mass_kg, dtype=float),
-        modal_stiffness=np.ascontiguousarray(modes.modal_stiffness_n_per_m, dtype=float),
-        head_deflection=np.ascontiguousarray(modes.head_deflection, dtype=float),
-        tip_deflection=np.ascontiguousarray(modes.tip_deflection, dtype=float),
-        modal_mass_inverse=minv, inverse_first_moment=np.ascontiguousarray(ma),
-        inverse_grip_coupling=np.ascontiguousarray(mb),
+    first_moment = _array(modes.first_moment_kg)
+    grip_coupling = _array(L2 * modes.first_moment_kg + modes.axial_moment_kgm)
+    minv = _array(np.linalg.inv(modes.modal_mass_kg)) if modes.n_modes else np.zeros((0, 0))
+    ma, mb = _array(minv @ first_moment), _array(minv @ grip_coupling)
+    n = modes.n_modes
+    damping = np.zeros((0, 0))
+    if damping_ratio:
+        damping = _array(2.0 * damping_ratio * np.diag(modes.omega_rad_s) @ modes.modal_mass_kg)
+    times, values = torque_arrays(torque if torque is not None else _NO_TORQUE)
+    return ModalSystem(
+        arm_length_m=float(L1), grip_length_m=float(L2), head_distance_m=float(LR),
+        c1=float(c1), c2=float(c2), c3=float(c3), g1=float(g1), g2=float(g2), gravity_mps2=float(gs),
+        first_moment=first_moment, grip_coupling=grip_coupling, modal_mass=_array(modes.modal_mass_kg),
+        softening=_array(modes.translational_mass_kg), stiffness=_array(modes.modal_stiffness_n_per_m),
+        damping=damping, head_deflection=_array(modes.head_deflection),
+        tip_deflection=_array(modes.tip_deflection), modal_mass_inverse=minv,
+        inverse_first_moment=ma, inverse_grip_coupling=mb,
+        aa=float(first_moment @ ma), ab=float(first_moment @ mb), bb=float(grip_coupling @ mb),
+        torque_times_s=times, torque_values_nm=values,
     )
+
+
+def with_torque(system: ModalSystem, torque) -> ModalSystem:
+    """The same system driven by another torque (the modal terms are shared, not copied)."""
+    times, values = torque_arrays(torque)
+    return system._replace(torque_times_s=times, torque_values_nm=values)
 
 
 def state_size(n_modes: int) -> int:
@@ -99,52 +80,60 @@ def state_size(n_modes: int) -> int:
     return 2 * (2 + n_modes) + 1
 
 
-def mass_matrix_and_forces(arrays: SystemArrays, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def n_modes_of(system: ModalSystem) -> int:
+    return int(system.first_moment.shape[0])
+
+
+def mass_matrix_and_forces(system: ModalSystem, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """J(v) and p u - h - g at time t and state y, wrist free."""
-    m = 2 + arrays.n_modes
+    m = 2 + n_modes_of(system)
     J, f = np.zeros((m, m)), np.zeros(m)
-    K.mass_matrix_and_forces(t, np.asarray(y, float), *arrays.energy_args, J, f)
+    K.mass_matrix_and_forces(t, np.asarray(y, float), system, J, f)
     return J, f
 
 
-def derivatives(arrays: SystemArrays, t: float, y: np.ndarray, locked: bool) -> np.ndarray:
+def derivatives(system: ModalSystem, t: float, y: np.ndarray, locked: bool) -> np.ndarray:
     """dy/dt; ``locked`` brakes the wrist."""
-    m = 2 + arrays.n_modes
+    m = 2 + n_modes_of(system)
     dy = np.zeros_like(np.asarray(y, float))
-    K.derivatives(t, np.asarray(y, float), locked, *arrays.kernel_args, dy, np.zeros(m))
+    K.derivatives_call(t, np.asarray(y, float), locked, system, dy, np.zeros(m))
     return dy
 
 
-def total_energy(arrays: SystemArrays, y: np.ndarray) -> float:
+def total_energy(system: ModalSystem, y: np.ndarray) -> float:
     """Kinetic + gravitational + strain energy of state y [J]."""
-    return float(sum(K.energies(np.asarray(y, float), *arrays.energy_args)))
+    return float(sum(K.energies(np.asarray(y, float), system)))
 
 
-def static_deflection(arrays: SystemArrays, theta2_rad: float) -> np.ndarray:
+def head_kinematics(system: ModalSystem, y: np.ndarray) -> tuple[float, float, float, float]:
+    """Head-centre (X, Y, vX, vY) in the fixed frame at state y."""
+    return K.head_kinematics_call(np.asarray(y, float), system)
+
+
+def static_deflection(system: ModalSystem, theta2_rad: float) -> np.ndarray:
     """Modal coordinates of the shaft bent by gravity with the club held still at theta2."""
-    if arrays.n_modes == 0:
+    if n_modes_of(system) == 0:
         return np.zeros(0)
-    gs = arrays.constants[K.I_GS]
-    return np.linalg.solve(arrays.modal_stiffness, -gs * arrays.first_moment * np.cos(theta2_rad))
+    return np.linalg.solve(system.stiffness, -system.gravity_mps2 * system.first_moment * np.cos(theta2_rad))
 
 
-def highest_frequency_rad_s(arrays: SystemArrays) -> float:
+def highest_frequency_rad_s(system: ModalSystem) -> float:
     """Highest natural frequency of the linearised robot-plus-shaft, over wrist states and postures.
 
     With the joints free the shaft's modes stiffen (the grip part and arm move with them),
     so this exceeds the clamped-shaft frequency; the RK4 step limit is set from it.
     """
-    n = arrays.n_modes
+    n = n_modes_of(system)
     if n == 0:
         return 0.0
     m = 2 + n
     stiffness = np.zeros((m, m))
-    stiffness[2:, 2:] = arrays.modal_stiffness
+    stiffness[2:, 2:] = system.stiffness
     highest = 0.0
     y = np.zeros(state_size(n))
     for delta in np.linspace(-np.pi, np.pi, 25):
         y[0] = delta
-        J, _ = mass_matrix_and_forces(arrays, 0.0, y)
+        J, _ = mass_matrix_and_forces(system, 0.0, y)
         # Free wrist: all coordinates; locked: theta1 = theta2 + const.
         P = np.zeros((m, m - 1))
         P[0, 0] = P[1, 0] = 1.0
@@ -155,7 +144,12 @@ def highest_frequency_rad_s(arrays: SystemArrays) -> float:
     return highest
 
 
-def largest_stable_step_s(arrays: SystemArrays) -> float:
+def largest_stable_step_s(system: ModalSystem) -> float:
     """The largest RK4 step that keeps the highest retained mode stable (omega dt <= 2.8)."""
-    w = highest_frequency_rad_s(arrays)
+    w = highest_frequency_rad_s(system)
     return np.inf if w == 0.0 else RK4_STABILITY_LIMIT / w
+
+
+__all__ = ["ModalSystem", "modal_system", "with_torque", "state_size", "mass_matrix_and_forces", "derivatives",
+           "total_energy", "head_kinematics", "static_deflection", "highest_frequency_rad_s",
+           "largest_stable_step_s"]

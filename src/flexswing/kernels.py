@@ -1,72 +1,151 @@
-"""Compiled numeric kernels: equations of motion, the RK4 swing loop and event location.
+"""Compiled numeric kernels: equations of motion, the swing protocol loop, integrators, events.
 
 Pure numeric code on floats and arrays in SI units. Every function is plain Python
 decorated with numba's ``njit(cache=True)``: nothing compiles at import, the first call
 compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code as pure
-Python (the benchmark's reference path). All kernels live in this one file so that
-numba's on-disk cache, which is keyed on the file, is never stale across a change. The
-small kernels are inlined at numba's IR level (``inline="always"``): a call with a dozen
-array arguments otherwise costs as much as the arithmetic it does. ``error_model="numpy"``
-lets a division by zero give inf/NaN (caught as divergence) instead of raising, which
-removes an exception branch from every division and made the loop three times faster.
+Python (the benchmark's reference path; ``kernel.py_func`` runs one kernel uncompiled).
+All kernels live in this one file so that numba's on-disk cache, which is keyed on the
+file, is never stale across a change. The small kernels are inlined at numba's IR level
+(``inline="always"``): a call with many arguments otherwise costs as much as the
+arithmetic it does. ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
+as divergence) instead of raising, which removes an exception branch from every division.
+
+The model is one :class:`ModalSystem`, a NamedTuple whose fields are the named terms of
+the equations of motion (each zero when off), so a new term is a new field, not a new
+argument of every kernel. The swing protocol is data: a table of events (what is watched,
+in which direction, in which wrist phase, what happens) run by :func:`run_protocol`, one
+loop for every integrator (``INTEGRATOR_RK4``, ``INTEGRATOR_DOP853``).
 
 State vector ``y`` (length 2 m + 1, m = 2 + n_modes):
 ``[theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]`` where W is the work
 done by the shoulder torque, integrated with the motion for the energy budget.
-
-Constants vector ``c`` (see :func:`flexswing.dynamics.constants`):
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import errors, njit, types
+from numba.extending import overload
 
-# Indices into the constants vector.
-I_L1, I_L2, I_LR, I_C1, I_C2, I_C3, I_G1, I_G2, I_GS, I_TMAX, I_TU, I_TE, I_AA, I_AB, I_BB = range(15)
-N_CONSTANTS = 15
 
-# Event kinds, also the rows of the event arrays.
-EVENT_RELEASE, EVENT_THETA_IM, EVENT_IMPACT = 0, 1, 2
-N_EVENTS = 3
+class ModalSystem(NamedTuple):
+    """The equations of motion of robot + club + torque as named terms (SI units).
 
-# Release modes.
-RELEASE_ZERO_CROSSING, RELEASE_AT_TIME, RELEASE_NEVER = 0, 1, 2
+    ``J(v) v'' + h(v, v') + g(v) = p u`` with ``v = [theta1, theta2, q]``; see docs/model.md.
+    Every modal term is an array indexed by mode; a term that is off is zero (damping:
+    empty, so that an undamped swing pays nothing for it).
+    """
+
+    # rigid-body coefficients, the paper's notation
+    arm_length_m: float           # L1
+    grip_length_m: float          # L2
+    head_distance_m: float        # LR = L2 + L3 + Rp, wrist to head centre on the straight club
+    c1: float                     # [kg m^2]
+    c2: float                     # [kg m]
+    c3: float                     # [kg m^2]
+    g1: float                     # arm gravity moment [N m]
+    g2: float                     # club gravity moment [N m]
+    gravity_mps2: float           # in-plane gravity; 0 turns every gravity term off
+    # modal terms
+    first_moment: np.ndarray      # A_i [kg]: couples the shaft with the arm's rotation
+    grip_coupling: np.ndarray     # B_i = L2 A_i + axial moment [kg m]
+    modal_mass: np.ndarray        # Mq_ij [kg] (= M3 delta_ij by eq. 7)
+    softening: np.ndarray         # N_ij [kg]: centrifugal softening -N q w2^2 and D2 = q N q
+    stiffness: np.ndarray         # K_ij [N/m]: elastic bending stiffness
+    damping: np.ndarray           # C_ij [N s/m]: modal damping force -C qdot; empty (0 x 0) when off, as in the paper
+    # read-outs
+    head_deflection: np.ndarray   # psi_i: head-centre deflection per unit q_i
+    tip_deflection: np.ndarray    # phi_i(L)
+    # precomputed for the solve (constant modal block eliminated)
+    modal_mass_inverse: np.ndarray
+    inverse_first_moment: np.ndarray   # Mq^-1 A
+    inverse_grip_coupling: np.ndarray  # Mq^-1 B
+    aa: float                     # A . Mq^-1 A
+    ab: float                     # A . Mq^-1 B
+    bb: float                     # B . Mq^-1 B
+    # the shoulder torque, a piecewise-linear profile (zero outside its first and last knot)
+    torque_times_s: np.ndarray
+    torque_values_nm: np.ndarray
+
+
+class RK4Settings(NamedTuple):
+    """Fixed-step classical Runge-Kutta: the step [s]."""
+
+    dt_s: float
+
+
+class DOP853Settings(NamedTuple):
+    """Adaptive Dormand-Prince 8(5,3): tolerances, step cap, and Hairer's coefficients."""
+
+    rtol: float
+    atol: float
+    max_step_s: float
+    a: np.ndarray       # (16, 16) stages, with the three extra dense-output stages
+    b: np.ndarray       # (12,)
+    c: np.ndarray       # (16,)
+    e3: np.ndarray      # (13,)
+    e5: np.ndarray      # (13,)
+    d: np.ndarray       # (4, 16) dense-output coefficients
+
+
+# --- the event table: columns, and the codes in them ------------------------------------
+EV_WATCH, EV_DIRECTION, EV_PHASES, EV_ACTION, EV_GUARD, EV_STOP = range(6)
+N_EVENT_COLUMNS = 6
+WATCH_MODAL, WATCH_ARM_MINUS_CLUB, WATCH_HEAD_X, WATCH_TIME = 0, 1, 2, 3
+PHASE_LOCKED, PHASE_FREE = 1, 2                      # bits of EV_PHASES
+ACTION_RECORD, ACTION_RELEASE, ACTION_IMPACT = 0, 1, 2
+GUARD_NONE, GUARD_HEAD_BELOW_AXIS = 0, 1
+
+# Integrators' dense-output forms.
+INTEGRATOR_RK4, INTEGRATOR_DOP853 = 0, 1
+DENSE_ROWS = (4, 8)                                  # rows of one step's interpolant, per integrator
 
 # Loop outcome flags.
-OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL = 0, 1, 2
+OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL, OUTCOME_STEP_TOO_SMALL = 0, 1, 2, 3
 
 DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def shoulder_torque(t, c):
-    """The trapezoid torque Q1(t) [N m]."""
-    tmax, tu, te = c[I_TMAX], c[I_TU], c[I_TE]
-    r = 0.5 * (tu - te)
-    if t <= 0.0 or t >= tu:
+# --- shoulder torque -------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def torque_at(t, times, values):
+    """The piecewise-linear torque profile at t [N m]: zero outside (times[0], times[-1]).
+
+    Linear between knots; at a repeated knot time (a jump) the later value holds
+    (right-continuous). Plain float code: ``torque_at.py_func`` is the same formula in Python.
+    Not inlined at numba's IR level: inlined there, its search loop made every derivative
+    evaluation four times slower; LLVM inlines the call itself.
+    """
+    n = times.shape[0]
+    if n == 0 or t <= times[0] or t >= times[n - 1]:
         return 0.0
-    if t < r:
-        return tmax * t / r
-    if t <= r + te:
-        return tmax
-    return tmax * (tu - t) / r
+    k = 0
+    while k + 2 < n and times[k + 1] <= t:
+        k += 1
+    t0, t1 = times[k], times[k + 1]
+    v0, v1 = values[k], values[k + 1]
+    if t1 <= t0:
+        return v1
+    return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
 
 
+# --- equations of motion -----------------------------------------------------------------
 @njit(cache=True, inline="always", error_model="numpy")
-def generalized_forces(q1, y, c, A, N, Kq, f):
-    """Fill f = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2) for the mass matrix.
+def generalized_forces(q1, y, s, f):
+    """Fill f = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2).
 
     Derived from the kinetic and potential energies of docs/model.md (checked by a
     symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero.
     """
+    A, N, Kq, C = s.first_moment, s.softening, s.stiffness, s.damping
     n = A.shape[0]
     m = 2 + n
     th1, th2 = y[0], y[1]
     w1, w2 = y[m], y[m + 1]
-    L1 = c[I_L1]
+    L1 = s.arm_length_m
     d = th1 - th2
     lc = L1 * math.cos(d)
     ls = L1 * math.sin(d)
@@ -77,7 +156,7 @@ def generalized_forces(q1, y, c, A, N, Kq, f):
     for i in range(n):
         d1 += A[i] * y[2 + i]
         d1dot += A[i] * y[m + 2 + i]
-    c2, gs = c[I_C2], c[I_GS]
+    c2, gs = s.c2, s.gravity_mps2
     cos2 = math.cos(th2)
     for i in range(n):
         nq = 0.0
@@ -88,21 +167,28 @@ def generalized_forces(q1, y, c, A, N, Kq, f):
         d2 += y[2 + i] * nq
         d2dot += 2.0 * y[m + 2 + i] * nq
         f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * cos2
+    if C.shape[0] != 0:  # damping is on (an empty matrix when off)
+        for i in range(n):
+            cq = 0.0
+            for j in range(n):
+                cq += C[i, j] * y[m + 2 + j]
+            f[2 + i] -= cq
     k = c2 * ls - d1 * lc
-    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - c[I_G1] * math.cos(th1)
-    f[1] = -(-k * w1 * w1 + d2dot * w2) - (c[I_G2] * cos2 - gs * d1 * math.sin(th2))
+    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - s.g1 * math.cos(th1)
+    f[1] = -(-k * w1 * w1 + d2dot * w2) - (s.g2 * cos2 - gs * d1 * math.sin(th2))
     return lc, ls, d1, d2
 
 
 @njit(cache=True, error_model="numpy")
-def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
+def mass_matrix_and_forces(t, y, s, J, f):
     """Fill J (m x m) and f = p u - h - g (m) of  J v'' + h + g = p u  with the wrist free."""
+    A, B, Mq = s.first_moment, s.grip_coupling, s.modal_mass
     n = A.shape[0]
-    lc, ls, d1, d2 = generalized_forces(shoulder_torque(t, c), y, c, A, N, Kq, f)
-    J[0, 0] = c[I_C1]
-    J[0, 1] = c[I_C2] * lc + d1 * ls
+    lc, ls, d1, d2 = generalized_forces(torque_at(t, s.torque_times_s, s.torque_values_nm), y, s, f)
+    J[0, 0] = s.c1
+    J[0, 1] = s.c2 * lc + d1 * ls
     J[1, 0] = J[0, 1]
-    J[1, 1] = c[I_C3] + d2
+    J[1, 1] = s.c3 + d2
     for i in range(n):
         J[0, 2 + i] = lc * A[i]
         J[2 + i, 0] = J[0, 2 + i]
@@ -113,33 +199,35 @@ def mass_matrix_and_forces(t, y, c, A, B, N, Mq, Kq, J, f):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
+def derivatives(t, y, locked, s, dy, f):
     """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
 
     Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
     MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
     (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [Lc A, B].
     """
+    A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
+        s.inverse_first_moment, s.inverse_grip_coupling
     n = A.shape[0]
     m = 2 + n
-    q1 = shoulder_torque(t, c)
-    lc, ls, d1, d2 = generalized_forces(q1, y, c, A, N, Kq, f)
+    q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
+    lc, ls, d1, d2 = generalized_forces(q1, y, s, f)
     for i in range(m):
         dy[i] = y[m + i]
     # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
     au = 0.0
     bu = 0.0
     for i in range(n):
-        s = 0.0
+        acc = 0.0
         for j in range(n):
-            s += Minv[i, j] * f[2 + j]
-        dy[m + 2 + i] = s
-        au += A[i] * s
-        bu += B[i] * s
-    j01 = c[I_C2] * lc + d1 * ls
-    s00 = c[I_C1] - lc * lc * c[I_AA]
-    s01 = j01 - lc * c[I_AB]
-    s11 = c[I_C3] + d2 - c[I_BB]
+            acc += Minv[i, j] * f[2 + j]
+        dy[m + 2 + i] = acc
+        au += A[i] * acc
+        bu += B[i] * acc
+    j01 = s.c2 * lc + d1 * ls
+    s00 = s.c1 - lc * lc * s.aa
+    s01 = j01 - lc * s.ab
+    s11 = s.c3 + d2 - s.bb
     r0 = f[0] - lc * au
     r1 = f[1] - bu
     if locked:
@@ -158,13 +246,20 @@ def derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, dy, f):
 
 
 @njit(cache=True, error_model="numpy")
-def energies(y, c, A, B, N, Mq, Kq):
+def derivatives_call(t, y, locked, s, dy, f):
+    """:func:`derivatives` as a called (not inlined) kernel, for the many-stage integrator."""
+    derivatives(t, y, locked, s, dy, f)
+
+
+@njit(cache=True, error_model="numpy")
+def energies(y, s):
     """(kinetic, gravitational potential, strain energy) [J] of the state y."""
+    A, Kq = s.first_moment, s.stiffness
     n = A.shape[0]
     m = 2 + n
     J = np.empty((m, m))
     f = np.empty(m)
-    mass_matrix_and_forces(0.0, y, c, A, B, N, Mq, Kq, J, f)
+    mass_matrix_and_forces(0.0, y, s, J, f)
     kinetic = 0.0
     for i in range(m):
         for j in range(m):
@@ -175,13 +270,14 @@ def energies(y, c, A, B, N, Mq, Kq):
         d1 += A[i] * y[2 + i]
         for j in range(n):
             strain += 0.5 * y[2 + i] * Kq[i, j] * y[2 + j]
-    gravity = c[I_G1] * math.sin(y[0]) + c[I_G2] * math.sin(y[1]) + c[I_GS] * d1 * math.cos(y[1])
+    gravity = s.g1 * math.sin(y[0]) + s.g2 * math.sin(y[1]) + s.gravity_mps2 * d1 * math.cos(y[1])
     return kinetic, gravity, strain
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def head_kinematics(y, c, psi):
+def head_kinematics(y, s):
     """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
+    psi = s.head_deflection
     n = psi.shape[0]
     m = 2 + n
     th1, th2, w1, w2 = y[0], y[1], y[m], y[m + 1]
@@ -190,7 +286,7 @@ def head_kinematics(y, c, psi):
     for i in range(n):
         yp += psi[i] * y[2 + i]
         ypdot += psi[i] * y[m + 2 + i]
-    L1, LR = c[I_L1], c[I_LR]
+    L1, LR = s.arm_length_m, s.head_distance_m
     c1, s1, c2, s2 = math.cos(th1), math.sin(th1), math.cos(th2), math.sin(th2)
     x = L1 * c1 + LR * c2 - yp * s2
     yy = L1 * s1 + LR * s2 + yp * c2
@@ -201,92 +297,263 @@ def head_kinematics(y, c, psi):
     return x, yy, vx, vy
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def event_value(kind, y, c, psi, sig):
-    """The scalar whose zero is the event: release signal, theta1 - theta2, or head X."""
-    if kind == EVENT_RELEASE:
-        s = 0.0
-        for i in range(sig.shape[0]):
-            s += sig[i] * y[2 + i]
-        return s
-    if kind == EVENT_THETA_IM:
-        return y[0] - y[1]
-    x, _, _, _ = head_kinematics(y, c, psi)
-    return x
+@njit(cache=True, error_model="numpy")
+def head_kinematics_call(y, s):
+    """:func:`head_kinematics` as a called kernel (for Python callers)."""
+    return head_kinematics(y, s)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def hermite(y0, f0, y1, f1, h, s, out):
-    """Cubic Hermite interpolant of the step at fraction s in [0, 1] (4th-order accurate)."""
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-    h10 = s3 - 2.0 * s2 + s
-    h01 = -2.0 * s3 + 3.0 * s2
-    h11 = s3 - s2
-    for i in range(y0.shape[0]):
-        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+# --- events ------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def event_value(e, t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection):
+    """The scalar whose zero is event row e: a modal signal, theta1 - theta2, head X or t - t_e.
+
+    Takes only the terms the watches need (a call with the whole system costs more than
+    the evaluation).
+    """
+    watch = table[e, EV_WATCH]
+    n = head_deflection.shape[0]
+    if watch == WATCH_MODAL:
+        v = 0.0
+        for i in range(n):
+            v += weights[e, i] * y[2 + i]
+    elif watch == WATCH_ARM_MINUS_CLUB:
+        v = y[0] - y[1]
+    elif watch == WATCH_TIME:
+        v = t - params[e]
+    else:  # WATCH_HEAD_X: the head centre's X, as head_kinematics computes it
+        yp = 0.0
+        for i in range(n):
+            yp += head_deflection[i] * y[2 + i]
+        v = arm_length_m * math.cos(y[0]) + head_distance_m * math.cos(y[1]) - yp * math.sin(y[1])
+    return v
 
 
 @njit(cache=True, error_model="numpy")
-def locate_event(kind, y0, f0, y1, f1, h, s_hi, c, psi, sig, out):
-    """Fraction s in (0, s_hi] of the step where the event function crosses zero (Illinois method).
-
-    The event value must have opposite signs (or be zero at the end) at s = 0 and s_hi.
-    ``out`` receives the interpolated state there.
-    """
-    a, b = 0.0, s_hi
-    hermite(y0, f0, y1, f1, h, a, out)
-    ga = event_value(kind, out, c, psi, sig)
-    hermite(y0, f0, y1, f1, h, b, out)
-    gb = event_value(kind, out, c, psi, sig)
-    side = 0
-    s = b
-    for _ in range(100):
-        if gb == ga:
-            s = 0.5 * (a + b)
+def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, out):
+    """Every event row's value at (t, y), into out (:func:`event_value` for each row, in one call)."""
+    n = head_deflection.shape[0]
+    c1 = math.cos(y[0])
+    c2 = math.cos(y[1])
+    s2 = math.sin(y[1])
+    for e in range(table.shape[0]):
+        watch = table[e, EV_WATCH]
+        if watch == WATCH_MODAL:
+            v = 0.0
+            for i in range(n):
+                v += weights[e, i] * y[2 + i]
+        elif watch == WATCH_ARM_MINUS_CLUB:
+            v = y[0] - y[1]
+        elif watch == WATCH_TIME:
+            v = t - params[e]
         else:
-            s = (a * gb - b * ga) / (gb - ga)
-        if s <= a or s >= b:
-            s = 0.5 * (a + b)
-        hermite(y0, f0, y1, f1, h, s, out)
-        gs = event_value(kind, out, c, psi, sig)
-        if gs == 0.0:
-            return s
-        if (b - a) < 1e-15:
-            break
-        if (gs > 0.0) == (gb > 0.0):
-            b, gb = s, gs
-            if side == -1:
-                ga *= 0.5
-            side = -1
-        else:
-            a, ga = s, gs
-            if side == 1:
-                gb *= 0.5
-            side = 1
-        if b - a < 1e-14:
-            break
-    s = b  # the end where the crossing has happened
-    hermite(y0, f0, y1, f1, h, s, out)
-    return s
+            yp = 0.0
+            for i in range(n):
+                yp += head_deflection[i] * y[2 + i]
+            v = arm_length_m * c1 + head_distance_m * c2 - yp * s2
+        out[e] = v
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, out, k2, k3, k4, tmp, f):
-    """One classical RK4 step from (t, y) with y' = f0 known; result in out."""
+def event_guard_holds(e, y, s, table):
+    """Whether a located crossing of row e counts (the impact needs the head below the X0 axis)."""
+    if table[e, EV_GUARD] == GUARD_HEAD_BELOW_AXIS:
+        _, yhead, _, _ = head_kinematics(y, s)
+        return yhead < 0.0
+    return True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def crossed(direction, g0, g1):
+    """A crossing in the watched direction over a step: +1 from g < 0 to g >= 0, -1 from g > 0 to g <= 0."""
+    return direction * g0 < 0.0 and direction * g1 >= 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def interpolate(kind, dense, h, s, out):
+    """The step's own interpolant at fraction s in [0, 1] of the step (length h).
+
+    RK4: cubic Hermite from rows (y0, f0, y1, f1), 4th-order accurate. DOP853: its
+    7th-order dense output, rows F0..F6 and y0 in row 7 (scipy's Dop853DenseOutput form).
+    """
+    dim = out.shape[0]
+    if kind == INTEGRATOR_RK4:
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = s3 - 2.0 * s2 + s
+        h01 = -2.0 * s3 + 3.0 * s2
+        h11 = s3 - s2
+        for i in range(dim):
+            out[i] = h00 * dense[0, i] + h10 * h * dense[1, i] + h01 * dense[2, i] + h11 * h * dense[3, i]
+    else:
+        for i in range(dim):
+            acc = 0.0
+            for r in range(7):
+                acc += dense[6 - r, i]
+                if r % 2 == 0:
+                    acc *= s
+                else:
+                    acc *= 1.0 - s
+            out[i] = acc + dense[7, i]
+
+
+@njit(cache=True, error_model="numpy")
+def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, out):
+    """Fraction in (0, s_hi] of the step where row e's value crosses zero (Illinois method).
+
+    The value must have opposite signs (or be zero at the end) at 0 and s_hi. A time
+    event is located exactly. ``out`` receives the interpolated state there.
+    """
+    if table[e, EV_WATCH] == WATCH_TIME:
+        frac = (params[e] - t0) / h
+        if frac >= 1.0:
+            for i in range(out.shape[0]):
+                out[i] = y_end[i]
+            return 1.0
+        interpolate(kind, dense, h, frac, out)
+        return frac
+    # Iterations -2 and -1 evaluate the ends; then Illinois steps (one evaluation site, so
+    # the inlined interpolant and event value are compiled once).
+    a, b = 0.0, s_hi
+    ga, gb = 0.0, 0.0
+    side = 0
+    it = -2
+    while it < 100:
+        if it == -2:
+            x = a
+        elif it == -1:
+            x = b
+        else:
+            if gb == ga:
+                x = 0.5 * (a + b)
+            else:
+                x = (a * gb - b * ga) / (gb - ga)
+            if x <= a or x >= b:
+                x = 0.5 * (a + b)
+        interpolate(kind, dense, h, x, out)
+        gx = event_value(e, t0 + x * h, out, table, params, weights, s.arm_length_m, s.head_distance_m,
+                         s.head_deflection)
+        if it == -2:
+            ga = gx
+        elif it == -1:
+            gb = gx
+        else:
+            if gx == 0.0:
+                return x
+            if (b - a) < 1e-15:
+                break
+            if (gx > 0.0) == (gb > 0.0):
+                b, gb = x, gx
+                if side == -1:
+                    ga *= 0.5
+                side = -1
+            else:
+                a, ga = x, gx
+                if side == 1:
+                    gb *= 0.5
+                side = 1
+            if b - a < 1e-14:
+                break
+        it += 1
+    x = b  # the end where the crossing has happened
+    interpolate(kind, dense, h, x, out)
+    return x
+
+
+# --- integrators: one step each, with the step's dense output -----------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, tmp, f):
+    """One classical RK4 step from (t, y), y' = f0, to t_next; y1 and f1 = y'(t_next) out.
+
+    Four inlined evaluations of the equations of motion (three stages and the end point):
+    sharing one call site in a loop compiles faster but ran the loop 40 % slower.
+    """
     dim = y.shape[0]
+    h = t_next - t
+    k2, k3, k4 = stages[1], stages[2], stages[3]
     for i in range(dim):
         tmp[i] = y[i] + 0.5 * h * f0[i]
-    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k2, f)
+    derivatives(t + 0.5 * h, tmp, locked, s, k2, f)
     for i in range(dim):
         tmp[i] = y[i] + 0.5 * h * k2[i]
-    derivatives(t + 0.5 * h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k3, f)
+    derivatives(t + 0.5 * h, tmp, locked, s, k3, f)
     for i in range(dim):
         tmp[i] = y[i] + h * k3[i]
-    derivatives(t + h, tmp, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, k4, f)
+    derivatives(t + h, tmp, locked, s, k4, f)
     for i in range(dim):
-        out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    derivatives(t_next, y1, locked, s, f1, f)
+
+
+@njit(cache=True, error_model="numpy")
+def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp, f):
+    """One DOP853 step (Hairer's coefficients, as scipy ships them): y_new, and the stages.
+
+    Fills stages[0..12] (stage 12 is f(t + h, y_new), the next step's f0); the caller
+    computes the error norm from them (:func:`dop853_error_norm`).
+    """
+    dim = y.shape[0]
+    n_st = tab_b.shape[0]
+    for i in range(dim):
+        stages[0, i] = f0[i]
+    for st in range(1, n_st):
+        for i in range(dim):
+            acc = 0.0
+            for r in range(st):
+                acc += stages[r, i] * tab_a[st, r]
+            tmp[i] = y[i] + acc * h
+        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+    for i in range(dim):
+        acc = 0.0
+        for r in range(n_st):
+            acc += stages[r, i] * tab_b[r]
+        y_new[i] = y[i] + h * acc
+    derivatives_call(t + h, y_new, locked, s, stages[n_st], f)
+
+
+@njit(cache=True, error_model="numpy")
+def dop853_error_norm(y, y_new, h, stages, e3, e5, rtol, atol):
+    """scipy's DOP853 error norm of the step (below 1: accept)."""
+    dim = y.shape[0]
+    n5 = 0.0
+    n3 = 0.0
+    for i in range(dim):
+        scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(e5.shape[0]):
+            a5 += stages[r, i] * e5[r]
+            a3 += stages[r, i] * e3[r]
+        n5 += (a5 / scale) ** 2
+        n3 += (a3 / scale) ** 2
+    if n5 == 0.0 and n3 == 0.0:
+        return 0.0
+    return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * dim)
+
+
+@njit(cache=True, error_model="numpy")
+def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, dense, tmp, f):
+    """Fill ``dense`` (8 x dim) with DOP853's 7th-order interpolant of the step just taken."""
+    dim = y.shape[0]
+    for st in range(13, 16):
+        for i in range(dim):
+            acc = 0.0
+            for r in range(st):
+                acc += stages[r, i] * tab_a[st, r]
+            tmp[i] = y[i] + acc * h
+        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+    for i in range(dim):
+        dy = y_new[i] - y[i]
+        dense[0, i] = dy
+        dense[1, i] = h * stages[0, i] - dy
+        dense[2, i] = 2.0 * dy - h * (f_new[i] + stages[0, i])
+        for r in range(4):
+            acc = 0.0
+            for c in range(16):
+                acc += dmat[r, c] * stages[c, i]
+            dense[3 + r, i] = h * acc
+        dense[7, i] = y[i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -297,66 +564,210 @@ def _record(k, t, y, locked, out_t, out_y, out_locked):
         out_y[k, i] = y[i]
 
 
+# --- one step of an integrator, chosen when the loop compiles ------------------------------
+def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    """RK4's step for :func:`integrator_step`: fixed dt, landing on the next break."""
+    dim = y.shape[0]
+    t_next = t + settings.dt_s
+    if t_break < t_next + 1e-12:
+        t_next = t_break
+    if t_next > t_stop:
+        t_next = t_stop
+    h = t_next - t
+    rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, work[0], f)
+    for i in range(dim):
+        dense[0, i] = y[i]
+        dense[1, i] = f0[i]
+        dense[2, i] = y1[i]
+        dense[3, i] = f1[i]
+    return t_next, h, h_try, True
+
+
+def _dop853_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    """DOP853's step for :func:`integrator_step`: retried until its error norm is below 1."""
+    dim = y.shape[0]
+    h = h_try
+    while True:
+        h = min(h, settings.max_step_s)
+        if h < 1e-14:
+            return t, h, h, False
+        t_next = t + h
+        if t_break < t_next + 1e-12:
+            t_next = t_break
+        if t_next > t_stop:
+            t_next = t_stop
+        h = t_next - t
+        dop853_step(t, y, f0, h, locked, s, settings.a, settings.b, settings.c, stages, y1, work[0], f)
+        err = dop853_error_norm(y, y1, h, stages, settings.e3, settings.e5, settings.rtol, settings.atol)
+        if not math.isfinite(err):
+            err = 1.0e10
+        if err < 1.0:
+            factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+            for i in range(dim):
+                f1[i] = stages[12, i]
+            dop853_dense(t, y, y1, f1, h, locked, s, settings.a, settings.c, settings.d, stages, dense, work[0], f)
+            return t_next, h, h * factor, True
+        h = h * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+
+
+def integrator_step(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    """Advance one accepted step from (t, y), y' = f0, landing on ``t_break`` and not past ``t_stop``.
+
+    Fills y1, f1 = y'(t_next) and the step's interpolant ``dense``; returns
+    (t_next, h = t_next - t, next trial step, ok). The settings' type picks the integrator
+    when the loop compiles (see the overload below): each integrator gets a loop of its own.
+    Uncompiled (``NUMBA_DISABLE_JIT=1``) the same choice is made here.
+    """
+    advance = _rk4_advance if isinstance(settings, RK4Settings) else _dop853_advance
+    return advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f)
+
+
+@overload(integrator_step, inline="always", jit_options={"error_model": "numpy"})
+def _integrator_step_overload(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    kind = getattr(settings, "instance_class", None)
+    if kind is RK4Settings:
+        return _rk4_advance
+    if kind is DOP853Settings:
+        return _dop853_advance
+    raise errors.TypingError("integrator_step takes RK4Settings or DOP853Settings")
+
+
+# --- the swing protocol -------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
-def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, Minv, MA, MB, psi, sig, release_mode, release_time,
-              post_impact, out_t, out_y, out_locked, ev_t, ev_y, ev_found):
-    """Integrate one swing with fixed-step RK4, stepping onto every time in ``breaks`` exactly.
+def any_crossing(phase, table, g_prev, g_end, ev_found):
+    """Whether a row not yet found and watched in this phase crossed zero over the step."""
+    for e in range(table.shape[0]):
+        if not ev_found[e] and (table[e, EV_PHASES] & phase) != 0 and crossed(table[e, EV_DIRECTION],
+                                                                               g_prev[e], g_end[e]):
+            return True
+    return False
 
-    Phases: wrist locked from t = 0, free after the release (zero crossing of sig . q from
-    negative to positive, a fixed time, or never). Events located inside the step on the
-    cubic Hermite interpolant: release, theta1 = theta2 (theta_im), impact (head centre
-    crossing X0 = 0 from X < 0 with Y < 0). The run stops once both impact and theta_im are
-    found, ``post_impact`` seconds after impact, or at ``t_end``.
 
-    Returns (number of recorded points, outcome flag).
+@njit(cache=True, error_model="numpy")
+def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, params, weights, t_end, t_stop,
+                     post_impact, ev_t, ev_y, ev_found, ys, ye):
+    """Apply the event table to a step in which some watched value crossed zero.
+
+    A release row truncates the step at its crossing (it frees the wrist: the caller
+    switches the phase); every other row active in this phase is located inside the
+    (truncated) step and recorded if its guard holds; an impact row sets the stop time.
+    Fills ``ye`` (the state where the step ends) and returns (s_end, released row or -1,
+    stop time, whether every row needed to stop is now found).
+    """
+    dim = y1.shape[0]
+    n_ev = table.shape[0]
+    s_end = 1.0
+    released = -1
+    for e in range(n_ev):
+        if (table[e, EV_ACTION] == ACTION_RELEASE and not ev_found[e] and (table[e, EV_PHASES] & phase) != 0
+                and released < 0 and crossed(table[e, EV_DIRECTION], g_prev[e], g_end[e])):
+            s_end = locate_event(e, dense_kind, dense, h, t, 1.0, y1, s, table, params, weights, ys)
+            released = e
+    if released >= 0 and s_end < 1.0:
+        for i in range(dim):
+            ye[i] = ys[i]
+        event_values(t + s_end * h, ye, table, params, weights, s.arm_length_m, s.head_distance_m,
+                     s.head_deflection, g_end)
+    else:
+        for i in range(dim):
+            ye[i] = y1[i]
+    for e in range(n_ev):
+        if e == released or ev_found[e] or (table[e, EV_PHASES] & phase) == 0:
+            continue
+        if table[e, EV_ACTION] == ACTION_RELEASE:
+            continue
+        if crossed(table[e, EV_DIRECTION], g_prev[e], g_end[e]):
+            x = locate_event(e, dense_kind, dense, h, t, s_end, y1, s, table, params, weights, ys)
+            if event_guard_holds(e, ys, s, table):
+                ev_found[e] = True
+                ev_t[e] = t + x * h
+                for i in range(dim):
+                    ev_y[e, i] = ys[i]
+                if table[e, EV_ACTION] == ACTION_IMPACT:
+                    t_stop = min(t_end, ev_t[e] + post_impact)
+    done = False
+    for e in range(n_ev):
+        if table[e, EV_STOP] != 0:
+            done = True
+    for e in range(n_ev):
+        if table[e, EV_STOP] != 0 and not ev_found[e]:
+            done = False
+    return s_end, released, t_stop, done
+
+
+@njit(cache=True, error_model="numpy")
+def run_protocol(settings, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
+                 post_impact, keep_steps, out_t, out_y, out_locked, out_dense, out_h, ev_t, ev_y, ev_found):
+    """Integrate one swing, run by its event table; one loop for every integrator.
+
+    ``settings`` is an :class:`RK4Settings` (fixed step) or a :class:`DOP853Settings`
+    (adaptive; ``h_first`` its first trial step); each compiles a loop of its own, and
+    ``dense_kind`` names the form of its step interpolant. Steps land on every time in
+    ``breaks`` exactly. Each step checks every event row active in the wrist phase at its
+    start: a release row truncates the step at its crossing and frees the wrist; the other
+    rows are located inside the (truncated) step on the step's own interpolant. An impact
+    row also sets the stop time ``post_impact`` later. The run stops when every row marked
+    EV_STOP has been found, at the stop time, or at ``t_end``.
+
+    Returns (number of recorded points, outcome flag, number of steps).
     """
     dim = y0.shape[0]
-    n = A.shape[0]
+    n = s.first_moment.shape[0]
     m = 2 + n
+    n_ev = table.shape[0]
+    L1, LR, psi = s.arm_length_m, s.head_distance_m, s.head_deflection
     y = y0.copy()
     y1 = np.empty(dim)
     f0 = np.empty(dim)
     f1 = np.empty(dim)
-    k2 = np.empty(dim)
-    k3 = np.empty(dim)
-    k4 = np.empty(dim)
-    tmp = np.empty(dim)
+    work = np.empty((4, dim))
     ys = np.empty(dim)
     ye = np.empty(dim)
     f = np.empty(m)
-    for e in range(N_EVENTS):
+    g_prev = np.empty(n_ev)
+    g_end = np.empty(n_ev)
+    scratch_dense = np.empty((out_dense.shape[1], dim))
+    stages = np.empty((16, dim))
+    for e in range(n_ev):
         ev_found[e] = False
         ev_t[e] = np.nan
     t = 0.0
-    locked = True
-    if release_mode == RELEASE_AT_TIME and release_time <= 0.0:
-        locked = False
-        ev_found[EVENT_RELEASE] = True
-        ev_t[EVENT_RELEASE] = 0.0
-        for i in range(dim):
-            ev_y[EVENT_RELEASE, i] = y[i]
-    derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f0, f)
-    k = 0
-    _record(k, t, y, locked, out_t, out_y, out_locked)
-    k += 1
+    locked = start_locked
+    # A time event at or before the start fires at once (a release at t <= 0 frees the wrist).
+    for e in range(n_ev):
+        if table[e, EV_WATCH] == WATCH_TIME and ev_params[e] <= 0.0 and (table[e, EV_PHASES] & PHASE_LOCKED) != 0:
+            ev_found[e] = True
+            ev_t[e] = 0.0
+            for i in range(dim):
+                ev_y[e, i] = y[i]
+            if table[e, EV_ACTION] == ACTION_RELEASE:
+                locked = False
+    derivatives_call(t, y, locked, s, f0, f)
+    out_t[0] = t
+    out_locked[0] = locked
+    for i in range(dim):
+        out_y[0, i] = y[i]
+    k = 1
+    n_steps = 0
     t_stop = t_end
     kb = 0
     nb = breaks.shape[0]
     capacity = out_t.shape[0]
     outcome = OUTCOME_OK
-    # Event values at the start of the step, carried over from the previous step's end.
-    head_x_prev = event_value(EVENT_IMPACT, y, c, psi, sig)
-    release_prev = event_value(EVENT_RELEASE, y, c, psi, sig)
+    h_try = h_first
+    event_values(t, y, table, ev_params, ev_weights, L1, LR, psi, g_prev)
     while t < t_stop - 1e-13:
         while kb < nb and breaks[kb] <= t + 1e-12:
             kb += 1
-        t_next = t + dt
-        if kb < nb and breaks[kb] < t_next + 1e-12:
-            t_next = breaks[kb]
-        if t_next > t_stop:
-            t_next = t_stop
-        h = t_next - t
-        rk4_step(t, y, f0, h, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, y1, k2, k3, k4, tmp, f)
+        t_break = breaks[kb] if kb < nb else np.inf
+        # The step's interpolant goes straight into the kept record (no copy), or into scratch.
+        dense = out_dense[k - 1] if keep_steps else scratch_dense
+        t_next, h, h_try, ok = integrator_step(settings, t, y, f0, h_try, t_break, t_stop, locked, s,
+                                               y1, f1, dense, stages, work, f)
+        if not ok:
+            outcome = OUTCOME_STEP_TOO_SMALL
+            break
+        n_steps += 1
         bad = False
         for i in range(dim - 1):
             if not math.isfinite(y1[i]) or abs(y1[i]) > DIVERGENCE_LIMIT:
@@ -364,71 +775,64 @@ def run_swing(y0, dt, t_end, breaks, c, A, B, N, Mq, Kq, Minv, MA, MB, psi, sig,
         if bad:
             outcome = OUTCOME_DIVERGED
             break
-        derivatives(t_next, y1, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f1, f)
-
-        # Release at a zero crossing: truncate the step there and change phase.
+        phase = PHASE_LOCKED if locked else PHASE_FREE
+        event_values(t_next, y1, table, ev_params, ev_weights, L1, LR, psi, g_end)
         s_end = 1.0
-        release_now = False
-        if locked and release_mode == RELEASE_ZERO_CROSSING and n > 0:
-            g1 = event_value(EVENT_RELEASE, y1, c, psi, sig)
-            if release_prev < 0.0 and g1 >= 0.0:
-                s_end = locate_event(EVENT_RELEASE, y, f0, y1, f1, h, 1.0, c, psi, sig, ys)
-                release_now = True
-            release_prev = g1
-        # ye: the state where this step ends (the release point when it was truncated).
-        for i in range(dim):
-            ye[i] = ys[i] if release_now else y1[i]
-        head_x_end = event_value(EVENT_IMPACT, ye, c, psi, sig)
-        if not ev_found[EVENT_IMPACT]:
-            if head_x_prev < 0.0 and head_x_end >= 0.0:
-                s = locate_event(EVENT_IMPACT, y, f0, y1, f1, h, s_end, c, psi, sig, ys)
-                _, yhead, _, _ = head_kinematics(ys, c, psi)
-                if yhead < 0.0:
-                    ev_found[EVENT_IMPACT] = True
-                    ev_t[EVENT_IMPACT] = t + s * h
-                    for i in range(dim):
-                        ev_y[EVENT_IMPACT, i] = ys[i]
-                    t_stop = min(t_end, ev_t[EVENT_IMPACT] + post_impact)
-        if not locked and not ev_found[EVENT_THETA_IM]:
-            g0 = y[0] - y[1]
-            g1 = ye[0] - ye[1]
-            if g0 > 0.0 and g1 <= 0.0:
-                s = locate_event(EVENT_THETA_IM, y, f0, y1, f1, h, s_end, c, psi, sig, ys)
-                ev_found[EVENT_THETA_IM] = True
-                ev_t[EVENT_THETA_IM] = t + s * h
-                for i in range(dim):
-                    ev_y[EVENT_THETA_IM, i] = ys[i]
+        released = -1
+        done = False
+        # Most steps cross nothing: only then is the table's full logic run.
+        if any_crossing(phase, table, g_prev, g_end, ev_found):
+            s_end, released, t_stop, done = handle_crossings(
+                phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, ev_params, ev_weights, t_end, t_stop,
+                post_impact, ev_t, ev_y, ev_found, ys, ye)
+        else:
+            for i in range(dim):
+                ye[i] = y1[i]
+        if keep_steps:
+            out_h[k - 1] = h
         t = t + s_end * h
-        head_x_prev = head_x_end
+        for e in range(n_ev):
+            g_prev[e] = g_end[e]
         for i in range(dim):
             y[i] = ye[i]
-        if release_now or (locked and release_mode == RELEASE_AT_TIME and abs(t - release_time) < 1e-12):
+        if released >= 0:
             locked = False
-            ev_found[EVENT_RELEASE] = True
-            ev_t[EVENT_RELEASE] = t
+            ev_found[released] = True
+            ev_t[released] = t
             for i in range(dim):
-                ev_y[EVENT_RELEASE, i] = y[i]
-            derivatives(t, y, locked, c, A, B, N, Mq, Kq, Minv, MA, MB, f0, f)
+                ev_y[released, i] = y[i]
+            derivatives_call(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
         else:
             for i in range(dim):
                 f0[i] = f1[i]
-        if k >= capacity:
-            outcome = OUTCOME_FULL
+        if keep_steps:
+            if k >= capacity:
+                outcome = OUTCOME_FULL
+                break
+            _record(k, t, y, locked, out_t, out_y, out_locked)
+            k += 1
+        if done:
             break
+    if not keep_steps:
         _record(k, t, y, locked, out_t, out_y, out_locked)
         k += 1
-        if ev_found[EVENT_IMPACT] and ev_found[EVENT_THETA_IM]:
-            break
-    return k, outcome
+    return k, outcome, n_steps
 
 
 @njit(cache=True, error_model="numpy")
-def history_energies(ys, c, A, B, N, Mq, Kq):
-    """Kinetic, gravitational and strain energy for each row of a state history, shape (k, 3)."""
-    out = np.empty((ys.shape[0], 3))
+def history_columns(ts, ys, s):
+    """Derived histories of a state history, shape (k, 8): head X, Y, vX, vY, torque, and the
+    kinetic, gravitational and strain energies."""
+    out = np.empty((ys.shape[0], 8))
     for r in range(ys.shape[0]):
-        ke, pg, ps = energies(ys[r], c, A, B, N, Mq, Kq)
-        out[r, 0] = ke
-        out[r, 1] = pg
-        out[r, 2] = ps
+        x, yy, vx, vy = head_kinematics(ys[r], s)
+        ke, pg, ps = energies(ys[r], s)
+        out[r, 0] = x
+        out[r, 1] = yy
+        out[r, 2] = vx
+        out[r, 3] = vy
+        out[r, 4] = torque_at(ts[r], s.torque_times_s, s.torque_values_nm)
+        out[r, 5] = ke
+        out[r, 6] = pg
+        out[r, 7] = ps
     return out

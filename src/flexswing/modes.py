@@ -1,9 +1,13 @@
 """Bending modes of the shaft: a clamped beam carrying the head on its tip.
 
-The dynamics only ever sees a :class:`ShaftModes`: natural frequencies and the modal
-integrals of a mass and stiffness description. :func:`uniform_shaft_modes` builds one
-for the paper's uniform Euler-Bernoulli shaft from the exact characteristic equation;
-a tapered shaft would build the same object another way.
+The seam every shaft model goes through: a shaft *description* (:class:`UniformShaft`
+today; a station table EI(x), m(x) next), a mode solver that returns its modes with the
+head as a :class:`ModeShapes` (values and derivatives of each mode at quadrature points,
+the form any solver, closed form or finite elements, can produce), and
+:func:`modal_integrals`, which computes every modal integral of the equations of motion
+from that one representation into a :class:`ShaftModes`. :func:`shaft_modes` is the one
+entry point; for a uniform shaft it uses the exact characteristic equation
+(:func:`uniform_shaft_shapes`).
 
 Boundary conditions at the tip x = L (head of mass Mp, centre Rp beyond the tip along the
 tangent, own inertia Ip), from the weak form of the beam equation:
@@ -19,7 +23,8 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq
@@ -69,8 +74,7 @@ class ShaftModes:
     translational_mass_kg: np.ndarray
     modal_mass_kg: np.ndarray
     modal_stiffness_n_per_m: np.ndarray
-    eigenvalues: np.ndarray  # lambda_i = beta_i L of the uniform beam
-    shape_coefficients: np.ndarray  # (n, 4) coefficients of the stable basis, see _basis
+    shapes: "ModeShapes" = field(repr=False)
 
     @property
     def n_modes(self) -> int:
@@ -85,13 +89,15 @@ class ShaftModes:
         """Natural frequencies in cycles per minute, the unit club fitters use."""
         return self.frequencies_hz * 60.0
 
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        """lambda_i = beta_i L, the dimensionless roots of a uniform shaft's characteristic equation."""
+        return np.sqrt(self.omega_rad_s * np.sqrt(self.shaft_mass_kg * self.length_m**3 /
+                                                  np.mean(self.shapes.ei_nm2)))
+
     def shape(self, x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Mode shapes phi_i(x) (or their derivative of the given order), shape (n_modes, len(x))."""
-        xi = np.atleast_1d(np.asarray(x_m, dtype=float)) / self.length_m
-        out = np.empty((self.n_modes, xi.size))
-        for i, (lam, coef) in enumerate(zip(self.eigenvalues, self.shape_coefficients)):
-            out[i] = _basis(lam, xi, derivative).T @ coef / self.length_m**derivative
-        return out
+        return self.shapes.shape(x_m, derivative)
 
 
 def _basis(lam: float, xi: np.ndarray, derivative: int) -> np.ndarray:
@@ -151,50 +157,139 @@ def characteristic_roots(n: int, mu: float, r: float, kappa: float) -> np.ndarra
     return np.array(roots)
 
 
-@functools.lru_cache(maxsize=256)
-def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
-    """The first ``n_modes`` modes of the club's uniform shaft with its head (cached per club)."""
-    L, m3, ei = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
-    mp, rp, ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
-    mu, r, kappa = mp / m3, rp / L, ip / (m3 * L**2)
-    lams = characteristic_roots(n_modes, mu, r, kappa) if n_modes else np.zeros(0)
+@dataclass(frozen=True)
+class UniformShaft:
+    """A uniform Euler-Bernoulli shaft: length, mass and bending stiffness (SI)."""
 
+    length_m: float
+    mass_kg: float
+    ei_nm2: float
+
+    @property
+    def mass_per_length_kg_m(self) -> float:
+        return self.mass_kg / self.length_m
+
+
+@dataclass(frozen=True)
+class Head:
+    """The club head on the shaft tip: mass, centre offset beyond the tip, own inertia."""
+
+    mass_kg: float
+    radius_m: float
+    inertia_kgm2: float
+
+
+@dataclass(frozen=True, eq=False)
+class ModeShapes:
+    """Modes of a clamped shaft carrying the head, as values at quadrature points.
+
+    ``x_m`` and ``weights_m`` are a quadrature rule on [0, L] (x from the clamp),
+    ``mass_per_length_kg_m`` and ``ei_nm2`` the shaft's distributions there; ``phi``,
+    ``dphi`` (1/m) and ``ddphi`` (1/m^2) each mode's shape and derivatives there, shape
+    (n, nodes); ``tip`` and ``tip_slope_per_m`` the tip values. Modes are normalised by
+    eq. (7) (mass inner product with the head = shaft mass * delta_ij) with tip
+    deflection > 0. ``shape`` evaluates a mode anywhere (for plots and stick figures).
+    """
+
+    length_m: float
+    x_m: np.ndarray
+    weights_m: np.ndarray
+    mass_per_length_kg_m: np.ndarray
+    ei_nm2: np.ndarray
+    phi: np.ndarray
+    dphi: np.ndarray
+    ddphi: np.ndarray
+    tip: np.ndarray
+    tip_slope_per_m: np.ndarray
+    omega_rad_s: np.ndarray
+    shape: Callable[[np.ndarray, int], np.ndarray] = field(repr=False)
+
+
+def modal_integrals(shapes: ModeShapes, head: Head) -> "ShaftModes":
+    """Every modal integral the equations of motion use, from one mode-shape representation."""
+    w_mass = shapes.weights_m * shapes.mass_per_length_kg_m           # rho A dx
+    x = shapes.x_m
+    L, rp, mp, ip = shapes.length_m, head.radius_m, head.mass_kg, head.inertia_kgm2
+    phi, ddphi = shapes.phi, shapes.ddphi
+    slope = shapes.tip_slope_per_m
+    head_defl = shapes.tip + rp * slope
+    translational = (phi * w_mass) @ phi.T + mp * np.outer(head_defl, head_defl)
+    return ShaftModes(
+        length_m=L, head_mass_kg=mp, head_radius_m=rp, head_inertia_kgm2=ip,
+        shaft_mass_kg=float(w_mass.sum()), shaft_first_moment_kgm=float(w_mass @ x),
+        shaft_second_moment_kgm2=float(w_mass @ x**2),
+        omega_rad_s=shapes.omega_rad_s, tip_deflection=shapes.tip, tip_slope_per_m=slope,
+        head_deflection=head_defl,
+        first_moment_kg=(phi * w_mass).sum(axis=1) + mp * head_defl,
+        axial_moment_kgm=(phi * (w_mass * x)).sum(axis=1) + mp * (L + rp) * head_defl + ip * slope,
+        translational_mass_kg=translational, modal_mass_kg=translational + ip * np.outer(slope, slope),
+        modal_stiffness_n_per_m=(ddphi * (shapes.weights_m * shapes.ei_nm2)) @ ddphi.T,
+        shapes=shapes,
+    )
+
+
+def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeShapes:
+    """The first ``n_modes`` exact modes of a uniform shaft with the head (closed form)."""
+    L, m3, ei = shaft.length_m, shaft.mass_kg, shaft.ei_nm2
+    mu, r, kappa = head.mass_kg / m3, head.radius_m / L, head.inertia_kgm2 / (m3 * L**2)
+    lams = characteristic_roots(n_modes, mu, r, kappa) if n_modes else np.zeros(0)
     coefs = np.zeros((n_modes, 4))
-    phi_q = np.zeros((n_modes, _XI.size))    # phi on quadrature nodes
-    phi2_q = np.zeros((n_modes, _XI.size))   # d2phi/dxi2 on quadrature nodes
-    tip, tip_slope_xi = np.zeros(n_modes), np.zeros(n_modes)
+    rp, mp, ip = head.radius_m, head.mass_kg, head.inertia_kgm2
+    one = np.array([1.0])
     for i, lam in enumerate(lams):
         _, _, vt = np.linalg.svd(_boundary_matrix(lam, mu, r, kappa))
         c = vt[-1]
         # Normalise by eq. (7) in dimensionless form, then fix the sign: tip deflection > 0.
-        p0, p1 = _basis(lam, np.array([1.0]), 0)[:, 0] @ c, _basis(lam, np.array([1.0]), 1)[:, 0] @ c
+        p0, p1 = _basis(lam, one, 0)[:, 0] @ c, _basis(lam, one, 1)[:, 0] @ c
         phi = _basis(lam, _XI, 0).T @ c
         mass = m3 * np.sum(_WXI * phi * phi) + mp * (p0 + rp * p1 / L) ** 2 + ip * (p1 / L) ** 2
-        c = c * math.sqrt(m3 / mass) * (1.0 if p0 >= 0 else -1.0)
-        coefs[i] = c
-        phi_q[i] = _basis(lam, _XI, 0).T @ c
-        phi2_q[i] = _basis(lam, _XI, 2).T @ c
-        tip[i] = _basis(lam, np.array([1.0]), 0)[:, 0] @ c
-        tip_slope_xi[i] = _basis(lam, np.array([1.0]), 1)[:, 0] @ c
+        coefs[i] = c * math.sqrt(m3 / mass) * (1.0 if p0 >= 0 else -1.0)
 
-    slope = tip_slope_xi / L
-    head = tip + rp * slope
-    rho_a_int = m3 * (phi_q * _WXI).sum(axis=1)               # int rho A phi dx
-    rho_a_x_int = m3 * L * (phi_q * _WXI * _XI).sum(axis=1)    # int rho A x phi dx
-    n_shaft = m3 * (phi_q * _WXI) @ phi_q.T
-    translational = n_shaft + mp * np.outer(head, head)
-    modal_mass = translational + ip * np.outer(slope, slope)
-    stiffness = ei / L**3 * (phi2_q * _WXI) @ phi2_q.T
-    omega = lams**2 * math.sqrt(ei / (m3 / L * L**4))
-    return ShaftModes(
-        length_m=L, head_mass_kg=mp, head_radius_m=rp, head_inertia_kgm2=ip,
-        shaft_mass_kg=m3, shaft_first_moment_kgm=m3 * L / 2.0, shaft_second_moment_kgm2=m3 * L**2 / 3.0,
-        omega_rad_s=omega, tip_deflection=tip, tip_slope_per_m=slope, head_deflection=head,
-        first_moment_kg=rho_a_int + mp * head,
-        axial_moment_kgm=rho_a_x_int + mp * (L + rp) * head + ip * slope,
-        translational_mass_kg=translational, modal_mass_kg=modal_mass,
-        modal_stiffness_n_per_m=stiffness, eigenvalues=lams, shape_coefficients=coefs,
+    def shape(x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
+        xi = np.atleast_1d(np.asarray(x_m, dtype=float)) / L
+        out = np.empty((n_modes, xi.size))
+        for i, (lam, coef) in enumerate(zip(lams, coefs)):
+            out[i] = _basis(lam, xi, derivative).T @ coef / L**derivative
+        return out
+
+    x = L * _XI
+    tip_values = shape(np.array([L]), 0)[:, 0], shape(np.array([L]), 1)[:, 0]
+    return ModeShapes(
+        length_m=L, x_m=x, weights_m=L * _WXI, mass_per_length_kg_m=np.full(x.size, m3 / L),
+        ei_nm2=np.full(x.size, ei), phi=shape(x, 0), dphi=shape(x, 1), ddphi=shape(x, 2),
+        tip=tip_values[0], tip_slope_per_m=tip_values[1],
+        omega_rad_s=lams**2 * math.sqrt(ei / (m3 / L * L**4)), shape=shape,
     )
 
 
-__all__ = ["ShaftModes", "uniform_shaft_modes", "characteristic_function", "characteristic_roots"]
+def club_shaft(club: Club) -> UniformShaft:
+    """The shaft description of a club (uniform today)."""
+    return UniformShaft(club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2)
+
+
+def club_head(club: Club) -> Head:
+    return Head(club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2)
+
+
+@functools.lru_cache(maxsize=256)
+def shaft_modes(club: Club, n_modes: int) -> ShaftModes:
+    """The first ``n_modes`` modes of the club's shaft with its head, and their modal integrals (cached).
+
+    The one entry point for every shaft description: a uniform shaft uses the exact
+    closed form; a new description adds its solver here.
+    """
+    shaft = club_shaft(club)
+    if isinstance(shaft, UniformShaft):
+        shapes = uniform_shaft_shapes(shaft, club_head(club), n_modes)
+    else:  # pragma: no cover - every description has a solver
+        raise TypeError(f"no mode solver for {type(shaft).__name__}")
+    return modal_integrals(shapes, club_head(club))
+
+
+def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
+    """The modes of the club's uniform shaft (the closed form); same as :func:`shaft_modes`."""
+    return shaft_modes(club, n_modes)
+
+
+__all__ = ["ShaftModes", "ModeShapes", "UniformShaft", "Head", "modal_integrals", "shaft_modes",
+           "uniform_shaft_shapes", "uniform_shaft_modes", "characteristic_function", "characteristic_roots"]

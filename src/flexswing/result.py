@@ -1,25 +1,32 @@
-"""SwingResult: an immutable, self-describing record of one simulated swing."""
+"""SwingResult: an immutable, self-describing record of one simulated swing that stands alone.
+
+A result holds its inputs, its events, its status with a message, its headline figures
+and its time histories with units, and each step's own interpolant (dense output:
+:meth:`SwingResult.at`); it calls no kernel, so it can be written to JSON and rebuilt from
+it (:meth:`SwingResult.to_dict` / :meth:`SwingResult.from_dict`). What it keeps is a
+choice made when simulating: every step (the default) or the events only (sweeps).
+"""
 
 from __future__ import annotations
 
 import csv
 import enum
-import functools
 import io
 import json
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from . import kernels as K
-from .dynamics import SystemArrays
 from .files import atomic_write
-from .modes import ShaftModes
-from .specs import Club, ReleaseRule, Robot, SimulationOptions, TrapezoidTorque
+from .integrators import DOP853, RK4, Integrator, integrator_from_dict
+from .specs import (Club, DeflectionSignal, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ReleaseRule, Robot,
+                    SimulationOptions, SpecError)
+from .torque import Torque, torque_from_dict, torque_to_dict
 
 
 class SwingStatus(str, enum.Enum):
@@ -29,6 +36,13 @@ class SwingStatus(str, enum.Enum):
     NEVER_RELEASED = "never_released"
     NO_IMPACT = "no_impact"
     DIVERGED = "diverged"
+
+
+class Keep(str, enum.Enum):
+    """What a result keeps: every step (histories and dense output) or the events only."""
+
+    STEPS = "steps"
+    EVENTS = "events"
 
 
 @dataclass(frozen=True)
@@ -54,41 +68,86 @@ HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
 })
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, copy=True)
+def _readonly(a: np.ndarray, dtype=None) -> np.ndarray:
+    a = np.array(a, copy=True, dtype=dtype)
     a.flags.writeable = False
     return a
 
 
+def finite_or_none(x: Any) -> float | None:
+    """A float for JSON, or None where it is not finite (NaN, inf) or missing."""
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+@dataclass(frozen=True, eq=False)
+class DenseOutput:
+    """Each step's own interpolant: step j covers [time_s[j], time_s[j + 1]] as t = time_s[j] + s h_j."""
+
+    kind: int                  # kernels.INTEGRATOR_*
+    time_s: np.ndarray         # (k,)
+    coefficients: np.ndarray   # (k - 1, rows, dim)
+    step_s: np.ndarray         # (k - 1,)
+
+    def state_at(self, t_s: float) -> np.ndarray:
+        t = float(t_s)
+        ts = self.time_s
+        if not ts[0] <= t <= ts[-1]:
+            raise ValueError(f"t = {t!r} s is outside the swing's [{ts[0]:g}, {ts[-1]:.6g}] s")
+        j = min(max(int(np.searchsorted(ts, t, side="right")) - 1, 0), self.step_s.shape[0] - 1)
+        out = np.empty(self.coefficients.shape[2])
+        K.interpolate.py_func(self.kind, self.coefficients[j], self.step_s[j], (t - ts[j]) / self.step_s[j], out)
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class SwingResult:
-    """One swing: inputs, events, headline figures and time histories with units.
+    """One swing: inputs, events, status, headline figures, and time histories with units.
 
-    ``head_speed_mps`` (Hv) is the head-centre speed in the fixed frame at impact;
-    ``theta_im_rad`` the arm angle when theta1 = theta2 (NaN when not reached). Modal
-    coordinates ``q{i}_m`` and their rates ``q{i}dot_mps`` are histories too.
+    ``head_speed_mps`` (Hv) is the head-centre speed at impact in the fixed frame (NaN
+    without impact); ``theta_im_rad`` the arm angle when theta1 = theta2 after the release
+    (NaN when not reached). Modal coordinates ``q{i}_m`` and their rates ``q{i}dot_mps``
+    are histories too. With ``keep="events"`` there are no histories and no dense output.
     """
 
     robot: Robot
     club: Club
-    torque: TrapezoidTorque
+    torque: Torque
     release: ReleaseRule
     options: SimulationOptions
-    method: str
+    integrator: Integrator
     status: SwingStatus
     message: str
     events: Mapping[str, SwingEvent]
+    head_speed_mps: float
+    head_position_m: tuple[float, float]
     natural_frequencies_hz: tuple[float, ...]
-    time_s: np.ndarray = field(repr=False)
+    stored_histories: Mapping[str, np.ndarray] | None = field(repr=False)
     states: np.ndarray = field(repr=False)
-    wrist_locked: np.ndarray = field(repr=False)
-    _arrays: SystemArrays = field(repr=False)
-    modes: ShaftModes = field(repr=False)
+    dense: DenseOutput | None = field(repr=False, default=None)
+    steps: int = 0
+    history_source: Callable[[], Mapping[str, np.ndarray]] | None = field(repr=False, default=None, compare=False)
+
+    @property
+    def histories(self) -> Mapping[str, np.ndarray]:
+        """All time histories by name (units in HISTORY_UNITS, plus q{i}_m and q{i}dot_mps).
+
+        Computed on first use from the states (``history_source``, given by the swing that
+        made the result) and kept; a result read from JSON carries them already.
+        """
+        if self.stored_histories is None:
+            computed = self.history_source() if self.history_source is not None else {}
+            object.__setattr__(self, "stored_histories", MappingProxyType(dict(computed)))
+        return self.stored_histories
 
     # --- headline figures -------------------------------------------------------------
     def _event_time(self, name: str) -> float:
         ev = self.events.get(name)
         return math.nan if ev is None else ev.time_s
+
+    @property
+    def method(self) -> str:
+        """'rk4' or 'adaptive' (the integrator's family, as the command line names it)."""
+        return "rk4" if isinstance(self.integrator, RK4) else "adaptive"
 
     @property
     def release_time_s(self) -> float:
@@ -107,58 +166,22 @@ class SwingResult:
         ev = self.events.get("theta_im")
         return math.nan if ev is None else float(ev.state[0])
 
-    @functools.cached_property
-    def _impact_kinematics(self) -> tuple[float, float, float, float]:
-        ev = self.events.get("impact")
-        if ev is None:
-            return (math.nan,) * 4
-        return K.head_kinematics(ev.state, self._arrays.constants, self._arrays.head_deflection)
-
-    @property
-    def head_speed_mps(self) -> float:
-        """Hv: head-centre speed at impact in the fixed frame [m/s] (NaN without impact)."""
-        _, _, vx, vy = self._impact_kinematics
-        return math.hypot(vx, vy)
-
-    @property
-    def head_position_m(self) -> tuple[float, float]:
-        """Head-centre (X0, Y0) at impact [m]."""
-        x, y, _, _ = self._impact_kinematics
-        return (x, y)
-
     @property
     def n_modes(self) -> int:
         return self.options.n_modes
 
-    # --- histories ---------------------------------------------------------------------
-    @functools.cached_property
-    def histories(self) -> Mapping[str, np.ndarray]:
-        """All time histories by name (units in HISTORY_UNITS, plus q{i}_m and q{i}dot_mps)."""
-        a = self._arrays
-        n = a.n_modes
-        m = 2 + n
-        ys = self.states
-        q, qd = ys[:, 2:m], ys[:, m + 2:2 * m]
-        energies = K.history_energies(np.ascontiguousarray(ys), *a.energy_args)
-        head = np.array([K.head_kinematics(row, a.constants, a.head_deflection) for row in ys]).reshape(-1, 4)
-        torque = np.array([K.shoulder_torque(t, a.constants) for t in self.time_s])
-        out: dict[str, np.ndarray] = {
-            "time_s": self.time_s,
-            "theta1_rad": ys[:, 0], "theta2_rad": ys[:, 1],
-            "omega1_rad_s": ys[:, m], "omega2_rad_s": ys[:, m + 1],
-            "tip_deflection_m": q @ a.tip_deflection, "head_deflection_m": q @ a.head_deflection,
-            "head_x_m": head[:, 0], "head_y_m": head[:, 1], "head_speed_mps": np.hypot(head[:, 2], head[:, 3]),
-            "torque_nm": torque,
-            "kinetic_energy_j": energies[:, 0], "gravity_energy_j": energies[:, 1],
-            "strain_energy_j": energies[:, 2], "total_energy_j": energies.sum(axis=1),
-            "work_j": ys[:, 2 * m],
-            "wrist_locked": self.wrist_locked.astype(float),
-        }
-        for i in range(n):
-            out[f"q{i + 1}_m"] = q[:, i]
-            out[f"q{i + 1}dot_mps"] = qd[:, i]
-        return MappingProxyType({k: _readonly(v) for k, v in out.items()})
+    @property
+    def time_s(self) -> np.ndarray:
+        """Sample times [s] (the dense output's, or the histories' for a result read from JSON)."""
+        if self.dense is not None:
+            return self.dense.time_s
+        return self.histories["time_s"] if "time_s" in self.histories else np.zeros(0)
 
+    @property
+    def wrist_locked(self) -> np.ndarray:
+        return self.histories["wrist_locked"].astype(bool) if "wrist_locked" in self.histories else np.zeros(0, bool)
+
+    # --- histories and dense output -----------------------------------------------------
     @staticmethod
     def unit_of(name: str) -> str:
         if name in HISTORY_UNITS:
@@ -173,42 +196,102 @@ class SwingResult:
         """One time history by name; an unknown name lists the valid ones."""
         h = self.histories
         if name not in h:
-            raise KeyError(f"unknown history {name!r}; known: {', '.join(h)}")
+            known = ", ".join(h) if h else "none: this result kept the events only"
+            raise KeyError(f"unknown history {name!r}; known: {known}")
         return h[name]
+
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the state vector's entries, as :meth:`at` returns them."""
+        n = self.n_modes
+        return (("theta1_rad", "theta2_rad") + tuple(f"q{i + 1}_m" for i in range(n))
+                + ("omega1_rad_s", "omega2_rad_s") + tuple(f"q{i + 1}dot_mps" for i in range(n)) + ("work_j",))
+
+    def at(self, t_s):
+        """The state at time(s) t_s [s] from the step's own interpolant (see :meth:`state_names`).
+
+        A scalar gives shape (dim,), an array shape (len, dim). Needs ``keep="steps"``.
+        """
+        if self.dense is None:
+            raise ValueError("this result kept the events only (keep='events'): it has no dense output")
+        if np.ndim(t_s) == 0:
+            return self.dense.state_at(float(t_s))
+        return np.array([self.dense.state_at(float(t)) for t in np.asarray(t_s, dtype=float)])
 
     # --- export ------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
         """The headline figures as plain JSON-ready values."""
-        def num(x: float) -> float | None:
-            return None if x is None or not math.isfinite(x) else float(x)
         hx, hy = self.head_position_m
         return {
             "status": self.status.value,
             "message": self.message,
             "method": self.method,
-            "head_speed_mps": num(self.head_speed_mps),
-            "release_time_s": num(self.release_time_s),
-            "impact_time_s": num(self.impact_time_s),
-            "theta_im_rad": num(self.theta_im_rad),
-            "theta_im_time_s": num(self.theta_im_time_s),
-            "head_position_m": None if num(hx) is None else [float(hx), float(hy)],
+            "head_speed_mps": finite_or_none(self.head_speed_mps),
+            "release_time_s": finite_or_none(self.release_time_s),
+            "impact_time_s": finite_or_none(self.impact_time_s),
+            "theta_im_rad": finite_or_none(self.theta_im_rad),
+            "theta_im_time_s": finite_or_none(self.theta_im_time_s),
+            "head_position_m": None if finite_or_none(hx) is None else [float(hx), float(hy)],
             "natural_frequencies_hz": [float(f) for f in self.natural_frequencies_hz],
             "natural_frequencies_cpm": [float(f) * 60.0 for f in self.natural_frequencies_hz],
             "inputs": {
-                "robot": _spec_dict(self.robot), "club": _spec_dict(self.club),
+                "robot": spec_dict(self.robot), "club": spec_dict(self.club),
                 "club_moment_of_inertia_kgm2": self.club.moment_of_inertia_kgm2,
-                "torque": _spec_dict(self.torque), "release": _release_dict(self.release),
-                "options": _spec_dict(self.options),
+                "torque": _torque_summary(self.torque), "release": release_dict(self.release),
+                "options": spec_dict(self.options), "integrator": self.integrator.to_dict(),
             },
         }
 
-    def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:
-        """Write the summary (and optionally the histories) as JSON, atomically."""
+    def to_dict(self, *, include_histories: bool = True) -> dict[str, Any]:
+        """Everything needed to rebuild the result (:meth:`from_dict`), JSON-ready."""
         data = self.summary()
-        if include_histories:
+        data["events"] = {name: {"time_s": ev.time_s, "state": ev.state.tolist()} for name, ev in self.events.items()}
+        data["steps"] = self.steps
+        if include_histories and self.histories:
             data["histories"] = {k: v.tolist() for k, v in self.histories.items()}
             data["history_units"] = {k: self.unit_of(k) for k in self.histories}
+            data["states"] = self.states.tolist()
+            if self.dense is not None:
+                data["dense_output"] = {"kind": self.dense.kind, "coefficients": self.dense.coefficients.tolist(),
+                                        "step_s": self.dense.step_s.tolist()}
+        return data
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "SwingResult":
+        """Rebuild a result from :meth:`to_dict`'s data (or a JSON file's)."""
+        inputs = data["inputs"]
+        histories = {k: _readonly(np.asarray(v, dtype=float)) for k, v in data.get("histories", {}).items()}
+        states = _readonly(np.asarray(data.get("states", []), dtype=float))
+        dense = None
+        if "dense_output" in data and histories:
+            d = data["dense_output"]
+            dense = DenseOutput(int(d["kind"]), histories["time_s"], _readonly(np.asarray(d["coefficients"], float)),
+                                _readonly(np.asarray(d["step_s"], float)))
+        events = {name: SwingEvent(name, float(ev["time_s"]), _readonly(np.asarray(ev["state"], float)))
+                  for name, ev in data.get("events", {}).items()}
+        hp = data.get("head_position_m")
+        hv = data.get("head_speed_mps")
+        club = {k: v for k, v in inputs["club"].items()}
+        return cls(
+            robot=Robot.from_dict(inputs["robot"]), club=Club.from_dict(club),
+            torque=torque_from_dict(inputs["torque"]), release=release_from_dict(inputs["release"]),
+            options=SimulationOptions.from_dict(inputs["options"]),
+            integrator=integrator_from_dict(inputs.get("integrator", {"name": "rk4"})),
+            status=SwingStatus(data["status"]), message=str(data["message"]), events=MappingProxyType(events),
+            head_speed_mps=math.nan if hv is None else float(hv),
+            head_position_m=(math.nan, math.nan) if hp is None else (float(hp[0]), float(hp[1])),
+            natural_frequencies_hz=tuple(float(f) for f in data.get("natural_frequencies_hz", [])),
+            stored_histories=MappingProxyType(histories), states=states, dense=dense, steps=int(data.get("steps", 0)))
+
+    def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:
+        """Write the summary (and optionally the histories and dense output) as JSON, atomically."""
+        data = self.to_dict(include_histories=include_histories) if include_histories else self.summary()
         atomic_write(path, json.dumps(data, indent=2) + "\n")
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike) -> "SwingResult":
+        """Read a result written by :meth:`to_json` (with histories for a full round trip)."""
+        with open(path, encoding="utf-8") as fh:
+            return cls.from_dict(json.load(fh))
 
     def to_csv(self, path: str | os.PathLike) -> None:
         """Write every time history as CSV, units in the column names ("theta1 [rad]")."""
@@ -221,10 +304,32 @@ class SwingResult:
         atomic_write(path, buf.getvalue())
 
 
-def _spec_dict(spec: Any) -> dict[str, Any]:
-    from dataclasses import asdict
+def spec_dict(spec: Any) -> dict[str, Any]:
+    """A frozen spec as plain JSON-ready values (enums by value)."""
     return {k: (v.value if isinstance(v, enum.Enum) else v) for k, v in asdict(spec).items()}
 
 
-def _release_dict(rule: ReleaseRule) -> dict[str, Any]:
-    return {"rule": type(rule).__name__, **_spec_dict(rule)}
+def _torque_summary(torque: Torque) -> dict[str, Any]:
+    d = torque_to_dict(torque)
+    return {k: v for k, v in d.items() if k != "shape"} if d.get("shape") == "trapezoid" else d
+
+
+def release_dict(rule: ReleaseRule) -> dict[str, Any]:
+    return {"rule": type(rule).__name__, **spec_dict(rule)}
+
+
+def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
+    """Inverse of :func:`release_dict`."""
+    kinds = {"ReleaseAtZeroCrossing": ReleaseAtZeroCrossing, "ReleaseAtTime": ReleaseAtTime,
+             "NeverRelease": NeverRelease}
+    rule = data.get("rule")
+    if rule not in kinds:
+        raise SpecError("release.rule", rule, ", ".join(kinds))
+    kw = {k: v for k, v in data.items() if k != "rule"}
+    if "signal" in kw:
+        kw["signal"] = DeflectionSignal(kw["signal"])
+    return kinds[rule](**kw)
+
+
+__all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS", "finite_or_none",
+           "spec_dict", "release_dict", "release_from_dict", "DOP853"]

@@ -179,55 +179,6 @@ class Club:
         return _from_mapping(cls, data)
 
 
-@dataclass(frozen=True)
-class TrapezoidTorque:
-    """Shoulder torque: a symmetric trapezoid of height ``tmax_nm``, base ``tu_s``, plateau ``te_s``.
-
-    The torque rises linearly over (Tu - Te)/2, holds Tmax for Te, falls linearly over
-    (Tu - Te)/2 and is zero after Tu. Tu = Te is a rectangular pulse.
-    """
-
-    tmax_nm: float = 100.0
-    tu_s: float = 0.116
-    te_s: float = 0.050
-
-    def __post_init__(self):
-        object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
-        object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
-        object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
-                                                low_open=self.te_s == 0.0, unit="s (at least te_s)"))
-
-    @property
-    def ramp_s(self) -> float:
-        return 0.5 * (self.tu_s - self.te_s)
-
-    @property
-    def corner_times_s(self) -> tuple[float, ...]:
-        """Times where the torque's slope changes; the integrator steps onto each exactly."""
-        r = self.ramp_s
-        return tuple(sorted({r, r + self.te_s, self.tu_s} - {0.0}))
-
-    def __call__(self, t_s: float) -> float:
-        """Torque at time t_s [s], in N m."""
-        return trapezoid_value(t_s, self.tmax_nm, self.tu_s, self.te_s)
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "TrapezoidTorque":
-        return _from_mapping(cls, data)
-
-
-def trapezoid_value(t: float, tmax: float, tu: float, te: float) -> float:
-    """The trapezoid's value at t (plain float code, shared with the compiled core)."""
-    r = 0.5 * (tu - te)
-    if t <= 0.0 or t >= tu:
-        return 0.0
-    if t < r:
-        return tmax * t / r
-    if t <= r + te:
-        return tmax
-    return tmax * (tu - t) / r
-
-
 class DeflectionSignal(str, enum.Enum):
     """Which shaft deflection the zero-crossing release watches."""
 
@@ -341,8 +292,10 @@ def release_from_text(text: str) -> ReleaseRule:
     return ReleaseAtTime(value)
 
 
+from .torque import TorqueProfile, TrapezoidTorque  # noqa: E402  (the torque specs live in torque.py)
+
 __all__ = [
-    "SpecError", "Robot", "Club", "TrapezoidTorque", "DeflectionSignal", "ReleaseAtZeroCrossing",
+    "SpecError", "Robot", "Club", "TrapezoidTorque", "TorqueProfile", "DeflectionSignal", "ReleaseAtZeroCrossing",
     "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "SimulationOptions",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]
