@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from . import __version__
+from .numerics import finite_or_none as _finite_or_none
 from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, SimulationOptions, SpecError,
                     TrapezoidTorque, release_from_text)
 
@@ -196,17 +197,6 @@ def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> s
 
 
 # --- output --------------------------------------------------------------------------------
-def _finite_or_none(obj: Any) -> Any:
-    """Replace NaN and infinities by None, recursively, so the output is strict JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite_or_none(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite_or_none(v) for v in obj]
-    return obj
-
-
 def summary_json(result) -> str:
     """The result's summary() as one strict JSON object (NaN becomes null)."""
     return json.dumps(_finite_or_none(result.summary()), indent=2, allow_nan=False)

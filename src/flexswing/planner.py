@@ -21,8 +21,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
+from .numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
 from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
@@ -74,28 +74,6 @@ class PosturePoint:
     head_speed_mps: float
     theta_im_rad: float
     rising: bool  # theta_im increases with Tu through the root (the regular branch of Fig. 9)
-
-
-@dataclass(frozen=True)
-class FittedLine:
-    """y = slope * x + intercept, fitted by least squares, with R^2 and the residuals."""
-
-    slope: float
-    intercept: float
-    r_squared: float
-    residuals: tuple[float, ...]
-    n_points: int
-
-    def __call__(self, x: float) -> float:
-        return self.slope * x + self.intercept
-
-    @classmethod
-    def fit(cls, x: np.ndarray, y: np.ndarray) -> "FittedLine":
-        slope, intercept = np.polyfit(x, y, 1)
-        res = y - (slope * x + intercept)
-        ss_tot = float(np.sum((y - y.mean()) ** 2))
-        r2 = 1.0 - float(np.sum(res**2)) / ss_tot if ss_tot > 0 else 1.0
-        return cls(float(slope), float(intercept), r2, tuple(float(r) for r in res), int(len(x)))
 
 
 @dataclass(frozen=True)
@@ -182,8 +160,7 @@ class SwingPlan:
 
     def summary(self) -> dict:
         """JSON-ready figures of the plan."""
-        def num(x):
-            return None if x is None or not math.isfinite(x) else float(x)
+        num = finite_float
         return {
             "status": self.status, "message": self.message, "method": self.method,
             "commanded_speed_mps": self.commanded_speed_mps,
@@ -222,23 +199,12 @@ def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds) -> 
     """
     tu_lo = max(bounds.tu_min_s, swing.te_s)
     tus = np.linspace(tu_lo, bounds.tu_max_s, bounds.tu_scan_points)
-    errs = np.array([swing.theta_error(tmax_nm, tu) for tu in tus])
     roots = []
-    for a, b, ea, eb in zip(tus[:-1], tus[1:], errs[:-1], errs[1:]):
-        if not (np.isfinite(ea) and np.isfinite(eb)) or ea * eb > 0.0:
-            continue
-        if ea == 0.0:
-            tu = a
-        else:
-            tu = brentq(lambda x: _finite_or(swing.theta_error(tmax_nm, x), ea), a, b, xtol=1e-10, rtol=1e-12)
-        hv, theta = swing(tmax_nm, tu)
+    for r in scan_roots(lambda tu: swing.theta_error(tmax_nm, tu), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True):
+        hv, theta = swing(tmax_nm, r.x)
         if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
-            roots.append(PosturePoint(tmax_nm, float(tu), hv, theta, rising=bool(ea < 0.0)))
+            roots.append(PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising))
     return roots
-
-
-def _finite_or(x: float, fallback: float) -> float:
-    return x if math.isfinite(x) else fallback
 
 
 def choose_root(roots: list[PosturePoint]) -> PosturePoint | None:
@@ -260,17 +226,8 @@ def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) 
     The paper's lines assume Hv rises with Tmax; where the curve turns over, a second
     stretch would give a second Tmax for the same speed, so only one stretch is fitted.
     """
-    runs: list[list[PosturePoint]] = []
-    for p in curve:
-        if runs and p.head_speed_mps > runs[-1][-1].head_speed_mps:
-            runs[-1].append(p)
-        else:
-            runs.append([p])
-    in_range = [[p for p in run if lo <= p.head_speed_mps <= hi] for run in runs]
-    for pts in in_range:
-        if len(pts) >= 3:
-            return pts
-    return max(in_range, key=len, default=[])
+    hv = [p.head_speed_mps for p in curve]
+    return [curve[i] for i in first_rising_stretch(hv, keep=[lo <= v <= hi for v in hv])]
 
 
 @functools.lru_cache(maxsize=64)
