@@ -22,8 +22,10 @@ from pathlib import Path
 import pytest
 
 import flexswing as fs
-from flexswing.study import analyses as A
-from flexswing.study import cli_reproduce, runner
+from flexswing.study import claims as C
+from flexswing.study import cli_reproduce, figures, runner
+from flexswing.study.base import Piece
+from flexswing.study.grid import Grid
 
 UNIT_HEADER = re.compile(r"^\S.* \[[^\]]+\]$")
 
@@ -70,13 +72,13 @@ def _copy(out: Path, tmp_path: Path) -> Path:
 def test_quick_run_is_fast_and_complete(quick):
     out, res, wall = quick
     assert wall < 60.0
-    assert sorted(res.pieces_computed) == sorted(s.name for s in A.piece_specs(A.Grid.quick_grid()))
-    assert sorted(res.figures_drawn) == sorted(A.FIGURE_NAMES)
+    assert sorted(res.pieces_computed) == sorted(s.name for s in figures.piece_specs(Grid.quick_grid()))
+    assert sorted(res.figures_drawn) == sorted(figures.FIGURE_NAMES)
     for name in ("report.md", "report.html", "summary.json"):
         assert (out / name).stat().st_size > 0
 
 
-@pytest.mark.parametrize("name", A.FIGURE_NAMES)
+@pytest.mark.parametrize("name", figures.FIGURE_NAMES)
 def test_figure_png_and_svg(quick, name):
     import matplotlib.image
 
@@ -88,7 +90,7 @@ def test_figure_png_and_svg(quick, name):
     assert "<svg" in svg.read_text()[:2000]
 
 
-@pytest.mark.parametrize("name", A.FIGURE_NAMES)
+@pytest.mark.parametrize("name", figures.FIGURE_NAMES)
 def test_figure_csvs_have_units_and_rows(quick, name):
     out, res, _ = quick
     csvs = [f for f in res.files[name] if f.endswith(".csv")]
@@ -106,18 +108,18 @@ def test_report_claims_table_covers_every_claim(quick):
     rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| id ")]
     cells = [re.split(r"(?<!\\)\|", r) for r in rows]  # cells split on unescaped pipes
     ids = [c[1].strip() for c in cells]
-    assert sorted(ids) == sorted(A.CLAIM_IDS) and len(ids) == len(set(ids))
+    assert sorted(ids) == sorted(C.CLAIM_IDS) and len(ids) == len(set(ids))
     assert all(len(c) == 9 for c in cells)  # 7 columns
     verdicts = [c[4].strip() for c in cells]
-    assert set(verdicts) <= {A.HOLDS, A.PARTLY, A.NOT}
+    assert set(verdicts) <= {C.HOLDS, C.PARTLY, C.NOT}
 
 
 def test_report_html_is_self_contained(quick):
     out, _, _ = quick
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == len(A.FIGURE_NAMES)
+    assert html.count("data:image/png;base64,") == len(figures.FIGURE_NAMES)
     assert 'src="figures/' not in html
-    for cid in A.CLAIM_IDS:
+    for cid in C.CLAIM_IDS:
         assert cid in html
 
 
@@ -127,19 +129,45 @@ def test_summary_json_is_strict_and_has_claims(quick):
     def no_nan(name):
         raise ValueError(f"{name} in summary.json")
     data = json.loads((out / "summary.json").read_text(), parse_constant=no_nan)
-    assert set(data["headline"]["claims"]) == set(A.CLAIM_IDS)
+    assert set(data["headline"]["claims"]) == set(C.CLAIM_IDS)
     assert data["run"]["quick"] is True and data["run"]["workers"] == 2
     assert data["headline"]["base_case"]["release_time_s"] > 0
 
 
 def test_claims_have_reasons_and_criteria(quick):
     _, res, _ = quick
-    assert [c.id for c in res.claims] == list(A.CLAIM_IDS)
+    assert [c.id for c in res.claims] == list(C.CLAIM_IDS)
     for c in res.claims:
-        assert c.verdict in (A.HOLDS, A.PARTLY, A.NOT)
+        assert c.verdict in (C.HOLDS, C.PARTLY, C.NOT)
         assert c.criterion and c.model and c.paper
-        if c.verdict != A.HOLDS:
+        assert c.figure in figures.FIGURE_NAMES
+        if c.verdict != C.HOLDS:
             assert c.reason
+
+
+# --- registries: one module per figure, one function per claim ---------------------------------
+def test_every_figure_module_is_registered_under_its_own_name():
+    folder = Path(figures.__file__).parent
+    modules = sorted(p.stem for p in folder.glob("*.py") if not p.stem.startswith("_"))
+    assert sorted(figures.MODULES) == modules
+    assert figures.FIGURE_NAMES == figures.MODULES
+    assert len({s.name for s in figures.piece_specs(Grid.full())}) == len(figures.piece_specs(Grid.full()))
+
+
+def test_every_claim_is_one_registered_function_on_a_known_figure():
+    assert C.CLAIM_IDS == tuple(c.check.__name__ for c in C.CLAIMS)
+    assert {c.figure for c in C.CLAIMS} <= set(figures.FIGURE_NAMES)
+    with pytest.raises(ValueError, match="twice"):
+        C.claim(C.CLAIM_IDS[0], "fig04", "again")(lambda figs: None)
+
+
+def test_drawing_code_takes_the_papers_numbers_from_the_paper_module():
+    """116 ms, 140 ms, 150 N m and the 33-42 m/s band are written once, in flexswing.study.paper."""
+    sources = [Path(fs.__file__).parent / "plot.py", *sorted(Path(figures.__file__).parent.glob("*.py"))]
+    paper_values = re.compile(r"\b116\b|\b140\b|\b150\b|33-42|\b33\b.*\b42\b")
+    for path in sources:
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            assert not paper_values.search(line), f"{path.name}:{i}: {line.strip()}"
 
 
 # --- the data are the model's ------------------------------------------------------------------
@@ -201,27 +229,27 @@ def test_fig12_impact_frame_is_on_the_y0_axis(quick):
     assert len(head) == 1
     assert abs(float(head[0]["x [m]"])) <= 1e-9  # impact: the head centre passes the Y0 axis
     shaft = [r for r in rows if r["kind [-]"] == "impact" and r["point [-]"] == "shaft"]
-    assert len(shaft) == A.Grid.quick_grid().shaft_points
+    assert len(shaft) == Grid.quick_grid().shaft_points
 
 
 def test_verdicts_follow_the_data(quick):
     out, _, _ = quick
-    grid = A.Grid.quick_grid()
+    grid = Grid.quick_grid()
     pieces = {}
-    for s in A.piece_specs(grid):
+    for s in figures.piece_specs(grid):
         rec = json.loads((out / "cache" / f"{s.name}.json").read_text())
-        pieces[s.name] = A.Piece(rec["piece"], rec["tables"], rec["meta"])
-    figs = {f.name: f.assemble({p: pieces[p] for p in f.pieces(grid)}, grid) for f in A.FIGURES}
-    before = {c.id: c.verdict for c in A.evaluate_claims(figs, grid)}
+        pieces[s.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
+    figs = {f.name: f.assemble({p: pieces[p] for p in f.piece_names(grid)}, grid) for f in figures.FIGURES}
+    before = {c.id: c.verdict for c in C.evaluate_claims(figs)}
     changed = copy.deepcopy(figs)
     changed["fig04"].meta["cases"]["base"]["swings"]["zero_crossing"]["release_time_s"] = 0.140
     changed["fig04"].meta["cases"]["base"]["swings"]["zero_crossing"]["theta_im_rad"] = 1.5 * math.pi + 0.01
     for d in changed["fig07"].meta["per_ei"].values():
         d["hv_vs_tmax_fit"]["r_squared"] = 0.5
-    after = {c.id: c.verdict for c in A.evaluate_claims(changed, grid)}
-    assert after["base_release_time"] == A.HOLDS and after["base_posture"] == A.HOLDS
-    assert after["hv_linear_tmax"] == A.NOT
-    assert before["base_posture"] == A.NOT  # theta_im = 2.93 rad in the model's base case
+    after = {c.id: c.verdict for c in C.evaluate_claims(changed)}
+    assert after["base_release_time"] == C.HOLDS and after["base_posture"] == C.HOLDS
+    assert after["hv_linear_tmax"] == C.NOT
+    assert before["base_posture"] == C.NOT  # theta_im = 2.93 rad in the model's base case
 
 
 # --- cache, partial files, interruption -------------------------------------------------------
@@ -318,7 +346,7 @@ def test_cli_reproduce_runs_and_prints_verdicts(quick, tmp_path, capsys):
     args = _parser().parse_args(["reproduce", "--out", str(out), "--quick", "--workers", "1"])
     assert args.func(args) == 0
     printed = capsys.readouterr().out
-    for cid in A.CLAIM_IDS:
+    for cid in C.CLAIM_IDS:
         assert cid in printed
 
 
@@ -338,8 +366,9 @@ def test_stick_picture_of_any_swing():
 
 
 def test_importing_plot_and_study_loads_no_matplotlib():
-    code = ("import sys, flexswing.plot, flexswing.study.analyses, flexswing.study.runner, "
-            "flexswing.study.cli_reproduce; assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
+    code = ("import sys, flexswing.plot, flexswing.kinematics, flexswing.study.figures, flexswing.study.claims, "
+            "flexswing.study.runner, flexswing.study.report, flexswing.study.cli_reproduce; "
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -357,8 +386,8 @@ def test_the_flexswing_command_line_runs_the_reproduction(quick, capsys):
 
 def test_cache_keys_cover_the_package_source(monkeypatch):
     """A change to any source file of the package changes every key: no stale reuse."""
-    grid = A.Grid.quick_grid()
-    spec = A.piece_specs(grid)[0]
+    grid = Grid.quick_grid()
+    spec = figures.piece_specs(grid)[0]
     before = runner.piece_key(spec, grid)
     monkeypatch.setattr(runner, "code_fingerprint", lambda: "another source")
     assert runner.piece_key(spec, grid) != before

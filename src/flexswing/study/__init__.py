@@ -1,9 +1,14 @@
 """The reproduction of the paper's analyses (``flexswing reproduce``).
 
-``analyses``  pure computation: the sweeps behind each figure, returned as tables, and the
-              claims table with verdicts computed from them (no plotting, no files).
+``paper``     the paper's numbers the reproduction starts from or compares with.
+``grid``      :class:`Grid`: every grid and setting (part of each cache key).
+``base``      the containers (pieces, figure data, figures) and the helpers on tables.
+``clubs``     the clubs as JSON-able specs.
+``pieces``    the computations several figures share (release study, calibrations, Tu sweeps).
+``figures``   one module per figure: its pieces, tables, caption, drawing and notes.
+``claims``    one function per claim of the paper, with its prose and criterion.
 ``runner``    orchestration: parallel pieces, a cache keyed by the inputs, atomic files.
-``report``    report.md, report.html (figures embedded) and summary.json.
+``report``    report.md, report.html (figures embedded) and summary.json's headline.
 ``cli_reproduce``  the ``reproduce`` subcommand.
 
 Example
@@ -15,7 +20,9 @@ Example
 
 from __future__ import annotations
 
-from .analyses import CLAIM_IDS, Claim, FigureData, Grid, Piece
+from .base import FigureData, Piece
+from .claims import CLAIM_IDS, Claim
+from .grid import Grid
 
 __all__ = ["CLAIM_IDS", "Claim", "FigureData", "Grid", "Piece", "run_reproduction"]
 

@@ -1,21 +1,25 @@
-"""report.md and a self-contained report.html (figures embedded as base64 PNG).
+"""report.md, a self-contained report.html (figures embedded as base64 PNG) and summary.json's headline.
 
-Both are rendered from one list of blocks (heading, paragraph, table, figure, list), so the
-two say the same thing. Nothing here computes: the numbers and verdicts come from
-:mod:`flexswing.study.analyses`.
+Both reports are rendered from one list of blocks (heading, paragraph, table, figure,
+list), so the two say the same thing. Nothing here computes: the numbers come from the
+figures (:mod:`flexswing.study.figures`, which also write the notes under each figure), the
+verdicts from :mod:`flexswing.study.claims`.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from . import analyses as A
+from .base import FigureData, num_text
+from .claims import CRITERIA, HOLDS, NOT, PARTLY, Claim
+from .figures import FIGURES
+from .grid import Grid
+from .paper import PAPER_SPEED_RANGE_MPS
 
-VERDICT_COLOUR = {A.HOLDS: "#d9f2d9", A.PARTLY: "#fff2cc", A.NOT: "#f8d7da"}
+VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da"}
 
 
 # --- blocks --------------------------------------------------------------------------------
@@ -115,13 +119,7 @@ def to_html(blocks: Sequence[tuple], out_dir: Path, title: str) -> str:
 
 
 # --- content -------------------------------------------------------------------------------
-def _num(x: Any, fmt: str = ".3g") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    return format(x, fmt)
-
-
-def _energy_rows(figs: Mapping[str, A.FigureData]) -> list[list[str]]:
+def _energy_rows(figs: Mapping[str, FigureData]) -> list[list[str]]:
     cases = figs["fig04"].meta["cases"]
     labels = (("shoulder_work_by_tu_j", "shoulder work done by the end of the torque, Tu [J]"),
               ("arm_turn_by_tu_rad", "arm rotation by Tu [rad]"),
@@ -132,82 +130,22 @@ def _energy_rows(figs: Mapping[str, A.FigureData]) -> list[list[str]]:
               ("max_strain_energy_j", "largest strain energy of the shaft before impact [J]"),
               ("strain_energy_at_release_j", "strain energy at release [J]"),
               ("head_energy_at_35_mps_j", "a 0.20 kg head at 35 m/s [J]"))
-    return [[lab, _num(cases["base"]["energy"][k], ".3g"), _num(cases["posture"]["energy"][k], ".3g")]
+    return [[lab, num_text(cases["base"]["energy"][k], ".3g"), num_text(cases["posture"]["energy"][k], ".3g")]
             for k, lab in labels]
 
 
-def _energy_text(figs: Mapping[str, A.FigureData]) -> str:
+def _energy_text(figs: Mapping[str, FigureData]) -> str:
     base = figs["fig04"].meta["cases"]["base"]
     mp = base["club"]["head_mass_kg"]
-    lo, hi = A.PAPER_SPEED_RANGE_MPS
+    lo, hi = PAPER_SPEED_RANGE_MPS
     e = base["energy"]
-    return (f"Where the energy of the head comes from, for the base case (Tu 116 ms) and for the posture-meeting swing "
-            f"at the same Tmax 100 N m. The paper's {lo:g}-{hi:g} m/s range needs a head energy of "
-            f"{0.5 * mp * lo ** 2:.0f}-{0.5 * mp * hi ** 2:.0f} J ({mp:g} kg head) alone, while by the end of the "
-            f"116 ms pulse the shoulder has done {e['shoulder_work_by_tu_j']:.0f} J and gravity gives "
+    tu = f"{base['torque']['tu_s'] * 1e3:g} ms"
+    return (f"Where the energy of the head comes from, for the base case (Tu {tu}) and for the posture-meeting swing "
+            f"at the same Tmax {base['torque']['tmax_nm']:g} N m. The paper's {lo:g}-{hi:g} m/s range needs a head "
+            f"energy of {0.5 * mp * lo ** 2:.0f}-{0.5 * mp * hi ** 2:.0f} J ({mp:g} kg head) alone, while by the end "
+            f"of the {tu} pulse the shoulder has done {e['shoulder_work_by_tu_j']:.0f} J and gravity gives "
             f"{e['gravity_energy_released_j']:.0f} J up to impact: the paper's speeds need a longer pulse (or more "
             f"torque) in this model.")
-
-
-def _figure_notes(name: str, fd: A.FigureData) -> list[str]:
-    m = fd.meta
-    notes: list[str] = []
-    if name == "fig04":
-        for case, c in m["cases"].items():
-            sw = c["swings"]
-            notes.append(f"{case}: Tu {c['torque']['tu_s'] * 1e3:.1f} ms; release at the zero crossing "
-                         f"{sw['zero_crossing']['release_time_s'] * 1e3:.1f} ms gives Hv {sw['zero_crossing']['head_speed_mps']:.2f} m/s "
-                         f"(theta_im {_num(sw['zero_crossing']['theta_im_rad'], '.3f')} rad); 20 ms earlier "
-                         f"{sw['early']['head_speed_mps']:.2f} m/s, 20 ms later {sw['late']['head_speed_mps']:.2f} m/s; "
-                         f"best fixed release {c['best_fixed_release_s'] * 1e3:.0f} ms, {c['best_fixed_release_hv_mps']:.2f} m/s.")
-    elif name == "fig04b":
-        for case, c in m["cases"].items():
-            notes.append(f"{case}: release {c['release_time_s'] * 1e3:.1f} ms, impact {c['impact_time_s'] * 1e3:.1f} ms; "
-                         f"largest tip deflection {c['max_abs_tip_deflection_m'] * 1e3:.0f} mm "
-                         f"({100 * c['max_abs_tip_deflection_m'] / c['shaft_length_m']:.0f} % of the shaft length, beyond "
-                         f"the small deflections the linear beam model assumes); natural frequencies "
-                         + ", ".join(f"{f:.2f}" for f in c["natural_frequencies_hz"]) + " Hz.")
-    elif name == "fig05":
-        for case, c in m["cases"].items():
-            notes.append(f"{case}: rigid/flexible Hv {c['rigid_over_flexible']:.3f}; matching rigid Tmax "
-                         f"{_num(c['matching']['tmax_nm'], '.1f')} N m ({c['matching']['direction']}); arm leads at impact "
-                         f"(rigid swings): {c['rigid_arm_leads']}; flexible: {c['flexible_arm_leads']}.")
-    elif name in ("fig07", "fig08"):
-        per = m["per_ei"] if name == "fig07" else m["per_ic"]
-        for k, d in per.items():
-            fit = d["hv_vs_tmax_fit"]
-            what = f"EI {k} N m^2" if name == "fig07" else f"Ic {k} kg m^2"
-            notes.append(f"{what} (Ic {d['club']['ic_kgm2']:.4f} kg m^2, head {d['club']['head_mass_kg']:.4f} kg): "
-                         + (f"Hv = {fit['slope']:.4f} Tmax + {fit['intercept']:.3f}, R^2 {fit['r_squared']:.4f} on "
-                            f"{fit['n_points']} points; " if fit else "no fit; ")
-                         + f"first rising stretch peaks at {d['stretch_peak_hv_mps']:.2f} m/s (Tmax "
-                           f"{d['stretch_peak_tmax_nm']:.0f} N m); reachable {d['reachable_speed_mps'][0]:.2f}-"
-                           f"{d['reachable_speed_mps'][1]:.2f} m/s.")
-    elif name == "fig09":
-        for k, d in m["per_ei"].items():
-            if "posture_tu_s" in d:
-                notes.append(f"EI {k} N m^2: theta_im = 3 pi/2 at Tu {d['posture_tu_s'] * 1e3:.1f} ms, slope "
-                             f"{d['slope_rad_per_s'] * 1e-3:.4f} rad/ms; theta_im at 116 ms: "
-                             f"{d['theta_im_at_paper_tu_rad']:.3f} rad; theta1 = theta2 reached in "
-                             f"{100 * d['reached_fraction']:.0f} % of the sweep.")
-    elif name == "fig10":
-        for k, d in m["per_ic"].items():
-            f = d.get("window_fit")
-            if f:
-                notes.append(f"Ic {k} kg m^2: posture at Tu {d['posture_tu_s'] * 1e3:.1f} ms (Hv {d['posture_hv_mps']:.2f} m/s); "
-                             f"within +-30 ms Hv = {f['slope'] * 1e-3:.4f} m/s per ms x Tu + ..., R^2 {f['r_squared']:.4f}, "
-                             f"elasticity {d['elasticity']:.2f}; over the full sweep R^2 "
-                             f"{_num(d['full_range_fit']['r_squared'], '.3f')}.")
-    elif name == "fig11":
-        for meth, d in m["methods"].items():
-            notes.append(f"{meth}: max |e_hv| {_num(d['max_abs_e_hv_percent'], '.3f')} %, {d['n_ok']}/{d['n']} ok, "
-                         f"{d['n_posture_not_met']} posture_not_met, {d['n_planning_error']} planning errors.")
-    elif name == "fig12":
-        pl = m["plan"]
-        notes.append(f"Tmax {pl['tmax_nm']:.2f} N m, Tu {pl['tu_s'] * 1e3:.2f} ms, Hv {pl['head_speed_mps']:.3f} m/s, "
-                     f"theta_im error {pl['theta_im_error_rad']:+.2e} rad, release {pl['release_time_s'] * 1e3:.1f} ms, "
-                     f"impact {pl['impact_time_s'] * 1e3:.1f} ms (club Ic {m['club']['ic_kgm2']:.4f} kg m^2).")
-    return notes
 
 
 CHOICES = (
@@ -232,9 +170,9 @@ CHOICES = (
 )
 
 
-def build_blocks(out_dir: Path, figs: Mapping[str, A.FigureData], claims: Sequence[A.Claim], grid: A.Grid,
+def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
                  run: Mapping[str, Any], files: Mapping[str, Sequence[str]]) -> list[tuple]:
-    counts = {v: sum(c.verdict == v for c in claims) for v in (A.HOLDS, A.PARTLY, A.NOT)}
+    counts = {v: sum(c.verdict == v for c in claims) for v in (HOLDS, PARTLY, NOT)}
     b: list[tuple] = [
         _h(1, "Reproduction of Suzuki & Inooka, \"Golf swing-robot adjusting to the characteristics of a golf club\""),
         _p(f"Generated by `flexswing reproduce` (flexswing {run['flexswing']}, "
@@ -242,8 +180,8 @@ def build_blocks(out_dir: Path, figs: Mapping[str, A.FigureData], claims: Sequen
            f"{run['pieces_reused']} reused from the cache, {run['figures_drawn']} figure(s) drawn and "
            f"{run['figures_reused']} reused, {run['workers']} worker(s) on {run['cpu_count']} core(s), "
            f"{run['wall_s']:.1f} s wall time."),
-        _p(f"Of the paper's {len(claims)} claims, {counts[A.HOLDS]} hold in the model, {counts[A.PARTLY]} hold partly "
-           f"and {counts[A.NOT]} do not hold."),
+        _p(f"Of the paper's {len(claims)} claims, {counts[HOLDS]} hold in the model, {counts[PARTLY]} hold partly "
+           f"and {counts[NOT]} do not hold."),
         _h(2, "Claims"),
         _table(["id", "the paper says", "the model gives", "verdict", "criterion", "reason", "figure"],
                [[c.id, c.paper, c.model, c.verdict, c.criterion, c.reason or "-", c.figure] for c in claims],
@@ -253,27 +191,59 @@ def build_blocks(out_dir: Path, figs: Mapping[str, A.FigureData], claims: Sequen
         _table(["quantity", "base case", "posture-meeting swing"], _energy_rows(figs)),
         _h(2, "Figures"),
     ]
-    for f in A.FIGURES:
+    for f in FIGURES:
         fd = figs[f.name]
         b.append(_h(3, f"{f.name}: {fd.title}"))
         b.append(_figure(f.name, fd.title, fd.caption, files[f.name]))
-        notes = _figure_notes(f.name, fd)
+        notes = f.notes(fd)
         if notes:
             b.append(_ul(notes))
     b.append(_h(2, "Choices made"))
     b.append(_ul(CHOICES))
     b.append(_h(2, "Criteria"))
-    b.append(_table(["criterion", "value"], [[k, f"{v:g}"] for k, v in A.CRITERIA.items()]))
+    b.append(_table(["criterion", "value"], [[k, f"{v:g}"] for k, v in CRITERIA.items()]))
     b.append(_h(2, "Grid"))
     b.append(_table(["setting", "value"], [[k, str(v)] for k, v in grid.as_dict().items()]))
     return b
 
 
-def build_report(out_dir: Path, figs: Mapping[str, A.FigureData], claims: Sequence[A.Claim], grid: A.Grid,
+def build_report(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
                  run: Mapping[str, Any], files: Mapping[str, Sequence[str]]) -> tuple[str, str]:
     """The report as (markdown, html); the html embeds the PNGs found under ``out_dir``."""
     blocks = build_blocks(out_dir, figs, claims, grid, run, files)
     return to_markdown(blocks), to_html(blocks, Path(out_dir), "flexswing: reproduction of Suzuki & Inooka")
 
 
-__all__ = ["build_report", "to_markdown", "to_html"]
+def headline(figs: Mapping[str, FigureData], claims: Sequence[Claim]) -> dict[str, Any]:
+    """The headline numbers for summary.json."""
+    f4, f5 = figs["fig04"].meta["cases"], figs["fig05"].meta["cases"]
+    out: dict[str, Any] = {
+        "base_case": {**f4["base"]["swings"]["zero_crossing"], "energy": f4["base"]["energy"],
+                      "hv_early_mps": f4["base"]["swings"]["early"]["head_speed_mps"],
+                      "hv_late_mps": f4["base"]["swings"]["late"]["head_speed_mps"],
+                      "best_fixed_release_s": f4["base"]["best_fixed_release_s"]},
+        "posture_swing_tmax100": {**f4["posture"]["swings"]["zero_crossing"], "energy": f4["posture"]["energy"],
+                                  "hv_early_mps": f4["posture"]["swings"]["early"]["head_speed_mps"],
+                                  "hv_late_mps": f4["posture"]["swings"]["late"]["head_speed_mps"],
+                                  "best_fixed_release_s": f4["posture"]["best_fixed_release_s"]},
+        "rigid": {c: {"rigid_hv_mps": m["swings"]["rigid"]["head_speed_mps"],
+                      "flexible_hv_mps": m["swings"]["flexible"]["head_speed_mps"],
+                      "matching_tmax_nm": m["matching"]["tmax_nm"], "rigid_arm_leads": m["rigid_arm_leads"]}
+                  for c, m in f5.items()},
+        "fig07_fits": {ei: d["hv_vs_tmax_fit"] for ei, d in figs["fig07"].meta["per_ei"].items()},
+        "fig07_peaks": {ei: [d["stretch_peak_hv_mps"], d["stretch_peak_tmax_nm"]]
+                        for ei, d in figs["fig07"].meta["per_ei"].items()},
+        "fig08_fits": {ic: d["hv_vs_tmax_fit"] for ic, d in figs["fig08"].meta["per_ic"].items()},
+        "fig08_tmax_spread": figs["fig08"].meta["tmax_spread"],
+        "fig09": figs["fig09"].meta["per_ei"],
+        "fig10": {ic: {k: d.get(k) for k in ("posture_tu_s", "posture_hv_mps", "window_fit", "elasticity",
+                                             "posture_curve_tu_line", "posture_curve_tu_change_rel")}
+                  for ic, d in figs["fig10"].meta["per_ic"].items()},
+        "fig11": figs["fig11"].meta["methods"],
+        "fig12_plan": figs["fig12"].meta["plan"],
+        "claims": {c.id: c.verdict for c in claims},
+    }
+    return out
+
+
+__all__ = ["build_report", "headline", "to_markdown", "to_html"]

@@ -37,7 +37,11 @@ from typing import Any, Callable, Mapping
 
 from .. import __version__
 from ..files import atomic_write
-from . import analyses as A
+from ..numerics import finite_or_none
+from .base import FigureData, Piece, PieceSpec
+from .claims import CRITERIA, Claim, evaluate_claims
+from .figures import FIGURES, piece_specs, render
+from .grid import Grid
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
 SUBDIRS = ("cache", "figures", "data")
@@ -60,7 +64,7 @@ class RunResult:
     pieces_reused: list[str] = field(default_factory=list)
     figures_drawn: list[str] = field(default_factory=list)
     figures_reused: list[str] = field(default_factory=list)
-    claims: list[A.Claim] = field(default_factory=list)
+    claims: list[Claim] = field(default_factory=list)
     summary: dict = field(default_factory=dict)
     files: dict[str, list[str]] = field(default_factory=dict)  # figure -> files relative to out_dir
 
@@ -107,19 +111,9 @@ def _json_default(obj: Any) -> Any:
 def to_json(obj: Any, *, strict: bool = False) -> str:
     """JSON text; ``strict`` turns NaN and infinities into null (for files others read)."""
     if strict:
-        obj = _finite(json.loads(json.dumps(obj, default=_json_default)))
+        obj = finite_or_none(json.loads(json.dumps(obj, default=_json_default)))
         return json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n"
     return json.dumps(obj, default=_json_default, separators=(",", ":"))
-
-
-def _finite(obj: Any) -> Any:
-    if isinstance(obj, float):
-        return obj if obj == obj and obj not in (float("inf"), float("-inf")) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    return obj
 
 
 @functools.lru_cache(maxsize=1)
@@ -148,37 +142,36 @@ def csv_text(table: Mapping[str, list]) -> str:
 
 
 # --- pieces --------------------------------------------------------------------------------
-def piece_key(spec: A.PieceSpec, grid: A.Grid) -> str:
-    return key_of({"piece": spec.name, "function": spec.function, "params": spec.params, "grid": grid.as_dict(),
+def piece_key(spec: PieceSpec, grid: Grid) -> str:
+    return key_of({"piece": spec.name, "function": spec.function_name, "params": spec.params, "grid": grid.as_dict(),
                    "flexswing": __version__, "code": code_fingerprint()})
 
 
-def _piece_record(spec: A.PieceSpec, key: str, piece: A.Piece, grid: A.Grid) -> dict:
-    return {"key": key, "piece": spec.name, "function": spec.function, "params": spec.params,
+def _piece_record(spec: PieceSpec, key: str, piece: Piece, grid: Grid) -> dict:
+    return {"key": key, "piece": spec.name, "function": spec.function_name, "params": spec.params,
             "flexswing": __version__, "code": code_fingerprint(), "grid": grid.as_dict(),
             "tables": piece.tables, "meta": piece.meta}
 
 
-def _load_piece(path: Path, key: str) -> A.Piece | None:
+def _load_piece(path: Path, key: str) -> Piece | None:
     try:
         rec = json.loads(path.read_text())
     except (OSError, ValueError):
         return None
     if not isinstance(rec, dict) or rec.get("key") != key:
         return None
-    return A.Piece(rec["piece"], rec["tables"], rec["meta"])
+    return Piece(rec["piece"], rec["tables"], rec["meta"])
 
 
-def _compute_record(spec: A.PieceSpec, grid: A.Grid, key: str) -> str:
+def _compute_record(spec: PieceSpec, grid: Grid, key: str) -> str:
     """Worker task: compute one piece and return its cache record as JSON text."""
-    piece = A.compute_piece(spec, grid)
+    piece = spec.compute(grid)
     return to_json(_piece_record(spec, key, piece, grid))
 
 
-def _render(data: A.FigureData) -> dict[str, bytes]:
+def _render(data: FigureData) -> dict[str, bytes]:
     """Worker task: draw one figure."""
-    from .. import plot
-    return plot.render(data)
+    return render(data)
 
 
 def _worker_init() -> None:
@@ -243,7 +236,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     Parameters
     ----------
     out_dir : output folder (created).
-    quick : coarse grids (CI); see :meth:`flexswing.study.analyses.Grid.quick_grid`.
+    quick : coarse grids (CI); see :meth:`flexswing.study.grid.Grid.quick_grid`.
     workers : processes for the sweeps (default: os.cpu_count()); 1 runs in-process.
     progress : show a tqdm bar (default: when stderr is a terminal).
     log : called with one line per notable step (default: silent).
@@ -253,7 +246,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     if progress is None:
         progress = sys.stderr.isatty()
     say = log or (lambda s: None)
-    grid = A.Grid.quick_grid() if quick else A.Grid.full()
+    grid = Grid.quick_grid() if quick else Grid.full()
     out.mkdir(parents=True, exist_ok=True)
     for d in SUBDIRS:
         (out / d).mkdir(exist_ok=True)
@@ -262,9 +255,9 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
         say(f"removed {len(stale)} stale partial file(s) from an interrupted run")
     result = RunResult(out, quick, workers, os.cpu_count() or 1, 0.0)
 
-    specs = A.piece_specs(grid)
+    specs = piece_specs(grid)
     keys = {s.name: piece_key(s, grid) for s in specs}
-    pieces: dict[str, A.Piece] = {}
+    pieces: dict[str, Piece] = {}
     todo = []
     for s in specs:
         cached = _load_piece(out / "cache" / f"{s.name}.json", keys[s.name])
@@ -275,11 +268,11 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             todo.append(s)
     todo.sort(key=lambda s: -s.cost)
 
-    fig_keys = {f.name: key_of({"figure": f.name, "pieces": [keys[p] for p in f.pieces(grid)],
+    fig_keys = {f.name: key_of({"figure": f.name, "pieces": [keys[p] for p in f.piece_names(grid)],
                                 "code": code_fingerprint(), "flexswing": __version__})
-                for f in A.FIGURES}
+                for f in FIGURES}
 
-    def figure_files(name: str, data: A.FigureData) -> list[str]:
+    def figure_files(name: str, data: FigureData) -> list[str]:
         return [f"figures/{name}.png", f"figures/{name}.svg"] + [f"data/{stem}.csv" for stem in data.tables]
 
     def figure_current(name: str, files: list[str]) -> bool:
@@ -291,12 +284,12 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
 
     n_workers = max(1, min(workers, len(todo) or 1))
     executor = _Executor(n_workers)
-    bar = _progress(len(todo) + len(A.FIGURES), progress)
+    bar = _progress(len(todo) + len(FIGURES), progress)
     try:
-        def piece_done(spec: A.PieceSpec, text: str) -> None:
+        def piece_done(spec: PieceSpec, text: str) -> None:
             atomic_write(out / "cache" / f"{spec.name}.json", text)
             rec = json.loads(text)
-            pieces[spec.name] = A.Piece(rec["piece"], rec["tables"], rec["meta"])
+            pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
             result.pieces_computed.append(spec.name)
             bar.update(1)
 
@@ -304,10 +297,10 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             say(f"computing {len(todo)} piece(s) on {n_workers} worker(s); {len(result.pieces_reused)} from the cache")
         executor.run([(_compute_record, (s, grid, keys[s.name]), s) for s in todo], piece_done)
 
-        figs: dict[str, A.FigureData] = {}
+        figs: dict[str, FigureData] = {}
         to_draw = []
-        for f in A.FIGURES:
-            data = f.assemble({p: pieces[p] for p in f.pieces(grid)}, grid)
+        for f in FIGURES:
+            data = f.assemble({p: pieces[p] for p in f.piece_names(grid)}, grid)
             figs[f.name] = data
             files = figure_files(f.name, data)
             result.files[f.name] = files
@@ -317,7 +310,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             else:
                 to_draw.append(data)
 
-        def figure_done(data: A.FigureData, images: dict[str, bytes]) -> None:
+        def figure_done(data: FigureData, images: dict[str, bytes]) -> None:
             for stem, table in data.tables.items():
                 atomic_write(out / "data" / f"{stem}.csv", csv_text(table))
             for fmt, raw in images.items():
@@ -337,7 +330,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     bar.close()
     executor.close()
 
-    claims = A.evaluate_claims(figs, grid)
+    claims = evaluate_claims(figs)
     result.claims = claims
     result.wall_s = time.perf_counter() - t0
     from . import report
@@ -345,7 +338,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
                 "wall_s": result.wall_s, "pieces_computed": len(result.pieces_computed),
                 "pieces_reused": len(result.pieces_reused), "figures_drawn": len(result.figures_drawn),
                 "figures_reused": len(result.figures_reused), "grid": grid.as_dict()}
-    summary = {"run": run_info, "headline": A.headline(figs, claims), "criteria": dict(A.CRITERIA),
+    summary = {"run": run_info, "headline": report.headline(figs, claims), "criteria": dict(CRITERIA),
                "claims": [asdict(c) for c in claims]}
     result.summary = summary
     md, html = report.build_report(out, figs, claims, grid, run_info, result.files)
