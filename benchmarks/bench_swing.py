@@ -5,8 +5,10 @@
 Measures the paper's base case (RK4 at 1 ms, two shaft modes, release at the zero
 crossing), all on this machine and in this run, so the ratios are like for like:
 
-(a) warm, compiled: the kernel loop alone (``integrate_fixed_step`` on prebuilt arrays, as
-    ``simulate`` builds them) and the whole ``flexswing.simulate()`` call; median of many;
+(a) warm, compiled: the protocol loop alone (``flexswing.integrators.integrate`` on a
+    prebuilt modal system, as ``simulate`` builds it), keeping every step with its
+    interpolant and keeping the events only, and the whole ``flexswing.simulate()`` call;
+    median of many;
 (b) the same kernel loop in pure Python: a subprocess with ``NUMBA_DISABLE_JIT=1`` runs the
     very same kernel code uncompiled; the ratio pure / compiled;
 (c) cold: a fresh interpreter with an empty numba cache (``NUMBA_CACHE_DIR`` a new temp
@@ -45,37 +47,42 @@ def _ensure_importable() -> None:
 
 
 def base_case():
-    """The arguments simulate() hands to integrate_fixed_step for the base case."""
+    """The arguments simulate() hands to the integrator driver for the base case."""
     import numpy as np
 
     import flexswing
-    from flexswing.dynamics import system_arrays
-    from flexswing.modes import uniform_shaft_modes
-    from flexswing.swing import _release_setting, initial_state
+    from flexswing.dynamics import modal_system
+    from flexswing.modes import shaft_modes
+    from flexswing.protocol import swing_protocol
+    from flexswing.swing import initial_state
 
     club, torque, robot = flexswing.Club(), flexswing.TrapezoidTorque(), flexswing.Robot()
     options, release = flexswing.SimulationOptions(dt_s=1e-3, n_modes=2), flexswing.ReleaseAtZeroCrossing()
-    modes = uniform_shaft_modes(club, options.n_modes)
-    arrays = system_arrays(robot, club, modes, torque)
-    y0 = initial_state(arrays, options)
+    modes = shaft_modes(club, options.n_modes)
+    system = modal_system(robot, club, modes, torque)
+    y0 = initial_state(system, options)
     breaks = np.array(sorted(b for b in torque.corner_times_s if b < options.end_time_s), dtype=float)
-    setting = _release_setting(release, modes)
-    return (arrays, y0, options.dt_s, options.end_time_s, breaks, setting, options.post_impact_s)
+    return (system, swing_protocol(release, modes), flexswing.RK4(options.dt_s), y0, options.end_time_s, breaks,
+            options.post_impact_s)
 
 
-def time_loop(repeats: int) -> dict:
-    """Median and min wall time [us] of the kernel loop on prebuilt arrays, and what it found."""
-    from flexswing.integrate import integrate_fixed_step
+def time_loop(repeats: int, keep_steps: bool = True) -> dict:
+    """Median and min wall time [us] of the compiled protocol loop on a prebuilt system, and what it found.
+
+    ``keep_steps`` True keeps every step with its interpolant (what ``simulate()`` does);
+    False keeps the events only (the planner's and sweeps' path).
+    """
+    from flexswing.integrators import integrate
 
     args = base_case()
-    raw = integrate_fixed_step(*args)  # warm-up (compiles or loads from cache when compiled)
+    raw = integrate(*args, keep_steps=keep_steps)  # warm-up (compiles or loads from cache when compiled)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter_ns()
-        integrate_fixed_step(*args)
+        integrate(*args, keep_steps=keep_steps)
         times.append((time.perf_counter_ns() - t0) / 1e3)
     return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats,
-            "steps": int(raw.time_s.shape[0] - 1), "event_times_s": [float(t) for t in raw.event_times_s]}
+            "steps": int(raw.steps), "event_times_s": [float(t) for t in raw.event_times_s]}
 
 
 def time_simulate(repeats: int) -> dict:
@@ -171,6 +178,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
     import flexswing
 
     loop = time_loop(repeats)
+    loop_events = time_loop(repeats, keep_steps=False)
     sim = time_simulate(repeats)
     prepared = time_prepared(repeats)
     pure = _run_worker("pure", {"NUMBA_DISABLE_JIT": "1"}, ["--repeats", str(pure_repeats)])
@@ -198,7 +206,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
         "machine": {"python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__,
                     "flexswing": flexswing.__version__, "platform": platform.platform(),
                     "processor": _cpu_name(), "cpu_count": os.cpu_count()},
-        "compiled_loop": loop, "compiled_simulate": sim, "compiled_prepared_swing": prepared, "pure_python_loop": pure,
+        "compiled_loop": loop, "compiled_loop_events_only": loop_events, "compiled_simulate": sim, "compiled_prepared_swing": prepared, "pure_python_loop": pure,
         "pure_over_compiled": ratio, "pure_vs_compiled_event_time_difference_s": same_events,
         "import_alone": import_alone, "cold_empty_cache": cold, "cold_with_disk_cache": cached,
         "targets": {k: _verdict(v) for k, v in targets.items()},
@@ -222,6 +230,8 @@ def report(r: dict) -> str:
     rows = [
         ("compiled kernel loop, warm", f"{loop['median_us']:10.1f} us/swing",
          f"median of {loop['repeats']}, min {loop['min_us']:.1f} us, {loop['steps']} steps"),
+        ("compiled loop, events only", f"{r['compiled_loop_events_only']['median_us']:10.1f} us/swing",
+         "keep_steps=False: no histories, no dense output (planners, sweeps)"),
         ("simulate(), warm", f"{sim['median_us']:10.1f} us/swing", f"median of {sim['repeats']}"),
     ]
     if r.get("compiled_prepared_swing"):

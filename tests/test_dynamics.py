@@ -172,7 +172,7 @@ def system(request):
     name, n = request.param
     robot, club = ROBOTS_CLUBS[name]
     evaluate = derive_equations(robot, club, n)
-    arrays = dynamics.system_arrays(robot, club, uniform_shaft_modes(club, n), TORQUE)
+    arrays = dynamics.modal_system(robot, club, uniform_shaft_modes(club, n), TORQUE)
     rng = np.random.default_rng(20240611 + n)
     states = []
     for _ in range(12):
@@ -300,7 +300,7 @@ def test_accelerations_solve_the_mass_matrix_for_every_mode_count(n, locked):
     against the symbolic derivation for 0 and 2 modes) for 1 to 6 modes, free and locked:
     a wrong coupling entry at 3+ modes once went unseen by 2-mode tests."""
     robot, club = ROBOTS_CLUBS["odd"]
-    arrays = dynamics.system_arrays(robot, club, uniform_shaft_modes(club, n), TORQUE)
+    arrays = dynamics.modal_system(robot, club, uniform_shaft_modes(club, n), TORQUE)
     m = 2 + n
     P = np.eye(m) if not locked else np.vstack([np.r_[1.0, np.zeros(n)], np.eye(m - 1)])
     rng = np.random.default_rng(7 + n)

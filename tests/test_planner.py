@@ -82,7 +82,7 @@ def test_a_club_whose_posture_cannot_be_met_says_so():
 
 def test_every_root_is_found_and_the_rising_smallest_tu_is_chosen():
     # At Tmax 20 N m, EI 100, theta_im crosses 3 pi/2 twice in Tu (falling then rising).
-    swing = _CountingSwing(PreparedSwing(EVALUATION_CLUB), 0.05)
+    swing = _CountingSwing(PreparedSwing(EVALUATION_CLUB), PlanBounds().family(0.05))
     roots = posture_roots(swing, 20.0, PlanBounds())
     assert len(roots) >= 2
     assert {r.rising for r in roots} == {True, False}

@@ -27,7 +27,7 @@ def _array(a) -> np.ndarray:
 def torque_arrays(torque) -> tuple[np.ndarray, np.ndarray]:
     """The knots of a torque (a TrapezoidTorque or a TorqueProfile) as the kernels take them."""
     profile = torque.profile()
-    return _array(profile.times_s), _array(profile.values_nm)
+    return np.array(profile.times_s, dtype=float), np.array(profile.values_nm, dtype=float)
 
 
 def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,

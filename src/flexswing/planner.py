@@ -27,6 +27,7 @@ from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
 from .swing import PreparedSwing
+from .torque import TrapezoidFamily
 
 POSTURE_ANGLE_RAD = 1.5 * math.pi
 PAPER_THETA_TOLERANCE_RAD = 0.04
@@ -63,6 +64,10 @@ class PlanBounds:
         object.__setattr__(self, "tmax_step_nm", _check("PlanBounds.tmax_step_nm", self.tmax_step_nm, 0.1, 500.0, unit="N m"))
         if isinstance(self.tu_scan_points, bool) or not isinstance(self.tu_scan_points, int) or not 4 <= self.tu_scan_points <= 1000:
             raise SpecError("PlanBounds.tu_scan_points", self.tu_scan_points, "an integer in [4, 1000]")
+
+    def family(self, te_s: float) -> TrapezoidFamily:
+        """The torque family searched: trapezoids with plateau ``te_s``, Tmax and Tu within these bounds."""
+        return TrapezoidFamily(te_s, (self.tmax_min_nm, self.tmax_max_nm), (self.tu_min_s, self.tu_max_s))
 
 
 @dataclass(frozen=True)
@@ -175,16 +180,20 @@ class SwingPlan:
 
 
 class _CountingSwing:
-    """Hv and theta_im of swings with one club, counting the simulations."""
+    """Hv and theta_im of swings of one club with torques of one family, counting the simulations."""
 
-    def __init__(self, prepared: PreparedSwing, te_s: float):
+    def __init__(self, prepared: PreparedSwing, family: TrapezoidFamily):
         self.prepared = prepared
-        self.te_s = te_s
+        self.family = family
         self.count = 0
+
+    @property
+    def te_s(self) -> float:
+        return self.family.te_s
 
     def __call__(self, tmax_nm: float, tu_s: float) -> tuple[float, float]:
         self.count += 1
-        return self.prepared.head_speed_and_theta_im(TrapezoidTorque(tmax_nm, tu_s, self.te_s))
+        return self.prepared.head_speed_and_theta_im(self.family.build(tmax_nm, tu_s))
 
     def theta_error(self, tmax_nm: float, tu_s: float) -> float:
         return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
@@ -248,7 +257,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     if not (0.0 < lo < hi):
         raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
     swing = _CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
-                                         options or SimulationOptions()), te)
+                                         options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
     for tmax in grid:
@@ -281,7 +290,7 @@ def _initial_guess(cal: Calibration, speed: float) -> tuple[float, float]:
 
 def _tu_low(cal: Calibration) -> float:
     """The shortest Tu searched: the bound, or the plateau Te where that is longer."""
-    return max(cal.bounds.tu_min_s, cal.te_s)
+    return cal.bounds.family(cal.te_s).parameters[1].low
 
 
 def _check_reachable(cal: Calibration, speed: float) -> None:
@@ -420,7 +429,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
                     release=release, options=options)
     _check_reachable(cal, speed)
     prepared = PreparedSwing(club, robot, release, options)
-    swing = _CountingSwing(prepared, cal.te_s)
+    swing = _CountingSwing(prepared, cal.bounds.family(cal.te_s))
     if method == "paper":
         torque, status, msg, trials = _plan_paper(cal, swing, speed)
     else:

@@ -179,7 +179,9 @@ class SwingResult:
 
     @property
     def wrist_locked(self) -> np.ndarray:
-        return self.histories["wrist_locked"].astype(bool) if "wrist_locked" in self.histories else np.zeros(0, bool)
+        """Whether the wrist was braked at each sample (read-only)."""
+        h = self.histories
+        return _readonly(h["wrist_locked"] if "wrist_locked" in h else np.zeros(0), dtype=bool)
 
     # --- histories and dense output -----------------------------------------------------
     @staticmethod

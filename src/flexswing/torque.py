@@ -10,6 +10,7 @@ planner varies (with their bounds) and builds a torque from them.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -109,7 +110,11 @@ class TrapezoidTorque:
         return 0.5 * (self.tu_s - self.te_s)
 
     def profile(self) -> TorqueProfile:
-        """The trapezoid as knots (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0), r the ramp time."""
+        """The trapezoid as knots (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0), r the ramp time (built once)."""
+        return self._profile
+
+    @functools.cached_property
+    def _profile(self) -> TorqueProfile:
         r = self.ramp_s
         return TorqueProfile((0.0, r, r + self.te_s, self.tu_s), (0.0, self.tmax_nm, self.tmax_nm, 0.0))
 
