@@ -69,6 +69,7 @@ HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
     "torque_nm": "N m",
     "kinetic_energy_j": "J", "gravity_energy_j": "J", "strain_energy_j": "J",
     "total_energy_j": "J", "work_j": "J",
+    "root_tension_n": "N",
     "wrist_locked": "-",
 })
 
@@ -302,8 +303,9 @@ class _Model:
                 "head_vx": v_head[:, 0], "head_vy": v_head[:, 1],
                 "head_ax": A[:, iH], "head_ay": A[:, iH + 1]}
 
-    def energies(self, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Kinetic, gravitational (zero at Y = 0) and strain energy of each state row [J]."""
+    def energies(self, Q: np.ndarray, V: np.ndarray):
+        """Kinetic, gravitational (zero at Y = 0) and strain energy [J] of each state row,
+        and the axial force of the root element [N] (EA times its mean axial strain)."""
         Q, V = np.atleast_2d(Q), np.atleast_2d(V)
         g = self.g
         ke = np.zeros(Q.shape[0])
@@ -335,7 +337,7 @@ class _Model:
         kappa = (r1b[..., 0] * r2b[..., 1] - r1b[..., 1] * r2b[..., 0]) / np.sum(r1b * r1b, axis=-1)
         pe = 0.5 * self.le * (self.EA * np.einsum("rep,p->r", eps**2, self.wa)
                               + self.EI * np.einsum("rep,p->r", kappa**2, self.wb))
-        return ke, pg, pe
+        return ke, pg, pe, self.EA * (eps[:, 0, :] @ self.wa)
 
 
 # --- events -----------------------------------------------------------------------------
@@ -598,7 +600,7 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque
     Q, V = np.array(rec.q), np.array(rec.v)
     t = np.array(rec.t)
     kin = model.kinematics(Q, V)
-    ke, pg, pe = model.energies(Q, V)
+    ke, pg, pe, tension = model.energies(Q, V)
     tq = np.array([torque(x) for x in t])
     # Shoulder work, trapezoidal in theta1 (the discrete work of the trapezoidal rule).
     work = np.concatenate([[0.0], np.cumsum(0.5 * (tq[1:] + tq[:-1]) * np.diff(kin["theta1"]))])
@@ -611,7 +613,8 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque
         "head_x_m": kin["head_x"], "head_y_m": kin["head_y"],
         "head_speed_mps": np.hypot(kin["head_vx"], kin["head_vy"]), "torque_nm": tq,
         "kinetic_energy_j": ke, "gravity_energy_j": pg, "strain_energy_j": pe,
-        "total_energy_j": total, "work_j": work, "wrist_locked": np.array(rec.locked, dtype=float),
+        "total_energy_j": total, "work_j": work, "root_tension_n": tension,
+        "wrist_locked": np.array(rec.locked, dtype=float),
     }
     for a in hist.values():
         a.flags.writeable = False

@@ -1,0 +1,95 @@
+"""The geometrically exact engine (flexswing.exact, Exudyn): a short check, skipped without Exudyn.
+
+Coarse settings keep it to a few seconds; docs/exact-engine.md has the converged figures
+(benchmarks/exact_study.py).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import pytest
+
+import flexswing as fs
+from flexswing import exact
+
+
+@pytest.fixture(scope="module")
+def exudyn():
+    return pytest.importorskip("exudyn")
+
+
+@pytest.fixture(scope="module")
+def coarse_base(exudyn) -> exact.ExactSwing:
+    """The base case on 4 elements at 0.2 ms (converged: Hv 17.8027 m/s, release 130.724 ms)."""
+    return exact.simulate_exact(n_elements=4, dt_s=2.0e-4)
+
+
+def test_base_case_events_are_ordered_and_near_the_converged_swing(coarse_base):
+    r = coarse_base
+    assert r.status == "impact", r.message
+    assert 0.0 < r.release_time_s < r.theta_im_time_s < r.impact_time_s
+    # 4 elements and 0.2 ms are off the converged swing by ~0.13 ms and ~0.06 % in Hv.
+    assert r.release_time_s == pytest.approx(0.130724, abs=3e-4)
+    assert r.impact_time_s == pytest.approx(0.368524, abs=3e-4)
+    assert r.head_speed_mps == pytest.approx(17.8027, rel=1e-3)
+    assert r.theta_im_rad == pytest.approx(2.92243, abs=2e-3)
+    x, y = r.head_position_m
+    assert abs(x) < 1e-9 and y < 0.0
+    h = r.histories
+    assert h["time_s"][0] == 0.0 and all(b > a for a, b in zip(h["time_s"][:-1], h["time_s"][1:]))
+    assert h["wrist_locked"][0] == 1.0 and h["wrist_locked"][-1] == 0.0
+    assert h["tip_deflection_m"][0] < 0.0     # bent by gravity at the start
+
+
+def test_static_start_shape_is_the_modal_models(coarse_base):
+    """The gravity sag in the start posture (8.3 mm, small) is the linear model's to 1e-3."""
+    modal = fs.simulate(options=fs.SimulationOptions(end_time_s=0.01))
+    for name in ("tip_deflection_m", "head_deflection_m"):
+        assert coarse_base.history(name)[0] == pytest.approx(modal.history(name)[0], rel=1e-3)
+
+
+def test_energy_balance_closes(coarse_base):
+    """Kinetic + gravity + strain energy minus the shoulder's work stays at its start value."""
+    h = coarse_base.histories
+    work = h["work_j"][-1]
+    assert work > 40.0
+    drift = h["total_energy_j"] - h["total_energy_j"][0] - h["work_j"]
+    assert abs(drift).max() == pytest.approx(coarse_base.energy_drift_j)
+    # The trapezoidal rule conserves energy to O(dt^2): 4e-4 J of 53 J at 0.2 ms.
+    assert coarse_base.energy_drift_j < 2e-5 * work
+
+
+def test_stiff_shaft_agrees_with_the_modal_model(exudyn):
+    """At EI 1e4 N m^2 the tip deflects ~1.3 mm and T L3^2/EI ~ 0.01: the linear model holds.
+
+    Tolerances (docs/exact-engine.md): what is left between the models is the ~1 kHz
+    content (second bending mode, and the cable's axial mode at EA = 1e7 N) that neither
+    integrator phase-resolves at these steps: Hv moves by 1e-4 to 3e-4 between step sizes
+    of either engine, and by 1.4e-4 from EA 1e7 to 3e7 N. These settings (4 elements,
+    0.1 ms) give -4.8e-4 in Hv, 7 us in the release, 1e-4 rad in theta_im.
+    """
+    club = fs.Club(shaft_ei_nm2=1.0e4)
+    r = exact.simulate_exact(club, n_elements=4, dt_s=1.0e-4)
+    m = fs.simulate(club=club, options=fs.SimulationOptions(dt_s=1.0e-4))
+    assert r.status == m.status.value == "impact"
+    assert r.max_tip_deflection_m < 2e-3
+    assert r.release_time_s == pytest.approx(m.release_time_s, abs=5e-5)
+    assert r.impact_time_s == pytest.approx(m.impact_time_s, abs=5e-5)
+    assert r.head_speed_mps == pytest.approx(m.head_speed_mps, rel=1e-3)
+    assert r.theta_im_rad == pytest.approx(m.theta_im_rad, abs=1e-3)
+
+
+def test_bad_settings_name_the_field(exudyn):
+    with pytest.raises(fs.SpecError, match="n_elements"):
+        exact.simulate_exact(n_elements=0)
+    with pytest.raises(fs.SpecError, match="dt_s"):
+        exact.simulate_exact(dt_s=0.01)
+
+
+def test_missing_exudyn_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "exudyn", None)   # makes "import exudyn" fail
+    with pytest.raises(ImportError, match=r'pip install -e "\.\[exact\]"'):
+        exact.simulate_exact()
+    assert math.isfinite(exact.DEFAULT_DT_S)
