@@ -91,8 +91,13 @@ class ExactSwing:
     """One geometrically exact swing: status, events, headline figures, histories.
 
     Times in s, angles in rad, positions in m, speeds in m/s, energies in J. An event that
-    was not reached is NaN (positions: NaN pair). ``histories`` maps the names of
-    ``HISTORY_UNITS`` to arrays, one row per integrator step (plus the located release).
+    was not reached is NaN (positions: NaN pair). ``max_tip_deflection_m`` and
+    ``max_tip_slope_rad`` (the tip tangent against the root tangent) are the largest
+    magnitudes up to impact (the whole run without one); ``energy_drift_j`` is the largest
+    ``|E - E(0) - W|`` over the run, E = kinetic + gravity + strain energy, W the shoulder's
+    work. ``histories`` maps the names of ``HISTORY_UNITS`` to read-only arrays, one row per
+    integrator step, the located release included; ``root_tension_n`` is the axial force
+    of the shaft's first element.
     """
 
     status: str
@@ -495,8 +500,10 @@ def simulate_exact(club: Club | None = None, torque: TrapezoidTorque | None = No
     ``options`` gives the start posture and shape, the end time and ``post_impact_s``; its
     ``dt_s`` and ``n_modes`` belong to the modal model and are not used: the exact engine's
     step is ``dt_s`` here and its discretisation ``n_elements``. ``axial_stiffness_n`` (EA)
-    defaults to :func:`default_axial_stiffness_n`. Raises SpecError for a bad input; a swing whose solver
-    fails returns status 'diverged'.
+    defaults to :func:`default_axial_stiffness_n`. The defaults are converged to ~1e-5 in
+    Hv and 0.1 us in the release time for the paper's clubs (docs/exact-engine.md); one
+    base-case swing takes some 3 s. Raises SpecError for a bad input; a swing whose solver
+    fails returns status 'diverged' with the solver's message.
     """
     club = Club() if club is None else club
     torque = TrapezoidTorque() if torque is None else torque
@@ -650,4 +657,5 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque
         histories=MappingProxyType(hist))
 
 
-__all__ = ["ExactSwing", "simulate_exact", "HISTORY_UNITS", "DEFAULT_N_ELEMENTS", "DEFAULT_DT_S"]
+__all__ = ["ExactSwing", "simulate_exact", "default_axial_stiffness_n", "HISTORY_UNITS",
+           "DEFAULT_N_ELEMENTS", "DEFAULT_DT_S"]
