@@ -223,7 +223,7 @@ def system(request):
     modes = uniform_shaft_modes(club, n)
     return {"n": n, "robot": robot, "club": club, "evaluate": evaluate, "head": head,
             "stiff": sr.build(robot, club, modes), "linear": sr.build(robot, club, modes, stiffened=False),
-            "arrays": dynamics.system_arrays(robot, club, modes, TORQUE),
+            "arrays": dynamics.modal_system(robot, club, modes, TORQUE),
             "states": _random_states(n, 20240612 + n + 7 * len(name))}
 
 
