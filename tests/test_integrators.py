@@ -162,3 +162,28 @@ def test_step_too_large_is_refused_and_limit_is_real():
     assert raw.diverged and raw.time_s[-1] < 0.1
 
 
+
+
+# --- (k) the compiled DOP853 against scipy's, an independent implementation --------------
+
+def test_compiled_dop853_matches_scipy_solve_ivp():
+    """The compiled DOP853 (Hairer's coefficients, scipy's step control) against scipy's own
+    solve_ivp(DOP853) on the same equations, wrist locked, restarting at the torque corners:
+    states at 0.1, 0.2 and 0.3 s agree to 1e-9 (measured 4e-13); the dense output between
+    steps too."""
+    from scipy.integrate import solve_ivp
+
+    club, robot, torque = fs.Club(), fs.Robot(), fs.TrapezoidTorque()
+    options = fs.SimulationOptions(end_time_s=0.3, post_impact_s=5.0)
+    r = fs.simulate(club, torque, robot, fs.NeverRelease(), options, integrator=fs.DOP853(1e-11, 1e-11))
+    system = dynamics.modal_system(robot, club, shaft_modes(club, 2), torque)
+    y = swing.initial_state(system, options)
+    t = 0.0
+    knots = [*torque.corner_times_s, 0.3]
+    for t_next in knots:
+        sol = solve_ivp(lambda tt, yy: dynamics.derivatives(system, tt, yy, True), (t, t_next), y,
+                        method="DOP853", rtol=1e-11, atol=1e-11, dense_output=True)
+        for probe in (0.1, 0.2, 0.3):
+            if t < probe <= t_next:
+                np.testing.assert_allclose(r.at(probe)[:-1], sol.sol(probe)[:-1], rtol=0, atol=1e-9)
+        t, y = t_next, sol.y[:, -1]

@@ -115,7 +115,9 @@ def torque_at(t, times, values):
     """The piecewise-linear torque profile at t [N m]: zero outside (times[0], times[-1]).
 
     Linear between knots; at a repeated knot time (a jump) the later value holds
-    (right-continuous). Plain float code: ``torque_at.py_func`` is the same formula in Python.
+    (right-continuous), as the paper's rectangle (Tu = Te) always had it: the step that ends
+    on a jump sees the later value at its end, which costs that step its order. Ramp a
+    jump over a short time for accurate work (``TorqueProfile.two_step`` does). Plain float code: ``torque_at.py_func`` is the same formula in Python.
     Not inlined at numba's IR level: inlined there, its search loop made every derivative
     evaluation four times slower; LLVM inlines the call itself.
     """

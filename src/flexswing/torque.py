@@ -54,11 +54,18 @@ class TorqueProfile:
         return TrapezoidTorque(tmax_nm, tu_s, te_s).profile()
 
     @classmethod
-    def two_step(cls, first_nm: float, second_nm: float, switch_s: float, end_s: float) -> "TorqueProfile":
-        """A two-step modulated torque: ``first_nm`` until ``switch_s``, then ``second_nm`` until ``end_s``."""
-        switch = _check("TorqueProfile.switch_s", switch_s, 0.0, 20.0, low_open=True, unit="s")
-        end = _check("TorqueProfile.end_s", end_s, switch, 20.0, low_open=True, unit="s (after switch_s)")
-        return cls((0.0, 0.0, switch, switch, end, end), (0.0, first_nm, first_nm, second_nm, second_nm, 0.0))
+    def two_step(cls, first_nm: float, second_nm: float, switch_s: float, end_s: float,
+                 ramp_s: float = 1.0e-3) -> "TorqueProfile":
+        """A two-step modulated torque: ``first_nm`` until ``switch_s``, then ``second_nm`` until ``end_s``.
+
+        Each change takes ``ramp_s`` (a motor cannot jump; and a jump costs the fixed-step
+        integrator its order in the step that ends on it, see :func:`flexswing.kernels.torque_at`).
+        """
+        ramp = _check("TorqueProfile.ramp_s", ramp_s, 1.0e-6, 0.1, unit="s")
+        switch = _check("TorqueProfile.switch_s", switch_s, ramp, 20.0, unit="s (after the first ramp)")
+        end = _check("TorqueProfile.end_s", end_s, switch + ramp, 20.0, unit="s (after switch_s and its ramp)")
+        return cls((0.0, ramp, switch, switch + ramp, end, end + ramp),
+                   (0.0, first_nm, first_nm, second_nm, second_nm, 0.0))
 
     @classmethod
     def from_table(cls, times_s: Sequence[float], values_nm: Sequence[float]) -> "TorqueProfile":

@@ -1,0 +1,71 @@
+"""The shoulder torque as a piecewise-linear profile: the trapezoid is one constructor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import flexswing as fs
+
+
+def _trapezoid(t, tmax, tu, te):
+    """The paper's trapezoid written out (the formula the profile replaced)."""
+    r = 0.5 * (tu - te)
+    if t <= 0.0 or t >= tu:
+        return 0.0
+    if t < r:
+        return tmax * t / r
+    if t <= r + te:
+        return tmax
+    return tmax * (tu - t) / r
+
+
+@pytest.mark.parametrize("tmax, tu, te", [(100.0, 0.116, 0.05), (81.9, 0.33022, 0.05), (150.0, 0.05, 0.05),
+                                          (40.0, 0.3, 0.0)])
+def test_trapezoid_profile_is_the_trapezoid(tmax, tu, te):
+    torque = fs.TrapezoidTorque(tmax, tu, te)
+    ts = np.concatenate([np.linspace(-0.01, tu + 0.01, 2001), torque.corner_times_s, [0.0]])
+    for t in ts:
+        # The falling ramp is evaluated from its own knots: equal to rounding (1e-15 of Tmax).
+        assert torque(t) == pytest.approx(_trapezoid(t, tmax, tu, te), abs=1e-13 * tmax)
+    assert fs.TorqueProfile.trapezoid(tmax, tu, te) == torque.profile()
+
+
+def test_a_trapezoid_profile_swings_like_the_trapezoid(base_rk4):
+    r = fs.simulate(torque=fs.TrapezoidTorque().profile())
+    assert r.head_speed_mps == base_rk4.head_speed_mps
+    assert r.release_time_s == base_rk4.release_time_s
+
+
+def test_two_step_and_table_profiles():
+    two = fs.TorqueProfile.two_step(120.0, 60.0, 0.08, 0.2)   # 1 ms ramps
+    assert two(0.04) == 120.0 and two(0.0805) == pytest.approx(90.0) and two(0.1) == 60.0 and two(0.2) == 60.0
+    assert two(0.0) == 0.0 and two(0.201) == 0.0 and two(0.0005) == pytest.approx(60.0)
+    table = fs.TorqueProfile.from_table([0.0, 0.1, 0.2], [0.0, 50.0, 0.0])
+    assert table(0.05) == pytest.approx(25.0) and table(0.15) == pytest.approx(25.0)
+    # The integrator steps onto every knot, so a two-step torque's work is exact to RK4's order.
+    r = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25))
+    assert r.status is fs.SwingStatus.IMPACT
+    ref = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25), method="adaptive")
+    # The work done once the torque is off (t = 0.201 s), from each run's dense output:
+    # RK4 at 1 ms against DOP853 at 1e-11, measured 1e-7 relative; 1e-6 asserted.
+    assert r.at(0.21)[-1] == pytest.approx(ref.at(0.21)[-1], rel=1e-6)
+
+
+@pytest.mark.parametrize("times, values, field", [
+    ((0.0, 0.2, 0.1), (0.0, 1.0, 0.0), "TorqueProfile.times_s[2]"),
+    ((0.0,), (0.0,), "TorqueProfile.times_s"),
+    ((0.0, 0.1), (0.0, 1e9), "TorqueProfile.values_nm[1]"),
+    ((0.0, float("nan")), (0.0, 1.0), "TorqueProfile.times_s[1]"),
+])
+def test_bad_profiles_name_the_entry(times, values, field):
+    with pytest.raises(fs.SpecError) as info:
+        fs.TorqueProfile(times, values)
+    assert info.value.field_name == field
+
+
+def test_family_names_its_parameters():
+    fam = fs.TrapezoidFamily(te_s=0.05)
+    names = [p.name for p in fam.parameters]
+    assert names == ["tmax_nm", "tu_s"] and fam.parameters[1].low == 0.05
+    assert fam.build(80.0, 0.3) == fs.TrapezoidTorque(80.0, 0.3, 0.05)
