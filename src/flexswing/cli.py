@@ -148,7 +148,7 @@ def add_options_arguments(parser: argparse.ArgumentParser) -> None:
                    help="shaft at t = 0: straight, or statically bent by gravity (default "
                         f"{_default(SimulationOptions, 'initial_shaft').value})")
     g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
-                   help="fixed-step compiled RK4 (default) or scipy's adaptive DOP853 as a cross-check")
+                   help="fixed-step compiled RK4 (default) or the adaptive DOP853 (tolerance 1e-11) as a cross-check")
 
 
 def options_from_args(args: argparse.Namespace) -> SimulationOptions:

@@ -79,9 +79,13 @@ class RK4:
     name = "rk4"
     code = K.INTEGRATOR_RK4
 
-    def settings(self) -> K.RK4Settings:
+    def settings(self) -> K.IntegratorSettings:
         """The settings as the compiled loop takes them."""
-        return K.RK4Settings(float(self.dt_s))
+        return K.IntegratorSettings(K.INTEGRATOR_RK4, float(self.dt_s), 0.0, 0.0, math.inf)
+
+    def coefficients(self) -> None:
+        """None: RK4's tableau is written into its step."""
+        return None
 
     @property
     def first_step_s(self) -> float:
@@ -120,9 +124,14 @@ class DOP853:
     name = "dop853"
     code = K.INTEGRATOR_DOP853
 
-    def settings(self) -> K.DOP853Settings:
+    def settings(self) -> K.IntegratorSettings:
         """The settings as the compiled loop takes them."""
-        return K.DOP853Settings(float(self.rtol), float(self.atol), float(self.max_step_s), **_dop853_coefficients())
+        return K.IntegratorSettings(K.INTEGRATOR_DOP853, 0.0, float(self.rtol), float(self.atol),
+                                    float(self.max_step_s))
+
+    def coefficients(self) -> K.DOP853Coefficients:
+        """Hairer's coefficients, as the compiled step takes them."""
+        return K.DOP853Coefficients(**_dop853_coefficients())
 
     @property
     def first_step_s(self) -> float:
@@ -169,7 +178,7 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
         ev_y = np.full((n_ev, dim), np.nan)
         ev_found = np.zeros(n_ev, dtype=np.bool_)
         k, outcome, steps = K.run_protocol(
-            integrator.settings(), integrator.code, float(integrator.first_step_s), np.ascontiguousarray(y0, dtype=float),
+            integrator.settings(), integrator.coefficients(), integrator.code, float(integrator.first_step_s), np.ascontiguousarray(y0, dtype=float),
             True, float(t_end_s), np.ascontiguousarray(breaks, dtype=float), system, protocol.table, protocol.params,
             protocol.weights, float(post_impact_s), bool(keep_steps), out_t, out_y, out_locked, out_dense, out_h,
             ev_t, ev_y, ev_found)

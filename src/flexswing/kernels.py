@@ -27,8 +27,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import errors, njit, types
-from numba.extending import overload
+from numba import njit
 
 
 class ModalSystem(NamedTuple):
@@ -71,18 +70,20 @@ class ModalSystem(NamedTuple):
     torque_values_nm: np.ndarray
 
 
-class RK4Settings(NamedTuple):
-    """Fixed-step classical Runge-Kutta: the step [s]."""
+class IntegratorSettings(NamedTuple):
+    """An integrator's settings as the compiled loop takes them: RK4 uses ``dt_s``, DOP853
+    the tolerances and the step cap."""
 
+    kind: int           # INTEGRATOR_RK4 or INTEGRATOR_DOP853
     dt_s: float
-
-
-class DOP853Settings(NamedTuple):
-    """Adaptive Dormand-Prince 8(5,3): tolerances, step cap, and Hairer's coefficients."""
-
     rtol: float
     atol: float
     max_step_s: float
+
+
+class DOP853Coefficients(NamedTuple):
+    """Hairer's DOP853 coefficients (as scipy ships them)."""
+
     a: np.ndarray       # (16, 16) stages, with the three extra dense-output stages
     b: np.ndarray       # (12,)
     c: np.ndarray       # (16,)
@@ -307,33 +308,10 @@ def head_kinematics_call(y, s):
 
 # --- events ------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
-def event_value(e, t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection):
-    """The scalar whose zero is event row e: a modal signal, theta1 - theta2, head X or t - t_e.
-
-    Takes only the terms the watches need (a call with the whole system costs more than
-    the evaluation).
-    """
-    watch = table[e, EV_WATCH]
-    n = head_deflection.shape[0]
-    if watch == WATCH_MODAL:
-        v = 0.0
-        for i in range(n):
-            v += weights[e, i] * y[2 + i]
-    elif watch == WATCH_ARM_MINUS_CLUB:
-        v = y[0] - y[1]
-    elif watch == WATCH_TIME:
-        v = t - params[e]
-    else:  # WATCH_HEAD_X: the head centre's X, as head_kinematics computes it
-        yp = 0.0
-        for i in range(n):
-            yp += head_deflection[i] * y[2 + i]
-        v = arm_length_m * math.cos(y[0]) + head_distance_m * math.cos(y[1]) - yp * math.sin(y[1])
-    return v
-
-
-@njit(cache=True, error_model="numpy")
 def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, out):
-    """Every event row's value at (t, y), into out (:func:`event_value` for each row, in one call)."""
+    """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
+    the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
+    watches need: a call with the whole system, once a step, costs more than the values."""
     n = head_deflection.shape[0]
     c1 = math.cos(y[0])
     c2 = math.cos(y[1])
@@ -415,6 +393,7 @@ def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, 
             return 1.0
         interpolate(kind, dense, h, frac, out)
         return frac
+    values = np.empty(table.shape[0])
     # Iterations -2 and -1 evaluate the ends; then Illinois steps (one evaluation site, so
     # the inlined interpolant and event value are compiled once).
     a, b = 0.0, s_hi
@@ -434,8 +413,9 @@ def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, 
             if x <= a or x >= b:
                 x = 0.5 * (a + b)
         interpolate(kind, dense, h, x, out)
-        gx = event_value(e, t0 + x * h, out, table, params, weights, s.arm_length_m, s.head_distance_m,
-                         s.head_deflection)
+        event_values(t0 + x * h, out, table, params, weights, s.arm_length_m, s.head_distance_m,
+                     s.head_deflection, values)
+        gx = values[e]
         if it == -2:
             ga = gx
         elif it == -1:
@@ -567,8 +547,12 @@ def _record(k, t, y, locked, out_t, out_y, out_locked):
 
 
 # --- one step of an integrator, chosen when the loop compiles ------------------------------
+@njit(cache=True, inline="always", error_model="numpy")
 def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    """RK4's step for :func:`integrator_step`: fixed dt, landing on the next break."""
+    """RK4's step: fixed dt, landing on the next break; fills y1, f1 and the interpolant.
+
+    Returns (t_next, h = t_next - t, next trial step, ok), as every integrator's step does.
+    """
     dim = y.shape[0]
     t_next = t + settings.dt_s
     if t_break < t_next + 1e-12:
@@ -585,8 +569,9 @@ def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, 
     return t_next, h, h_try, True
 
 
-def _dop853_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    """DOP853's step for :func:`integrator_step`: retried until its error norm is below 1."""
+@njit(cache=True, error_model="numpy")
+def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    """DOP853's step: retried with a smaller h until its error norm is below 1 (as :func:`_rk4_advance`)."""
     dim = y.shape[0]
     h = h_try
     while True:
@@ -599,39 +584,17 @@ def _dop853_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f
         if t_next > t_stop:
             t_next = t_stop
         h = t_next - t
-        dop853_step(t, y, f0, h, locked, s, settings.a, settings.b, settings.c, stages, y1, work[0], f)
-        err = dop853_error_norm(y, y1, h, stages, settings.e3, settings.e5, settings.rtol, settings.atol)
+        dop853_step(t, y, f0, h, locked, s, co.a, co.b, co.c, stages, y1, work[0], f)
+        err = dop853_error_norm(y, y1, h, stages, co.e3, co.e5, settings.rtol, settings.atol)
         if not math.isfinite(err):
             err = 1.0e10
         if err < 1.0:
             factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
             for i in range(dim):
                 f1[i] = stages[12, i]
-            dop853_dense(t, y, y1, f1, h, locked, s, settings.a, settings.c, settings.d, stages, dense, work[0], f)
+            dop853_dense(t, y, y1, f1, h, locked, s, co.a, co.c, co.d, stages, dense, work[0], f)
             return t_next, h, h * factor, True
         h = h * max(0.2, 0.9 * err ** (-1.0 / 8.0))
-
-
-def integrator_step(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    """Advance one accepted step from (t, y), y' = f0, landing on ``t_break`` and not past ``t_stop``.
-
-    Fills y1, f1 = y'(t_next) and the step's interpolant ``dense``; returns
-    (t_next, h = t_next - t, next trial step, ok). The settings' type picks the integrator
-    when the loop compiles (see the overload below): each integrator gets a loop of its own.
-    Uncompiled (``NUMBA_DISABLE_JIT=1``) the same choice is made here.
-    """
-    advance = _rk4_advance if isinstance(settings, RK4Settings) else _dop853_advance
-    return advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f)
-
-
-@overload(integrator_step, inline="always", jit_options={"error_model": "numpy"})
-def _integrator_step_overload(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    kind = getattr(settings, "instance_class", None)
-    if kind is RK4Settings:
-        return _rk4_advance
-    if kind is DOP853Settings:
-        return _dop853_advance
-    raise errors.TypingError("integrator_step takes RK4Settings or DOP853Settings")
 
 
 # --- the swing protocol -------------------------------------------------------------------
@@ -698,13 +661,14 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
 
 
 @njit(cache=True, error_model="numpy")
-def run_protocol(settings, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
+def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
                  post_impact, keep_steps, out_t, out_y, out_locked, out_dense, out_h, ev_t, ev_y, ev_found):
     """Integrate one swing, run by its event table; one loop for every integrator.
 
-    ``settings`` is an :class:`RK4Settings` (fixed step) or a :class:`DOP853Settings`
-    (adaptive; ``h_first`` its first trial step); each compiles a loop of its own, and
-    ``dense_kind`` names the form of its step interpolant. Steps land on every time in
+    ``settings`` is an :class:`IntegratorSettings` and ``coefficients`` None for RK4 (fixed
+    step) or :class:`DOP853Coefficients` for DOP853 (adaptive: ``h_first`` is its first
+    trial step); each gets a loop of its own when compiled. ``dense_kind`` names the form
+    of the step interpolant. Steps land on every time in
     ``breaks`` exactly. Each step checks every event row active in the wrist phase at its
     start: a release row truncates the step at its crossing and frees the wrist; the other
     rows are located inside the (truncated) step on the step's own interpolant. An impact
@@ -764,8 +728,15 @@ def run_protocol(settings, dense_kind, h_first, y0, start_locked, t_end, breaks,
         t_break = breaks[kb] if kb < nb else np.inf
         # The step's interpolant goes straight into the kept record (no copy), or into scratch.
         dense = out_dense[k - 1] if keep_steps else scratch_dense
-        t_next, h, h_try, ok = integrator_step(settings, t, y, f0, h_try, t_break, t_stop, locked, s,
-                                               y1, f1, dense, stages, work, f)
+        # One step of the integrator. ``coefficients is None`` is known when the loop compiles
+        # (numba prunes the other branch): RK4 swings compile only RK4's step, inlined (the
+        # hot path); DOP853 swings only DOP853's, called (15 evaluations a step).
+        if coefficients is None:
+            t_next, h, h_try, ok = _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s,
+                                                y1, f1, dense, stages, work, f)
+        else:
+            t_next, h, h_try, ok = _dop853_advance(settings, coefficients, t, y, f0, h_try, t_break, t_stop,
+                                                   locked, s, y1, f1, dense, stages, work, f)
         if not ok:
             outcome = OUTCOME_STEP_TOO_SMALL
             break
