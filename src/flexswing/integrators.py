@@ -31,9 +31,11 @@ class RawSwing:
 
     time_s: np.ndarray
     states: np.ndarray             # (k, dim)
+    rates: np.ndarray              # (k, dim): dy/dt at each sample, in the phase that follows it
     wrist_locked: np.ndarray       # (k,) bool
     dense_kind: int                # kernels.INTEGRATOR_*: the form of the interpolants
-    dense: np.ndarray              # (k - 1, rows, dim): step j's interpolant
+    stored_dense: np.ndarray       # DOP853: (k - 1, 8, dim); RK4: (1, 4, dim), the release step's
+    release_step: int              # RK4: the step cut at the release (its own interpolant), or -1
     dense_step_s: np.ndarray       # (k - 1,) step j's full length h (t = t_j + s h)
     event_names: tuple[str, ...]
     event_times_s: np.ndarray      # NaN where not found
@@ -43,6 +45,19 @@ class RawSwing:
     diverged: bool
     ran_out_of_storage: bool = False
     step_too_small: bool = False
+
+    @functools.cached_property
+    def dense(self) -> np.ndarray:
+        """(k - 1, rows, dim): step j's interpolant (RK4's built here from samples and rates)."""
+        n = self.dense_step_s.shape[0]
+        if self.dense_kind != K.INTEGRATOR_RK4:
+            return self.stored_dense[:n]
+        ys, fs = self.states, self.rates
+        dense = np.empty((n, 4, ys.shape[1]))
+        dense[:, 0], dense[:, 1], dense[:, 2], dense[:, 3] = ys[:n], fs[:n], ys[1:n + 1], fs[1:n + 1]
+        if 0 <= self.release_step < n:
+            dense[self.release_step] = self.stored_dense[0]
+        return dense
 
     def found(self, name: str) -> bool:
         return name in self.event_names and bool(self.event_found[self.event_names.index(name)])
@@ -171,23 +186,26 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
         out_t = np.empty(capacity)
         out_y = np.empty((capacity, dim))
         out_locked = np.empty(capacity, dtype=np.bool_)
-        out_dense = np.empty((max(capacity - 1, 1), rows, dim))
-        out_h = np.empty(out_dense.shape[0])
+        out_rate = np.empty((capacity, dim))
+        out_dense = np.empty((max(capacity - 1, 1) if keep_steps and integrator.code != K.INTEGRATOR_RK4 else 1,
+                              rows, dim))
+        out_h = np.empty(max(capacity - 1, 1))
         n_ev = protocol.table.shape[0]
         ev_t = np.empty(n_ev)
         ev_y = np.full((n_ev, dim), np.nan)
         ev_found = np.zeros(n_ev, dtype=np.bool_)
-        k, outcome, steps = K.run_protocol(
+        k, outcome, steps, release_step = K.run_protocol(
             integrator.settings(), integrator.coefficients(), integrator.code, float(integrator.first_step_s), np.ascontiguousarray(y0, dtype=float),
             True, float(t_end_s), np.ascontiguousarray(breaks, dtype=float), system, protocol.table, protocol.params,
-            protocol.weights, float(post_impact_s), bool(keep_steps), out_t, out_y, out_locked, out_dense, out_h,
+            protocol.weights, float(post_impact_s), bool(keep_steps), out_t, out_y, out_rate, out_locked, out_dense, out_h,
             ev_t, ev_y, ev_found)
         if outcome == K.OUTCOME_FULL and integrator.code == K.INTEGRATOR_DOP853 and capacity < MAX_STEPS:
             capacity = min(4 * capacity, MAX_STEPS)  # an adaptive run needed more steps than guessed
             continue
         break
     n_dense = max(k - 1, 0) if keep_steps else 0
-    return RawSwing(out_t[:k], out_y[:k], out_locked[:k], integrator.code, out_dense[:n_dense], out_h[:n_dense],
+    return RawSwing(out_t[:k], out_y[:k], out_rate[:k], out_locked[:k], integrator.code, out_dense, int(release_step),
+                    out_h[:n_dense],
                     protocol.names, ev_t, ev_y, ev_found, steps, diverged=outcome == K.OUTCOME_DIVERGED,
                     ran_out_of_storage=outcome == K.OUTCOME_FULL,
                     step_too_small=outcome == K.OUTCOME_STEP_TOO_SMALL)

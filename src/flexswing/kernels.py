@@ -307,7 +307,7 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, out):
     """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
     the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
@@ -469,6 +469,19 @@ def rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, tmp, f):
 
 
 @njit(cache=True, error_model="numpy")
+def dop853_stages(first, last, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f):
+    """Stages first..last-1 of the DOP853 tableau: stages[st] = f(t + c_st h, y + h sum_r a_st,r stages[r])."""
+    dim = y.shape[0]
+    for st in range(first, last):
+        for i in range(dim):
+            acc = 0.0
+            for r in range(st):
+                acc += stages[r, i] * tab_a[st, r]
+            tmp[i] = y[i] + acc * h
+        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+
+
+@njit(cache=True, error_model="numpy")
 def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp, f):
     """One DOP853 step (Hairer's coefficients, as scipy ships them): y_new, and the stages.
 
@@ -479,13 +492,7 @@ def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp,
     n_st = tab_b.shape[0]
     for i in range(dim):
         stages[0, i] = f0[i]
-    for st in range(1, n_st):
-        for i in range(dim):
-            acc = 0.0
-            for r in range(st):
-                acc += stages[r, i] * tab_a[st, r]
-            tmp[i] = y[i] + acc * h
-        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+    dop853_stages(1, n_st, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f)
     for i in range(dim):
         acc = 0.0
         for r in range(n_st):
@@ -518,13 +525,7 @@ def dop853_error_norm(y, y_new, h, stages, e3, e5, rtol, atol):
 def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, dense, tmp, f):
     """Fill ``dense`` (8 x dim) with DOP853's 7th-order interpolant of the step just taken."""
     dim = y.shape[0]
-    for st in range(13, 16):
-        for i in range(dim):
-            acc = 0.0
-            for r in range(st):
-                acc += stages[r, i] * tab_a[st, r]
-            tmp[i] = y[i] + acc * h
-        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+    dop853_stages(13, 16, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f)
     for i in range(dim):
         dy = y_new[i] - y[i]
         dense[0, i] = dy
@@ -539,17 +540,19 @@ def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, d
 
 
 @njit(cache=True, error_model="numpy")
-def _record(k, t, y, locked, out_t, out_y, out_locked):
+def _record(k, t, y, dy, locked, out_t, out_y, out_rate, out_locked):
     out_t[k] = t
     out_locked[k] = locked
     for i in range(y.shape[0]):
         out_y[k, i] = y[i]
+        out_rate[k, i] = dy[i]
 
 
 # --- one step of an integrator, chosen when the loop compiles ------------------------------
 @njit(cache=True, inline="always", error_model="numpy")
 def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    """RK4's step: fixed dt, landing on the next break; fills y1, f1 and the interpolant.
+    """RK4's step: fixed dt, landing on the next break; fills y1 and f1 (the interpolant:
+    :func:`_rk4_dense`, written only when a result keeps it or an event is located).
 
     Returns (t_next, h = t_next - t, next trial step, ok), as every integrator's step does.
     """
@@ -561,12 +564,17 @@ def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, 
         t_next = t_stop
     h = t_next - t
     rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, work[0], f)
-    for i in range(dim):
+    return t_next, h, h_try, True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4_dense(y, f0, y1, f1, dense):
+    """RK4's step interpolant (cubic Hermite) as rows y0, f0, y1, f1: filled only when needed."""
+    for i in range(y.shape[0]):
         dense[0, i] = y[i]
         dense[1, i] = f0[i]
         dense[2, i] = y1[i]
         dense[3, i] = f1[i]
-    return t_next, h, h_try, True
 
 
 @njit(cache=True, error_model="numpy")
@@ -598,7 +606,7 @@ def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y
 
 
 # --- the swing protocol -------------------------------------------------------------------
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def any_crossing(phase, table, g_prev, g_end, ev_found):
     """Whether a row not yet found and watched in this phase crossed zero over the step."""
     for e in range(table.shape[0]):
@@ -662,7 +670,7 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
 
 @njit(cache=True, error_model="numpy")
 def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
-                 post_impact, keep_steps, out_t, out_y, out_locked, out_dense, out_h, ev_t, ev_y, ev_found):
+                 post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found):
     """Integrate one swing, run by its event table; one loop for every integrator.
 
     ``settings`` is an :class:`IntegratorSettings` and ``coefficients`` None for RK4 (fixed
@@ -675,7 +683,13 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     row also sets the stop time ``post_impact`` later. The run stops when every row marked
     EV_STOP has been found, at the stop time, or at ``t_end``.
 
-    Returns (number of recorded points, outcome flag, number of steps).
+    Kept steps: the samples ``out_t``, ``out_y``, the derivative there ``out_rate`` (the
+    phase's own: after a release, the free one), the wrist phase, each step's length
+    ``out_h``, and the interpolants: DOP853's in ``out_dense[j]``; RK4's follow from the
+    samples and rates (cubic Hermite), except the release step's (its end was cut at the
+    release, its end rate is the locked one), which goes to ``out_dense[0]``.
+
+    Returns (number of recorded points, outcome flag, number of steps, RK4 release step or -1).
     """
     dim = y0.shape[0]
     n = s.first_moment.shape[0]
@@ -713,7 +727,9 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     out_locked[0] = locked
     for i in range(dim):
         out_y[0, i] = y[i]
+        out_rate[0, i] = f0[i]
     k = 1
+    release_step = -1
     n_steps = 0
     t_stop = t_end
     kb = 0
@@ -726,8 +742,8 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         while kb < nb and breaks[kb] <= t + 1e-12:
             kb += 1
         t_break = breaks[kb] if kb < nb else np.inf
-        # The step's interpolant goes straight into the kept record (no copy), or into scratch.
-        dense = out_dense[k - 1] if keep_steps else scratch_dense
+        # DOP853's interpolant goes straight into the kept record (no copy), or into scratch.
+        dense = out_dense[k - 1] if keep_steps and coefficients is not None else scratch_dense
         # One step of the integrator. ``coefficients is None`` is known when the loop compiles
         # (numba prunes the other branch): RK4 swings compile only RK4's step, inlined (the
         # hot path); DOP853 swings only DOP853's, called (15 evaluations a step).
@@ -753,8 +769,11 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         s_end = 1.0
         released = -1
         done = False
+        crossing = any_crossing(phase, table, g_prev, g_end, ev_found)
+        if coefficients is None and crossing:
+            _rk4_dense(y, f0, y1, f1, dense)
         # Most steps cross nothing: only then is the table's full logic run.
-        if any_crossing(phase, table, g_prev, g_end, ev_found):
+        if crossing:
             s_end, released, t_stop, done = handle_crossings(
                 phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, ev_params, ev_weights, t_end, t_stop,
                 post_impact, ev_t, ev_y, ev_found, ys, ye)
@@ -763,6 +782,11 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
                 ye[i] = y1[i]
         if keep_steps:
             out_h[k - 1] = h
+            if released >= 0 and coefficients is None:
+                release_step = k - 1
+                for r in range(4):
+                    for i in range(dim):
+                        out_dense[0, r, i] = dense[r, i]
         t = t + s_end * h
         for e in range(n_ev):
             g_prev[e] = g_end[e]
@@ -782,14 +806,14 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
             if k >= capacity:
                 outcome = OUTCOME_FULL
                 break
-            _record(k, t, y, locked, out_t, out_y, out_locked)
+            _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
             k += 1
         if done:
             break
     if not keep_steps:
-        _record(k, t, y, locked, out_t, out_y, out_locked)
+        _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
         k += 1
-    return k, outcome, n_steps
+    return k, outcome, n_steps, release_step
 
 
 @njit(cache=True, error_model="numpy")
