@@ -211,11 +211,4 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
                     step_too_small=outcome == K.OUTCOME_STEP_TOO_SMALL)
 
 
-def interpolate(kind: int, dense: np.ndarray, h: float, s: float) -> np.ndarray:
-    """A step's own interpolant at fraction s (pure Python: no compile for a look-up)."""
-    out = np.empty(dense.shape[1])
-    K.interpolate.py_func(kind, dense, h, s, out)
-    return out
-
-
-__all__ = ["RK4", "DOP853", "Integrator", "RawSwing", "integrate", "interpolate", "integrator_from_dict"]
+__all__ = ["RK4", "DOP853", "Integrator", "RawSwing", "integrate", "integrator_from_dict"]

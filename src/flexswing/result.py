@@ -23,7 +23,8 @@ import numpy as np
 
 from . import kernels as K
 from .files import atomic_write
-from .integrators import DOP853, RK4, Integrator, integrator_from_dict
+from .integrators import RK4, Integrator, integrator_from_dict
+from .numerics import finite_float
 from .specs import (Club, DeflectionSignal, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ReleaseRule, Robot,
                     SimulationOptions, SpecError)
 from .torque import Torque, torque_from_dict, torque_to_dict
@@ -72,11 +73,6 @@ def _readonly(a: np.ndarray, dtype=None) -> np.ndarray:
     a = np.array(a, copy=True, dtype=dtype)
     a.flags.writeable = False
     return a
-
-
-def finite_or_none(x: Any) -> float | None:
-    """A float for JSON, or None where it is not finite (NaN, inf) or missing."""
-    return None if x is None or not math.isfinite(x) else float(x)
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,12 +223,12 @@ class SwingResult:
             "status": self.status.value,
             "message": self.message,
             "method": self.method,
-            "head_speed_mps": finite_or_none(self.head_speed_mps),
-            "release_time_s": finite_or_none(self.release_time_s),
-            "impact_time_s": finite_or_none(self.impact_time_s),
-            "theta_im_rad": finite_or_none(self.theta_im_rad),
-            "theta_im_time_s": finite_or_none(self.theta_im_time_s),
-            "head_position_m": None if finite_or_none(hx) is None else [float(hx), float(hy)],
+            "head_speed_mps": finite_float(self.head_speed_mps),
+            "release_time_s": finite_float(self.release_time_s),
+            "impact_time_s": finite_float(self.impact_time_s),
+            "theta_im_rad": finite_float(self.theta_im_rad),
+            "theta_im_time_s": finite_float(self.theta_im_time_s),
+            "head_position_m": None if finite_float(hx) is None else [float(hx), float(hy)],
             "natural_frequencies_hz": [float(f) for f in self.natural_frequencies_hz],
             "natural_frequencies_cpm": [float(f) * 60.0 for f in self.natural_frequencies_hz],
             "inputs": {
@@ -333,5 +329,5 @@ def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
     return kinds[rule](**kw)
 
 
-__all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS", "finite_or_none",
-           "spec_dict", "release_dict", "release_from_dict", "DOP853"]
+__all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
+           "spec_dict", "release_dict", "release_from_dict"]
