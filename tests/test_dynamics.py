@@ -19,6 +19,7 @@ import pytest
 import sympy as sp
 
 import flexswing as fs
+from symbolic import lagrange, rel_err, unit_along, unit_normal
 from flexswing import dynamics
 from flexswing.modes import uniform_shaft_modes
 
@@ -45,24 +46,10 @@ N_NODES = 24
 RTOL = 1.0e-9
 
 
-def _e(a):
-    return sp.Matrix([sp.cos(a), sp.sin(a)])
 
 
-def _n(a):
-    return sp.Matrix([-sp.sin(a), sp.cos(a)])
 
 
-def _lagrange(T, V, coords, rates):
-    """Mass matrix and -(h + g) of Lagrange's equations for energies T(v, v'), V(v).
-
-    d/dt dT/dv' - dT/dv + dV/dv = Q with d/dt dT/dv' = J v'' + (d(dT/dv')/dv) v' (chain rule).
-    """
-    Tv = sp.Matrix([T]).jacobian(rates).T       # dT/dv'
-    J = Tv.jacobian(rates)
-    h = Tv.jacobian(coords) * sp.Matrix(rates) - sp.Matrix([T]).jacobian(coords).T
-    g = sp.Matrix([V]).jacobian(coords).T
-    return J, -(h + g)
 
 
 @functools.lru_cache(maxsize=None)
@@ -87,32 +74,32 @@ def _symbolic_bodies(n: int):
 
     half = sp.Rational(1, 2)
     L1, gs = sp.symbols("L1 g_s")
-    W = L1 * _e(th1)                            # the wrist
+    W = L1 * unit_along(th1)                            # the wrist
     vW = velocity(W)
 
     # Arm: rigid, rotating about the fixed shoulder, CM at L1/2.
     M1, I1 = sp.symbols("M1 I1")
-    arm = _lagrange(half * I1 * w1**2, gs * M1 * (L1 / 2 * _e(th1))[1], coords, rates)
+    arm = lagrange(half * I1 * w1**2, gs * M1 * (L1 / 2 * unit_along(th1))[1], coords, rates)
     # Grip part: rigid body, CM at L2/2 along e(theta2), inertia I2 about the wrist W:
     # T = 1/2 M v_W^2 + M v_W . (omega x r_cm) + 1/2 I_W omega^2.
     M2, I2, L2 = sp.symbols("M2 I2 L2")
-    grip = _lagrange(half * M2 * vW.dot(vW) + M2 * vW.dot(L2 / 2 * w2 * _n(th2)) + half * I2 * w2**2,
-                     gs * M2 * (W + L2 / 2 * _e(th2))[1], coords, rates)
+    grip = lagrange(half * M2 * vW.dot(vW) + M2 * vW.dot(L2 / 2 * w2 * unit_normal(th2)) + half * I2 * w2**2,
+                     gs * M2 * (W + L2 / 2 * unit_along(th2))[1], coords, rates)
     # A point mass mm at W + a e2 + y n2 with y = c . q; gravity along -Y0.
     mm, a = sp.symbols("m_pt a_pt")
     c = list(sp.symbols(f"c1:{n + 1}")) if n else []
     y = sp.Add(*[ci * qi for ci, qi in zip(c, q)])
-    p = W + a * _e(th2) + y * _n(th2)
+    p = W + a * unit_along(th2) + y * unit_normal(th2)
     v = velocity(p)
-    point = _lagrange(half * mm * v.dot(v), gs * mm * p[1], coords, rates)
+    point = lagrange(half * mm * v.dot(v), gs * mm * p[1], coords, rates)
     # Head's own rotation: 1/2 Ip (theta2' + sum phi_i'(L) q_i')^2, with s_i = phi_i'(L).
     Ip = sp.Symbol("Ip")
     s = list(sp.symbols(f"s1:{n + 1}")) if n else []
-    rot = _lagrange(half * Ip * (w2 + sp.Add(*[si * qdi for si, qdi in zip(s, qd)])) ** 2, 0, coords, rates)
+    rot = lagrange(half * Ip * (w2 + sp.Add(*[si * qdi for si, qdi in zip(s, qd)])) ** 2, 0, coords, rates)
     # Strain energy at one node: 1/2 EIw (y'')^2 with y'' = d . q (EIw: EI times the weight).
     EIw = sp.Symbol("EI_w")
     d = list(sp.symbols(f"d1:{n + 1}")) if n else []
-    strain = _lagrange(sp.Integer(0) * w1, half * EIw * sp.Add(*[di * qi for di, qi in zip(d, q)]) ** 2,
+    strain = lagrange(sp.Integer(0) * w1, half * EIw * sp.Add(*[di * qi for di, qi in zip(d, q)]) ** 2,
                        coords, rates)
 
     def fn(params, JF):
@@ -193,10 +180,6 @@ def _reference(system, t, y):
     return system["evaluate"](TORQUE(t), y[:2 * m])
 
 
-def _rel_err(a, b):
-    """Component-wise relative error, guarded for entries that are exactly zero in both."""
-    scale = np.maximum(np.abs(b), 1e-300)
-    return np.where((a == 0) & (b == 0), 0.0, np.abs(a - b) / scale)
 
 
 def test_mass_matrix_and_forces_match_symbolic_derivation(system):
@@ -208,8 +191,8 @@ def test_mass_matrix_and_forces_match_symbolic_derivation(system):
         # compared on the scale of the matrix.
         tiny = np.abs(J_ref) < 1e-12 * np.abs(J_ref).max()
         assert np.all(np.abs(J[tiny]) <= 1e-11 * np.abs(J_ref).max())
-        worst_J = max(worst_J, _rel_err(J[~tiny], J_ref[~tiny]).max())
-        worst_f = max(worst_f, _rel_err(f, f_ref).max())
+        worst_J = max(worst_J, rel_err(J[~tiny], J_ref[~tiny]).max())
+        worst_f = max(worst_f, rel_err(f, f_ref).max())
     assert worst_J < RTOL, worst_J
     assert worst_f < RTOL, worst_f
 

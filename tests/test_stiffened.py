@@ -31,6 +31,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 import flexswing as fs
+from symbolic import lagrange, rel_err, unit_along, unit_normal
 from flexswing import dynamics
 from flexswing import stiffened_reference as sr
 from flexswing.modes import uniform_shaft_modes
@@ -47,21 +48,10 @@ N_NODES = 24   # see test_dynamics: exact to rounding for the first two modes' p
 RTOL = 1.0e-9
 
 
-def _e(a):
-    return sp.Matrix([sp.cos(a), sp.sin(a)])
 
 
-def _n(a):
-    return sp.Matrix([-sp.sin(a), sp.cos(a)])
 
 
-def _lagrange(T, V, coords, rates):
-    """Mass matrix and -(h + g) of Lagrange's equations for energies T(v, v'), V(v)."""
-    Tv = sp.Matrix([T]).jacobian(rates).T
-    J = Tv.jacobian(rates)
-    h = Tv.jacobian(coords) * sp.Matrix(rates) - sp.Matrix([T]).jacobian(coords).T
-    g = sp.Matrix([V]).jacobian(coords).T
-    return J, -(h + g)
 
 
 def _second_order(expr, eps):
@@ -93,20 +83,20 @@ def _symbolic_bodies(n: int):
 
     half = sp.Rational(1, 2)
     L1, gs = sp.symbols("L1 g_s")
-    W = L1 * _e(th1)
+    W = L1 * unit_along(th1)
     vW = velocity(W)
 
     def body(T, V, params):
         T2 = _second_order(sp.sympify(T).subs(scaled, simultaneous=True), eps)
         V2 = _second_order(sp.sympify(V).subs(scaled, simultaneous=True), eps)
-        J, f = _lagrange(T2, V2, coords, rates)
+        J, f = lagrange(T2, V2, coords, rates)
         return sp.lambdify([params, args], [J, f, T2, V2], "numpy")
 
     M1, I1 = sp.symbols("M1 I1")
-    arm = body(half * I1 * w1**2, gs * M1 * (L1 / 2 * _e(th1))[1], [L1, gs, M1, I1])
+    arm = body(half * I1 * w1**2, gs * M1 * (L1 / 2 * unit_along(th1))[1], [L1, gs, M1, I1])
     M2, I2, L2 = sp.symbols("M2 I2 L2")
-    grip = body(half * M2 * vW.dot(vW) + M2 * vW.dot(L2 / 2 * w2 * _n(th2)) + half * I2 * w2**2,
-                gs * M2 * (W + L2 / 2 * _e(th2))[1], [L1, gs, M2, I2, L2])
+    grip = body(half * M2 * vW.dot(vW) + M2 * vW.dot(L2 / 2 * w2 * unit_normal(th2)) + half * I2 * w2**2,
+                gs * M2 * (W + L2 / 2 * unit_along(th2))[1], [L1, gs, M2, I2, L2])
 
     def quad(Ssym):
         return sp.Add(*[Ssym[i, j] * q[i] * q[j] for i in range(n) for j in range(n)])
@@ -117,7 +107,7 @@ def _symbolic_bodies(n: int):
     S = sp.Matrix(n, n, lambda i, j: sp.Symbol(f"S{min(i, j) + 1}_{max(i, j) + 1}"))
     s_params = [S[i, j] for i in range(n) for j in range(i, n)]
     y = sp.Add(*[ci * qi for ci, qi in zip(c, q)])
-    p = W + (a - half * quad(S)) * _e(th2) + y * _n(th2)
+    p = W + (a - half * quad(S)) * unit_along(th2) + y * unit_normal(th2)
     v = velocity(p)
     point = body(half * mm * v.dot(v), gs * mm * p[1], [L1, gs, mm, a, *c, *s_params])
 
@@ -126,8 +116,8 @@ def _symbolic_bodies(n: int):
     Mp, Ip, Rp = sp.symbols("M_p I_p R_p")
     sl = list(sp.symbols(f"sl1:{n + 1}"))       # phi_i'(L)
     slope = sp.Add(*[si * qi for si, qi in zip(sl, q)])
-    tip = W + (a - half * quad(S)) * _e(th2) + y * _n(th2)
-    tangent = sp.sqrt(1 - slope**2) * _e(th2) + slope * _n(th2)
+    tip = W + (a - half * quad(S)) * unit_along(th2) + y * unit_normal(th2)
+    tangent = sp.sqrt(1 - slope**2) * unit_along(th2) + slope * unit_normal(th2)
     ph = tip + Rp * tangent
     vh = velocity(ph)
     angle = th2 + sp.asin(slope)
@@ -227,9 +217,6 @@ def system(request):
             "states": _random_states(n, 20240612 + n + 7 * len(name))}
 
 
-def _rel_err(a, b):
-    scale = np.maximum(np.abs(b), 1e-300)
-    return np.where((a == 0) & (b == 0), 0.0, np.abs(a - b) / scale)
 
 
 def test_stiffened_equations_match_symbolic_derivation(system):
@@ -240,11 +227,11 @@ def test_stiffened_equations_match_symbolic_derivation(system):
         J, f = sr.mass_matrix_and_forces(system["stiff"], y, TORQUE(t))
         tiny = np.abs(J_ref) < 1e-12 * np.abs(J_ref).max()
         assert np.all(np.abs(J[tiny]) <= 1e-11 * np.abs(J_ref).max())
-        worst_J = max(worst_J, _rel_err(J[~tiny], J_ref[~tiny]).max())
-        worst_f = max(worst_f, _rel_err(f, f_ref).max())
+        worst_J = max(worst_J, rel_err(J[~tiny], J_ref[~tiny]).max())
+        worst_f = max(worst_f, rel_err(f, f_ref).max())
         # The second-order terms are far above the tolerance: the linear model misses them.
         J_lin, f_lin = sr.mass_matrix_and_forces(system["linear"], y, TORQUE(t))
-        worst_new = max(worst_new, _rel_err(f_lin, f_ref).max())
+        worst_new = max(worst_new, rel_err(f_lin, f_ref).max())
     print(f"stiffened vs symbolic: J {worst_J:.2e}, f {worst_f:.2e} (linear model's f differs by {worst_new:.2e})")
     assert worst_J < RTOL, worst_J
     assert worst_f < RTOL, worst_f
