@@ -71,3 +71,6 @@ def test_keep_events_only_same_events_no_histories(base_rk4):
         lean.history("head_speed_mps")
     with pytest.raises(ValueError, match="events only"):
         lean.at(0.1)
+    with pytest.raises(fs.SpecError) as info:
+        fs.simulate(keep="some")
+    assert info.value.field_name == "keep" and "'events'" in str(info.value)

@@ -27,6 +27,14 @@ from .torque import TorqueProfile, TrapezoidTorque
 METHODS = ("rk4", "adaptive")
 
 
+def keep_from(value) -> Keep:
+    """``keep`` as a Keep, or SpecError naming the allowed values."""
+    try:
+        return Keep(value)
+    except ValueError:
+        raise SpecError("keep", value, "'steps' (histories and dense output) or 'events'") from None
+
+
 def integrator_for(method: str, options: SimulationOptions) -> Integrator:
     """The integrator a method name stands for: 'rk4' at the options' step, 'adaptive' DOP853 at 1e-11."""
     if method == "rk4":
@@ -146,7 +154,7 @@ class PreparedSwing:
         breaks = set(torque.profile().corner_times_s) | set(self.protocol.break_times_s)
         breaks = np.array(sorted(b for b in breaks if b < opt.end_time_s), dtype=float)
         raw = integrate(system, self.protocol, self.integrator, self._y0, opt.end_time_s, breaks,
-                        opt.post_impact_s, keep_steps=Keep(keep) is Keep.STEPS)
+                        opt.post_impact_s, keep_steps=keep_from(keep) is Keep.STEPS)
         return raw, system
 
     def head_speed_and_theta_im(self, torque) -> tuple[float, float]:
@@ -164,7 +172,7 @@ class PreparedSwing:
     def simulate(self, torque=None, keep: Keep | str = Keep.STEPS) -> SwingResult:
         """One swing as a full :class:`SwingResult` (``keep="events"``: no histories)."""
         torque = torque if torque is not None else TrapezoidTorque()
-        keep = Keep(keep)
+        keep = keep_from(keep)
         raw, system = self.integrate(torque, keep)
         status, message = swing_status(raw, self.release, self.options.end_time_s)
         events = {}
