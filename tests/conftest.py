@@ -6,26 +6,29 @@ import pytest
 
 import flexswing as fs
 
+# The paper's model: the physics tests that quote the paper's or the linear model's figures use it.
+PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")
+
 
 @pytest.fixture(scope="session")
 def base_rk4() -> fs.SwingResult:
-    """The paper's base case with the package defaults: RK4 at 1 ms, 2 modes, zero-crossing release."""
-    return fs.simulate()
+    """The paper's base case (its linear shaft model): RK4 at 1 ms, 2 modes, zero-crossing release."""
+    return fs.simulate(options=PAPER_OPTIONS)
 
 
 @pytest.fixture(scope="session")
 def base_adaptive() -> fs.SwingResult:
     """The same swing by the adaptive DOP853 cross-check (tolerance 1e-11)."""
-    return fs.simulate(method="adaptive")
+    return fs.simulate(options=PAPER_OPTIONS, method="adaptive")
 
 
 @pytest.fixture(scope="session")
 def base_half_step() -> fs.SwingResult:
     """The base case at half the step, 0.5 ms."""
-    return fs.simulate(options=fs.SimulationOptions(dt_s=5.0e-4))
+    return fs.simulate(options=fs.SimulationOptions(dt_s=5.0e-4, shaft_model="linear"))
 
 
 @pytest.fixture(scope="session")
 def base_quarter_step() -> fs.SwingResult:
     """The base case at a quarter of the step, 0.25 ms."""
-    return fs.simulate(options=fs.SimulationOptions(dt_s=2.5e-4))
+    return fs.simulate(options=fs.SimulationOptions(dt_s=2.5e-4, shaft_model="linear"))

@@ -25,6 +25,11 @@ CASES = {
     "heavy_head_ic": {"club": {"head_mass_kg": 0.35, "shaft_mass_kg": 0.11, "shaft_ei_nm2": 70.0},
                       "torque": {"tmax_nm": 120.0, "tu_s": 0.28}},
     "adaptive_base_case": {"method": "adaptive"},
+    "stiffened_base_case": {"options": {"shaft_model": "stiffened"}},
+    "stiffened_planned_38mps_ei100": {"club": {"shaft_ei_nm2": 100.0}, "torque": {"tmax_nm": 81.90, "tu_s": 0.33022},
+                                      "options": {"shaft_model": "stiffened"}},
+    "stiffened_damped_adaptive": {"options": {"shaft_model": "stiffened", "damping_ratio": 0.02},
+                                  "method": "adaptive"},
 }
 
 RELEASES = {"ReleaseAtTime": fs.ReleaseAtTime, "ReleaseAtZeroCrossing": fs.ReleaseAtZeroCrossing,
@@ -32,11 +37,11 @@ RELEASES = {"ReleaseAtTime": fs.ReleaseAtTime, "ReleaseAtZeroCrossing": fs.Relea
 
 
 def build(case: dict) -> dict:
-    """The keyword arguments of flexswing.simulate for a case."""
+    """The keyword arguments of flexswing.simulate for a case (the paper's linear model unless it names another)."""
     rel = dict(case.get("release", {"rule": "ReleaseAtZeroCrossing"}))
     rule = RELEASES[rel.pop("rule")](**rel)
     return dict(club=fs.Club(**case.get("club", {})), torque=fs.TrapezoidTorque(**case.get("torque", {})),
-                release=rule, options=fs.SimulationOptions(**case.get("options", {})),
+                release=rule, options=fs.SimulationOptions(**{"shaft_model": "linear", **case.get("options", {})}),
                 method=case.get("method", "rk4"))
 
 

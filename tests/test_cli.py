@@ -83,7 +83,9 @@ def test_ic_gives_the_club_by_its_moment_of_inertia(capsys):
 def test_adaptive_method(capsys):
     data = run_json(capsys, "--method", "adaptive")
     assert data["method"] == "adaptive"
-    assert data["head_speed_mps"] == pytest.approx(flexswing.simulate().head_speed_mps, rel=1e-3)
+    # The default (stiffened) model at RK4 1 ms is 0.11 % below DOP853 (its free phase is
+    # stiffer than the linear model's, 0.02 %); 2e-3 asserted.
+    assert data["head_speed_mps"] == pytest.approx(flexswing.simulate().head_speed_mps, rel=2e-3)
 
 
 def test_table_output(capsys):

@@ -46,7 +46,7 @@ def test_plan_by_ic_solves_the_head_mass(capsys):
 
 
 def test_out_of_reach_speed_names_the_range_and_exits_1(capsys):
-    code, out, err = run(capsys, "--head-speed", "80")
+    code, out, err = run(capsys, "--head-speed", "120")
     assert code == 1 and out == ""
     assert "out of reach" in err and "reaches Hv" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1

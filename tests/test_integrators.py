@@ -35,7 +35,7 @@ def test_energy_conserved_without_torque(release):
     (omega h)^4: measured 2.8e-9 of the kinetic energy over 0.3 s; 1e-8 asserted.
     """
     r = fs.simulate(torque=NO_TORQUE, release=release,
-                    options=fs.SimulationOptions(dt_s=1e-4, end_time_s=0.3, post_impact_s=5.0))
+                    options=fs.SimulationOptions(dt_s=1e-4, end_time_s=0.3, post_impact_s=5.0, shaft_model="linear"))
     h = r.histories
     assert r.time_s[-1] == pytest.approx(0.3, abs=1e-12)   # the check covers the whole span
     np.testing.assert_array_equal(h["work_j"], 0.0)
@@ -70,7 +70,7 @@ def test_energy_gained_equals_work_of_the_shoulder(base_rk4, base_half_step, bas
 # --- (c) order -----------------------------------------------------------------------------
 
 def _final_state(release, dt, end=0.25):
-    r = fs.simulate(release=release, options=fs.SimulationOptions(dt_s=dt, end_time_s=end, post_impact_s=5.0))
+    r = fs.simulate(release=release, options=fs.SimulationOptions(dt_s=dt, end_time_s=end, post_impact_s=5.0, shaft_model="linear"))
     assert r.time_s[-1] == pytest.approx(end, abs=1e-12)
     return r.states[-1, :-1]
 
@@ -132,7 +132,7 @@ def test_halving_the_step_changes_hv_little(base_rk4, base_half_step):
 def test_third_mode_changes_hv_little(base_rk4):
     # The third mode (clamped 241 Hz) is barely excited by a ~0.1 s pulse: Hv 17.9685 vs
     # 17.9798 m/s, 0.06 %; 1 % asserted.
-    r3 = fs.simulate(options=fs.SimulationOptions(n_modes=3))
+    r3 = fs.simulate(options=fs.SimulationOptions(n_modes=3, shaft_model="linear"))
     assert r3.status is fs.SwingStatus.IMPACT
     assert _rel(r3.head_speed_mps, base_rk4.head_speed_mps) < 1e-2
 
@@ -140,9 +140,9 @@ def test_third_mode_changes_hv_little(base_rk4):
 # --- (h) step limit ------------------------------------------------------------------------
 
 def test_step_too_large_is_refused_and_limit_is_real():
-    limit = fs.largest_stable_step(n_modes=6)
+    limit = fs.largest_stable_step(n_modes=6, shaft_model="linear")
     with pytest.raises(fs.SpecError) as info:
-        fs.simulate(options=fs.SimulationOptions(dt_s=1e-3, n_modes=6))
+        fs.simulate(options=fs.SimulationOptions(dt_s=1e-3, n_modes=6, shaft_model="linear"))
     msg = str(info.value)
     assert "dt_s" in msg and "0.001" in msg and f"{limit:.3g}" in msg
     assert info.value.field_name == "SimulationOptions.dt_s"
@@ -151,7 +151,7 @@ def test_step_too_large_is_refused_and_limit_is_real():
     w_top = uniform_shaft_modes(fs.Club(), 6).omega_rad_s[-1]
     assert limit <= 2.8 / w_top
     # Just below the limit the swing runs; just above it (5 %) RK4 blows up within 0.1 s.
-    r = fs.simulate(options=fs.SimulationOptions(dt_s=0.99 * limit, n_modes=6))
+    r = fs.simulate(options=fs.SimulationOptions(dt_s=0.99 * limit, n_modes=6, shaft_model="linear"))
     assert r.status is fs.SwingStatus.IMPACT
     club = fs.Club()
     modes = shaft_modes(club, 6)
@@ -174,7 +174,7 @@ def test_compiled_dop853_matches_scipy_solve_ivp():
     from scipy.integrate import solve_ivp
 
     club, robot, torque = fs.Club(), fs.Robot(), fs.TrapezoidTorque()
-    options = fs.SimulationOptions(end_time_s=0.3, post_impact_s=5.0)
+    options = fs.SimulationOptions(end_time_s=0.3, post_impact_s=5.0, shaft_model="linear")
     r = fs.simulate(club, torque, robot, fs.NeverRelease(), options, integrator=fs.DOP853(1e-11, 1e-11))
     system = dynamics.modal_system(robot, club, shaft_modes(club, 2), torque)
     y = swing.initial_state(system, options)

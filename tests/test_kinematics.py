@@ -91,3 +91,18 @@ def test_sampled_states_every_step_until_impact_then_events(base_rk4):
     kinds = [k for k, _, _ in sampled[len(swing):]]
     assert kinds[0] == "release" and kinds[-1] == "impact"
     assert sampled[len(swing)][1] == base_rk4.release_time_s
+
+
+def test_stiffened_frames_are_foreshortened_as_the_model():
+    """The stiffened model's stick figure: the head point at impact is the swing's own head
+    position (which carries the 1/2 q P q inward shift), and the tip's inward shift is
+    1/2 q S(L) q from the modal integral."""
+    r = fs.simulate(options=fs.SimulationOptions(shaft_model="stiffened"))
+    frames = K.stick_frames(r, every_s=0.010, n_points=11)
+    impact = [f for f in frames if f["kind"] == "impact"][0]
+    assert impact["head_centre"] == pytest.approx(np.array(r.head_position_m), abs=1e-12)
+    modes = fs.uniform_shaft_modes(r.club, 2)
+    q = np.array([0.3, -0.02])
+    u = K.shortening_m(modes, q, np.array([0.0, r.club.shaft_length_m]))
+    assert u[0] == 0.0
+    assert u[1] == pytest.approx(0.5 * q @ modes.tip_shortening_per_m @ q, rel=1e-12)

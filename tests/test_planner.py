@@ -10,17 +10,20 @@ from flexswing.planner import (EXACT_MAX_SIMULATIONS, POSTURE_ANGLE_RAD, PlanBou
                                calibrate, choose_root, plan, posture_roots)
 from flexswing.swing import PreparedSwing
 
+PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")  # the paper's method is judged on the paper's model
+
 SPEEDS = range(33, 43)
 EVALUATION_CLUB = fs.Club(shaft_ei_nm2=100.0)  # the paper's Fig. 11 club: light club, EI 100
 
 
 @pytest.fixture(scope="module")
 def paper_plans():
-    return {v: plan(EVALUATION_CLUB, float(v), method="paper") for v in SPEEDS}
+    return {v: plan(EVALUATION_CLUB, float(v), method="paper", options=PAPER_OPTIONS) for v in SPEEDS}
 
 
 @pytest.fixture(scope="module")
 def exact_plans():
+    """Plans on the default (stiffened) shaft model."""
     return {v: plan(EVALUATION_CLUB, float(v), method="exact") for v in SPEEDS}
 
 
@@ -37,7 +40,7 @@ def test_paper_method_keeps_the_papers_claim(paper_plans):
 
 
 def test_paper_trials_are_five_1ms_steps_around_the_line(paper_plans):
-    cal = calibrate(EVALUATION_CLUB, fs.Robot())
+    cal = calibrate(EVALUATION_CLUB, fs.Robot(), options=PAPER_OPTIONS)
     p = paper_plans[37]
     tus = [t[0] for t in p.trials]
     assert len(tus) == 5
@@ -56,8 +59,8 @@ def test_exact_method_meets_its_tolerances(exact_plans):
 
 
 def test_planned_swing_resimulated_through_simulate_reproduces_the_plan(exact_plans, paper_plans):
-    for p in (exact_plans[35], paper_plans[40]):
-        r = fs.simulate(club=EVALUATION_CLUB, torque=fs.TrapezoidTorque(p.tmax_nm, p.tu_s, p.te_s))
+    for p, options in ((exact_plans[35], fs.SimulationOptions()), (paper_plans[40], PAPER_OPTIONS)):
+        r = fs.simulate(club=EVALUATION_CLUB, torque=fs.TrapezoidTorque(p.tmax_nm, p.tu_s, p.te_s), options=options)
         # The same deterministic computation: agreement to rounding.
         assert r.head_speed_mps == pytest.approx(p.head_speed_mps, rel=1e-12)
         assert r.theta_im_rad == pytest.approx(p.theta_im_rad, rel=1e-12)

@@ -22,6 +22,8 @@ from pathlib import Path
 import pytest
 
 import flexswing as fs
+
+PAPER = fs.SimulationOptions(shaft_model="linear")  # the reproduction runs the paper's model
 from flexswing.study import claims as C
 from flexswing.study import cli_reproduce, figures, runner
 from flexswing.study.base import Piece
@@ -180,7 +182,7 @@ def test_fig09_points_equal_direct_simulations(quick):
         club = fs.Club(shaft_ei_nm2=float(r["ei [N m^2]"]))
         assert float(r["head_mass [kg]"]) == club.head_mass_kg
         tu = float(r["tu [s]"])
-        res = fs.simulate(club, fs.TrapezoidTorque(100.0, tu, 0.05))
+        res = fs.simulate(club, fs.TrapezoidTorque(100.0, tu, 0.05), options=PAPER)
         theta = float(r["theta_im [rad]"])
         if math.isnan(theta):
             assert math.isnan(res.theta_im_rad)
@@ -194,20 +196,20 @@ def test_fig07_points_meet_the_posture_condition(quick):
     rows = _rows_as_dicts(out / "data" / "fig07.csv")
     for r in [r for r in rows if r["in_fit [-]"] == "True"][::4][:3]:
         club = fs.Club(shaft_ei_nm2=float(r["ei [N m^2]"]))
-        res = fs.simulate(club, fs.TrapezoidTorque(float(r["tmax [N m]"]), float(r["tu [s]"]), 0.05))
+        res = fs.simulate(club, fs.TrapezoidTorque(float(r["tmax [N m]"]), float(r["tu [s]"]), 0.05), options=PAPER)
         assert abs(res.head_speed_mps - float(r["head_speed [m/s]"])) <= 1e-9
         assert abs(res.theta_im_rad - 1.5 * math.pi) <= 1e-6
 
 
-def test_fig04_base_case_is_simulate_defaults(quick):
+def test_fig04_base_case_is_simulate_on_the_papers_model(quick):
     out, _, _ = quick
     rows = _rows_as_dicts(out / "data" / "fig04_summary.csv")
     base = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "zero_crossing")
-    res = fs.simulate()
+    res = fs.simulate(options=PAPER)
     assert float(base["release_time [s]"]) == res.release_time_s
     assert float(base["head_speed [m/s]"]) == res.head_speed_mps
     early = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "early")
-    res_e = fs.simulate(release=fs.ReleaseAtTime(res.release_time_s - 0.02))
+    res_e = fs.simulate(release=fs.ReleaseAtTime(res.release_time_s - 0.02), options=PAPER)
     assert abs(float(early["head_speed [m/s]"]) - res_e.head_speed_mps) <= 1e-12
 
 

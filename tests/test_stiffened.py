@@ -214,17 +214,32 @@ def system(request):
     return {"n": n, "robot": robot, "club": club, "evaluate": evaluate, "head": head,
             "stiff": sr.build(robot, club, modes), "linear": sr.build(robot, club, modes, stiffened=False),
             "arrays": dynamics.modal_system(robot, club, modes, TORQUE),
+            "kernel": dynamics.modal_system(robot, club, modes, TORQUE, shaft_model="stiffened"),
             "states": _random_states(n, 20240612 + n + 7 * len(name))}
 
 
 
 
-def test_stiffened_equations_match_symbolic_derivation(system):
+# The two implementations under test: the plain-numpy reference and the compiled kernels.
+IMPLEMENTATIONS = {
+    "reference": (lambda sy, t, y: sr.mass_matrix_and_forces(sy["stiff"], y, TORQUE(t)),
+                  lambda sy, y: sr.energies(sy["stiff"], y), lambda sy, y: sr.head_kinematics(sy["stiff"], y),
+                  lambda sy, t, y, locked: sr.derivatives(sy["stiff"], t, y, TORQUE, locked)),
+    "kernels": (lambda sy, t, y: dynamics.mass_matrix_and_forces(sy["kernel"], t, y),
+                lambda sy, y: fs.kernels.energies(y, sy["kernel"]),
+                lambda sy, y: dynamics.head_kinematics(sy["kernel"], y),
+                lambda sy, t, y, locked: dynamics.derivatives(sy["kernel"], t, y, locked)),
+}
+
+
+@pytest.mark.parametrize("impl", list(IMPLEMENTATIONS))
+def test_stiffened_equations_match_symbolic_derivation(system, impl):
     m = 2 + system["n"]
     worst_J = worst_f = worst_new = 0.0
+    jf = IMPLEMENTATIONS[impl][0]
     for t, y in system["states"]:
         J_ref, f_ref, _, _ = system["evaluate"](TORQUE(t), y[:2 * m])
-        J, f = sr.mass_matrix_and_forces(system["stiff"], y, TORQUE(t))
+        J, f = jf(system, t, y)
         tiny = np.abs(J_ref) < 1e-12 * np.abs(J_ref).max()
         assert np.all(np.abs(J[tiny]) <= 1e-11 * np.abs(J_ref).max())
         worst_J = max(worst_J, rel_err(J[~tiny], J_ref[~tiny]).max())
@@ -232,26 +247,31 @@ def test_stiffened_equations_match_symbolic_derivation(system):
         # The second-order terms are far above the tolerance: the linear model misses them.
         J_lin, f_lin = sr.mass_matrix_and_forces(system["linear"], y, TORQUE(t))
         worst_new = max(worst_new, rel_err(f_lin, f_ref).max())
-    print(f"stiffened vs symbolic: J {worst_J:.2e}, f {worst_f:.2e} (linear model's f differs by {worst_new:.2e})")
+    print(f"stiffened ({impl}) vs symbolic: J {worst_J:.2e}, f {worst_f:.2e} "
+          f"(linear model's f differs by {worst_new:.2e})")
     assert worst_J < RTOL, worst_J
     assert worst_f < RTOL, worst_f
     assert worst_new > 1e-4
 
 
-def test_stiffened_energies_and_head_match_symbolic_derivation(system):
+@pytest.mark.parametrize("impl", list(IMPLEMENTATIONS))
+def test_stiffened_energies_and_head_match_symbolic_derivation(system, impl):
     m = 2 + system["n"]
+    _, energies, head, _ = IMPLEMENTATIONS[impl]
     for _, y in system["states"]:
         _, _, T_ref, V_ref = system["evaluate"](0.0, y[:2 * m])
-        ke, pg, ps = sr.energies(system["stiff"], y)
+        ke, pg, ps = energies(system, y)
         assert ke == pytest.approx(T_ref, rel=1e-10)
         assert pg + ps == pytest.approx(V_ref, rel=1e-10, abs=1e-10 * (abs(pg) + ps))
         h_ref = system["head"](y[:2 * m])
-        h = np.array(sr.head_kinematics(system["stiff"], y))
+        h = np.array(head(system, y))
         np.testing.assert_allclose(h, h_ref, rtol=1e-10, atol=1e-12 * np.abs(h_ref).max())
 
 
-def test_accelerations_free_and_locked_solve_the_symbolic_system(system):
+@pytest.mark.parametrize("impl", list(IMPLEMENTATIONS))
+def test_accelerations_free_and_locked_solve_the_symbolic_system(system, impl):
     n = system["n"]
+    derivatives = IMPLEMENTATIONS[impl][3]
     m = 2 + n
     P = np.zeros((m, m - 1))
     P[0, 0] = P[1, 0] = 1.0
@@ -263,7 +283,7 @@ def test_accelerations_free_and_locked_solve_the_symbolic_system(system):
                 y[m + 1] = y[m]
             J_ref, f_ref, _, _ = system["evaluate"](TORQUE(t), y[:2 * m])
             acc = P @ np.linalg.solve(P.T @ J_ref @ P, P.T @ f_ref) if locked else np.linalg.solve(J_ref, f_ref)
-            dy = sr.derivatives(system["stiff"], t, y, TORQUE, locked)
+            dy = derivatives(system, t, y, locked)
             np.testing.assert_array_equal(dy[:m], y[m:2 * m])
             np.testing.assert_allclose(dy[m:2 * m], acc, rtol=1e-8, atol=1e-8 * np.abs(acc).max())
             assert dy[2 * m] == pytest.approx(TORQUE(t) * y[m], rel=1e-14, abs=1e-14)
@@ -278,6 +298,29 @@ def test_switched_off_is_the_linear_model(system):
         np.testing.assert_allclose(f_lin, f, rtol=0, atol=1e-12 * np.abs(f).max())
         e = dynamics.total_energy(system["arrays"], y)
         assert sum(sr.energies(system["linear"], y)) == pytest.approx(e, rel=1e-12, abs=1e-12)
+
+
+def test_modal_integrals_carry_the_shortening_integrals():
+    """modes.modal_integrals (outboard weights from the mode solver) gives the reference's G, H0, S(L), P."""
+    club = ROBOTS_CLUBS["odd"][1]
+    modes = uniform_shaft_modes(club, 4)
+    si = sr.shortening_integrals(modes)
+    for name in ("tip_shortening_per_m", "head_shortening_per_m", "shortening_mass_kg_per_m", "shortening_moment_kg"):
+        ref = getattr(si, name)
+        np.testing.assert_allclose(getattr(modes, name), ref, rtol=0, atol=1e-12 * np.abs(ref).max(), err_msg=name)
+
+
+def test_stiffened_static_start_balances_gravity_along_and_across_the_shaft():
+    """At rest in a tilted start posture the stiffened static deflection has zero acceleration."""
+    robot, club = fs.Robot(), fs.Club()
+    system = dynamics.modal_system(robot, club, uniform_shaft_modes(club, 3), shaft_model="stiffened")
+    y = np.zeros(dynamics.state_size(3))
+    y[0], y[1] = 1.2, 0.7
+    y[2:5] = dynamics.static_deflection(system, 0.7)
+    J, f = dynamics.mass_matrix_and_forces(system, 0.0, y)
+    assert np.abs(f[2:]).max() < 1e-12 * np.abs(system.stiffness @ y[2:5]).max()
+    linear = dynamics.modal_system(robot, club, uniform_shaft_modes(club, 3))
+    assert np.abs(dynamics.static_deflection(linear, 0.7) - y[2:5]).max() > 1e-6  # the tension term matters
 
 
 def test_shortening_integrals_two_routes():
@@ -309,11 +352,13 @@ def test_shortening_integrals_two_routes():
 
 
 def _trajectory(sys, y0, torque, locked, t_end):
-    sol = solve_ivp(lambda t, y: sr.derivatives(sys, t, y, torque, locked), (0.0, t_end), y0,
+    """scipy DOP853 on the compiled stiffened kernels (``sys``: a ModalSystem with its torque)."""
+    sol = solve_ivp(lambda t, y: dynamics.derivatives(sys, t, y, locked), (0.0, t_end), y0,
                     method="DOP853", rtol=1e-12, atol=1e-12, dense_output=False)
     assert sol.success
-    e = np.array([sum(sr.energies(sys, y)) for y in sol.y.T])
-    scale = max(max(sr.energies(sys, y)[0] for y in sol.y.T), abs(e[0]))
+    parts = [fs.kernels.energies(np.ascontiguousarray(y), sys) for y in sol.y.T]
+    e = np.array([sum(p) for p in parts])
+    scale = max(max(p[0] for p in parts), abs(e[0]))
     return sol, e, scale
 
 
@@ -321,7 +366,7 @@ def _trajectory(sys, y0, torque, locked, t_end):
 def test_energy_conserved_without_torque(locked):
     robot, club = fs.Robot(), fs.Club()
     n = 2
-    sys = sr.build(robot, club, uniform_shaft_modes(club, n))
+    sys = dynamics.modal_system(robot, club, uniform_shaft_modes(club, n), shaft_model="stiffened")
     m = 2 + n
     y0 = np.zeros(2 * m + 1)
     # Locked: the club 0.37 rad behind the arm (the centrifugal load across the shaft is
@@ -340,11 +385,11 @@ def test_energy_conserved_without_torque(locked):
 def test_energy_gained_equals_shoulder_work(locked):
     robot, club = fs.Robot(), fs.Club()
     n = 2
-    sys = sr.build(robot, club, uniform_shaft_modes(club, n))
+    sys = dynamics.modal_system(robot, club, uniform_shaft_modes(club, n), TORQUE, shaft_model="stiffened")
     m = 2 + n
     y0 = np.zeros(2 * m + 1)
     y0[0] = math.pi / 2
-    y0[2:m] = sr.static_deflection(sys, 0.0)
+    y0[2:m] = dynamics.static_deflection(sys, 0.0)
     sol, e, scale = _trajectory(sys, y0, TORQUE, locked, 0.25)
     work = sol.y[2 * m]
     mismatch = np.abs(e - e[0] - work).max() / scale

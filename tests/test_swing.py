@@ -15,6 +15,8 @@ from flexswing import dynamics, integrators, swing
 from flexswing.modes import shaft_modes, uniform_shaft_modes
 from flexswing.protocol import swing_protocol
 
+PAPER = fs.SimulationOptions(shaft_model="linear")  # tests that compare with the paper's-model fixtures
+
 NO_TORQUE = fs.TrapezoidTorque(tmax_nm=0.0)
 
 
@@ -100,14 +102,14 @@ def test_fixed_release_times(base_rk4):
     swing keeps its energy budget.
     """
     tz = base_rk4.release_time_s
-    same = fs.simulate(release=fs.ReleaseAtTime(tz))
+    same = fs.simulate(release=fs.ReleaseAtTime(tz), options=PAPER)
     # Both runs share every step before the release; they differ only in the release
     # step's end state (Hermite interpolant vs an RK4 sub-step, local errors ~1e-8):
     # measured 5e-8 relative; 1e-6 asserted.
     assert _rel(same.head_speed_mps, base_rk4.head_speed_mps) < 1e-6
     work = base_rk4.histories["work_j"][-1]
     for shift in (-0.020, 0.020):
-        r = fs.simulate(release=fs.ReleaseAtTime(tz + shift))
+        r = fs.simulate(release=fs.ReleaseAtTime(tz + shift), options=PAPER)
         assert r.status is fs.SwingStatus.IMPACT
         assert r.release_time_s == pytest.approx(tz + shift, abs=1e-12)
         np.testing.assert_array_equal(r.wrist_locked, r.time_s < tz + shift)

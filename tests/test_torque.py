@@ -32,7 +32,7 @@ def test_trapezoid_profile_is_the_trapezoid(tmax, tu, te):
 
 
 def test_a_trapezoid_profile_swings_like_the_trapezoid(base_rk4):
-    r = fs.simulate(torque=fs.TrapezoidTorque().profile())
+    r = fs.simulate(torque=fs.TrapezoidTorque().profile(), options=fs.SimulationOptions(shaft_model="linear"))
     assert r.head_speed_mps == base_rk4.head_speed_mps
     assert r.release_time_s == base_rk4.release_time_s
 
@@ -44,9 +44,12 @@ def test_two_step_and_table_profiles():
     table = fs.TorqueProfile.from_table([0.0, 0.1, 0.2], [0.0, 50.0, 0.0])
     assert table(0.05) == pytest.approx(25.0) and table(0.15) == pytest.approx(25.0)
     # The integrator steps onto every knot, so a two-step torque's work is exact to RK4's order.
-    r = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25))
+    # The paper's model: this 120 N m pulse bends the shaft to 0.3 m at the tip, beyond the
+    # stiffened model's range (its truncated mass matrix loses definiteness: it diverges).
+    linear = fs.SimulationOptions(shaft_model="linear")
+    r = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25), options=linear)
     assert r.status is fs.SwingStatus.IMPACT
-    ref = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25), method="adaptive")
+    ref = fs.simulate(torque=two, release=fs.ReleaseAtTime(0.25), method="adaptive", options=linear)
     # The work done once the torque is off (t = 0.201 s), from each run's dense output:
     # RK4 at 1 ms against DOP853 at 1e-11, measured 1e-7 relative; 1e-6 asserted.
     assert r.at(0.21)[-1] == pytest.approx(ref.at(0.21)[-1], rel=1e-6)

@@ -14,7 +14,7 @@ import numpy as np
 from . import kernels as K
 from .kernels import ModalSystem
 from .modes import ShaftModes
-from .specs import RK4_STABILITY_LIMIT, Club, Robot
+from .specs import RK4_STABILITY_LIMIT, Club, Robot, ShaftModel, shaft_model_from
 from .torque import TorqueProfile
 
 _NO_TORQUE = TorqueProfile((0.0, 0.0), (0.0, 0.0))
@@ -31,11 +31,16 @@ def torque_arrays(torque) -> tuple[np.ndarray, np.ndarray]:
 
 
 def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
-                 damping_ratio: float = 0.0) -> ModalSystem:
+                 damping_ratio: float = 0.0, shaft_model: ShaftModel | str = ShaftModel.LINEAR) -> ModalSystem:
     """The named terms of the equations of motion for a robot, club (with its modes) and torque.
 
     ``damping_ratio`` adds modal damping C = 2 zeta omega_i Mq (zero: the paper's model).
+    ``shaft_model`` "stiffened" adds the second-order foreshortening terms G, H, P
+    (docs/stiffened-model.md); "linear" (the paper's) leaves them empty.
     """
+    model = shaft_model_from(shaft_model)
+    if model is ShaftModel.EXACT:
+        raise ValueError("the exact shaft model is not modal: see flexswing.exact")
     L1, L2 = robot.arm_length_m, robot.grip_length_m
     M1, M2, Mp = robot.arm_mass_kg, robot.grip_mass_kg, club.head_mass_kg
     m3, s1, s2 = modes.shaft_mass_kg, modes.shaft_first_moment_kgm, modes.shaft_second_moment_kgm2
@@ -55,14 +60,23 @@ def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
     damping = np.zeros((0, 0))
     if damping_ratio:
         damping = _array(2.0 * damping_ratio * np.diag(modes.omega_rad_s) @ modes.modal_mass_kg)
+    empty = np.zeros((0, 0))
+    shortening, grip_shortening, inverse_shortening, head_shortening = empty, empty, empty, empty
+    if model is ShaftModel.STIFFENED and n:
+        shortening = _array(modes.shortening_mass_kg_per_m)
+        grip_shortening = _array(L2 * modes.shortening_mass_kg_per_m + modes.shortening_moment_kg)
+        inverse_shortening = _array(minv @ shortening)
+        head_shortening = _array(modes.head_shortening_per_m)
     times, values = torque_arrays(torque if torque is not None else _NO_TORQUE)
     return ModalSystem(
         arm_length_m=float(L1), grip_length_m=float(L2), head_distance_m=float(LR),
         c1=float(c1), c2=float(c2), c3=float(c3), g1=float(g1), g2=float(g2), gravity_mps2=float(gs),
         first_moment=first_moment, grip_coupling=grip_coupling, modal_mass=_array(modes.modal_mass_kg),
         softening=_array(modes.translational_mass_kg), stiffness=_array(modes.modal_stiffness_n_per_m),
-        damping=damping, head_deflection=_array(modes.head_deflection),
-        tip_deflection=_array(modes.tip_deflection), modal_mass_inverse=minv,
+        damping=damping, shortening_mass=shortening, grip_shortening_moment=grip_shortening,
+        inverse_shortening_mass=inverse_shortening, head_shortening=head_shortening,
+        head_deflection=_array(modes.head_deflection),
+        tip_deflection=_array(modes.tip_deflection), tip_slope=_array(modes.tip_slope_per_m), modal_mass_inverse=minv,
         inverse_first_moment=ma, inverse_grip_coupling=mb,
         aa=float(first_moment @ ma), ab=float(first_moment @ mb), bb=float(grip_coupling @ mb),
         torque_times_s=times, torque_values_nm=values,
@@ -86,17 +100,17 @@ def n_modes_of(system: ModalSystem) -> int:
 
 def mass_matrix_and_forces(system: ModalSystem, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """J(v) and p u - h - g at time t and state y, wrist free."""
-    m = 2 + n_modes_of(system)
-    J, f = np.zeros((m, m)), np.zeros(m)
+    n = n_modes_of(system)
+    m = 2 + n
+    J, f = np.zeros((m, m)), np.zeros(K.force_scratch_size(n))
     K.mass_matrix_and_forces(t, np.asarray(y, float), system, J, f)
-    return J, f
+    return J, f[:m]
 
 
 def derivatives(system: ModalSystem, t: float, y: np.ndarray, locked: bool) -> np.ndarray:
     """dy/dt; ``locked`` brakes the wrist."""
-    m = 2 + n_modes_of(system)
     dy = np.zeros_like(np.asarray(y, float))
-    K.derivatives_call(t, np.asarray(y, float), locked, system, dy, np.zeros(m))
+    K.derivatives_call(t, np.asarray(y, float), locked, system, dy, np.zeros(K.force_scratch_size(n_modes_of(system))))
     return dy
 
 
@@ -111,17 +125,27 @@ def head_kinematics(system: ModalSystem, y: np.ndarray) -> tuple[float, float, f
 
 
 def static_deflection(system: ModalSystem, theta2_rad: float) -> np.ndarray:
-    """Modal coordinates of the shaft bent by gravity with the club held still at theta2."""
+    """Modal coordinates of the shaft bent by gravity with the club held still at theta2.
+
+    (K - g_s sin(theta2) G) q = -g_s A cos(theta2): the stiffened model adds the tension
+    (or compression) of gravity along the shaft; G is empty in the linear model.
+    """
     if n_modes_of(system) == 0:
         return np.zeros(0)
-    return np.linalg.solve(system.stiffness, -system.gravity_mps2 * system.first_moment * np.cos(theta2_rad))
+    stiffness = system.stiffness
+    if system.shortening_mass.shape[0]:
+        stiffness = stiffness - system.gravity_mps2 * np.sin(theta2_rad) * system.shortening_mass
+    return np.linalg.solve(stiffness, -system.gravity_mps2 * system.first_moment * np.cos(theta2_rad))
 
 
 def highest_frequency_rad_s(system: ModalSystem) -> float:
     """Highest natural frequency of the linearised robot-plus-shaft, over wrist states and postures.
 
     With the joints free the shaft's modes stiffen (the grip part and arm move with them),
-    so this exceeds the clamped-shaft frequency; the RK4 step limit is set from it.
+    so this exceeds the clamped-shaft frequency; the RK4 step limit is set from it. The
+    stiffened model's geometric stiffness grows with the rotation: it is included at
+    ``GEOMETRIC_RATE_RAD_S`` (both joints), beyond any swing's rates, and with a 2 g
+    acceleration of gravity along the shaft.
     """
     n = n_modes_of(system)
     if n == 0:
@@ -129,6 +153,11 @@ def highest_frequency_rad_s(system: ModalSystem) -> float:
     m = 2 + n
     stiffness = np.zeros((m, m))
     stiffness[2:, 2:] = system.stiffness
+    if system.shortening_mass.shape[0]:
+        rate2 = GEOMETRIC_RATE_RAD_S**2
+        geometric = ((system.arm_length_m * rate2 + 2.0 * abs(system.gravity_mps2)) * system.shortening_mass
+                     + rate2 * (system.grip_shortening_moment - system.softening))
+        stiffness[2:, 2:] += np.maximum(geometric, 0.0) if n == 1 else _positive_part(geometric)
     highest = 0.0
     y = np.zeros(state_size(n))
     for delta in np.linspace(-np.pi, np.pi, 25):
@@ -142,6 +171,15 @@ def highest_frequency_rad_s(system: ModalSystem) -> float:
             w2 = np.linalg.eigvals(np.linalg.solve(mass, stiff)).real
             highest = max(highest, float(np.sqrt(max(w2.max(), 0.0))))
     return highest
+
+
+GEOMETRIC_RATE_RAD_S = 80.0  # the rate at which the stiffened model's step check takes its geometric stiffness
+
+
+def _positive_part(matrix: np.ndarray) -> np.ndarray:
+    """The positive semi-definite part of a symmetric matrix (its negative eigenvalues set to zero)."""
+    w, v = np.linalg.eigh(0.5 * (matrix + matrix.T))
+    return (v * np.maximum(w, 0.0)) @ v.T
 
 
 def largest_stable_step_s(system: ModalSystem) -> float:

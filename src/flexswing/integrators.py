@@ -45,6 +45,8 @@ class RawSwing:
     diverged: bool
     ran_out_of_storage: bool = False
     step_too_small: bool = False
+    max_tip_deflection_m: float = math.nan   # largest |phi(L) . q| up to the impact (the end without one)
+    max_tip_slope_rad: float = math.nan      # largest |phi'(L) . q| over the same stretch
 
     @functools.cached_property
     def dense(self) -> np.ndarray:
@@ -194,11 +196,12 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
         ev_t = np.empty(n_ev)
         ev_y = np.full((n_ev, dim), np.nan)
         ev_found = np.zeros(n_ev, dtype=np.bool_)
+        extremes = np.zeros(2)
         k, outcome, steps, release_step = K.run_protocol(
             integrator.settings(), integrator.coefficients(), integrator.code, float(integrator.first_step_s), np.ascontiguousarray(y0, dtype=float),
             True, float(t_end_s), np.ascontiguousarray(breaks, dtype=float), system, protocol.table, protocol.params,
             protocol.weights, float(post_impact_s), bool(keep_steps), out_t, out_y, out_rate, out_locked, out_dense, out_h,
-            ev_t, ev_y, ev_found)
+            ev_t, ev_y, ev_found, extremes)
         if outcome == K.OUTCOME_FULL and integrator.code == K.INTEGRATOR_DOP853 and capacity < MAX_STEPS:
             capacity = min(4 * capacity, MAX_STEPS)  # an adaptive run needed more steps than guessed
             continue
@@ -208,7 +211,8 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
                     out_h[:n_dense],
                     protocol.names, ev_t, ev_y, ev_found, steps, diverged=outcome == K.OUTCOME_DIVERGED,
                     ran_out_of_storage=outcome == K.OUTCOME_FULL,
-                    step_too_small=outcome == K.OUTCOME_STEP_TOO_SMALL)
+                    step_too_small=outcome == K.OUTCOME_STEP_TOO_SMALL,
+                    max_tip_deflection_m=float(extremes[0]), max_tip_slope_rad=float(extremes[1]))
 
 
 __all__ = ["RK4", "DOP853", "Integrator", "RawSwing", "integrate", "integrator_from_dict"]

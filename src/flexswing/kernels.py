@@ -55,9 +55,16 @@ class ModalSystem(NamedTuple):
     softening: np.ndarray         # N_ij [kg]: centrifugal softening -N q w2^2 and D2 = q N q
     stiffness: np.ndarray         # K_ij [N/m]: elastic bending stiffness
     damping: np.ndarray           # C_ij [N s/m]: modal damping force -C qdot; empty (0 x 0) when off, as in the paper
+    # the stiffened (second-order) model's terms, docs/stiffened-model.md; each empty (0 x 0)
+    # in the paper's linear model, so that a linear swing pays nothing for them
+    shortening_mass: np.ndarray          # G_ij [kg/m]: the club's first moment lost to shortening, 1/2 q G q
+    grip_shortening_moment: np.ndarray   # H_ij = L2 G + H0 [kg]: its inertia about the wrist lost, q H q
+    inverse_shortening_mass: np.ndarray  # Mq^-1 G [1/m], for the solve
+    head_shortening: np.ndarray          # P_ij [1/m]: the head centre moves inward by 1/2 q P q
     # read-outs
     head_deflection: np.ndarray   # psi_i: head-centre deflection per unit q_i
     tip_deflection: np.ndarray    # phi_i(L)
+    tip_slope: np.ndarray         # phi_i'(L) [1/m]
     # precomputed for the solve (constant modal block eliminated)
     modal_mass_inverse: np.ndarray
     inverse_first_moment: np.ndarray   # Mq^-1 A
@@ -138,12 +145,15 @@ def torque_at(t, times, values):
 # --- equations of motion -----------------------------------------------------------------
 @njit(cache=True, inline="always", error_model="numpy")
 def generalized_forces(q1, y, s, f):
-    """Fill f = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2).
+    """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2, E1, E2).
 
     Derived from the kinetic and potential energies of docs/model.md (checked by a
-    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero.
+    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero. With the
+    stiffened model's terms (docs/stiffened-model.md, tests/test_stiffened.py) it also
+    fills f[m:m + n] with G q and returns E1 = 1/2 q G q, E2 = 1/2 q H q (both 0 when off).
     """
     A, N, Kq, C = s.first_moment, s.softening, s.stiffness, s.damping
+    G, H = s.shortening_mass, s.grip_shortening_moment
     n = A.shape[0]
     m = 2 + n
     th1, th2 = y[0], y[1]
@@ -176,24 +186,56 @@ def generalized_forces(q1, y, s, f):
             for j in range(n):
                 cq += C[i, j] * y[m + 2 + j]
             f[2 + i] -= cq
+    e1 = 0.0
+    e2 = 0.0
+    if G.shape[0] != 0:  # the stiffened model (empty when off: the paper's terms exactly)
+        sin2 = math.sin(th2)
+        e1dot = 0.0
+        e2dot = 0.0
+        qdgqd = 0.0
+        for i in range(n):
+            gq = 0.0
+            hq = 0.0
+            gqd = 0.0
+            for j in range(n):
+                gq += G[i, j] * y[2 + j]
+                hq += H[i, j] * y[2 + j]
+                gqd += G[i, j] * y[m + 2 + j]
+            f[m + i] = gq
+            e1 += 0.5 * y[2 + i] * gq
+            e2 += 0.5 * y[2 + i] * hq
+            e1dot += y[m + 2 + i] * gq
+            e2dot += y[m + 2 + i] * hq
+            qdgqd += y[m + 2 + i] * gqd
+            # tension: the wrist's centripetal pull, the club's own rotation, gravity along the shaft
+            f[2 + i] -= (lc * w1 * w1 - gs * sin2) * gq + w2 * w2 * hq
+        k = (c2 - e1) * ls - d1 * lc
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - s.g1 * math.cos(th1)
+        f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((s.g2 - gs * e1) * cos2 - gs * d1 * sin2)
+        return lc, ls, d1, d2, e1, e2
     k = c2 * ls - d1 * lc
     f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - s.g1 * math.cos(th1)
     f[1] = -(-k * w1 * w1 + d2dot * w2) - (s.g2 * cos2 - gs * d1 * math.sin(th2))
-    return lc, ls, d1, d2
+    return lc, ls, d1, d2, e1, e2
 
 
 @njit(cache=True, error_model="numpy")
 def mass_matrix_and_forces(t, y, s, J, f):
-    """Fill J (m x m) and f = p u - h - g (m) of  J v'' + h + g = p u  with the wrist free."""
+    """Fill J (m x m) and f[:m] = p u - h - g of  J v'' + h + g = p u  with the wrist free.
+
+    ``f`` has room for :func:`force_scratch_size` values (the stiffened terms use the rest).
+    """
     A, B, Mq = s.first_moment, s.grip_coupling, s.modal_mass
     n = A.shape[0]
-    lc, ls, d1, d2 = generalized_forces(torque_at(t, s.torque_times_s, s.torque_values_nm), y, s, f)
+    m = 2 + n
+    stiff = s.shortening_mass.shape[0] != 0
+    lc, ls, d1, d2, e1, e2 = generalized_forces(torque_at(t, s.torque_times_s, s.torque_values_nm), y, s, f)
     J[0, 0] = s.c1
-    J[0, 1] = s.c2 * lc + d1 * ls
+    J[0, 1] = (s.c2 - e1) * lc + d1 * ls
     J[1, 0] = J[0, 1]
-    J[1, 1] = s.c3 + d2
+    J[1, 1] = s.c3 + d2 - 2.0 * e2
     for i in range(n):
-        J[0, 2 + i] = lc * A[i]
+        J[0, 2 + i] = lc * A[i] + (ls * f[m + i] if stiff else 0.0)
         J[2 + i, 0] = J[0, 2 + i]
         J[1, 2 + i] = B[i]
         J[2 + i, 1] = B[i]
@@ -207,14 +249,16 @@ def derivatives(t, y, locked, s, dy, f):
 
     Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
     MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
-    (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [Lc A, B].
+    (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [a, B]
+    with a = Lc A (+ Ls G q in the stiffened model, whose Minv a = Lc MA + Ls (Minv G) q).
+    ``f`` is scratch of :func:`force_scratch_size` values.
     """
     A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
         s.inverse_first_moment, s.inverse_grip_coupling
     n = A.shape[0]
     m = 2 + n
     q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
-    lc, ls, d1, d2 = generalized_forces(q1, y, s, f)
+    lc, ls, d1, d2, e1, e2 = generalized_forces(q1, y, s, f)
     for i in range(m):
         dy[i] = y[m + i]
     # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
@@ -233,6 +277,27 @@ def derivatives(t, y, locked, s, dy, f):
     s11 = s.c3 + d2 - s.bb
     r0 = f[0] - lc * au
     r1 = f[1] - bu
+    stiff = s.shortening_mass.shape[0] != 0
+    if stiff:
+        MG = s.inverse_shortening_mass
+        gu = 0.0
+        magq = 0.0
+        mbgq = 0.0
+        gqmg = 0.0
+        for i in range(n):
+            mg = 0.0
+            for j in range(n):
+                mg += MG[i, j] * y[2 + j]
+            f[m + n + i] = mg
+            gq = f[m + i]
+            gu += gq * dy[m + 2 + i]
+            magq += MA[i] * gq
+            mbgq += MB[i] * gq
+            gqmg += gq * mg
+        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+        s01 -= e1 * lc + ls * mbgq
+        s11 -= 2.0 * e2
+        r0 -= ls * gu
     if locked:
         # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
         a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
@@ -245,7 +310,16 @@ def derivatives(t, y, locked, s, dy, f):
     dy[m + 1] = a2
     for i in range(n):
         dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
+    if stiff:
+        for i in range(n):
+            dy[m + 2 + i] -= ls * f[m + n + i] * a1
     dy[2 * m] = q1 * y[m]
+
+
+@njit(cache=True, error_model="numpy")
+def force_scratch_size(n):
+    """Length of the scratch ``f`` that the force and derivative kernels take (n modes)."""
+    return 2 * (2 + n) + n
 
 
 @njit(cache=True, error_model="numpy")
@@ -261,7 +335,7 @@ def energies(y, s):
     n = A.shape[0]
     m = 2 + n
     J = np.empty((m, m))
-    f = np.empty(m)
+    f = np.empty(force_scratch_size(n))
     mass_matrix_and_forces(0.0, y, s, J, f)
     kinetic = 0.0
     for i in range(m):
@@ -274,6 +348,13 @@ def energies(y, s):
         for j in range(n):
             strain += 0.5 * y[2 + i] * Kq[i, j] * y[2 + j]
     gravity = s.g1 * math.sin(y[0]) + s.g2 * math.sin(y[1]) + s.gravity_mps2 * d1 * math.cos(y[1])
+    G = s.shortening_mass
+    if G.shape[0] != 0:  # the club's first moment along the shaft shrinks by E1 = 1/2 q G q
+        e1 = 0.0
+        for i in range(n):
+            for j in range(n):
+                e1 += 0.5 * y[2 + i] * G[i, j] * y[2 + j]
+        gravity -= s.gravity_mps2 * e1 * math.sin(y[1])
     return kinetic, gravity, strain
 
 
@@ -291,6 +372,21 @@ def head_kinematics(y, s):
         ypdot += psi[i] * y[m + 2 + i]
     L1, LR = s.arm_length_m, s.head_distance_m
     c1, s1, c2, s2 = math.cos(th1), math.sin(th1), math.cos(th2), math.sin(th2)
+    P = s.head_shortening
+    if P.shape[0] != 0:
+        # stiffened: the head centre sits 1/2 q P q nearer the wrist along e2
+        ps = 0.0
+        psdot = 0.0
+        for i in range(n):
+            for j in range(n):
+                ps += 0.5 * y[2 + i] * P[i, j] * y[2 + j]
+                psdot += y[2 + i] * P[i, j] * y[m + 2 + j]
+        LR = LR - ps
+        b = -psdot - yp * w2
+        a = LR * w2 + ypdot
+        x = L1 * c1 + LR * c2 - yp * s2
+        yy = L1 * s1 + LR * s2 + yp * c2
+        return x, yy, -L1 * w1 * s1 - a * s2 + b * c2, L1 * w1 * c1 + a * c2 + b * s2
     x = L1 * c1 + LR * c2 - yp * s2
     yy = L1 * s1 + LR * s2 + yp * c2
     # v = L1 w1 n1 + (LR w2 + ypdot) n2 - yp w2 e2, with n = (-sin, cos), e = (cos, sin)
@@ -308,7 +404,8 @@ def head_kinematics_call(y, s):
 
 # --- events ------------------------------------------------------------------------------
 @njit(cache=True, inline="always", error_model="numpy")
-def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, out):
+def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
+                 out):
     """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
     the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
     watches need: a call with the whole system, once a step, costs more than the values."""
@@ -330,7 +427,12 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
             yp = 0.0
             for i in range(n):
                 yp += head_deflection[i] * y[2 + i]
-            v = arm_length_m * c1 + head_distance_m * c2 - yp * s2
+            lr = head_distance_m
+            if head_shortening.shape[0] != 0:
+                for i in range(n):
+                    for j in range(n):
+                        lr -= 0.5 * y[2 + i] * head_shortening[i, j] * y[2 + j]
+            v = arm_length_m * c1 + lr * c2 - yp * s2
         out[e] = v
 
 
@@ -414,7 +516,7 @@ def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, 
                 x = 0.5 * (a + b)
         interpolate(kind, dense, h, x, out)
         event_values(t0 + x * h, out, table, params, weights, s.arm_length_m, s.head_distance_m,
-                     s.head_deflection, values)
+                     s.head_deflection, s.head_shortening, values)
         gx = values[e]
         if it == -2:
             ga = gx
@@ -640,7 +742,7 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
         for i in range(dim):
             ye[i] = ys[i]
         event_values(t + s_end * h, ye, table, params, weights, s.arm_length_m, s.head_distance_m,
-                     s.head_deflection, g_end)
+                     s.head_deflection, s.head_shortening, g_end)
     else:
         for i in range(dim):
             ye[i] = y1[i]
@@ -670,7 +772,8 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
 
 @njit(cache=True, error_model="numpy")
 def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
-                 post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found):
+                 post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found,
+                 out_extremes):
     """Integrate one swing, run by its event table; one loop for every integrator.
 
     ``settings`` is an :class:`IntegratorSettings` and ``coefficients`` None for RK4 (fixed
@@ -689,13 +792,16 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     samples and rates (cubic Hermite), except the release step's (its end was cut at the
     release, its end rate is the locked one), which goes to ``out_dense[0]``.
 
+    ``out_extremes`` receives the largest |tip deflection| [m] and |tip slope| [rad] up to
+    the impact (at the step ends and the impact itself; to the end when there is none).
+
     Returns (number of recorded points, outcome flag, number of steps, RK4 release step or -1).
     """
     dim = y0.shape[0]
     n = s.first_moment.shape[0]
     m = 2 + n
     n_ev = table.shape[0]
-    L1, LR, psi = s.arm_length_m, s.head_distance_m, s.head_deflection
+    L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
     y = y0.copy()
     y1 = np.empty(dim)
     f0 = np.empty(dim)
@@ -703,14 +809,26 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     work = np.empty((4, dim))
     ys = np.empty(dim)
     ye = np.empty(dim)
-    f = np.empty(m)
+    f = np.empty(force_scratch_size(n))
     g_prev = np.empty(n_ev)
     g_end = np.empty(n_ev)
     scratch_dense = np.empty((out_dense.shape[1], dim))
     stages = np.empty((16, dim))
+    impact_row = -1
     for e in range(n_ev):
         ev_found[e] = False
         ev_t[e] = np.nan
+        if table[e, EV_ACTION] == ACTION_IMPACT:
+            impact_row = e
+    tip, slope = s.tip_deflection, s.tip_slope
+    largest_tip = 0.0
+    largest_slope = 0.0
+    for i in range(n):
+        largest_tip += tip[i] * y0[2 + i]
+        largest_slope += slope[i] * y0[2 + i]
+    largest_tip = abs(largest_tip)
+    largest_slope = abs(largest_slope)
+    tracking = True
     t = 0.0
     locked = start_locked
     # A time event at or before the start fires at once (a release at t <= 0 frees the wrist).
@@ -737,7 +855,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     capacity = out_t.shape[0]
     outcome = OUTCOME_OK
     h_try = h_first
-    event_values(t, y, table, ev_params, ev_weights, L1, LR, psi, g_prev)
+    event_values(t, y, table, ev_params, ev_weights, L1, LR, psi, P, g_prev)
     while t < t_stop - 1e-13:
         while kb < nb and breaks[kb] <= t + 1e-12:
             kb += 1
@@ -765,7 +883,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
             outcome = OUTCOME_DIVERGED
             break
         phase = PHASE_LOCKED if locked else PHASE_FREE
-        event_values(t_next, y1, table, ev_params, ev_weights, L1, LR, psi, g_end)
+        event_values(t_next, y1, table, ev_params, ev_weights, L1, LR, psi, P, g_end)
         s_end = 1.0
         released = -1
         done = False
@@ -802,6 +920,18 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         else:
             for i in range(dim):
                 f0[i] = f1[i]
+        if tracking:
+            # the validity read-outs, up to the impact state itself
+            at_impact = impact_row >= 0 and ev_found[impact_row]
+            tip_now = 0.0
+            slope_now = 0.0
+            for i in range(n):
+                qi = ev_y[impact_row, 2 + i] if at_impact else y[2 + i]
+                tip_now += tip[i] * qi
+                slope_now += slope[i] * qi
+            largest_tip = max(largest_tip, abs(tip_now))
+            largest_slope = max(largest_slope, abs(slope_now))
+            tracking = not at_impact
         if keep_steps:
             if k >= capacity:
                 outcome = OUTCOME_FULL
@@ -813,6 +943,8 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     if not keep_steps:
         _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
         k += 1
+    out_extremes[0] = largest_tip
+    out_extremes[1] = largest_slope
     return k, outcome, n_steps, release_step
 
 

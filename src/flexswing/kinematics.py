@@ -13,13 +13,29 @@ from typing import Sequence
 import numpy as np
 
 from .modes import ShaftModes, uniform_shaft_modes
-from .specs import Club, Robot
+from .specs import Club, Robot, ShaftModel
 
 STICK_POINTS = ("shoulder", "wrist", "shaft_root", "shaft", "head_centre")
 
 
+_SLOPE_NODES, _SLOPE_WEIGHTS = np.polynomial.legendre.leggauss(48)
+
+
+def shortening_m(modes: ShaftModes, q: np.ndarray, x_points: np.ndarray) -> np.ndarray:
+    """How far each shaft point x moves inward along the shaft: 1/2 int_0^x y'(s)^2 ds [m]
+    (the inextensible shaft's foreshortening, docs/stiffened-model.md)."""
+    out = np.zeros(len(x_points))
+    if modes.n_modes == 0:
+        return out
+    for k, xk in enumerate(x_points):
+        s = 0.5 * xk * (_SLOPE_NODES + 1.0)
+        slope = q @ modes.shape(s, derivative=1)
+        out[k] = 0.25 * xk * float(_SLOPE_WEIGHTS @ slope**2)
+    return out
+
+
 def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarray,
-                   x_points: np.ndarray) -> dict[str, np.ndarray]:
+                   x_points: np.ndarray, foreshortened: bool = False) -> dict[str, np.ndarray]:
     """Shoulder, wrist, shaft root, deflected shaft polyline and head centre for one state [m].
 
     ``x_points`` are distances along the undeflected shaft from its root (0 to the shaft
@@ -28,8 +44,9 @@ def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarra
     ``arm_length_m`` along theta1, the shaft root ``grip_length_m`` further along theta2; a
     shaft point sits at x along theta2 plus y(x) along the normal (theta2 + pi/2); the head
     centre at (shaft length + head radius) along theta2 plus the head-centre deflection
-    ``q @ modes.head_deflection``. Returns 2-vectors, and an (len(x_points), 2) array for
-    ``"shaft"``.
+    ``q @ modes.head_deflection``. ``foreshortened`` (the stiffened model) also moves each
+    point inward along the shaft by :func:`shortening_m`, and the head centre by
+    1/2 q P q. Returns 2-vectors, and an (len(x_points), 2) array for ``"shaft"``.
     """
     n = modes.n_modes
     th1, th2 = float(state[0]), float(state[1])
@@ -39,10 +56,15 @@ def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarra
     n2 = np.array([-math.sin(th2), math.cos(th2)])
     wrist = robot.arm_length_m * e1
     root = wrist + robot.grip_length_m * e2
+    x_points = np.asarray(x_points, float)
     y = q @ modes.shape(x_points) if n else np.zeros_like(x_points)
-    shaft = root[None, :] + x_points[:, None] * e2[None, :] + y[:, None] * n2[None, :]
+    along = x_points - (shortening_m(modes, q, x_points) if foreshortened else 0.0)
+    shaft = root[None, :] + along[:, None] * e2[None, :] + y[:, None] * n2[None, :]
     yp = float(q @ modes.head_deflection) if n else 0.0
-    head = root + (club.shaft_length_m + club.head_radius_m) * e2 + yp * n2
+    head_along = club.shaft_length_m + club.head_radius_m
+    if foreshortened and n:
+        head_along -= 0.5 * float(q @ modes.head_shortening_per_m @ q)
+    head = root + head_along * e2 + yp * n2
     return {"shoulder": np.zeros(2), "wrist": wrist, "shaft_root": root, "shaft": shaft, "head_centre": head}
 
 
@@ -75,8 +97,9 @@ def stick_frames(result, every_s: float = 0.010, n_points: int = 31,
     club = result.club
     modes = uniform_shaft_modes(club, result.options.n_modes)
     x = np.linspace(0.0, club.shaft_length_m, n_points)
-    return [{"kind": kind, "time_s": t, **stick_geometry(result.robot, club, modes, state, x)}
+    foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
+    return [{"kind": kind, "time_s": t, **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
             for kind, t, state in sampled_states(result, every_s, events)]
 
 
-__all__ = ["STICK_POINTS", "stick_geometry", "sampled_states", "stick_frames"]
+__all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames"]

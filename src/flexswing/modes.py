@@ -55,6 +55,12 @@ class ShaftModes:
     translational_mass_kg : N_ij = int rho A phi_i phi_j dx + Mp psi_i psi_j [kg]
     modal_mass_kg : N_ij + Ip phi_i'(L) phi_j'(L) (= M3 delta_ij by eq. 7) [kg]
     modal_stiffness_n_per_m : int EI phi_i'' phi_j'' dx [N/m]
+    tip_shortening_per_m : S_ij(L) = int phi_i' phi_j' dx [1/m]: the tip moves inward by 1/2 q S q
+    head_shortening_per_m : P_ij = S_ij(L) + Rp phi_i'(L) phi_j'(L) [1/m]: the head centre's inward shift
+    shortening_mass_kg_per_m : G_ij = int (mbar(x) + Mp) phi_i' phi_j' dx + Mp Rp phi_i'(L) phi_j'(L) [kg/m]
+    shortening_moment_kg : H0_ij = int (sbar(x) + Mp (L + Rp)) phi_i' phi_j' dx + Mp (L + Rp) Rp phi_i'(L) phi_j'(L)
+        [kg], about O' (mbar, sbar: the shaft's mass outboard of x and its first moment about O';
+        docs/stiffened-model.md)
     shaft_mass_kg, shaft_first_moment_kgm, shaft_second_moment_kgm2 : int rho A x^k dx, k = 0, 1, 2
     """
 
@@ -74,6 +80,10 @@ class ShaftModes:
     translational_mass_kg: np.ndarray
     modal_mass_kg: np.ndarray
     modal_stiffness_n_per_m: np.ndarray
+    tip_shortening_per_m: np.ndarray
+    head_shortening_per_m: np.ndarray
+    shortening_mass_kg_per_m: np.ndarray
+    shortening_moment_kg: np.ndarray
     shapes: "ModeShapes" = field(repr=False)
 
     @property
@@ -184,7 +194,10 @@ class ModeShapes:
     """Modes of a clamped shaft carrying the head, as values at quadrature points.
 
     ``x_m`` and ``weights_m`` are a quadrature rule on [0, L] (x from the clamp),
-    ``mass_per_length_kg_m`` and ``ei_nm2`` the shaft's distributions there; ``phi``,
+    ``mass_per_length_kg_m`` and ``ei_nm2`` the shaft's distributions there,
+    ``outboard_mass_kg`` and ``outboard_moment_kgm`` the shaft's mass beyond each node and
+    its first moment about the clamp (int_x^L rho A and int_x^L rho A sigma; the stiffened
+    model's weights, which the solver knows exactly from its description); ``phi``,
     ``dphi`` (1/m) and ``ddphi`` (1/m^2) each mode's shape and derivatives there, shape
     (n, nodes); ``tip`` and ``tip_slope_per_m`` the tip values. Modes are normalised by
     eq. (7) (mass inner product with the head = shaft mass * delta_ij) with tip
@@ -196,6 +209,8 @@ class ModeShapes:
     weights_m: np.ndarray
     mass_per_length_kg_m: np.ndarray
     ei_nm2: np.ndarray
+    outboard_mass_kg: np.ndarray
+    outboard_moment_kgm: np.ndarray
     phi: np.ndarray
     dphi: np.ndarray
     ddphi: np.ndarray
@@ -214,6 +229,11 @@ def modal_integrals(shapes: ModeShapes, head: Head) -> "ShaftModes":
     slope = shapes.tip_slope_per_m
     head_defl = shapes.tip + rp * slope
     translational = (phi * w_mass) @ phi.T + mp * np.outer(head_defl, head_defl)
+    # The foreshortening integrals (docs/stiffened-model.md, section 3), in the outboard-weight form.
+    dphi, w = shapes.dphi, shapes.weights_m
+    slopes = np.outer(slope, slope)
+    tip_shortening = (dphi * w) @ dphi.T
+    head_distance = L + rp
     return ShaftModes(
         length_m=L, head_mass_kg=mp, head_radius_m=rp, head_inertia_kgm2=ip,
         shaft_mass_kg=float(w_mass.sum()), shaft_first_moment_kgm=float(w_mass @ x),
@@ -224,6 +244,10 @@ def modal_integrals(shapes: ModeShapes, head: Head) -> "ShaftModes":
         axial_moment_kgm=(phi * (w_mass * x)).sum(axis=1) + mp * (L + rp) * head_defl + ip * slope,
         translational_mass_kg=translational, modal_mass_kg=translational + ip * np.outer(slope, slope),
         modal_stiffness_n_per_m=(ddphi * (shapes.weights_m * shapes.ei_nm2)) @ ddphi.T,
+        tip_shortening_per_m=tip_shortening, head_shortening_per_m=tip_shortening + rp * slopes,
+        shortening_mass_kg_per_m=(dphi * (w * (shapes.outboard_mass_kg + mp))) @ dphi.T + mp * rp * slopes,
+        shortening_moment_kg=((dphi * (w * (shapes.outboard_moment_kgm + mp * head_distance))) @ dphi.T
+                              + mp * head_distance * rp * slopes),
         shapes=shapes,
     )
 
@@ -256,7 +280,8 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
     tip_values = shape(np.array([L]), 0)[:, 0], shape(np.array([L]), 1)[:, 0]
     return ModeShapes(
         length_m=L, x_m=x, weights_m=L * _WXI, mass_per_length_kg_m=np.full(x.size, m3 / L),
-        ei_nm2=np.full(x.size, ei), phi=shape(x, 0), dphi=shape(x, 1), ddphi=shape(x, 2),
+        ei_nm2=np.full(x.size, ei), outboard_mass_kg=m3 / L * (L - x), outboard_moment_kgm=0.5 * m3 / L * (L**2 - x**2),
+        phi=shape(x, 0), dphi=shape(x, 1), ddphi=shape(x, 2),
         tip=tip_values[0], tip_slope_per_m=tip_values[1],
         omega_rad_s=lams**2 * math.sqrt(ei / (m3 / L * L**4)), shape=shape,
     )

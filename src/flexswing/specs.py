@@ -224,6 +224,14 @@ class InitialShaft(str, enum.Enum):
     STATIC = "static"      # at rest, bent by gravity in the start posture (the default)
 
 
+class ShaftModel(str, enum.Enum):
+    """How the shaft's deflection enters the equations of motion (docs/validation.md)."""
+
+    LINEAR = "linear"        # the paper's: first order in the deflection, centrifugal softening only
+    STIFFENED = "stiffened"  # second order: foreshortening, tension stiffening (docs/stiffened-model.md)
+    EXACT = "exact"          # geometrically exact finite elements on Exudyn (the ``exact`` extra)
+
+
 # RK4's stability limit on the imaginary axis is 2*sqrt(2); the issue asks for 2.8.
 RK4_STABILITY_LIMIT = 2.8
 MAX_MODES = 6
@@ -237,6 +245,9 @@ class SimulationOptions:
     ``start_theta1_rad`` and ``start_theta2_rad`` are the paper's start posture (arm up,
     club lagging by 90 degrees). ``post_impact_s`` bounds how long the run goes on past
     impact to find theta_im when the club has not yet caught up with the arm.
+    ``shaft_model`` is ``"stiffened"`` by default (second order in the deflection; the
+    paper's ``"linear"`` model reproduces the paper; ``"exact"`` runs the Exudyn engine).
+    ``damping_ratio`` is the shaft's modal damping ratio (0, as in the paper).
     """
 
     dt_s: float = 1.0e-3
@@ -246,6 +257,8 @@ class SimulationOptions:
     start_theta1_rad: float = math.pi / 2
     start_theta2_rad: float = 0.0
     post_impact_s: float = 0.3
+    shaft_model: ShaftModel = ShaftModel.STIFFENED
+    damping_ratio: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "dt_s", _check("SimulationOptions.dt_s", self.dt_s, 1.0e-7, 0.01, unit="s"))
@@ -270,10 +283,21 @@ class SimulationOptions:
                                                   -2 * math.pi, 2 * math.pi, unit="rad"))
         object.__setattr__(self, "post_impact_s",
                            _check("SimulationOptions.post_impact_s", self.post_impact_s, 0.0, 5.0, unit="s"))
+        object.__setattr__(self, "shaft_model", shaft_model_from(self.shaft_model, "SimulationOptions.shaft_model"))
+        object.__setattr__(self, "damping_ratio",
+                           _check("SimulationOptions.damping_ratio", self.damping_ratio, 0.0, 1.0))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "SimulationOptions":
         return _from_mapping(cls, data)
+
+
+def shaft_model_from(value, field: str = "shaft_model") -> ShaftModel:
+    """A ShaftModel from itself or its name, or SpecError naming the choices."""
+    try:
+        return ShaftModel(value.strip().lower() if isinstance(value, str) else value)
+    except ValueError:
+        raise SpecError(field, value, "'linear', 'stiffened' or 'exact'") from None
 
 
 def release_from_text(text: str) -> ReleaseRule:
@@ -296,6 +320,6 @@ from .torque import TorqueProfile, TrapezoidTorque  # noqa: E402  (the torque sp
 
 __all__ = [
     "SpecError", "Robot", "Club", "TrapezoidTorque", "TorqueProfile", "DeflectionSignal", "ReleaseAtZeroCrossing",
-    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "SimulationOptions",
+    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]

@@ -20,8 +20,8 @@ from .integrators import DOP853, RK4, Integrator, RawSwing, integrate
 from .modes import shaft_modes
 from .protocol import IMPACT, RELEASE, THETA_IM, swing_protocol
 from .result import DenseOutput, Keep, SwingEvent, SwingResult, SwingStatus, _readonly
-from .specs import (Club, InitialShaft, NeverRelease, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions,
-                    SpecError)
+from .specs import (Club, InitialShaft, NeverRelease, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
+                    SimulationOptions, SpecError, shaft_model_from)
 from .torque import TorqueProfile, TrapezoidTorque
 
 METHODS = ("rk4", "adaptive")
@@ -45,13 +45,16 @@ def integrator_for(method: str, options: SimulationOptions) -> Integrator:
 
 
 @functools.lru_cache(maxsize=512)
-def _largest_stable_step(robot: Robot, club: Club, n_modes: int) -> float:
-    return largest_stable_step_s(modal_system(robot, club, shaft_modes(club, n_modes)))
+def _largest_stable_step(robot: Robot, club: Club, n_modes: int, shaft_model: ShaftModel = ShaftModel.LINEAR) -> float:
+    return largest_stable_step_s(modal_system(robot, club, shaft_modes(club, n_modes), shaft_model=shaft_model))
 
 
-def largest_stable_step(robot: Robot | None = None, club: Club | None = None, n_modes: int = 2) -> float:
+def largest_stable_step(robot: Robot | None = None, club: Club | None = None, n_modes: int = 2,
+                        shaft_model: ShaftModel | str = ShaftModel.STIFFENED) -> float:
     """The largest RK4 step [s] that is stable for the highest retained mode of this robot and club."""
-    return _largest_stable_step(robot or Robot(), club or Club(), n_modes)
+    model = shaft_model_from(shaft_model)
+    model = ShaftModel.STIFFENED if model is ShaftModel.EXACT else model
+    return _largest_stable_step(robot or Robot(), club or Club(), n_modes, model)
 
 
 def initial_state(system, options: SimulationOptions) -> np.ndarray:
@@ -139,10 +142,15 @@ class PreparedSwing:
         self.integrator = integrator
         self.method = "rk4" if isinstance(integrator, RK4) else "adaptive"
         n = self.options.n_modes
+        model = self.options.shaft_model
+        if model is ShaftModel.EXACT:
+            raise SpecError("SimulationOptions.shaft_model", model.value,
+                            "'linear' or 'stiffened' for a modal swing (flexswing.simulate runs 'exact' on Exudyn)")
         self.modes = shaft_modes(self.club, n)
         self.protocol = swing_protocol(self.release, self.modes)
-        self.integrator.check(_largest_stable_step(self.robot, self.club, n), n, field)
-        self.system = modal_system(self.robot, self.club, self.modes)
+        self.integrator.check(_largest_stable_step(self.robot, self.club, n, model), n, field)
+        self.system = modal_system(self.robot, self.club, self.modes, damping_ratio=self.options.damping_ratio,
+                                   shaft_model=model)
         self._y0 = initial_state(self.system, self.options)
 
     def integrate(self, torque, keep: Keep | str = Keep.STEPS):

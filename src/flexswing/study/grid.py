@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..planner import PlanBounds
+from ..specs import SimulationOptions
 from .paper import PAPER_BASE_TU_S, PAPER_RELEASE_OFFSET_S, PAPER_TE_S, PAPER_TMAX_NM
 
 
@@ -19,7 +20,8 @@ class Grid:
 
     ``full()`` is the reproduction proper, ``quick()`` a coarse version for CI. Tu sweeps
     start at 50 ms, not 40 ms: with the paper's plateau Te = 50 ms a trapezoid cannot be
-    shorter than its plateau.
+    shorter than its plateau. ``shaft_model`` is the paper's linear model for the figures
+    and claims; the changed-verdicts section reruns the claims with ``"stiffened"``.
     """
 
     quick: bool = False
@@ -44,6 +46,7 @@ class Grid:
     stick_speed_mps: float = 35.0
     stick_frame_s: float = 0.010
     shaft_points: int = 31
+    shaft_model: str = "linear"
 
     @classmethod
     def full(cls) -> "Grid":
@@ -57,6 +60,10 @@ class Grid:
     def bounds(self) -> PlanBounds:
         """The planner's search bounds, with this grid's calibration step."""
         return PlanBounds(tmax_step_nm=self.calibration_tmax_step_nm)
+
+    def options(self, **changes) -> SimulationOptions:
+        """The simulation options of every swing of the reproduction (this grid's shaft model)."""
+        return SimulationOptions(shaft_model=self.shaft_model, **changes)
 
     def tu_values_s(self) -> np.ndarray:
         n = int(math.floor((self.tu_max_s - self.tu_min_s) / self.tu_step_s + 1e-9)) + 1

@@ -40,7 +40,7 @@ def posture_point(club: Club, tmax_nm: float, grid: Grid):
     b = grid.bounds()
     one = PlanBounds(tmax_max_nm=tmax_nm, tmax_min_nm=tmax_nm, tmax_step_nm=b.tmax_step_nm,
                      tu_min_s=b.tu_min_s, tu_max_s=b.tu_max_s, tu_scan_points=b.tu_scan_points)
-    cal = calibrate(club, te_s=grid.te_s, bounds=one)
+    cal = calibrate(club, te_s=grid.te_s, bounds=one, options=grid.options())
     if not cal.curve:
         raise RuntimeError(f"no Tu in [{b.tu_min_s}, {b.tu_max_s}] s meets the posture condition at Tmax {tmax_nm} N m")
     return cal.curve[0]
@@ -118,11 +118,12 @@ def release_piece(grid: Grid) -> Piece:
     sweep = {k: [] for k in ("case [-]", "release_time [s]", "head_speed [m/s]", "theta_im [rad]", "status [-]")}
     meta: dict[str, Any] = {"cases": {}}
     for case, club, torque in cases(grid):
-        r0 = PreparedSwing(club).simulate(torque)
+        r0 = PreparedSwing(club, options=grid.options()).simulate(torque)
         tr = r0.release_time_s
         swings = {"zero_crossing": r0}
         for label, dt in (("early", -grid.release_offset_s), ("late", grid.release_offset_s)):
-            swings[label] = PreparedSwing(club, release=ReleaseAtTime(max(0.0, tr + dt))).simulate(torque)
+            swings[label] = PreparedSwing(club, release=ReleaseAtTime(max(0.0, tr + dt)),
+                                           options=grid.options()).simulate(torque)
         facts = {}
         for label, r in swings.items():
             h, keep = r.histories, until_impact(r)
@@ -145,14 +146,15 @@ def release_piece(grid: Grid) -> Piece:
         t_end = r0.impact_time_s
         times = np.round(np.arange(grid.release_sweep_step_s, t_end, grid.release_sweep_step_s), 9)
         for t in times:
-            r = PreparedSwing(club, release=ReleaseAtTime(float(t))).simulate(torque)
+            r = PreparedSwing(club, release=ReleaseAtTime(float(t)), options=grid.options()).simulate(torque)
             ok = r.status is SwingStatus.IMPACT
             sweep["case [-]"].append(case)
             sweep["release_time [s]"].append(float(t))
             sweep["head_speed [m/s]"].append(r.head_speed_mps if ok else math.nan)
             sweep["theta_im [rad]"].append(r.theta_im_rad if ok else math.nan)
             sweep["status [-]"].append(r.status.value)
-        head = PreparedSwing(club, release=ReleaseAtZeroCrossing(DeflectionSignal.HEAD)).simulate(torque)
+        head = PreparedSwing(club, release=ReleaseAtZeroCrossing(DeflectionSignal.HEAD),
+                             options=grid.options()).simulate(torque)
         meta["cases"][case] = {
             "torque": {"tmax_nm": torque.tmax_nm, "tu_s": torque.tu_s, "te_s": torque.te_s},
             "club": club_info(club), "swings": facts, "energy": energy(r0),
@@ -166,7 +168,7 @@ def release_piece(grid: Grid) -> Piece:
 def calibration_piece(grid: Grid, club: dict) -> Piece:
     """One club's posture curve (Figs. 7, 8, 10b) from :func:`flexswing.calibrate`."""
     c = make_club(club)
-    cal = calibrate(c, te_s=grid.te_s, bounds=grid.bounds())
+    cal = calibrate(c, te_s=grid.te_s, bounds=grid.bounds(), options=grid.options())
     fit_tmax = {p.tmax_nm for p in cal.fit_points}
     stretch = set(first_rising_stretch([p.head_speed_mps for p in cal.curve]))
     curve = {k: [] for k in ("tmax [N m]", "tu [s]", "head_speed [m/s]", "theta_im [rad]", "rising [-]",
@@ -191,7 +193,7 @@ def calibration_piece(grid: Grid, club: dict) -> Piece:
 def tu_sweep_piece(grid: Grid, club: dict) -> Piece:
     """theta_im and Hv against Tu at Tmax = grid.tmax_nm for one club (Figs. 9, 10)."""
     c = make_club(club)
-    prep = PreparedSwing(c)
+    prep = PreparedSwing(c, options=grid.options())
     tab = {"tu [s]": [], "head_speed [m/s]": [], "theta_im [rad]": []}
     for tu in grid.tu_values_s():
         hv, th = prep.head_speed_and_theta_im(TrapezoidTorque(grid.tmax_nm, float(tu), grid.te_s))

@@ -149,7 +149,8 @@ def _energy_text(figs: Mapping[str, FigureData]) -> str:
 
 
 CHOICES = (
-    "Base case = flexswing.simulate() defaults: the lightest club by masses (0.075 kg shaft, 0.20 kg head, EI 80 N m^2), "
+    "Every swing here runs the paper's linear shaft model (SimulationOptions(shaft_model='linear')). "
+    "Base case = flexswing.simulate() defaults otherwise: the lightest club by masses (0.075 kg shaft, 0.20 kg head, EI 80 N m^2), "
     "which has Ic = 0.2352 kg m^2 about the shaft root by the package's definition (the paper quotes 0.227); Tmax "
     "100 N m, Tu 116 ms, Te 50 ms; RK4 at 1 ms, two modes, shaft statically bent at the start; release at the first "
     "negative-to-positive zero crossing of the tip deflection.",

@@ -1,6 +1,6 @@
 """Fig. 4: head speed against time, released at the zero crossing and 20 ms either side.
 
-The base case (``flexswing.simulate()`` defaults) and the posture-meeting swing at the same
+The base case (``flexswing.simulate()`` defaults, on the paper's linear model) and the posture-meeting swing at the same
 Tmax; below, Hv against a fixed release time. Pieces: the shared release study.
 """
 

@@ -49,9 +49,9 @@ def rigid_piece(grid: Grid) -> Piece:
                             "theta1_impact [rad]", "theta2_impact [rad]", "arm_leads_at_impact [-]",
                             "theta_im [rad]", "impact_time [s]")}
     meta: dict[str, Any] = {"cases": {}}
-    rigid_opts = SimulationOptions(n_modes=0)
+    rigid_opts = grid.options(n_modes=0)
     for case, club, torque in cases(grid):
-        flex = PreparedSwing(club).simulate(torque)
+        flex = PreparedSwing(club, options=grid.options()).simulate(torque)
         tr = flex.release_time_s
         prep = PreparedSwing(club, release=ReleaseAtTime(tr), options=rigid_opts)
         rigid = prep.simulate(torque)

@@ -25,7 +25,7 @@ def planner_piece(grid: Grid, club: dict) -> Piece:
     """Fig. 11: e_hv of the paper's and the exact planner over the commanded speeds."""
     c = make_club(club)
     bounds = grid.bounds()
-    cal = calibrate(c, te_s=grid.te_s, bounds=bounds)
+    cal = calibrate(c, te_s=grid.te_s, bounds=bounds, options=grid.options())
     cols = ("commanded_speed [m/s]", "method [-]", "status [-]", "head_speed [m/s]", "e_hv [%]", "tmax [N m]",
             "tu [s]", "theta_im [rad]", "theta_im_error [rad]", "simulations [-]")
     tab = {k: [] for k in cols}
@@ -33,7 +33,7 @@ def planner_piece(grid: Grid, club: dict) -> Piece:
     for v in grid.speeds_mps:
         for method in METHODS:
             try:
-                p = plan(c, v, method=method, te_s=grid.te_s, bounds=bounds)
+                p = plan(c, v, method=method, te_s=grid.te_s, bounds=bounds, options=grid.options())
                 row = (v, method, p.status, p.head_speed_mps, p.e_hv_percent, p.tmax_nm, p.tu_s, p.theta_im_rad,
                        p.theta_im_error_rad, p.simulations)
                 messages.append(p.message)

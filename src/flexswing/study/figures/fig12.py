@@ -21,7 +21,7 @@ from ..grid import Grid
 def stick_piece(grid: Grid, club: dict, speed_mps: float) -> Piece:
     """Fig. 12: the exact-planned swing at ``speed_mps``, one stick frame every grid.stick_frame_s."""
     c = make_club(club)
-    p = plan(c, speed_mps, method="exact", te_s=grid.te_s, bounds=grid.bounds())
+    p = plan(c, speed_mps, method="exact", te_s=grid.te_s, bounds=grid.bounds(), options=grid.options())
     r = p.swing
     frames = stick_frames(r, grid.stick_frame_s, grid.shaft_points, events=("release", "theta_im", "impact"))
     tab = {k: [] for k in ("frame [-]", "kind [-]", "time [s]", "point [-]", "x [m]", "y [m]")}
