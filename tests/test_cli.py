@@ -200,3 +200,39 @@ def test_python_dash_m_in_a_subprocess():
     assert bad.returncode == 2
     assert bad.stdout == ""
     assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed (0, 100000] N m^2\n"
+
+
+def test_shaft_model_flag_and_validity_fields(capsys):
+    """--shaft-model picks the model (default stiffened); the JSON carries the validity fields."""
+    default = run_json(capsys)
+    linear = run_json(capsys, "--shaft-model", "linear")
+    assert default["shaft_model"] == "stiffened" and linear["shaft_model"] == "linear"
+    same_as_api(linear, flexswing.simulate(options=flexswing.SimulationOptions(shaft_model="linear")))
+    same_as_api(default, flexswing.simulate())
+    for key in ("max_tip_deflection_m", "max_tip_deflection_fraction", "max_tip_slope_rad", "warnings"):
+        assert key in default
+    assert default["warnings"] and isinstance(default["warnings"][0], str)
+    assert main(["simulate"]) == 0
+    table = capsys.readouterr().out
+    assert "stiffened shaft model" in table and table.count("\nwarning ") == len(default["warnings"])
+
+
+def test_club_and_model_flags_reach_the_specs(capsys):
+    data = run_json(capsys, "--head-inertia", "3e-4", "--damping-ratio", "0.02", "--shaft-model", "linear")
+    assert data["inputs"]["club"]["head_inertia_kgm2"] == 3e-4
+    assert data["inputs"]["options"]["damping_ratio"] == 0.02
+    expected = flexswing.simulate(club=flexswing.Club(head_inertia_kgm2=3e-4),
+                                  options=flexswing.SimulationOptions(shaft_model="linear", damping_ratio=0.02))
+    same_as_api(data, expected)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--damping-ratio", "2"], "--damping-ratio = 2.0 is out of range"),
+    (["--head-inertia", "-1"], "--head-inertia = -1.0 is out of range"),
+    (["--shaft-model", "exact", "--method", "adaptive"], "--method applies to the modal"),
+    (["--ic", "0.25", "--head-inertia", "1e-4"], "--ic solves the head mass"),
+])
+def test_bad_model_flags_are_one_line_errors(capsys, argv, needle):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err

@@ -72,3 +72,21 @@ def test_parse_speeds():
     assert parse_speeds("35") == [35.0]
     assert parse_speeds("33:34:0.5") == [33.0, 33.5, 34.0]
     assert all(math.isfinite(v) for v in parse_speeds("1:2:0.1"))
+
+
+def test_plan_takes_the_model_flags(capsys):
+    """--shaft-model, --modes, --initial-shaft, --head-inertia, --damping-ratio reach the plan
+    (the planner had none of them); a default step too large for 6 modes is chosen and said."""
+    code, out, err = run(capsys, "--head-speed", "38", "--ei", "100", "--json", "--shaft-model", "linear",
+                         "--modes", "3", "--initial-shaft", "straight", "--head-inertia", "2e-4")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["shaft_model"] == "linear" and data["status"] == "ok"
+    p = fs.plan(fs.Club(shaft_ei_nm2=100.0, head_inertia_kgm2=2e-4), 38.0,
+                options=fs.SimulationOptions(shaft_model="linear", n_modes=3, initial_shaft="straight"))
+    assert data["tmax_nm"] == p.tmax_nm and data["tu_s"] == p.tu_s
+    code, out, err = run(capsys, "--head-speed", "38", "--ei", "100", "--modes", "6")
+    assert code == 0, err
+    assert "dt = 0.00029 s was used" in out
+    code, out, err = run(capsys, "--head-speed", "38", "--modes", "0")
+    assert code == 2 and "--modes 0" in err

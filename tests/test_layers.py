@@ -63,5 +63,5 @@ def test_no_module_imports_a_higher_layer(path):
 def test_kinematics_is_pure_numpy_on_the_specs_and_modes():
     assert _imports(PKG / "kinematics.py") <= {"flexswing", "flexswing.modes", "flexswing.specs",
                                                 "flexswing.modes.ShaftModes", "flexswing.modes.uniform_shaft_modes",
-                                                "flexswing.specs.Club", "flexswing.specs.Robot"}
+                                                "flexswing.specs.Club", "flexswing.specs.Robot", "flexswing.specs.ShaftModel"}
     assert _imports(PKG / "numerics.py") == set()

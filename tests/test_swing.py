@@ -5,6 +5,7 @@ Figures quoted in comments were measured on this code (2 modes, base case unless
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -122,3 +123,71 @@ def test_fixed_release_times(base_rk4):
         if tz + shift >= fs.TrapezoidTorque().tu_s:
             # Same locked motion while the torque acts: identical work up to rounding.
             assert h["work_j"][-1] == pytest.approx(work, rel=1e-12)
+
+
+# --- shaft models, damping, the exact engine through simulate() ---------------------------
+
+def test_shaft_model_keyword_overrides_the_options():
+    a = fs.simulate(shaft_model="linear", options=fs.SimulationOptions(shaft_model="stiffened"), keep="events")
+    b = fs.simulate(options=PAPER, keep="events")
+    assert a.head_speed_mps == b.head_speed_mps and a.shaft_model == "linear"
+    with pytest.raises(fs.SpecError) as info:
+        fs.simulate(shaft_model="bent")
+    assert info.value.field_name == "shaft_model"
+
+
+def test_damping_dissipates_and_zero_damping_is_the_papers_model(base_rk4):
+    """Modal damping C = 2 zeta omega Mq: with zeta = 0 the very same swing; with zeta > 0 the
+    energy budget E - E0 - W only falls (dissipation >= 0) and does so by far more than the
+    undamped swing's truncation error (3e-3 J)."""
+    same = fs.simulate(options=fs.SimulationOptions(shaft_model="linear", damping_ratio=0.0))
+    assert same.head_speed_mps == base_rk4.head_speed_mps
+    r = fs.simulate(options=fs.SimulationOptions(shaft_model="linear", damping_ratio=0.05, dt_s=2.5e-4),
+                    method="adaptive")
+    h = r.histories
+    budget = h["total_energy_j"] - h["work_j"]
+    loss = budget[0] - budget
+    assert loss[-1] > 0.1                                  # joules dissipated
+    assert np.all(np.diff(loss) >= -1e-9)                  # never gained
+    undamped = base_rk4.histories
+    drift = np.abs((undamped["total_energy_j"] - undamped["work_j"]) - (undamped["total_energy_j"] - undamped["work_j"])[0]).max()
+    assert loss[-1] > 30 * drift
+
+
+def test_stiffened_step_limit_allows_for_the_geometric_stiffness():
+    """The stiffened model's RK4 limit takes the geometric stiffness at 80 rad/s: at or below
+    the linear model's limit (higher frequencies), and just below it the swing runs."""
+    lin = fs.largest_stable_step(n_modes=6, shaft_model="linear")
+    stiff = fs.largest_stable_step(n_modes=6, shaft_model="stiffened")
+    assert stiff <= lin
+    r = fs.simulate(options=fs.SimulationOptions(dt_s=0.99 * stiff, n_modes=6), keep="events")
+    assert r.status is fs.SwingStatus.IMPACT
+
+
+def test_plan_chooses_a_stable_step_when_the_default_is_too_large():
+    p = fs.plan(fs.Club(shaft_ei_nm2=100.0), 38.0, options=fs.SimulationOptions(n_modes=6))
+    assert p.status == "ok" and "dt = " in p.message
+    assert p.swing.options.dt_s < fs.largest_stable_step(n_modes=6, club=fs.Club(shaft_ei_nm2=100.0))
+    with pytest.raises(fs.SpecError) as info:   # a step the user chose is kept, and named
+        fs.plan(fs.Club(shaft_ei_nm2=100.0), 38.0, options=fs.SimulationOptions(n_modes=6, dt_s=2e-3))
+    assert info.value.field_name == "SimulationOptions.dt_s"
+
+
+def test_exact_engine_through_simulate_is_a_swing_result():
+    """simulate(shaft_model="exact") runs the Exudyn engine (coarse here) and returns a SwingResult
+    with the same figures as flexswing.exact.simulate_exact, validity fields and a JSON round trip."""
+    pytest.importorskip("exudyn")
+    from flexswing import exact
+    from flexswing.swing import simulate_exact_result
+
+    r = simulate_exact_result(options=fs.SimulationOptions(), n_elements=4, dt_s=2e-4)
+    ex = exact.simulate_exact(n_elements=4, dt_s=2e-4)
+    assert r.status is fs.SwingStatus.IMPACT and r.method == "exact" and r.shaft_model == "exact"
+    assert r.head_speed_mps == ex.head_speed_mps and r.release_time_s == ex.release_time_s
+    assert r.theta_im_rad == ex.theta_im_rad and r.max_tip_deflection_m == ex.max_tip_deflection_m
+    assert r.history("tip_slope_rad").shape == r.time_s.shape
+    back = fs.SwingResult.from_dict(json.loads(json.dumps(r.to_dict())))
+    assert back.head_speed_mps == r.head_speed_mps and back.method == "exact"
+    assert back.integrator == r.integrator
+    with pytest.raises(ValueError, match="exact engine"):
+        r.at(0.1)

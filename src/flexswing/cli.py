@@ -28,8 +28,8 @@ from typing import Any, Callable, Sequence
 
 from . import __version__
 from .numerics import finite_or_none as _finite_or_none
-from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, SimulationOptions, SpecError,
-                    TrapezoidTorque, release_from_text)
+from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ShaftModel, SimulationOptions,
+                    SpecError, TrapezoidTorque, release_from_text)
 
 PROG = "flexswing"
 
@@ -49,6 +49,9 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "SimulationOptions.dt_s": ("--dt", "dt"),
     "SimulationOptions.end_time_s": ("--end-time", "end_time"),
     "SimulationOptions.initial_shaft": ("--initial-shaft", "initial_shaft"),
+    "SimulationOptions.shaft_model": ("--shaft-model", "shaft_model"),
+    "SimulationOptions.damping_ratio": ("--damping-ratio", "damping_ratio"),
+    "Club.head_inertia_kgm2": ("--head-inertia", "head_inertia"),
     "method": ("--method", "method"),
 }
 
@@ -91,6 +94,9 @@ def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     heads.add_argument("--ic", type=_number, metavar="KGM2",
                        help="club moment of inertia Ic about the shaft's grip end [kg m^2]; "
                             "the (solid-sphere) head mass is solved for. Instead of --head-mass")
+    g.add_argument("--head-inertia", type=_number, metavar="KGM2",
+                   help="the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, "
+                        "2/5 Mp Rp^2)")
 
 
 def club_from_args(args: argparse.Namespace) -> Club:
@@ -100,6 +106,10 @@ def club_from_args(args: argparse.Namespace) -> Club:
         kw["shaft_ei_nm2"] = args.ei
     if args.shaft_mass is not None:
         kw["shaft_mass_kg"] = args.shaft_mass
+    if getattr(args, "head_inertia", None) is not None:
+        if getattr(args, "ic", None) is not None:
+            raise CliError("--ic solves the head mass for a solid-sphere head: give --head-mass with --head-inertia")
+        kw["head_inertia_kgm2"] = args.head_inertia
     if getattr(args, "ic", None) is not None:
         shaft = Club(**kw)  # checks --ei and --shaft-mass first, so their errors name them
         return Club.from_moment_of_inertia(args.ic, shaft_mass_kg=shaft.shaft_mass_kg,
@@ -128,25 +138,45 @@ def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
     return TrapezoidTorque(**kw)
 
 
+SHAFT_MODELS = tuple(m.value for m in ShaftModel)
+
+
+def add_model_arguments(g, *, rigid: bool) -> None:
+    """Add the shaft-model flags both commands share: --shaft-model, --modes (and --rigid), --dt,
+    --initial-shaft, --damping-ratio, to the argument group ``g``."""
+    g.add_argument("--shaft-model", choices=SHAFT_MODELS, default=None,
+                   help="how the shaft bends: 'stiffened' (second order in the deflection: the default), "
+                        "'linear' (the paper's model) or 'exact' (geometrically exact finite elements on "
+                        "Exudyn: pip install -e \".[exact]\"); see docs/validation.md")
+    if rigid:
+        modes = g.add_mutually_exclusive_group()
+        modes.add_argument("--modes", type=_number, metavar="N",
+                           help=f"number of shaft bending modes, 0 to 6 (default {_default(SimulationOptions, 'n_modes')})")
+        modes.add_argument("--rigid", action="store_true",
+                           help="rigid shaft (same as --modes 0); needs --release SECONDS or --release never")
+    else:
+        g.add_argument("--modes", type=_number, metavar="N",
+                       help=f"number of shaft bending modes, 1 to 6 (default {_default(SimulationOptions, 'n_modes')})")
+    g.add_argument("--dt", type=_number, metavar="S",
+                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive "
+                        "and the exact engine")
+    g.add_argument("--initial-shaft", choices=("straight", "static"),
+                   help="shaft at t = 0: straight, or statically bent by gravity (default "
+                        f"{_default(SimulationOptions, 'initial_shaft').value})")
+    g.add_argument("--damping-ratio", type=_number, metavar="ZETA",
+                   help="modal damping ratio of the shaft, 0 to 1 (default 0, as in the paper)")
+
+
 def add_options_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the release and integration flags: --release, --modes/--rigid, --dt, --end-time, ..."""
-    g = parser.add_argument_group("release and integration")
+    """Add the release and integration flags: --release, --shaft-model, --modes/--rigid, --dt, --end-time, ..."""
+    g = parser.add_argument_group("release, shaft model and integration")
     g.add_argument("--release", metavar="RULE",
                    help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
                         "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
                         "'never', or a time in seconds")
-    modes = g.add_mutually_exclusive_group()
-    modes.add_argument("--modes", type=_number, metavar="N",
-                       help=f"number of shaft bending modes, 0 to 6 (default {_default(SimulationOptions, 'n_modes')})")
-    modes.add_argument("--rigid", action="store_true",
-                       help="rigid shaft (same as --modes 0); needs --release SECONDS or --release never")
-    g.add_argument("--dt", type=_number, metavar="S",
-                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive")
+    add_model_arguments(g, rigid=True)
     g.add_argument("--end-time", type=_number, metavar="S",
                    help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
-    g.add_argument("--initial-shaft", choices=("straight", "static"),
-                   help="shaft at t = 0: straight, or statically bent by gravity (default "
-                        f"{_default(SimulationOptions, 'initial_shaft').value})")
     g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
                    help="fixed-step compiled RK4 (default) or the adaptive DOP853 (tolerance 1e-11) as a cross-check")
 
@@ -158,7 +188,8 @@ def options_from_args(args: argparse.Namespace) -> SimulationOptions:
         kw["n_modes"] = 0
     elif args.modes is not None:
         kw["n_modes"] = args.modes
-    for name, dest in (("dt_s", "dt"), ("end_time_s", "end_time"), ("initial_shaft", "initial_shaft")):
+    for name, dest in (("dt_s", "dt"), ("end_time_s", "end_time"), ("initial_shaft", "initial_shaft"),
+                       ("shaft_model", "shaft_model"), ("damping_ratio", "damping_ratio")):
         if getattr(args, dest, None) is not None:
             kw[name] = getattr(args, dest)
     return SimulationOptions(**kw)
@@ -189,7 +220,7 @@ def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> s
     note = ""
     if args is not None and dest is not None and getattr(args, dest, None) is None:
         note = " (the default)"
-    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method"):
+    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method", "--shaft-model"):
         return f"{flag} = {value!r} is not a number: allowed {allowed}"
     if isinstance(value, str):
         return f"{flag} = {value!r} is not valid: allowed {allowed}"
@@ -224,14 +255,19 @@ def _clean(x: float) -> float:
 def format_summary(result) -> str:
     """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
     club, torque, opts = result.club, result.torque, result.options
-    step = f"dt {opts.dt_s * 1e3:g} ms" if result.method == "rk4" else "adaptive DOP853"
+    step = {"rk4": f"dt {opts.dt_s * 1e3:g} ms", "adaptive": "adaptive DOP853"}.get(result.method)
+    if step is None:
+        step = f"{result.integrator.n_elements} ANCF elements, dt {result.integrator.dt_s * 1e3:g} ms"
     shaft = "rigid shaft" if opts.n_modes == 0 else f"{opts.n_modes} shaft modes"
+    if result.method == "exact":
+        shaft = "exact shaft"
+    damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
     rows = [
         ("inputs", f"EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, "
                    f"head {club.head_mass_kg:.4g} kg; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
                    f"Te {torque.te_s * 1e3:g} ms"),
-        ("", f"release {describe_release(result.release)}; {shaft}, {step}, "
-             f"{opts.initial_shaft.value} initial shaft"),
+        ("", f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
+             f"{opts.initial_shaft.value} initial shaft{damping}"),
         ("status", result.status.value),
         ("message", result.message),
         ("release time", _ms(result.release_time_s)),
@@ -255,6 +291,12 @@ def format_summary(result) -> str:
     else:
         rows.append(("natural frequencies", "none (rigid shaft)"))
     rows.append(("club Ic", f"{club.moment_of_inertia_kgm2:.4f} kg m^2 (shaft and head about the shaft's grip end)"))
+    if math.isfinite(result.max_tip_deflection_m):
+        rows.append(("largest deflection", f"tip {result.max_tip_deflection_m:.4f} m "
+                                           f"({100 * result.max_tip_deflection_m / club.shaft_length_m:.1f} % of the "
+                                           f"shaft), slope {result.max_tip_slope_rad:.4f} rad (up to impact)"))
+    for w in result.warnings:
+        rows.append(("warning", w))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
@@ -297,7 +339,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     torque = torque_from_args(args)
     options = options_from_args(args)
     release = release_from_args(args, options)
-    result = simulate(club=club, torque=torque, release=release, options=options, method=args.method)
+    if options.shaft_model is ShaftModel.EXACT and args.method != "rk4":
+        raise CliError("--method applies to the modal shaft models; the exact engine has its own integrator")
+    try:
+        result = simulate(club=club, torque=torque, release=release, options=options, method=args.method)
+    except ImportError as exc:
+        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+        return 2
     written = []
     try:
         if args.csv is not None:
@@ -361,6 +409,7 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--tmax-max", type=_number, metavar="NM", help="largest Tmax searched [N m] (default 500)")
     g.add_argument("--tu-min", type=_number, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=_number, metavar="S", help="longest Tu searched [s] (default 0.6)")
+    add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true",
                      help="print one JSON object (a list of objects for a series) instead of the table")
@@ -386,6 +435,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     speeds = parse_speeds(args.head_speed)
     club = club_from_args(args)
+    options = options_from_args(args)
+    if options.n_modes == 0:
+        raise CliError("--modes 0: the planner needs a flexible shaft (its release is the shaft's zero crossing)")
     bounds_kw = {name: getattr(args, dest) for name, dest in
                  (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
                  if getattr(args, dest) is not None}
@@ -398,7 +450,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     plans, failures = [], []
     for speed in speeds:
         try:
-            plans.append(plan(club, speed, method=args.method, te_s=te, bounds=bounds))
+            plans.append(plan(club, speed, method=args.method, te_s=te, bounds=bounds, options=options))
+        except ImportError as exc:
+            print(f"{args.prog}: error: {exc}", file=sys.stderr)
+            return 2
         except PlanningError as exc:
             if len(speeds) == 1:
                 print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
@@ -418,13 +473,17 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(json.dumps(_finite_or_none(objs[0] if len(objs) == 1 else objs), indent=2))
     else:
         print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
-              f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2")
+              f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model, "
+              f"{options.n_modes} modes")
         print(PLAN_HEADER)
         for speed, pl in zip(speeds, plans):
             print(_plan_row(pl) if pl is not None else f"{speed:8.2f} {args.method:>6s} {'error':>16s}  "
                   + dict(failures)[speed])
         if len(plans) == 1 and plans[0] is not None:
             print(plans[0].message)
+        for speed, pl in zip(speeds, plans):
+            for w in (pl.swing.warnings if pl is not None else ()):
+                print(f"warning ({speed:g} m/s): {w}")
         done = [pl for pl in plans if pl is not None]
         if args.method == "paper" and done:
             cal = done[0].calibration
@@ -474,6 +533,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{args.prog}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (``| head``): stop quietly, as Unix tools do
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
@@ -164,13 +164,30 @@ class DOP853:
         return {"name": self.name, "rtol": self.rtol, "atol": self.atol, "max_step_s": self.max_step_s}
 
 
+@dataclass(frozen=True)
+class ExactEngine:
+    """The geometrically exact engine's settings (:mod:`flexswing.exact`, Exudyn): ANCF
+    cable elements, the implicit trapezoidal rule's fixed step and the axial stiffness EA
+    (None: the engine's default). Not a step of the compiled loop: the record of how an
+    exact swing was integrated."""
+
+    n_elements: int = 16
+    dt_s: float = 5.0e-5
+    axial_stiffness_n: float | None = None
+    name: str = field(default="exact", init=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "n_elements": self.n_elements, "dt_s": self.dt_s,
+                "axial_stiffness_n": self.axial_stiffness_n}
+
+
 Integrator = RK4 | DOP853
 
 
-def integrator_from_dict(data: Mapping[str, Any]) -> Integrator:
-    kind = {"rk4": RK4, "dop853": DOP853}.get(str(data.get("name")))
+def integrator_from_dict(data: Mapping[str, Any]) -> Integrator | ExactEngine:
+    kind = {"rk4": RK4, "dop853": DOP853, "exact": ExactEngine}.get(str(data.get("name")))
     if kind is None:
-        raise SpecError("integrator.name", data.get("name"), "'rk4' or 'dop853'")
+        raise SpecError("integrator.name", data.get("name"), "'rk4', 'dop853' or 'exact'")
     return kind(**{k: v for k, v in data.items() if k != "name"})
 
 
@@ -215,4 +232,4 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
                     max_tip_deflection_m=float(extremes[0]), max_tip_slope_rad=float(extremes[1]))
 
 
-__all__ = ["RK4", "DOP853", "Integrator", "RawSwing", "integrate", "integrator_from_dict"]
+__all__ = ["RK4", "DOP853", "ExactEngine", "Integrator", "RawSwing", "integrate", "integrator_from_dict"]

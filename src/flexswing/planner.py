@@ -26,7 +26,7 @@ from .numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
 from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
-from .swing import PreparedSwing
+from .swing import PreparedSwing, stable_options
 from .torque import TrapezoidFamily
 
 POSTURE_ANGLE_RAD = 1.5 * math.pi
@@ -175,6 +175,10 @@ class SwingPlan:
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
             "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
             "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
+            "shaft_model": self.swing.shaft_model, "dt_s": self.swing.options.dt_s,
+            "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
+            "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
+            "warnings": list(self.swing.warnings),
             "calibration": self.calibration.summary(),
         }
 
@@ -424,7 +428,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     robot = robot or Robot()
     bounds = bounds or PlanBounds()
     release = release or ReleaseAtZeroCrossing()
-    options = options or SimulationOptions()
+    options, step_note = stable_options(robot, club, options or SimulationOptions())
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
                     release=release, options=options)
     _check_reachable(cal, speed)
@@ -435,6 +439,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     else:
         torque, status, msg, trials = _plan_exact(cal, swing, speed)
     result = prepared.simulate(torque)
+    msg = f"{msg}; {step_note}" if step_note else msg
     return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,

@@ -23,7 +23,7 @@ import numpy as np
 
 from . import kernels as K
 from .files import atomic_write
-from .integrators import RK4, Integrator, integrator_from_dict
+from .integrators import RK4, ExactEngine, Integrator, integrator_from_dict
 from .numerics import finite_float
 from .specs import (Club, DeflectionSignal, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ReleaseRule, Robot,
                     SimulationOptions, SpecError)
@@ -66,6 +66,7 @@ HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
     "kinetic_energy_j": "J", "gravity_energy_j": "J", "strain_energy_j": "J",
     "total_energy_j": "J", "work_j": "J",
     "wrist_locked": "-",
+    "tip_slope_rad": "rad", "root_tension_n": "N",   # the exact engine's
 })
 
 
@@ -103,6 +104,10 @@ class SwingResult:
     without impact); ``theta_im_rad`` the arm angle when theta1 = theta2 after the release
     (NaN when not reached). Modal coordinates ``q{i}_m`` and their rates ``q{i}dot_mps``
     are histories too. With ``keep="events"`` there are no histories and no dense output.
+    ``max_tip_deflection_m`` and ``max_tip_slope_rad`` are the largest |tip deflection| and
+    |tip slope| up to impact; ``warnings`` say when they leave the range where the shaft
+    model was validated (:mod:`flexswing.validity`). A swing of the exact engine has no
+    modal states: its events' states are (theta1, theta2, omega1, omega2), and no dense output.
     """
 
     robot: Robot
@@ -122,6 +127,9 @@ class SwingResult:
     dense: DenseOutput | None = field(repr=False, default=None)
     steps: int = 0
     history_source: Callable[[], Mapping[str, np.ndarray]] | None = field(repr=False, default=None, compare=False)
+    max_tip_deflection_m: float = math.nan
+    max_tip_slope_rad: float = math.nan
+    warnings: tuple[str, ...] = ()
 
     @property
     def histories(self) -> Mapping[str, np.ndarray]:
@@ -142,8 +150,15 @@ class SwingResult:
 
     @property
     def method(self) -> str:
-        """'rk4' or 'adaptive' (the integrator's family, as the command line names it)."""
+        """'rk4', 'adaptive' or 'exact' (the integrator's family, as the command line names it)."""
+        if isinstance(self.integrator, ExactEngine):
+            return "exact"
         return "rk4" if isinstance(self.integrator, RK4) else "adaptive"
+
+    @property
+    def shaft_model(self) -> str:
+        """'linear', 'stiffened' or 'exact'."""
+        return self.options.shaft_model.value
 
     @property
     def release_time_s(self) -> float:
@@ -200,6 +215,8 @@ class SwingResult:
 
     def state_names(self) -> tuple[str, ...]:
         """Names of the state vector's entries, as :meth:`at` returns them."""
+        if isinstance(self.integrator, ExactEngine):
+            return ("theta1_rad", "theta2_rad", "omega1_rad_s", "omega2_rad_s")
         n = self.n_modes
         return (("theta1_rad", "theta2_rad") + tuple(f"q{i + 1}_m" for i in range(n))
                 + ("omega1_rad_s", "omega2_rad_s") + tuple(f"q{i + 1}dot_mps" for i in range(n)) + ("work_j",))
@@ -210,7 +227,9 @@ class SwingResult:
         A scalar gives shape (dim,), an array shape (len, dim). Needs ``keep="steps"``.
         """
         if self.dense is None:
-            raise ValueError("this result kept the events only (keep='events'): it has no dense output")
+            why = ("the exact engine's results have none" if isinstance(self.integrator, ExactEngine)
+                   else "this result kept the events only (keep='events')")
+            raise ValueError(f"{why}: it has no dense output")
         if np.ndim(t_s) == 0:
             return self.dense.state_at(float(t_s))
         return np.array([self.dense.state_at(float(t)) for t in np.asarray(t_s, dtype=float)])
@@ -229,6 +248,11 @@ class SwingResult:
             "theta_im_rad": finite_float(self.theta_im_rad),
             "theta_im_time_s": finite_float(self.theta_im_time_s),
             "head_position_m": None if finite_float(hx) is None else [float(hx), float(hy)],
+            "shaft_model": self.shaft_model,
+            "max_tip_deflection_m": finite_float(self.max_tip_deflection_m),
+            "max_tip_deflection_fraction": finite_float(self.max_tip_deflection_m / self.club.shaft_length_m),
+            "max_tip_slope_rad": finite_float(self.max_tip_slope_rad),
+            "warnings": list(self.warnings),
             "natural_frequencies_hz": [float(f) for f in self.natural_frequencies_hz],
             "natural_frequencies_cpm": [float(f) * 60.0 for f in self.natural_frequencies_hz],
             "inputs": {
@@ -278,7 +302,10 @@ class SwingResult:
             head_speed_mps=math.nan if hv is None else float(hv),
             head_position_m=(math.nan, math.nan) if hp is None else (float(hp[0]), float(hp[1])),
             natural_frequencies_hz=tuple(float(f) for f in data.get("natural_frequencies_hz", [])),
-            stored_histories=MappingProxyType(histories), states=states, dense=dense, steps=int(data.get("steps", 0)))
+            stored_histories=MappingProxyType(histories), states=states, dense=dense, steps=int(data.get("steps", 0)),
+            max_tip_deflection_m=_float_or_nan(data.get("max_tip_deflection_m")),
+            max_tip_slope_rad=_float_or_nan(data.get("max_tip_slope_rad")),
+            warnings=tuple(str(w) for w in data.get("warnings", ())))
 
     def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:
         """Write the summary (and optionally the histories and dense output) as JSON, atomically."""
@@ -300,6 +327,10 @@ class SwingResult:
         w.writerow([f"{n} [{self.unit_of(n)}]" for n in names])
         w.writerows(np.column_stack([h[n] for n in names]).tolist())
         atomic_write(path, buf.getvalue())
+
+
+def _float_or_nan(value) -> float:
+    return math.nan if value is None else float(value)
 
 
 def spec_dict(spec: Any) -> dict[str, Any]:

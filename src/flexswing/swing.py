@@ -8,6 +8,7 @@ run by the integrator's compiled loop.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from types import MappingProxyType
@@ -16,13 +17,14 @@ import numpy as np
 
 from . import kernels as K
 from .dynamics import largest_stable_step_s, modal_system, state_size, static_deflection, with_torque
-from .integrators import DOP853, RK4, Integrator, RawSwing, integrate
+from .integrators import DOP853, RK4, ExactEngine, Integrator, RawSwing, integrate
 from .modes import shaft_modes
 from .protocol import IMPACT, RELEASE, THETA_IM, swing_protocol
 from .result import DenseOutput, Keep, SwingEvent, SwingResult, SwingStatus, _readonly
 from .specs import (Club, InitialShaft, NeverRelease, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                     SimulationOptions, SpecError, shaft_model_from)
 from .torque import TorqueProfile, TrapezoidTorque
+from .validity import VALID_RANGES, validity_warnings
 
 METHODS = ("rk4", "adaptive")
 
@@ -55,6 +57,25 @@ def largest_stable_step(robot: Robot | None = None, club: Club | None = None, n_
     model = shaft_model_from(shaft_model)
     model = ShaftModel.STIFFENED if model is ShaftModel.EXACT else model
     return _largest_stable_step(robot or Robot(), club or Club(), n_modes, model)
+
+
+def stable_options(robot: Robot, club: Club, options: SimulationOptions) -> tuple[SimulationOptions, str]:
+    """The options with an RK4 step that is stable for this club, and a note when it had to be chosen.
+
+    A step at the default (1 ms) that is too large for a stiff club or many modes is
+    replaced by 90 % of the stability limit, rounded down to two digits; any other step is
+    the user's and is kept (the swing's own check then names it).
+    """
+    if options.shaft_model is ShaftModel.EXACT or options.dt_s != SimulationOptions.dt_s:
+        return options, ""
+    limit = largest_stable_step(robot, club, options.n_modes, options.shaft_model)
+    if options.dt_s <= limit:
+        return options, ""
+    digits = 10.0 ** (math.floor(math.log10(0.9 * limit)) - 1)
+    dt = math.floor(0.9 * limit / digits) * digits
+    note = (f"the default step {options.dt_s:g} s is above RK4's stability limit {limit:.3g} s for this club "
+            f"with {options.n_modes} modes, so dt = {dt:.2g} s was used")
+    return dataclasses.replace(options, dt_s=dt), note
 
 
 def initial_state(system, options: SimulationOptions) -> np.ndarray:
@@ -183,6 +204,12 @@ class PreparedSwing:
         keep = keep_from(keep)
         raw, system = self.integrate(torque, keep)
         status, message = swing_status(raw, self.release, self.options.end_time_s)
+        model = self.options.shaft_model
+        if status is SwingStatus.DIVERGED and model is ShaftModel.STIFFENED:
+            limit = VALID_RANGES[model].max_tip_deflection_fraction * self.club.shaft_length_m
+            message += (f" (the tip had deflected {raw.max_tip_deflection_m:.3f} m; the stiffened model is second "
+                        f"order in the deflection and was validated to {limit:.3f} m: try --shaft-model exact)")
+        warnings = validity_warnings(model, raw.max_tip_deflection_m, raw.max_tip_slope_rad, self.club.shaft_length_m)
         events = {}
         for i, name in enumerate(raw.event_names):
             if raw.event_found[i]:
@@ -204,12 +231,14 @@ class PreparedSwing:
             head_speed_mps=hv, head_position_m=position,
             natural_frequencies_hz=tuple(float(f) for f in self.modes.frequencies_hz),
             stored_histories=None if histories is None else MappingProxyType(histories), states=states, dense=dense,
-            steps=raw.steps, history_source=source)
+            steps=raw.steps, history_source=source, max_tip_deflection_m=raw.max_tip_deflection_m,
+            max_tip_slope_rad=raw.max_tip_slope_rad, warnings=warnings)
 
 
 def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
              release: ReleaseRule | None = None, options: SimulationOptions | None = None, *,
-             method: str = "rk4", integrator: Integrator | None = None, keep: Keep | str = Keep.STEPS) -> SwingResult:
+             method: str = "rk4", integrator: Integrator | None = None, keep: Keep | str = Keep.STEPS,
+             shaft_model: ShaftModel | str | None = None) -> SwingResult:
     """Simulate one swing; every argument defaults to the paper's base case.
 
     Parameters
@@ -223,6 +252,9 @@ def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
     method : "rk4" (fixed step, compiled) or "adaptive" (DOP853 at tolerance 1e-11).
     integrator : an integrator object, ``RK4(dt_s)`` or ``DOP853(rtol, atol)``; overrides method.
     keep : "steps" (every step: histories and dense output, the default) or "events".
+    shaft_model : "linear", "stiffened" or "exact"; overrides ``options.shaft_model``
+        (default "stiffened"). "exact" swings on the Exudyn engine (the ``exact`` extra):
+        ``method``, ``integrator`` and ``keep`` do not apply to it.
 
     Examples
     --------
@@ -231,4 +263,52 @@ def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
     >>> r.status.value
     'impact'
     """
+    if shaft_model is not None:
+        options = dataclasses.replace(options if options is not None else SimulationOptions(),
+                                      shaft_model=shaft_model_from(shaft_model))
+    if options is not None and options.shaft_model is ShaftModel.EXACT:
+        return simulate_exact_result(club, torque, robot, release, options)
     return PreparedSwing(club, robot, release, options, method, integrator=integrator).simulate(torque, keep)
+
+
+def simulate_exact_result(club: Club | None = None, torque=None, robot: Robot | None = None,
+                          release: ReleaseRule | None = None, options: SimulationOptions | None = None,
+                          **engine) -> SwingResult:
+    """A swing of the geometrically exact engine (:func:`flexswing.exact.simulate_exact`) as a SwingResult.
+
+    The same inputs, events, headline figures, validity fields and JSON as a modal swing;
+    histories are the engine's (no modal coordinates), events carry (theta1, theta2,
+    omega1, omega2), and there is no dense output. ``engine`` passes ``n_elements``,
+    ``dt_s`` and ``axial_stiffness_n`` on.
+    """
+    from .exact import simulate_exact  # Exudyn is optional: imported only here
+
+    club = club if club is not None else Club()
+    robot = robot if robot is not None else Robot()
+    release = release if release is not None else ReleaseAtZeroCrossing()
+    options = dataclasses.replace(options if options is not None else SimulationOptions(),
+                                  shaft_model=ShaftModel.EXACT)
+    torque = torque if torque is not None else TrapezoidTorque()
+    if not isinstance(torque, TrapezoidTorque):
+        raise SpecError("torque", torque, "a TrapezoidTorque (the exact engine takes the trapezoid only)")
+    ex = simulate_exact(club, torque, robot, release, options, **engine)
+    h = ex.histories
+    columns = (h["theta1_rad"], h["theta2_rad"], h["omega1_rad_s"], h["omega2_rad_s"])
+    events = {}
+    for name, t_ev in (("release", ex.release_time_s), ("theta_im", ex.theta_im_time_s), ("impact", ex.impact_time_s)):
+        if math.isfinite(t_ev):
+            state = np.array([np.interp(t_ev, h["time_s"], c) for c in columns])
+            if name == "theta_im":
+                state[0] = ex.theta_im_rad
+            events[name] = SwingEvent(name, float(t_ev), _readonly(state))
+    status = SwingStatus(ex.status)
+    warnings = validity_warnings(ShaftModel.EXACT, ex.max_tip_deflection_m, ex.max_tip_slope_rad, club.shaft_length_m)
+    modes = shaft_modes(club, options.n_modes)
+    return SwingResult(
+        robot=robot, club=club, torque=torque, release=release, options=options,
+        integrator=ExactEngine(ex.n_elements, ex.dt_s, ex.axial_stiffness_n), status=status, message=ex.message,
+        events=MappingProxyType(events), head_speed_mps=ex.head_speed_mps, head_position_m=ex.head_position_m,
+        natural_frequencies_hz=tuple(float(f) for f in modes.frequencies_hz),
+        stored_histories=MappingProxyType({k: _readonly(v) for k, v in h.items()}),
+        states=_readonly(np.column_stack(columns)), dense=None, steps=len(h["time_s"]) - 1,
+        max_tip_deflection_m=ex.max_tip_deflection_m, max_tip_slope_rad=ex.max_tip_slope_rad, warnings=warnings)
