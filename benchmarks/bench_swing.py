@@ -17,8 +17,11 @@ crossing), all on this machine and in this run, so the ratios are like for like:
     The import must compile nothing: the cache dir must still be empty after it and no
     kernel may have a compiled signature.
 
+(d) the stiffened shaft model's loop against the linear one's on the same case, in
+    interleaved rounds (the median of the per-round ratios).
+
 Targets: warm loop <= 0.5 ms per swing; compiled >= 100x faster than pure Python; import
-under 1 s and compiling nothing. The exit status is 0 even when a target is
+under 1 s and compiling nothing; a stiffened swing at most 1.5x a linear one. The exit status is 0 even when a target is
 missed; each target is printed as PASS or MISS.
 """
 
@@ -39,6 +42,7 @@ SRC = Path(__file__).resolve().parent.parent / "src"
 TARGET_LOOP_US = 500.0
 TARGET_RATIO = 100.0
 TARGET_IMPORT_S = 1.0
+TARGET_STIFFENED_RATIO = 1.5
 
 
 def _ensure_importable() -> None:
@@ -46,8 +50,8 @@ def _ensure_importable() -> None:
         sys.path.insert(0, str(SRC))
 
 
-def base_case():
-    """The arguments simulate() hands to the integrator driver for the base case."""
+def base_case(shaft_model: str = "linear"):
+    """The arguments simulate() hands to the integrator driver for the base case (paper's linear model by default)."""
     import numpy as np
 
     import flexswing
@@ -59,7 +63,7 @@ def base_case():
     club, torque, robot = flexswing.Club(), flexswing.TrapezoidTorque(), flexswing.Robot()
     options, release = flexswing.SimulationOptions(dt_s=1e-3, n_modes=2), flexswing.ReleaseAtZeroCrossing()
     modes = shaft_modes(club, options.n_modes)
-    system = modal_system(robot, club, modes, torque)
+    system = modal_system(robot, club, modes, torque, shaft_model=shaft_model)
     y0 = initial_state(system, options)
     breaks = np.array(sorted(b for b in torque.corner_times_s if b < options.end_time_s), dtype=float)
     return (system, swing_protocol(release, modes), flexswing.RK4(options.dt_s), y0, options.end_time_s, breaks,
@@ -83,6 +87,38 @@ def time_loop(repeats: int, keep_steps: bool = True) -> dict:
         times.append((time.perf_counter_ns() - t0) / 1e3)
     return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats,
             "steps": int(raw.steps), "event_times_s": [float(t) for t in raw.event_times_s]}
+
+
+def time_shaft_models(repeats: int, rounds: int = 10) -> dict:
+    """The stiffened model's loop against the linear one's, interleaved in rounds on the same machine.
+
+    Each round times ``repeats // rounds`` swings of each model (events only, the planner's
+    path, and every step kept); the figure is the median over rounds of the per-round
+    ratio stiffened / linear, so that drifts in the machine's speed cancel.
+    """
+    from flexswing.integrators import integrate
+
+    cases = {m: base_case(m) for m in ("linear", "stiffened")}
+    steps = {m: int(integrate(*a).steps) for m, a in cases.items()}   # warm-up (compiles or loads)
+    per_round = max(repeats // rounds, 5)
+    out = {}
+    for keep in (False, True):
+        ratios, medians = [], {m: [] for m in cases}
+        for _ in range(rounds):
+            for m, a in cases.items():
+                times = []
+                for _ in range(per_round):
+                    t0 = time.perf_counter_ns()
+                    integrate(*a, keep_steps=keep)
+                    times.append((time.perf_counter_ns() - t0) / 1e3)
+                medians[m].append(statistics.median(times))
+            ratios.append(medians["stiffened"][-1] / medians["linear"][-1])
+        out["steps_kept" if keep else "events_only"] = {
+            "ratio_median": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
+            "linear_us": statistics.median(medians["linear"]), "stiffened_us": statistics.median(medians["stiffened"])}
+    out["steps"] = steps
+    out["rounds"] = rounds
+    return out
 
 
 def time_simulate(repeats: int) -> dict:
@@ -181,6 +217,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
     loop_events = time_loop(repeats, keep_steps=False)
     sim = time_simulate(repeats)
     prepared = time_prepared(repeats)
+    models = time_shaft_models(repeats)
     pure = _run_worker("pure", {"NUMBA_DISABLE_JIT": "1"}, ["--repeats", str(pure_repeats)])
     same_events = float(np.nanmax(np.abs(np.array(pure["event_times_s"]) - np.array(loop["event_times_s"]))))
     with tempfile.TemporaryDirectory(prefix="flexswing-numba-cache-") as cache:
@@ -196,6 +233,8 @@ def run(repeats: int, pure_repeats: int) -> dict:
         "warm kernel loop <= 0.5 ms per swing": loop["median_us"] <= TARGET_LOOP_US,
         "compiled >= 100x faster than pure Python": ratio >= TARGET_RATIO,
         "import flexswing < 1 s (median of fresh interpreters)": import_alone["median_s"] < TARGET_IMPORT_S,
+        "stiffened swing <= 1.5x a linear one (median of interleaved rounds)": (
+            max(models["events_only"]["ratio_median"], models["steps_kept"]["ratio_median"]) <= TARGET_STIFFENED_RATIO),
         "import compiles nothing (empty cache dir, no signatures)": (
             import_alone["cache_files_after_import"] == 0 and import_alone["signatures_compiled_by_import"] == 0
             and cold["cache_files_after_import"] == 0 and cold["signatures_compiled_by_import"] == 0
@@ -207,6 +246,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
                     "flexswing": flexswing.__version__, "platform": platform.platform(),
                     "processor": _cpu_name(), "cpu_count": os.cpu_count()},
         "compiled_loop": loop, "compiled_loop_events_only": loop_events, "compiled_simulate": sim, "compiled_prepared_swing": prepared, "pure_python_loop": pure,
+        "stiffened_over_linear": models,
         "pure_over_compiled": ratio, "pure_vs_compiled_event_time_difference_s": same_events,
         "import_alone": import_alone, "cold_empty_cache": cold, "cold_with_disk_cache": cached,
         "targets": {k: _verdict(v) for k, v in targets.items()},
@@ -238,6 +278,14 @@ def report(r: dict) -> str:
         p = r["compiled_prepared_swing"]
         rows.append(("PreparedSwing, Hv and theta_im", f"{p['median_us']:10.1f} us/swing",
                      f"median of {p['repeats']}; the planner's path, no SwingResult"))
+    if r.get("stiffened_over_linear"):
+        sm = r["stiffened_over_linear"]
+        for key, label in (("events_only", "events only"), ("steps_kept", "every step kept")):
+            x = sm[key]
+            rows.append((f"stiffened / linear, {label}", f"{x['ratio_median']:10.2f} x",
+                         f"median of {sm['rounds']} interleaved rounds (min {x['ratio_min']:.2f}, max "
+                         f"{x['ratio_max']:.2f}); {x['stiffened_us']:.1f} vs {x['linear_us']:.1f} us, "
+                         f"{sm['steps']['stiffened']} vs {sm['steps']['linear']} steps"))
     rows += [
         ("pure-Python kernel loop", f"{pure['median_us']:10.0f} us/swing",
          f"NUMBA_DISABLE_JIT=1, median of {pure['repeats']}"),

@@ -33,7 +33,7 @@ from scipy.integrate import solve_ivp
 import flexswing as fs
 from symbolic import lagrange, rel_err, unit_along, unit_normal
 from flexswing import dynamics
-from flexswing import stiffened_reference as sr
+import stiffened_reference as sr
 from flexswing.modes import uniform_shaft_modes
 
 ROBOTS_CLUBS = {
@@ -397,3 +397,23 @@ def test_energy_gained_equals_shoulder_work(locked):
           f"W = {work[-1]:.2f} J")
     assert work[-1] > 10.0
     assert mismatch < 1e-8
+
+
+@pytest.mark.parametrize("case", ["base", "ei100_38mps"])
+def test_compiled_stiffened_swing_matches_the_reference_protocol_on_scipy(case):
+    """The whole stiffened swing: the compiled loop (DOP853 at 1e-11, the protocol table,
+    events on the step interpolant) against the reference equations run by scipy's
+    solve_ivp with its own event location. Measured: release and impact within 3e-16 s,
+    Hv within 4e-13 and theta_im 2e-14 relative; 1e-7 asserted."""
+    club, torque = {"base": (fs.Club(), fs.TrapezoidTorque()),
+                    "ei100_38mps": (fs.Club(shaft_ei_nm2=100.0), fs.TrapezoidTorque(81.90, 0.33022))}[case]
+    robot = fs.Robot()
+    ref = sr.reference_swing(sr.build(robot, club, uniform_shaft_modes(club, 2)), torque)
+    r = fs.simulate(club, torque, robot, method="adaptive", options=fs.SimulationOptions(shaft_model="stiffened"))
+    print(f"{case}: release {r.release_time_s - ref['release_s']:.1e} s, impact {r.impact_time_s - ref['impact_s']:.1e} s, "
+          f"Hv {r.head_speed_mps / ref['hv'] - 1:.1e}, theta_im {r.theta_im_rad - ref['theta_im']:.1e} rad")
+    assert r.release_time_s == pytest.approx(ref["release_s"], abs=1e-7)
+    assert r.impact_time_s == pytest.approx(ref["impact_s"], abs=1e-7)
+    assert r.head_speed_mps == pytest.approx(ref["hv"], rel=1e-7)
+    assert r.theta_im_rad == pytest.approx(ref["theta_im"], rel=1e-7)
+    assert r.max_tip_deflection_m == pytest.approx(abs(ref["tip_max_m"]), rel=2e-3)  # samples vs a 0.1 ms grid

@@ -22,8 +22,10 @@ With them (E1 = 1/2 q^T G q, E2 = 1/2 q^T H q, E1' = q^T G q', E2' = q^T H q'):
 ``stiffened=False`` sets G = H = P = 0, which is the paper's model of ``docs/model.md``
 term for term (checked against :func:`flexswing.dynamics.mass_matrix_and_forces`).
 
-This module is a specification for the compiled kernels, not a fast path: it imports
-only numpy and the package's specs and modes, and solves the full mass matrix densely.
+This module is a test oracle for the compiled kernels (``flexswing.kernels`` with
+``shaft_model="stiffened"``), not a fast path: it imports only numpy, scipy and the
+package's specs and modes, solves the full mass matrix densely, and runs the swing
+protocol on scipy's own DOP853 (:func:`reference_swing`).
 State vector as in :mod:`flexswing.kernels`:
 ``y = [theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]``.
 """
@@ -35,9 +37,10 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
-from .modes import ShaftModes
-from .specs import Club, Robot
+from flexswing.modes import ShaftModes
+from flexswing.specs import Club, Robot
 
 N_NODES = 128  # Gauss-Legendre nodes for the shortening integrals (as modes.py uses)
 
@@ -280,3 +283,78 @@ def static_deflection(sys: StiffenedSystem, theta2: float) -> np.ndarray:
 
 __all__ = ["ShorteningIntegrals", "shortening_integrals", "StiffenedSystem", "build", "mass_matrix", "forces",
            "mass_matrix_and_forces", "derivatives", "energies", "head_kinematics", "static_deflection"]
+
+
+def reference_swing(sys: StiffenedSystem, torque, end_time=1.5, post_impact=0.3, rtol=1e-11, atol=1e-11):
+    """The swing protocol (static start, release at the tip's rising zero crossing, impact at
+    X = 0 with Y < 0, theta_im) on scipy's solve_ivp(DOP853), restarted at the torque corners."""
+    n = sys.n_modes
+    m = 2 + n
+    y = np.zeros(2 * m + 1)
+    y[0] = math.pi / 2
+    y[2:m] = static_deflection(sys, 0.0)
+
+    def release_event(t, y):
+        return float(sys.tip @ y[2:m])
+    release_event.terminal, release_event.direction = True, 1.0
+
+    def impact_event(t, y):
+        return head_kinematics(sys, y)[0]
+    impact_event.terminal, impact_event.direction = False, 1.0
+
+    def theta_im_event(t, y):
+        return y[0] - y[1]
+    theta_im_event.terminal, theta_im_event.direction = False, -1.0
+
+    breaks = sorted(set(torque.corner_times_s))
+    t, locked = 0.0, True
+    ev = {}
+    t_stop = end_time
+    tip_max, tip_at = 0.0, 0.0
+    free_max = 0.0
+    while t < t_stop - 1e-13:
+        later = [b for b in breaks if b > t + 1e-12]
+        t_seg = min(t_stop, later[0]) if later else t_stop
+        events = [impact_event] + ([release_event] if locked else [theta_im_event])
+        sol = solve_ivp(lambda tt, yy: derivatives(sys, tt, yy, torque, locked), (t, t_seg), y,
+                        method="DOP853", rtol=rtol, atol=atol, events=events, dense_output=True)
+        assert sol.status >= 0, sol.message
+        t_last, y_last = sol.t[-1], sol.y[:, -1]
+        released = False
+        for fn, tes, yes in zip(events, sol.t_events, sol.y_events):
+            if fn is impact_event and "impact" not in ev:
+                for te, ye in zip(tes, yes):
+                    if head_kinematics(sys, ye)[1] < 0.0:
+                        ev["impact"] = (te, ye)
+                        t_stop = min(end_time, te + post_impact)
+                        break
+            elif fn is theta_im_event and "theta_im" not in ev and len(tes):
+                ev["theta_im"] = (tes[0], yes[0])
+            elif fn is release_event and len(tes):
+                released = True
+                t_last, y_last = tes[0], yes[0]
+        # Largest |tip deflection| up to impact, on a 0.1 ms grid of the dense output.
+        t_hi = min(t_last, ev["impact"][0]) if "impact" in ev else t_last
+        if t_hi > t:
+            grid = np.linspace(t, t_hi, max(2, int((t_hi - t) / 1e-4) + 2))
+            tips = sys.tip @ sol.sol(grid)[2:m]
+            k = int(np.argmax(np.abs(tips)))
+            if abs(tips[k]) > abs(tip_max):
+                tip_max, tip_at = float(tips[k]), float(grid[k])
+            if not locked and abs(tips[k]) > abs(free_max):
+                free_max = float(tips[k])
+        t, y = t_last, np.array(y_last)
+        if released and locked:
+            locked = False
+            ev["release"] = (t, y.copy())
+        if "impact" in ev and "theta_im" in ev:
+            break
+    out = {"release_s": ev.get("release", (math.nan,))[0], "impact_s": ev.get("impact", (math.nan,))[0],
+           "theta_im": float(ev["theta_im"][1][0]) if "theta_im" in ev else math.nan,
+           "tip_max_m": tip_max, "tip_max_at_s": tip_at, "free_max_m": free_max, "hv": math.nan,
+           "tip_impact_m": math.nan}
+    if "impact" in ev:
+        _, _, vx, vy = head_kinematics(sys, ev["impact"][1])
+        out["hv"] = math.hypot(vx, vy)
+        out["tip_impact_m"] = float(sys.tip @ ev["impact"][1][2:m])
+    return out
