@@ -152,6 +152,15 @@ def test_damping_dissipates_and_zero_damping_is_the_papers_model(base_rk4):
     undamped = base_rk4.histories
     drift = np.abs((undamped["total_energy_j"] - undamped["work_j"]) - (undamped["total_energy_j"] - undamped["work_j"])[0]).max()
     assert loss[-1] > 30 * drift
+    # The loss is the damping force's work, int qdot^T C qdot dt with C = 2 zeta omega_i Mq
+    # (the modes are Mq-orthogonal): from the dense output on a fine grid, to 1e-6.
+    modes = shaft_modes(r.club, 2)
+    c = 2 * 0.05 * np.diag(modes.omega_rad_s) @ modes.modal_mass_kg
+    t = np.linspace(0.0, r.time_s[-1], 40001)
+    qd = r.at(t)[:, 6:8]
+    power = np.einsum("ki,ij,kj->k", qd, c, qd)
+    dissipated = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+    assert loss[-1] == pytest.approx(dissipated, rel=1e-6)
 
 
 def test_stiffened_step_limit_allows_for_the_geometric_stiffness():
