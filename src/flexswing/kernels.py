@@ -306,6 +306,12 @@ def derivatives(t, y, locked, s, dy, f):
         det = s00 * s11 - s01 * s01
         a1 = (s11 * r0 - s01 * r1) / det
         a2 = (s00 * r1 - s01 * r0) / det
+    if stiff:
+        # The truncated (second-order) kinetic energy is positive definite only for moderate
+        # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
+        if (s00 + 2.0 * s01 + s11 <= 0.0) if locked else (s00 <= 0.0 or s00 * s11 - s01 * s01 <= 0.0):
+            a1 = np.nan
+            a2 = np.nan
     dy[m] = a1
     dy[m + 1] = a2
     for i in range(n):

@@ -208,7 +208,8 @@ class PreparedSwing:
         if status is SwingStatus.DIVERGED and model is ShaftModel.STIFFENED:
             limit = VALID_RANGES[model].max_tip_deflection_fraction * self.club.shaft_length_m
             message += (f" (the tip had deflected {raw.max_tip_deflection_m:.3f} m; the stiffened model is second "
-                        f"order in the deflection and was validated to {limit:.3f} m: try --shaft-model exact)")
+                        f"order in the deflection, its mass matrix loses positive definiteness at large "
+                        f"deflections, and it was validated to {limit:.3f} m: try --shaft-model exact)")
         warnings = validity_warnings(model, raw.max_tip_deflection_m, raw.max_tip_slope_rad, self.club.shaft_length_m)
         events = {}
         for i, name in enumerate(raw.event_names):
