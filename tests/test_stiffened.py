@@ -272,6 +272,7 @@ def test_stiffened_energies_and_head_match_symbolic_derivation(system, impl):
 def test_accelerations_free_and_locked_solve_the_symbolic_system(system, impl):
     n = system["n"]
     derivatives = IMPLEMENTATIONS[impl][3]
+    inside = outside = 0
     m = 2 + n
     P = np.zeros((m, m - 1))
     P[0, 0] = P[1, 0] = 1.0
@@ -284,9 +285,17 @@ def test_accelerations_free_and_locked_solve_the_symbolic_system(system, impl):
             J_ref, f_ref, _, _ = system["evaluate"](TORQUE(t), y[:2 * m])
             acc = P @ np.linalg.solve(P.T @ J_ref @ P, P.T @ f_ref) if locked else np.linalg.solve(J_ref, f_ref)
             dy = derivatives(system, t, y, locked)
+            if impl == "kernels" and np.linalg.eigvalsh(P.T @ J_ref @ P if locked else J_ref).min() <= 0.0:
+                # Outside the truncated model's domain (its kinetic energy is not positive
+                # definite there): the kernels refuse with NaN, which stops a swing as diverged.
+                assert np.isnan(dy[m:2 * m]).all()
+                outside += 1
+                continue
+            inside += 1
             np.testing.assert_array_equal(dy[:m], y[m:2 * m])
             np.testing.assert_allclose(dy[m:2 * m], acc, rtol=1e-8, atol=1e-8 * np.abs(acc).max())
             assert dy[2 * m] == pytest.approx(TORQUE(t) * y[m], rel=1e-14, abs=1e-14)
+    assert inside >= 15, (inside, outside)   # most random states are inside the domain
 
 
 def test_switched_off_is_the_linear_model(system):
