@@ -1,4 +1,4 @@
-"""The ``reproduce`` subcommand: ``flexswing reproduce [--out DIR] [--quick] [--workers N]``.
+"""The ``reproduce`` subcommand: ``flexswing reproduce [--out DIR] [--quick] [--workers N] [--no-stiffened]``.
 
 :func:`add_reproduce_parser` registers it on an argparse subparsers object and sets the
 handler :func:`run_reproduce` (as ``func``, the convention of :mod:`flexswing.cli`).
@@ -24,13 +24,17 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
                     "PNG and SVG figures, CSV data with units in the header, report.md, a self-contained "
                     "report.html and summary.json with a claims table whose verdicts are computed from the data. "
                     "Sweeps run in parallel; finished pieces are cached in DIR/cache and reused when the inputs "
-                    "are unchanged, so an interrupted run resumes.", allow_abbrev=False)
+                    "are unchanged, so an interrupted run resumes. The figures and claims run the paper's linear "
+                    "shaft model; the report's section 'Under the stiffened shaft model' scores the same claims on "
+                    "the stiffened model and shows which verdicts change.", allow_abbrev=False)
     p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
                    help=f"output folder (default {DEFAULT_OUT}); created if missing")
     p.add_argument("--quick", action="store_true",
                    help="coarse grids (10 ms Tu steps, 20 N m calibration steps, speeds 33, 37, 42 m/s) for CI")
     p.add_argument("--workers", metavar="N", default=None,
                    help=f"worker processes (default: the number of cores, {os.cpu_count()}); 1 runs in-process")
+    p.add_argument("--no-stiffened", dest="stiffened", action="store_false",
+                   help="skip the section that scores the claims on the stiffened shaft model (saves its pieces)")
     p.set_defaults(func=run_reproduce, handler=run_reproduce)
     return p
 
@@ -68,7 +72,8 @@ def run_reproduce(args: argparse.Namespace) -> int:
         return 2
     try:
         run = run_reproduction(out, quick=bool(getattr(args, "quick", False)), workers=workers,
-                               log=lambda s: print(s, file=sys.stderr))
+                               log=lambda s: print(s, file=sys.stderr),
+                               stiffened=bool(getattr(args, "stiffened", True)))
     except ReproduceError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
@@ -81,6 +86,9 @@ def run_reproduce(args: argparse.Namespace) -> int:
     width = max(len(c.id) for c in run.claims)
     for c in run.claims:
         print(f"{c.id:<{width}}  {c.verdict}")
+    if run.stiffened:
+        from .stiffened import changes_sentence
+        print(changes_sentence(run.stiffened))
     print(f"report: {out / 'report.md'} and {out / 'report.html'}; {run.wall_s:.1f} s")
     return 0
 

@@ -18,6 +18,7 @@ from .claims import CRITERIA, HOLDS, NOT, PARTLY, Claim
 from .figures import FIGURES
 from .grid import Grid
 from .paper import PAPER_SPEED_RANGE_MPS
+from .stiffened import VerdictChange, changes_sentence
 
 VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da"}
 
@@ -35,7 +36,7 @@ def _ul(items: Sequence[str]) -> tuple:
     return ("ul", list(items))
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]], verdict_col: int | None = None) -> tuple:
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], verdict_col: int | Sequence[int] | None = None) -> tuple:
     return ("table", list(header), [list(r) for r in rows], verdict_col)
 
 
@@ -98,11 +99,12 @@ def to_html(blocks: Sequence[tuple], out_dir: Path, title: str) -> str:
             body.append("<ul>" + "".join(f"<li>{e(i)}</li>" for i in b[1]) + "</ul>")
         elif kind == "table":
             header, rows, vcol = b[1], b[2], b[3]
+            vcols = set() if vcol is None else {vcol} if isinstance(vcol, int) else set(vcol)
             t = ["<table><thead><tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr></thead><tbody>"]
             for r in rows:
                 cells = []
                 for j, c in enumerate(r):
-                    style = f' style="background:{VERDICT_COLOUR.get(c, "")}"' if j == vcol and c in VERDICT_COLOUR else ""
+                    style = f' style="background:{VERDICT_COLOUR.get(c, "")}"' if j in vcols and c in VERDICT_COLOUR else ""
                     cells.append(f"<td{style}>{e(str(c))}</td>")
                 t.append("<tr>" + "".join(cells) + "</tr>")
             t.append("</tbody></table>")
@@ -171,8 +173,36 @@ CHOICES = (
 )
 
 
+STIFFENED_TITLE = "Under the stiffened shaft model"
+
+
+def stiffened_blocks(changes: Sequence[VerdictChange], run: Mapping[str, Any] | None = None) -> list[tuple]:
+    """The section "Under the stiffened shaft model": the claims on both shaft models, side by side."""
+    run = run or {}
+    done = ""
+    if "pieces_computed" in run:
+        done = (f" ({run['pieces_computed']} piece(s) computed and {run['pieces_reused']} reused from the cache"
+                + (f", {len(run['pieces_failed'])} failed: " + ", ".join(run["pieces_failed"])
+                   if run.get("pieces_failed") else "") + ")")
+    return [
+        _h(2, STIFFENED_TITLE),
+        _p("The figures and the claims above run the paper's linear shaft model. Here the same claims are scored, "
+           "with the same grids and criteria, on the second-order stiffened shaft model "
+           "(SimulationOptions(shaft_model='stiffened'), the package's default), whose shaft foreshortens as it "
+           "bends: every piece the claims read is computed again with Grid(shaft_model='stiffened')" + done
+           + "; nothing of that run is drawn. Its table is also in stiffened/claims.csv."),
+        _p(changes_sentence(changes)),
+        _table(["id", "the paper says", "linear verdict", "linear model gives", "stiffened verdict",
+                "stiffened model gives", "changed"],
+               [[c.id, c.paper, c.linear_verdict, c.linear_model, c.stiffened_verdict, c.stiffened_model or "-",
+                 c.changed_text] for c in changes], verdict_col=(2, 4)),
+    ]
+
+
 def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
-                 run: Mapping[str, Any], files: Mapping[str, Sequence[str]]) -> list[tuple]:
+                 run: Mapping[str, Any], files: Mapping[str, Sequence[str]],
+                 stiffened: Sequence[VerdictChange] | None = None,
+                 stiffened_run: Mapping[str, Any] | None = None) -> list[tuple]:
     counts = {v: sum(c.verdict == v for c in claims) for v in (HOLDS, PARTLY, NOT)}
     b: list[tuple] = [
         _h(1, "Reproduction of Suzuki & Inooka, \"Golf swing-robot adjusting to the characteristics of a golf club\""),
@@ -187,6 +217,7 @@ def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence
         _table(["id", "the paper says", "the model gives", "verdict", "criterion", "reason", "figure"],
                [[c.id, c.paper, c.model, c.verdict, c.criterion, c.reason or "-", c.figure] for c in claims],
                verdict_col=3),
+        *(stiffened_blocks(stiffened, stiffened_run) if stiffened is not None else []),
         _h(2, "Energy budget"),
         _p(_energy_text(figs)),
         _table(["quantity", "base case", "posture-meeting swing"], _energy_rows(figs)),
@@ -209,9 +240,15 @@ def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence
 
 
 def build_report(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
-                 run: Mapping[str, Any], files: Mapping[str, Sequence[str]]) -> tuple[str, str]:
-    """The report as (markdown, html); the html embeds the PNGs found under ``out_dir``."""
-    blocks = build_blocks(out_dir, figs, claims, grid, run, files)
+                 run: Mapping[str, Any], files: Mapping[str, Sequence[str]],
+                 stiffened: Sequence[VerdictChange] | None = None,
+                 stiffened_run: Mapping[str, Any] | None = None) -> tuple[str, str]:
+    """The report as (markdown, html); the html embeds the PNGs found under ``out_dir``.
+
+    ``stiffened``, when given, adds the section "Under the stiffened shaft model" after the
+    claims table (the claims on both shaft models; ``stiffened_run`` its piece counts).
+    """
+    blocks = build_blocks(out_dir, figs, claims, grid, run, files, stiffened, stiffened_run)
     return to_markdown(blocks), to_html(blocks, Path(out_dir), "flexswing: reproduction of Suzuki & Inooka")
 
 

@@ -7,6 +7,14 @@ Layout of the output folder::
     data/figNN.csv (and figNN_*.csv)
     cache/<piece>.json          one computed piece: its key, parameters, tables and facts
     cache/<figure>.figure.json  the key its CSVs and images were made from
+    stiffened/claims.csv        the claims on the linear and on the stiffened shaft model, side by side
+    cache/stiffened/<piece>.json  a piece computed on the stiffened shaft model
+
+After the reproduction proper (the paper's linear shaft model), the pieces of the figures
+the claims read are computed again with ``Grid(shaft_model="stiffened")``, in the same pool
+and cache, and the claims are scored on them (:mod:`flexswing.study.stiffened`); nothing of
+that run is drawn, and it goes into the report's section "Under the stiffened shaft model"
+only (``stiffened=False`` skips it).
 
 A piece's key is the SHA-256 of its name, function and parameters, the grid,
 ``flexswing.__version__`` and :func:`code_fingerprint` (a hash of the package's source, so
@@ -39,12 +47,15 @@ from .. import __version__
 from ..files import atomic_write
 from ..numerics import finite_or_none
 from .base import FigureData, Piece, PieceSpec
-from .claims import CRITERIA, Claim, evaluate_claims
+from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
 from .grid import Grid
+from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, evaluate_available, figures_read,
+                        stiffened_grid)
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
 SUBDIRS = ("cache", "figures", "data")
+STIFFENED_SUBDIRS = ("stiffened", "cache/stiffened")  # the stiffened model's claims and its pieces
 
 
 class ReproduceError(ValueError):
@@ -67,6 +78,12 @@ class RunResult:
     claims: list[Claim] = field(default_factory=list)
     summary: dict = field(default_factory=dict)
     files: dict[str, list[str]] = field(default_factory=dict)  # figure -> files relative to out_dir
+    # the claims on the stiffened shaft model (empty when skipped)
+    stiffened_claims: list[Claim] = field(default_factory=list)
+    stiffened: list[VerdictChange] = field(default_factory=list)
+    stiffened_pieces_computed: list[str] = field(default_factory=list)
+    stiffened_pieces_reused: list[str] = field(default_factory=list)
+    stiffened_pieces_failed: dict[str, str] = field(default_factory=dict)  # piece -> error
 
 
 # --- files ---------------------------------------------------------------------------------
@@ -85,7 +102,7 @@ def write_if_changed(path: Path, data: bytes | str) -> bool:
 def remove_partials(out_dir: Path) -> list[Path]:
     """Delete the ``*.partial`` files an interrupted run may have left in the output folders."""
     removed = []
-    for folder in (out_dir, *(out_dir / d for d in SUBDIRS)):
+    for folder in (out_dir, *(out_dir / d for d in (*SUBDIRS, *STIFFENED_SUBDIRS))):
         if folder.is_dir():
             for p in folder.glob("*.partial"):
                 if p.is_file():
@@ -169,6 +186,28 @@ def _compute_record(spec: PieceSpec, grid: Grid, key: str) -> str:
     return to_json(_piece_record(spec, key, piece, grid))
 
 
+def _compute_record_or_error(spec: PieceSpec, grid: Grid, key: str) -> str:
+    """Worker task of the stiffened run: as :func:`_compute_record`, but a piece that fails gives an error record.
+
+    The error is cached like a piece (same key): the inputs determine it.
+    """
+    try:
+        return _compute_record(spec, grid, key)
+    except Exception as exc:
+        return to_json({"key": key, "piece": spec.name, "function": spec.function_name, "params": spec.params,
+                        "flexswing": __version__, "code": code_fingerprint(), "grid": grid.as_dict(),
+                        "error": f"{type(exc).__name__}: {exc}"})
+
+
+def _load_record(path: Path, key: str) -> dict | None:
+    """A cache record (a piece or an error record) whose key matches, else None."""
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return rec if isinstance(rec, dict) and rec.get("key") == key else None
+
+
 def _render(data: FigureData) -> dict[str, bytes]:
     """Worker task: draw one figure."""
     return render(data)
@@ -230,7 +269,8 @@ def check_inputs(out_dir: str | os.PathLike, workers: int | None) -> tuple[Path,
 
 
 def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = False, workers: int | None = None,
-                     progress: bool | None = None, log: Callable[[str], None] | None = None) -> RunResult:
+                     progress: bool | None = None, log: Callable[[str], None] | None = None,
+                     stiffened: bool = True) -> RunResult:
     """Regenerate every analysis, figure, CSV, the report and summary.json into ``out_dir``.
 
     Parameters
@@ -240,6 +280,9 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     workers : processes for the sweeps (default: os.cpu_count()); 1 runs in-process.
     progress : show a tqdm bar (default: when stderr is a terminal).
     log : called with one line per notable step (default: silent).
+    stiffened : also score the claims on the stiffened shaft model (the report's section "Under the
+        stiffened shaft model", ``stiffened/claims.csv``); the figures and the claims table stay on the
+        paper's linear model either way.
     """
     t0 = time.perf_counter()
     out, workers = check_inputs(out_dir, workers)
@@ -320,9 +363,58 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             result.figures_drawn.append(data.name)
             bar.update(1)
 
-        if to_draw and executor.pool is None and workers > 1 and len(to_draw) > 1:
-            executor = _Executor(min(workers, len(to_draw)))
-        executor.run([(_render, (d,), d) for d in to_draw], figure_done)
+        # The claims are pure: scored now, they say which figures the stiffened run must rebuild.
+        claims, read = figures_read(figs)
+        s_tasks: list[tuple[Callable, tuple, Any]] = []
+        if stiffened:
+            sgrid = stiffened_grid(grid)
+            s_figures = [f for f in FIGURES if f.name in read]
+            s_specs: dict[str, PieceSpec] = {}
+            for f in s_figures:
+                for s in f.pieces(sgrid):
+                    s_specs.setdefault(s.name, s)
+            s_pieces: dict[str, Piece] = {}
+            for d in STIFFENED_SUBDIRS:
+                (out / d).mkdir(parents=True, exist_ok=True)
+            s_cache = out / "cache" / "stiffened"
+            s_todo = []
+            for s in s_specs.values():
+                rec = _load_record(s_cache / f"{s.name}.json", piece_key(s, sgrid))
+                if rec is None:
+                    s_todo.append(s)
+                    continue
+                if "error" in rec:
+                    result.stiffened_pieces_failed[s.name] = rec["error"]
+                else:
+                    s_pieces[s.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
+                result.stiffened_pieces_reused.append(s.name)
+            s_todo.sort(key=lambda s: -s.cost)
+            if s_todo:
+                say(f"stiffened shaft model: computing {len(s_todo)} piece(s) for the claims; "
+                    f"{len(result.stiffened_pieces_reused)} from the cache")
+                bar.total += len(s_todo)
+                bar.refresh()
+            s_tasks = [(_compute_record_or_error, (s, sgrid, piece_key(s, sgrid)), ("piece", s)) for s in s_todo]
+
+        def task_done(tag: tuple, value: Any) -> None:
+            if tag[0] == "figure":
+                figure_done(tag[1], value)
+                return
+            spec = tag[1]
+            atomic_write(out / "cache" / "stiffened" / f"{spec.name}.json", value)
+            rec = json.loads(value)
+            if "error" in rec:
+                result.stiffened_pieces_failed[spec.name] = rec["error"]
+            else:
+                s_pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
+            result.stiffened_pieces_computed.append(spec.name)
+            bar.update(1)
+
+        # The stiffened pieces (the heavier tasks) first, then the drawings, in one pool.
+        tasks = s_tasks + [(_render, (d,), ("figure", d)) for d in to_draw]
+        if tasks and executor.pool is None and workers > 1 and len(tasks) > 1:
+            executor = _Executor(min(workers, len(tasks)))
+        executor.run(tasks, task_done)
     except BaseException:
         bar.close()
         executor.close(cancel=True)
@@ -330,8 +422,25 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     bar.close()
     executor.close()
 
-    claims = evaluate_claims(figs)
     result.claims = claims
+    if stiffened:
+        s_figs: dict[str, FigureData] = {}
+        missing: dict[str, str] = {}
+        for f in s_figures:
+            need = f.piece_names(sgrid)
+            failed = [n for n in need if n in result.stiffened_pieces_failed]
+            if failed:
+                missing[f.name] = "; ".join(f"piece {n} failed on the stiffened model: "
+                                            f"{result.stiffened_pieces_failed[n]}" for n in failed)
+                continue
+            try:
+                s_figs[f.name] = f.assemble({p: s_pieces[p] for p in need}, sgrid)
+            except Exception as exc:  # numbers the assembler cannot handle: the claims reading it say so
+                missing[f.name] = f"assembling it on the stiffened model failed: {type(exc).__name__}: {exc}"
+        result.stiffened_claims = evaluate_available(s_figs, missing)
+        result.stiffened = compare(claims, result.stiffened_claims)
+        write_if_changed(out / "stiffened" / "claims.csv", csv_text(changes_table(result.stiffened)))
+        say(changes_sentence(result.stiffened))
     result.wall_s = time.perf_counter() - t0
     from . import report
     run_info = {"flexswing": __version__, "quick": quick, "workers": workers, "cpu_count": result.cpu_count,
@@ -341,7 +450,11 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     summary = {"run": run_info, "headline": report.headline(figs, claims), "criteria": dict(CRITERIA),
                "claims": [asdict(c) for c in claims]}
     result.summary = summary
-    md, html = report.build_report(out, figs, claims, grid, run_info, result.files)
+    s_run = {"pieces_computed": len(result.stiffened_pieces_computed),
+             "pieces_reused": len(result.stiffened_pieces_reused),
+             "pieces_failed": dict(result.stiffened_pieces_failed)} if stiffened else None
+    md, html = report.build_report(out, figs, claims, grid, run_info, result.files,
+                                   stiffened=result.stiffened if stiffened else None, stiffened_run=s_run)
     write_if_changed(out / "report.md", md)
     write_if_changed(out / "report.html", html)
     write_if_changed(out / "summary.json", to_json(summary, strict=True))
