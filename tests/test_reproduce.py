@@ -26,6 +26,7 @@ import flexswing as fs
 PAPER = fs.SimulationOptions(shaft_model="linear")  # the reproduction runs the paper's model
 from flexswing.study import claims as C
 from flexswing.study import cli_reproduce, figures, runner
+from flexswing.study import stiffened as S
 from flexswing.study.base import Piece
 from flexswing.study.grid import Grid
 
@@ -73,7 +74,7 @@ def _copy(out: Path, tmp_path: Path) -> Path:
 # --- what the run writes --------------------------------------------------------------------
 def test_quick_run_is_fast_and_complete(quick):
     out, res, wall = quick
-    assert wall < 60.0
+    assert wall < 90.0  # the paper's reproduction and, for the stiffened section, its pieces again (not drawn)
     assert sorted(res.pieces_computed) == sorted(s.name for s in figures.piece_specs(Grid.quick_grid()))
     assert sorted(res.figures_drawn) == sorted(figures.FIGURE_NAMES)
     for name in ("report.md", "report.html", "summary.json"):
@@ -257,7 +258,7 @@ def test_verdicts_follow_the_data(quick):
 # --- cache, partial files, interruption -------------------------------------------------------
 def _mtimes(out: Path) -> dict[str, int]:
     return {str(p.relative_to(out)): p.stat().st_mtime_ns
-            for d in ("data", "cache", "figures") for p in sorted((out / d).iterdir())}
+            for d in ("data", "cache", "figures", "stiffened") for p in sorted((out / d).rglob("*"))}
 
 
 def test_second_run_reuses_the_cache(quick, tmp_path):
@@ -268,6 +269,7 @@ def test_second_run_reuses_the_cache(quick, tmp_path):
     res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
     wall = time.perf_counter() - t0
     assert res.pieces_computed == [] and res.figures_drawn == []
+    assert res.stiffened_pieces_computed == [] and len(res.stiffened_pieces_reused) == len(figures.piece_specs(Grid()))
     assert wall < max(0.3 * first_wall, 1.0) or wall < 2.0
     assert _mtimes(out) == before
 
@@ -355,7 +357,9 @@ def test_cli_reproduce_runs_and_prints_verdicts(quick, tmp_path, capsys):
 def test_default_out_and_workers():
     args = _parser().parse_args(["reproduce"])
     assert args.out == "flexswing-output/reproduction" and args.workers is None and not args.quick
+    assert args.stiffened is True
     assert args.func is cli_reproduce.run_reproduce
+    assert _parser().parse_args(["reproduce", "--no-stiffened"]).stiffened is False
 
 
 def test_stick_picture_of_any_swing():
@@ -393,3 +397,138 @@ def test_cache_keys_cover_the_package_source(monkeypatch):
     before = runner.piece_key(spec, grid)
     monkeypatch.setattr(runner, "code_fingerprint", lambda: "another source")
     assert runner.piece_key(spec, grid) != before
+
+
+# --- the claims under the stiffened shaft model ----------------------------------------------------
+STIFFENED = fs.SimulationOptions(shaft_model="stiffened")
+
+
+def _section(md: str, title: str) -> str:
+    return md.split(f"\n## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def _section_rows(md: str) -> dict[str, list[str]]:
+    """The rows of the stiffened section's table by claim id (cells split on unescaped pipes)."""
+    lines = [line for line in _section(md, "Under the stiffened shaft model").splitlines()
+             if line.startswith("| ") and not line.startswith("| id ")]
+    cells = [[c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]] for line in lines]
+    return {c[0]: c for c in cells}
+
+
+def test_stiffened_section_lists_every_claim_after_the_claims_table(quick):
+    out, res, _ = quick
+    md = (out / "report.md").read_text()
+    assert md.index("\n## Claims\n") < md.index("\n## Under the stiffened shaft model\n") < md.index("\n## Energy budget\n")
+    rows = _section_rows(md)
+    assert list(rows) == list(C.CLAIM_IDS)
+    linear = {c.id: c.verdict for c in res.claims}
+    verdicts = {C.HOLDS, C.PARTLY, C.NOT}
+    for cid, cells in rows.items():
+        assert len(cells) == 7
+        _, _, lin_v, lin_model, st_v, st_model, changed = cells
+        assert lin_v == linear[cid]                       # the linear verdict is the claims table's
+        assert st_v in verdicts and st_model and re.search(r"\d", st_model)  # a verdict with its numbers
+        assert changed == ("yes" if st_v != lin_v else "no")
+    n_changed = sum(c[6] == "yes" for c in rows.values())
+    text = _section(md, "Under the stiffened shaft model")
+    assert (f"{n_changed} of the {len(C.CLAIM_IDS)} verdicts change" in text if n_changed
+            else "None of the" in text)
+    html = (out / "report.html").read_text()
+    assert "<h2>Under the stiffened shaft model</h2>" in html and html.count("<table>") == md.count("\n|---|")
+    # the same table as CSV, beside the paper's data (not in it)
+    table = _rows_as_dicts(out / "stiffened" / "claims.csv")
+    assert [r["id [-]"] for r in table] == list(C.CLAIM_IDS)
+    assert {r["id [-]"]: r["stiffened_verdict [-]"] for r in table} == {k: v[4] for k, v in rows.items()}
+    assert [c.stiffened_verdict for c in res.stiffened] == [c.verdict for c in res.stiffened_claims]
+
+
+def test_stiffened_verdicts_equal_an_independent_evaluation(quick):
+    """The base case on the stiffened model by simulate(), and the fig04 claims from a freshly computed piece."""
+    out, res, _ = quick
+    rows = _section_rows((out / "report.md").read_text())
+    # base_release_time from one direct swing and the claim's criterion
+    tr = fs.simulate(options=STIFFENED).release_time_s
+    assert tr != fs.simulate(options=PAPER).release_time_s
+    rel = abs(tr - 0.140) / 0.140
+    expected = C.HOLDS if rel <= 0.05 else C.PARTLY if rel <= 0.15 else C.NOT
+    assert rows["base_release_time"][4] == expected
+    assert f"{tr * 1e3:.1f} ms" in rows["base_release_time"][5]
+    # every claim that reads only fig04, from its piece computed here on the stiffened grid
+    sgrid = S.stiffened_grid(Grid.quick_grid())
+    assert sgrid.shaft_model == "stiffened" and sgrid.options().shaft_model.value == "stiffened"
+    fig = figures.BY_NAME["fig04"]
+    fig04 = fig.assemble({s.name: s.compute(sgrid) for s in fig.pieces(sgrid)}, sgrid)
+    by_id = {c.id: c for c in res.stiffened_claims}
+    for cid in ("base_release_time", "base_posture", "release_timing"):
+        direct = next(c for c in C.CLAIMS if c.id == cid).evaluate({"fig04": fig04})
+        assert (direct.verdict, direct.model) == (by_id[cid].verdict, by_id[cid].model)
+        assert rows[cid][4] == direct.verdict
+
+
+def test_the_section_leaves_the_linear_outputs_alone(quick, tmp_path):
+    """The stiffened run writes no figure or data file; without it the report is the same less the section."""
+    out, res, _ = quick
+    on_disk = {str(p.relative_to(out)) for d in ("data", "figures") for p in (out / d).iterdir()}
+    assert on_disk == {f for files in res.files.values() for f in files}
+    for s in figures.piece_specs(Grid.quick_grid()):
+        assert json.loads((out / "cache" / f"{s.name}.json").read_text())["grid"]["shaft_model"] == "linear"
+        assert json.loads((out / "cache" / "stiffened" / f"{s.name}.json").read_text())["grid"]["shaft_model"] == "stiffened"
+    copy_ = _copy(out, tmp_path)
+    shutil.rmtree(copy_ / "cache" / "stiffened")
+    before = {k: v for k, v in _mtimes(copy_).items() if not k.startswith("stiffened")}
+    bare = runner.run_reproduction(copy_, quick=True, workers=1, progress=False, stiffened=False)
+    assert bare.pieces_computed == [] and bare.figures_drawn == [] and bare.stiffened == []
+    assert not (copy_ / "cache" / "stiffened").exists() or not list((copy_ / "cache" / "stiffened").iterdir())
+    assert {k: v for k, v in _mtimes(copy_).items() if not k.startswith("stiffened")} == before
+    assert [(c.id, c.verdict, c.model) for c in bare.claims] == [(c.id, c.verdict, c.model) for c in res.claims]
+
+    def without_run_line(md: str) -> str:
+        return re.sub(r"^Generated by .*$", "", md, count=1, flags=re.M)
+    with_section = (out / "report.md").read_text()
+    section = "\n## Under the stiffened shaft model\n" + _section(with_section, "Under the stiffened shaft model")
+    assert section in with_section
+    assert without_run_line(with_section.replace(section, "", 1)) == without_run_line((copy_ / "report.md").read_text())
+
+
+def test_a_stiffened_piece_that_fails_leaves_its_claims_unevaluated(quick, tmp_path, monkeypatch):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    (out / "cache" / "stiffened" / "rigid.json").unlink()
+    real = runner._compute_record
+
+    def fail_rigid(spec, grid, key):
+        if spec.name == "rigid" and grid.shaft_model == "stiffened":
+            raise RuntimeError("no rigid swing today")
+        return real(spec, grid, key)
+    monkeypatch.setattr(runner, "_compute_record", fail_rigid)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert res.pieces_computed == [] and res.stiffened_pieces_computed == ["rigid"]
+    assert res.stiffened_pieces_failed == {"rigid": "RuntimeError: no rigid swing today"}
+    rows = _section_rows((out / "report.md").read_text())
+    fig05_claims = [c.id for c in C.CLAIMS if c.figure == "fig05"]
+    for cid in C.CLAIM_IDS:
+        if cid in fig05_claims:
+            assert rows[cid][4] == S.NOT_EVALUATED and rows[cid][6] == "n/a"
+            assert "no rigid swing today" in rows[cid][5]
+        else:
+            assert rows[cid][4] != S.NOT_EVALUATED
+    # the failure is cached with its key: a rerun does not retry it
+    monkeypatch.setattr(runner, "_compute_record", real)
+    again = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert again.stiffened_pieces_computed == [] and again.stiffened_pieces_failed == res.stiffened_pieces_failed
+
+
+def test_compare_and_sentence():
+    lin = [C.Claim("a", "pa", "1 m/s", C.HOLDS, "", "", "fig04"), C.Claim("b", "pb", "2 m/s", C.NOT, "", "", "fig05"),
+           C.Claim("c", "pc", "3 m/s", C.PARTLY, "", "", "fig07")]
+    st = [C.Claim("a", "pa", "1.5 m/s", C.PARTLY, "", "", "fig04"), C.Claim("b", "pb", "2 m/s", C.NOT, "", "", "fig05"),
+          C.Claim("c", "pc", "", S.NOT_EVALUATED, "", "fig07: piece failed", "fig07")]
+    ch = S.compare(lin, st)
+    assert [c.changed for c in ch] == [True, False, None]
+    assert ch[2].stiffened_model == "fig07: piece failed"
+    assert S.changes_sentence(ch) == ("1 of the 3 verdicts changes under the stiffened shaft model: a (holds -> "
+                                      "partly); 1 could not be evaluated (c).")
+    assert S.changes_sentence(ch[1:2]) == "None of the 1 verdicts changes under the stiffened shaft model."
+    assert S.changes_table(ch)["changed [-]"] == ["yes", "no", "n/a"]
+    with pytest.raises(ValueError):
+        S.compare(lin, st[:2])

@@ -323,8 +323,13 @@ def ic_little_effect(figs: Figures) -> Finding:
     criterion = (f"(max - min)/mean of the Tmax the three Ic need at a common Hv <= {C['ic_spread_holds_rel']:.0%} "
                  f"holds, <= {C['ic_spread_partly_rel']:.0%} partly")
     if sp is None:
-        return Finding("the three Ic have no common speed range on their fitted lines", NOT, criterion,
-                       "the three fitted lines have no common speed range")
+        def fit(ic: str, d: dict) -> str:
+            rng = d["fit_hv_range_mps"]
+            return (f"Ic {ic}: {d['fit_points']} fit point(s)" + (f", Hv {rng[0]:.1f}-{rng[1]:.1f} m/s" if rng else "")
+                    + ("" if d["tmax_line"] else ", no Tmax(Hv) line"))
+        return Finding("not all three Ic have a fitted Tmax(Hv) line over a common speed range (" + "; ".join(
+            fit(ic, d) for ic, d in f8["per_ic"].items()) + ")", NOT, criterion,
+            "without a fitted line for each Ic over a common speed range the spread cannot be measured")
     s = sp["max_relative_spread"]
     v = HOLDS if s <= C["ic_spread_holds_rel"] else PARTLY if s <= C["ic_spread_partly_rel"] else NOT
     mid = len(sp["speeds_mps"]) // 2

@@ -18,7 +18,7 @@ from .claims import CRITERIA, HOLDS, NOT, PARTLY, Claim
 from .figures import FIGURES
 from .grid import Grid
 from .paper import PAPER_SPEED_RANGE_MPS
-from .stiffened import VerdictChange, changes_sentence
+from .stiffened import VerdictChange, changes_sentence, diverged_sentence
 
 VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da"}
 
@@ -192,6 +192,8 @@ def stiffened_blocks(changes: Sequence[VerdictChange], run: Mapping[str, Any] | 
            "bends: every piece the claims read is computed again with Grid(shaft_model='stiffened')" + done
            + "; nothing of that run is drawn. Its table is also in stiffened/claims.csv."),
         _p(changes_sentence(changes)),
+        *([_p(diverged_sentence(run["diverged_linear"], run["diverged_stiffened"]))] if "diverged_stiffened" in run
+          else []),
         _table(["id", "the paper says", "linear verdict", "linear model gives", "stiffened verdict",
                 "stiffened model gives", "changed"],
                [[c.id, c.paper, c.linear_verdict, c.linear_model, c.stiffened_verdict, c.stiffened_model or "-",

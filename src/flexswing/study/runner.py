@@ -50,8 +50,8 @@ from .base import FigureData, Piece, PieceSpec
 from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
 from .grid import Grid
-from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, evaluate_available, figures_read,
-                        stiffened_grid)
+from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, diverged_swings,
+                        evaluate_available, figures_read, stiffened_grid)
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
 SUBDIRS = ("cache", "figures", "data")
@@ -452,7 +452,10 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     result.summary = summary
     s_run = {"pieces_computed": len(result.stiffened_pieces_computed),
              "pieces_reused": len(result.stiffened_pieces_reused),
-             "pieces_failed": dict(result.stiffened_pieces_failed)} if stiffened else None
+             "pieces_failed": dict(result.stiffened_pieces_failed),
+             "diverged_linear": diverged_swings({n: pieces[n] for n in s_specs}),
+             "diverged_stiffened": diverged_swings({n: s_pieces[n] for n in s_specs if n in s_pieces}),
+             } if stiffened else None
     md, html = report.build_report(out, figs, claims, grid, run_info, result.files,
                                    stiffened=result.stiffened if stiffened else None, stiffened_run=s_run)
     write_if_changed(out / "report.md", md)

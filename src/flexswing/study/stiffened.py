@@ -11,6 +11,7 @@ the second-order stiffened model (``SimulationOptions(shaft_model="stiffened")``
                             ``not evaluated``, with the reason, instead of stopping the run
 ``compare``                 one :class:`VerdictChange` per claim: both verdicts and their numbers
 ``changes_table``, ``changes_sentence``  the CSV table and the report's one-line summary
+``diverged_swings``, ``diverged_sentence``  the swings of the pieces whose state blew up, by model
 
 Pure: no files, no plotting, no clocks.
 """
@@ -21,7 +22,8 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Iterator, Mapping, Sequence
 
-from .base import FigureData, Table
+from ..result import SwingStatus
+from .base import FigureData, Piece, Table
 from .claims import CLAIMS, Claim, Figures, evaluate_claims
 from .grid import Grid
 
@@ -150,5 +152,27 @@ def changes_sentence(changes: Sequence[VerdictChange]) -> str:
     return s + "."
 
 
-__all__ = ["STIFFENED", "NOT_EVALUATED", "MissingFigure", "VerdictChange", "stiffened_grid", "figures_read",
+def diverged_swings(pieces: Mapping[str, Piece]) -> list[tuple[str, int, int]]:
+    """("piece/table", diverged, swings) for each piece table with a column of swing statuses (SwingStatus)."""
+    statuses = {s.value for s in SwingStatus}
+    out = []
+    for name, piece in pieces.items():
+        for tname, tab in piece.tables.items():
+            for col, values in tab.items():
+                if col.startswith("status ") and values and all(v in statuses for v in values):
+                    out.append((f"{name}/{tname}", sum(v == "diverged" for v in values), len(values)))
+    return out
+
+
+def diverged_sentence(linear: Sequence[tuple[str, int, int]], stiffened: Sequence[tuple[str, int, int]]) -> str:
+    """How many swings of the pieces (those with a recorded status) blew up, on each model."""
+    def text(rows: Sequence[tuple[str, int, int]]) -> str:
+        n, total = sum(r[1] for r in rows), sum(r[2] for r in rows)
+        where = ", ".join(f"{r[0]} {r[1]} of {r[2]}" for r in rows if r[1])
+        return f"{n} of {total}" + (f" ({where})" if where else "")
+    return (f"Swings whose state blew up (status diverged), among those the pieces record with a status: stiffened "
+            f"model {text(stiffened)}; linear model {text(linear)}. A figure that rests on such a swing reads nan.")
+
+
+__all__ = ["diverged_swings", "diverged_sentence", "STIFFENED", "NOT_EVALUATED", "MissingFigure", "VerdictChange", "stiffened_grid", "figures_read",
            "evaluate_available", "compare", "changes_table", "changes_sentence"]
