@@ -7,6 +7,7 @@
 ``pieces``    the computations several figures share (release study, calibrations, Tu sweeps).
 ``figures``   one module per figure: its pieces, tables, caption, drawing and notes.
 ``claims``    one function per claim of the paper, with its prose and criterion.
+``stiffened`` the same claims on the stiffened shaft model: which verdicts change, with numbers.
 ``runner``    orchestration: parallel pieces, a cache keyed by the inputs, atomic files.
 ``report``    report.md, report.html (figures embedded) and summary.json's headline.
 ``cli_reproduce``  the ``reproduce`` subcommand.
