@@ -93,3 +93,61 @@ def test_missing_exudyn_names_the_extra(monkeypatch):
     with pytest.raises(ImportError, match=r'pip install -e "\.\[exact\]"'):
         exact.simulate_exact()
     assert math.isfinite(exact.DEFAULT_DT_S)
+
+
+# --- planning on the exact engine ---------------------------------------------------------
+
+PLAN_CLUB = fs.Club(shaft_ei_nm2=100.0)   # the paper's light club, at 38 m/s (tip ~0.09 m)
+
+
+@pytest.fixture(scope="module")
+def exact_plan(exudyn):
+    return fs.plan(PLAN_CLUB, 38.0, options=fs.SimulationOptions(shaft_model="exact"))
+
+
+def test_plan_on_the_exact_engine_meets_its_tolerances_with_few_exact_swings(exact_plan):
+    from flexswing.planner import ENGINE_SPEED_TOLERANCE, ENGINE_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
+    p = exact_plan
+    assert p.status == "ok" and p.shaft_model == "exact", p.message
+    assert 1 <= p.exact_swings <= 3 and len(p.corrections) == p.exact_swings
+    stiffened = fs.plan(PLAN_CLUB, 38.0)   # the plan it started from (cached calibration)
+    assert p.start_torque == stiffened.torque and p.start_plan.shaft_model == "stiffened"
+    # An independent exact swing of the returned torque meets the conditions.
+    check = exact.simulate_exact(PLAN_CLUB, p.torque)
+    assert check.status == "impact"
+    assert abs(check.head_speed_mps / 38.0 - 1.0) <= ENGINE_SPEED_TOLERANCE == 1e-3
+    assert abs(check.theta_im_rad - POSTURE_ANGLE_RAD) <= ENGINE_THETA_TOLERANCE_RAD == 1e-3
+    assert check.head_speed_mps == pytest.approx(p.head_speed_mps, rel=1e-12)
+    assert p.exact_swing.theta_im_rad == pytest.approx(p.theta_im_rad, abs=1e-12)
+    # The stiffened plan is near the exact engine's (docs/validation.md: 0.5 % and 1 ms).
+    assert p.tmax_nm == pytest.approx(stiffened.tmax_nm, rel=5e-3)
+    assert p.tu_s == pytest.approx(stiffened.tu_s, abs=1e-3)
+
+
+def test_exact_plan_summary_says_it_was_made_on_the_exact_engine(exact_plan):
+    s = exact_plan.summary()
+    assert s["shaft_model"] == "exact" and s["status"] == "ok"
+    e = s["exact"]
+    assert e["exact_swings"] == exact_plan.exact_swings == len(e["corrections"])
+    assert e["start_tmax_nm"] == exact_plan.start_torque.tmax_nm and e["start_plan"]["shaft_model"] == "stiffened"
+    assert e["swing"]["method"] == "exact" and e["swing"]["head_speed_mps"] == s["head_speed_mps"]
+    assert s["release_time_s"] == exact_plan.exact_swing.release_time_s
+    assert "exact swing" in s["message"]
+
+
+def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn):
+    """The linear plan is 0.8 % slow on the exact engine: a real correction, in a few swings."""
+    from flexswing.planner import correct_on_exact_engine
+    linear = fs.plan(PLAN_CLUB, 38.0, options=fs.SimulationOptions(shaft_model="linear"))
+    p = correct_on_exact_engine(linear)
+    first_hv = p.corrections[0][2]
+    assert abs(first_hv / 38.0 - 1.0) > 5e-3          # the start misses by more than 0.5 %
+    assert p.status == "ok" and 2 <= p.exact_swings <= 5
+    assert abs(p.e_hv_percent) <= 0.1 and abs(p.theta_im_error_rad) <= 1e-3
+
+
+def test_a_correction_that_does_not_converge_raises_a_clear_planning_error(exudyn):
+    from flexswing.planner import correct_on_exact_engine
+    stiffened = fs.plan(PLAN_CLUB, 38.0)
+    with pytest.raises(fs.PlanningError, match=r"did not converge for 38 m/s within 1 exact swing .*tolerances"):
+        correct_on_exact_engine(stiffened, speed_tolerance=1e-7, theta_tolerance_rad=1e-7, max_swings=1)

@@ -10,21 +10,29 @@ Two methods, both returning a :class:`SwingPlan`:
              damped Newton iteration from the calibration curve, to |e_hv| <= 0.05 % and
              |theta_im - 3 pi / 2| <= 1e-4 rad.
 
+With ``options.shaft_model = "exact"`` either method plans on the stiffened model first;
+the plan is then corrected with a few swings of the geometrically exact engine
+(:func:`flexswing.exact.simulate_exact`) by quasi-Newton steps whose Jacobian is the
+stiffened model's (finite differences, updated by Broyden from the exact swings), until
+|e_hv| <= 0.1 % and |theta_im - 3 pi / 2| <= 1e-3 rad on the exact engine.
+
 The calibration of a club (its *posture curve*: for each Tmax on a grid, the Tu that meets
 the posture condition and the Hv it gives) is cached per club, robot and settings.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
 from .result import SwingResult
-from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, SimulationOptions, SpecError,
+from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
 from .swing import PreparedSwing
 from .torque import TrapezoidFamily
@@ -36,6 +44,11 @@ PAPER_TRIALS = 5
 EXACT_SPEED_TOLERANCE = 5.0e-4      # |e_hv| <= 0.05 %
 EXACT_THETA_TOLERANCE_RAD = 1.0e-4
 EXACT_MAX_SIMULATIONS = 40
+# Planning on the geometrically exact engine (shaft_model "exact"): the stiffened plan,
+# corrected by exact swings to these tolerances, with at most this many exact swings.
+ENGINE_SPEED_TOLERANCE = 1.0e-3     # |e_hv| <= 0.1 %
+ENGINE_THETA_TOLERANCE_RAD = 1.0e-3
+ENGINE_MAX_SWINGS = 8
 METHODS = ("paper", "exact")
 
 
@@ -141,6 +154,18 @@ class SwingPlan:
     swing: SwingResult = field(repr=False)
     calibration: Calibration = field(repr=False)
     trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
+    # The shaft model whose swing Hv and theta_im are (options.shaft_model of the call).
+    shaft_model: str = "stiffened"
+    # Planned on the exact engine only: the modal (stiffened) plan it started from (its
+    # torque is ``start_torque``), the exact swings it took, each as (Tmax, Tu, Hv,
+    # theta_im), and the final exact swing (an ExactSwing, whose figures Hv and theta_im
+    # are). ``swing`` is then the start model's swing with the final torque (the modal
+    # picture of the same torque; the exact engine returns no SwingResult yet).
+    exact_swings: int = 0
+    start_torque: TrapezoidTorque | None = None
+    start_plan: "SwingPlan | None" = field(default=None, repr=False)
+    corrections: tuple[tuple[float, float, float, float], ...] = ()
+    exact_swing: Any = field(default=None, repr=False)
 
     @property
     def tmax_nm(self) -> float:
@@ -164,19 +189,40 @@ class SwingPlan:
         return self.theta_im_rad - POSTURE_ANGLE_RAD
 
     def summary(self) -> dict:
-        """JSON-ready figures of the plan."""
+        """JSON-ready figures of the plan.
+
+        On the exact engine the release and impact times are the exact swing's, and
+        ``exact`` holds the exact swings taken, the stiffened plan's torque and figures,
+        the corrections and the final exact swing's summary.
+        """
         num = finite_float
-        return {
+        timed = self.exact_swing if self.exact_swing is not None else self.swing
+        out = {
             "status": self.status, "message": self.message, "method": self.method,
+            "shaft_model": self.shaft_model,
             "commanded_speed_mps": self.commanded_speed_mps,
             "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
             "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
-            "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
+            "release_time_s": num(timed.release_time_s), "impact_time_s": num(timed.impact_time_s),
             "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
             "calibration": self.calibration.summary(),
         }
+        if self.shaft_model == ShaftModel.EXACT.value:
+            start = self.start_plan
+            out["exact"] = {
+                "exact_swings": self.exact_swings,
+                "start_tmax_nm": None if self.start_torque is None else self.start_torque.tmax_nm,
+                "start_tu_s": None if self.start_torque is None else self.start_torque.tu_s,
+                "start_plan": None if start is None else {
+                    "shaft_model": start.shaft_model, "status": start.status,
+                    "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
+                "corrections": [{"tmax_nm": a, "tu_s": b, "head_speed_mps": num(c), "theta_im_rad": num(d)}
+                                for a, b, c, d in self.corrections],
+                "swing": None if self.exact_swing is None else self.exact_swing.summary(),
+            }
+        return out
 
 
 class _CountingSwing:
@@ -425,6 +471,10 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     bounds = bounds or PlanBounds()
     release = release or ReleaseAtZeroCrossing()
     options = options or SimulationOptions()
+    if options.shaft_model is ShaftModel.EXACT:
+        start = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
+                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED))
+        return correct_on_exact_engine(start, options=options)
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
                     release=release, options=options)
     _check_reachable(cal, speed)
@@ -438,8 +488,109 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
-                     calibration=cal, trials=trials)
+                     calibration=cal, trials=trials, shaft_model=options.shaft_model.value)
+
+
+def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | None = None,
+                            speed_tolerance: float = ENGINE_SPEED_TOLERANCE,
+                            theta_tolerance_rad: float = ENGINE_THETA_TOLERANCE_RAD,
+                            max_swings: int = ENGINE_MAX_SWINGS) -> SwingPlan:
+    """Correct a modal plan with exact swings until |e_hv| <= speed_tolerance and |theta_im - 3 pi/2| <= theta_tolerance_rad.
+
+    ``start`` is a plan made on a modal model (``plan`` with shaft_model "exact" passes the
+    stiffened plan); the robot, release rule and club are its own, ``options`` the exact
+    engine's (default: the start's with shaft_model "exact"). Quasi-Newton on
+    F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax [N m], Tu [ms]): the Jacobian is the
+    start model's at the start (forward differences, two cheap modal swings), updated by
+    Broyden's good update after every exact swing; a step that does not reduce the
+    residual (or loses the impact or the catch-up) is halved. The first exact swing is the
+    start torque's; at most ``max_swings`` exact swings, else PlanningError. Needs Exudyn.
+    """
+    from . import exact  # optional extra (Exudyn): imported only when planning on it
+
+    if not isinstance(start, SwingPlan) or start.shaft_model == ShaftModel.EXACT.value:
+        raise SpecError("start", start, "a SwingPlan made on a modal shaft model")
+    speed_tolerance = _check("speed_tolerance", speed_tolerance, 0.0, 0.5, low_open=True, unit="(fraction of Hv)")
+    theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
+    if isinstance(max_swings, bool) or not isinstance(max_swings, int) or not 1 <= max_swings <= 100:
+        raise SpecError("max_swings", max_swings, "an integer in [1, 100]")
+    robot, release = start.calibration.robot, start.swing.release
+    options = options or dataclasses.replace(start.swing.options, shaft_model=ShaftModel.EXACT)
+    cal = start.calibration
+    club, speed = start.swing.club, start.commanded_speed_mps
+    family = cal.bounds.family(cal.te_s)
+    prepared = PreparedSwing(club, robot, release, start.swing.options)  # the start's modal model
+    modal = _CountingSwing(prepared, family)
+    lo_x = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
+    hi_x = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
+
+    def torque_of(x):
+        return family.build(float(x[0]), float(x[1]) * 1e-3)
+
+    def modal_residual(x):
+        hv, theta = modal(float(x[0]), float(x[1]) * 1e-3)
+        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
+
+    corrections: list[tuple[float, float, float, float]] = []
+
+    def exact_swing(x):
+        r = exact.simulate_exact(club, torque_of(x), robot, release, options)
+        corrections.append((float(x[0]), float(x[1]) * 1e-3, r.head_speed_mps, r.theta_im_rad))
+        F = np.array([r.head_speed_mps / speed - 1.0, r.theta_im_rad - POSTURE_ANGLE_RAD])
+        return r, F
+
+    def norm(F):
+        return math.hypot(F[0] / speed_tolerance, F[1] / theta_tolerance_rad)
+
+    def converged(F):
+        return abs(F[0]) <= speed_tolerance and abs(F[1]) <= theta_tolerance_rad
+
+    x = np.array([start.tmax_nm, start.tu_s * 1e3])
+    F0 = modal_residual(x)
+    Jm = np.empty((2, 2))
+    for j, dx in enumerate((0.25, 0.25)):   # 0.25 N m, 0.25 ms
+        xp = x.copy()
+        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
+        Jm[:, j] = (modal_residual(xp) - F0) / (xp[j] - x[j])
+    if not np.all(np.isfinite(Jm)):
+        raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
+    best, F = exact_swing(x)
+    if not np.all(np.isfinite(F)):
+        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s (Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms) gave no "
+                            f"impact or no catch-up on the exact engine: {best.message}")
+    step = None
+    while not converged(F) and len(corrections) < max_swings:
+        if step is None:
+            step = -np.linalg.solve(Jm, F)
+        x_new = np.clip(x + step, lo_x, hi_x)
+        r, F_new = exact_swing(x_new)
+        if np.all(np.isfinite(F_new)):
+            dx, dF = x_new - x, F_new - F
+            if dx @ dx > 0:
+                Jm = Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx)  # Broyden's good update
+        if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
+            x, F, best, step = x_new, F_new, r, None
+        else:
+            step = 0.5 * step   # the step did not help: halve it from the same point
+    if not converged(F):
+        raise PlanningError(
+            f"the exact-engine correction did not converge for {speed:g} m/s within {len(corrections)} exact "
+            f"swing{'s' if len(corrections) != 1 else ''} "
+            f"(best: Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
+            f"tolerances {100 * speed_tolerance:g} % and {theta_tolerance_rad:g} rad; "
+            f"the {start.shaft_model} plan was Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+    torque = torque_of(x)
+    msg = (f"on the exact engine after {len(corrections)} exact swing{'s' if len(corrections) != 1 else ''}: "
+           f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2 "
+           f"({start.shaft_model} plan: Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+    return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
+                     simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
+                     swing=prepared.simulate(torque), calibration=cal, trials=start.trials,
+                     shaft_model=ShaftModel.EXACT.value, exact_swings=len(corrections),
+                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections), exact_swing=best)
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
-           "PlanningError", "posture_roots", "choose_root", "POSTURE_ANGLE_RAD"]
+           "PlanningError", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
+           "ENGINE_THETA_TOLERANCE_RAD", "ENGINE_MAX_SWINGS"]
