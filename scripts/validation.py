@@ -39,7 +39,9 @@ import numpy as np
 import flexswing as fs
 from flexswing import exact
 from flexswing.planner import POSTURE_ANGLE_RAD, correct_on_exact_engine
+from flexswing.specs import ShaftModel
 from flexswing.swing import PreparedSwing
+from flexswing.validity import VALID_RANGES
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = ROOT / "docs" / "figures" / "validation"
@@ -208,7 +210,18 @@ def thresholds(comparisons: list[dict], model: str) -> dict:
         passing = [c[key] for c in rows if c["meets_targets"] and c[key] < first_fail]
         out[key] = max(passing) if passing else 0.0
         out[key.replace("max_", "first_failing_")] = first_fail
+        out[key.replace("max_", "threshold_")] = round_up_below(out[key], first_fail)
     return out
+
+
+def round_up_below(value: float, limit: float) -> float:
+    """value rounded up to two significant figures, or to more where two would reach the limit."""
+    for digits in (2, 3, 4):
+        e = math.floor(math.log10(value)) - digits + 1 if value > 0 else 0
+        up = math.ceil(value / 10.0**e - 1e-9) * 10.0**e
+        if up < limit:
+            return float(f"{up:.{digits}g}")
+    return value
 
 
 # --- output ------------------------------------------------------------------------------
@@ -260,11 +273,17 @@ def tables(data: dict) -> str:
                      f"{on(st)} | {ex['exact_swings_engine_tolerance']} / {ex['exact_swings_solved']} |")
     lines += ["", "### Thresholds", "",
               "| model | largest tip deflection (of L3) with every swing at or below it within the targets | first failing "
-              "| largest tip slope [rad] likewise | first failing |", "|---|---|---|---|---|"]
+              "| threshold | largest tip slope [rad] likewise | first failing | threshold | flexswing.validity |",
+              "|---|---|---|---|---|---|---|---|"]
     for model, t in data["thresholds"].items():
-        lines.append(f"| {model} | {100 * t['max_tip_deflection_fraction']:.1f} % | "
-                     f"{100 * t['first_failing_tip_deflection_fraction']:.1f} % | {t['max_tip_slope_rad']:.3f} | "
-                     f"{t['first_failing_tip_slope_rad']:.3f} |")
+        rng = VALID_RANGES[ShaftModel(model)]
+        same = (rng.max_tip_deflection_fraction, rng.max_tip_slope_rad) == (
+            t["threshold_tip_deflection_fraction"], t["threshold_tip_slope_rad"])
+        lines.append(f"| {model} | {100 * t['max_tip_deflection_fraction']:.2f} % | "
+                     f"{100 * t['first_failing_tip_deflection_fraction']:.2f} % | "
+                     f"{100 * t['threshold_tip_deflection_fraction']:.3g} % | {t['max_tip_slope_rad']:.4f} | "
+                     f"{t['first_failing_tip_slope_rad']:.4f} | {t['threshold_tip_slope_rad']:.3g} | "
+                     f"{'the same' if same else f'differs: {rng.max_tip_deflection_fraction:g}, {rng.max_tip_slope_rad:g}'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -423,6 +442,7 @@ def main(argv=None) -> int:
         data = strict(data)
         (out / "validation.json").write_text(json.dumps(data, indent=1, allow_nan=False))
         write_csv(out / "validation.csv", rows)
+    data["thresholds"] = {m: thresholds(data["comparisons"], m) for m in ("linear", "stiffened")}
     (out / "tables.md").write_text(tables(data))
     for p in figures(data, out):
         print("wrote", p.relative_to(ROOT) if p.is_relative_to(ROOT) else p)
