@@ -20,8 +20,8 @@ Cases (all at release on the tip's zero crossing, static start shape):
 - ``planned``: the stiffened model's plan for each target speed on the EI 100 light club and
   the EI 80 base club, swung on the three models.
 
-Each modal swing's largest tip deflection and slope are the compiled loop's own (up to impact),
-the figures a swing's validity warnings are judged by (flexswing.validity).
+Each modal swing's largest tip deflection and slope are the result's own (``max_tip_deflection_m``,
+``max_tip_slope_rad``: up to impact), the figures its validity warnings are judged by.
 """
 
 from __future__ import annotations
@@ -40,7 +40,6 @@ import flexswing as fs
 from flexswing import exact
 from flexswing.planner import POSTURE_ANGLE_RAD, correct_on_exact_engine
 from flexswing.specs import ShaftModel
-from flexswing.swing import PreparedSwing
 from flexswing.validity import VALID_RANGES
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -86,18 +85,16 @@ def swing_row(case: str, group: str, club: fs.Club, torque: fs.TrapezoidTorque, 
             h = r.histories
             hist = {"time_s": h["time_s"][::5].tolist(), "tip_deflection_m": h["tip_deflection_m"][::5].tolist()}
     else:
-        prepared = PreparedSwing(club, options=modal_options(model, club))
-        res = prepared.simulate(torque)
-        raw, _ = prepared.integrate(torque, "events")
+        res = fs.simulate(club, torque, options=modal_options(model, club))
         status, hv, theta = res.status.value, res.head_speed_mps, res.theta_im_rad
         rel, imp = res.release_time_s, res.impact_time_s
-        defl, slope = raw.max_tip_deflection_m, raw.max_tip_slope_rad
+        defl, slope = res.max_tip_deflection_m, res.max_tip_slope_rad
         if keep_history:
             hist = {"time_s": res.history("time_s").tolist(), "tip_deflection_m": res.history("tip_deflection_m").tolist()}
     row = {
         "case": case, "group": group, "model": model, "shaft_ei_nm2": club.shaft_ei_nm2,
         "tmax_nm": torque.tmax_nm, "tu_ms": 1e3 * torque.tu_s, "te_ms": 1e3 * torque.te_s,
-        "dt_ms": 1e3 * (exact.DEFAULT_DT_S if model == "exact" else prepared.options.dt_s),
+        "dt_ms": 1e3 * (exact.DEFAULT_DT_S if model == "exact" else res.options.dt_s),
         "status": status, "release_ms": 1e3 * rel, "impact_ms": 1e3 * imp, "head_speed_mps": hv,
         "theta_im_rad": theta, "max_tip_deflection_m": defl,
         "max_tip_deflection_fraction": defl / club.shaft_length_m, "max_tip_slope_rad": slope,
@@ -166,11 +163,9 @@ def divergence_demo() -> dict:
     release = fs.ReleaseAtTime(0.15)
     out = {"torque": "two_step(120, 60, switch 80 ms, end 200 ms), release at 150 ms"}
     for model in ("linear", "stiffened"):
-        prepared = PreparedSwing(release=release, options=modal_options(model))
-        r = prepared.simulate(torque)
-        raw, _ = prepared.integrate(torque, "events")
+        r = fs.simulate(torque=torque, release=release, options=modal_options(model))
         out[model] = {"status": r.status.value, "message": r.message, "head_speed_mps": r.head_speed_mps,
-                      "max_tip_deflection_m": raw.max_tip_deflection_m}
+                      "max_tip_deflection_m": r.max_tip_deflection_m}
     print("  two-step: " + json.dumps(out), flush=True)
     return out
 

@@ -6,6 +6,7 @@ Coarse settings keep it to a few seconds; docs/exact-engine.md has the converged
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 
@@ -118,7 +119,8 @@ def test_plan_on_the_exact_engine_meets_its_tolerances_with_few_exact_swings(exa
     assert abs(check.head_speed_mps / 38.0 - 1.0) <= ENGINE_SPEED_TOLERANCE == 1e-3
     assert abs(check.theta_im_rad - POSTURE_ANGLE_RAD) <= ENGINE_THETA_TOLERANCE_RAD == 1e-3
     assert check.head_speed_mps == pytest.approx(p.head_speed_mps, rel=1e-12)
-    assert p.exact_swing.theta_im_rad == pytest.approx(p.theta_im_rad, abs=1e-12)
+    assert check.release_time_s == pytest.approx(p.swing.release_time_s, abs=1e-12)
+    assert p.swing.shaft_model == "exact" and p.swing.theta_im_rad == pytest.approx(p.theta_im_rad, abs=1e-12)
     # The stiffened plan is near the exact engine's (docs/validation.md: 0.5 % and 1 ms).
     assert p.tmax_nm == pytest.approx(stiffened.tmax_nm, rel=5e-3)
     assert p.tu_s == pytest.approx(stiffened.tu_s, abs=1e-3)
@@ -129,10 +131,11 @@ def test_exact_plan_summary_says_it_was_made_on_the_exact_engine(exact_plan):
     assert s["shaft_model"] == "exact" and s["status"] == "ok"
     e = s["exact"]
     assert e["exact_swings"] == exact_plan.exact_swings == len(e["corrections"])
-    assert e["start_tmax_nm"] == exact_plan.start_torque.tmax_nm and e["start_plan"]["shaft_model"] == "stiffened"
-    assert e["swing"]["method"] == "exact" and e["swing"]["head_speed_mps"] == s["head_speed_mps"]
-    assert s["release_time_s"] == exact_plan.exact_swing.release_time_s
+    assert e["start_plan"]["tmax_nm"] == exact_plan.start_torque.tmax_nm and e["start_plan"]["shaft_model"] == "stiffened"
+    assert e["corrections"][-1]["head_speed_mps"] == s["head_speed_mps"]
+    assert s["release_time_s"] == exact_plan.swing.release_time_s and s["warnings"] == []
     assert "exact swing" in s["message"]
+    json.dumps(s, allow_nan=False)
 
 
 def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn):

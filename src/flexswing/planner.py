@@ -26,7 +26,6 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -34,7 +33,7 @@ from .numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
 from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
-from .swing import PreparedSwing
+from .swing import PreparedSwing, simulate_exact_result, stable_options
 from .torque import TrapezoidFamily
 
 POSTURE_ANGLE_RAD = 1.5 * math.pi
@@ -154,18 +153,19 @@ class SwingPlan:
     swing: SwingResult = field(repr=False)
     calibration: Calibration = field(repr=False)
     trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
-    # The shaft model whose swing Hv and theta_im are (options.shaft_model of the call).
-    shaft_model: str = "stiffened"
-    # Planned on the exact engine only: the modal (stiffened) plan it started from (its
-    # torque is ``start_torque``), the exact swings it took, each as (Tmax, Tu, Hv,
-    # theta_im), and the final exact swing (an ExactSwing, whose figures Hv and theta_im
-    # are). ``swing`` is then the start model's swing with the final torque (the modal
-    # picture of the same torque; the exact engine returns no SwingResult yet).
+    # Planned on the exact engine only (shaft_model "exact"): the modal (stiffened) plan it
+    # started from (its torque is ``start_torque``) and the exact swings it took, each as
+    # (Tmax, Tu, Hv, theta_im). ``swing`` is then the final exact swing (a SwingResult of
+    # the exact engine), whose figures Hv and theta_im are.
     exact_swings: int = 0
     start_torque: TrapezoidTorque | None = None
     start_plan: "SwingPlan | None" = field(default=None, repr=False)
     corrections: tuple[tuple[float, float, float, float], ...] = ()
-    exact_swing: Any = field(default=None, repr=False)
+
+    @property
+    def shaft_model(self) -> str:
+        """The shaft model of the plan's swing: 'linear', 'stiffened' or 'exact'."""
+        return self.swing.shaft_model
 
     @property
     def tmax_nm(self) -> float:
@@ -191,36 +191,35 @@ class SwingPlan:
     def summary(self) -> dict:
         """JSON-ready figures of the plan.
 
-        On the exact engine the release and impact times are the exact swing's, and
-        ``exact`` holds the exact swings taken, the stiffened plan's torque and figures,
-        the corrections and the final exact swing's summary.
+        On the exact engine the swing's figures (release, impact, deflection, warnings) are
+        the final exact swing's, and ``exact`` holds the number of exact swings, the
+        stiffened plan it started from and each correction.
         """
         num = finite_float
-        timed = self.exact_swing if self.exact_swing is not None else self.swing
         out = {
             "status": self.status, "message": self.message, "method": self.method,
-            "shaft_model": self.shaft_model,
             "commanded_speed_mps": self.commanded_speed_mps,
             "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
             "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
-            "release_time_s": num(timed.release_time_s), "impact_time_s": num(timed.impact_time_s),
+            "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
             "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
+            "shaft_model": self.swing.shaft_model, "dt_s": self.swing.options.dt_s,
+            "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
+            "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
+            "warnings": list(self.swing.warnings),
             "calibration": self.calibration.summary(),
         }
-        if self.shaft_model == ShaftModel.EXACT.value:
+        if self.start_plan is not None:
             start = self.start_plan
             out["exact"] = {
                 "exact_swings": self.exact_swings,
-                "start_tmax_nm": None if self.start_torque is None else self.start_torque.tmax_nm,
-                "start_tu_s": None if self.start_torque is None else self.start_torque.tu_s,
-                "start_plan": None if start is None else {
-                    "shaft_model": start.shaft_model, "status": start.status,
-                    "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
+                "start_plan": {"shaft_model": start.shaft_model, "status": start.status,
+                               "tmax_nm": start.tmax_nm, "tu_s": start.tu_s,
+                               "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
                 "corrections": [{"tmax_nm": a, "tu_s": b, "head_speed_mps": num(c), "theta_im_rad": num(d)}
                                 for a, b, c, d in self.corrections],
-                "swing": None if self.exact_swing is None else self.exact_swing.summary(),
             }
         return out
 
@@ -475,6 +474,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
         start = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
                      release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED))
         return correct_on_exact_engine(start, options=options)
+    options, step_note = stable_options(robot, club, options)
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
                     release=release, options=options)
     _check_reachable(cal, speed)
@@ -485,10 +485,11 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     else:
         torque, status, msg, trials = _plan_exact(cal, swing, speed)
     result = prepared.simulate(torque)
+    msg = f"{msg}; {step_note}" if step_note else msg
     return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
-                     calibration=cal, trials=trials, shaft_model=options.shaft_model.value)
+                     calibration=cal, trials=trials)
 
 
 def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | None = None,
@@ -506,8 +507,6 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     residual (or loses the impact or the catch-up) is halved. The first exact swing is the
     start torque's; at most ``max_swings`` exact swings, else PlanningError. Needs Exudyn.
     """
-    from . import exact  # optional extra (Exudyn): imported only when planning on it
-
     if not isinstance(start, SwingPlan) or start.shaft_model == ShaftModel.EXACT.value:
         raise SpecError("start", start, "a SwingPlan made on a modal shaft model")
     speed_tolerance = _check("speed_tolerance", speed_tolerance, 0.0, 0.5, low_open=True, unit="(fraction of Hv)")
@@ -534,7 +533,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     corrections: list[tuple[float, float, float, float]] = []
 
     def exact_swing(x):
-        r = exact.simulate_exact(club, torque_of(x), robot, release, options)
+        r = simulate_exact_result(club, torque_of(x), robot, release, options)  # imports Exudyn (optional)
         corrections.append((float(x[0]), float(x[1]) * 1e-3, r.head_speed_mps, r.theta_im_rad))
         F = np.array([r.head_speed_mps / speed - 1.0, r.theta_im_rad - POSTURE_ANGLE_RAD])
         return r, F
@@ -586,9 +585,8 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
                      simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
-                     swing=prepared.simulate(torque), calibration=cal, trials=start.trials,
-                     shaft_model=ShaftModel.EXACT.value, exact_swings=len(corrections),
-                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections), exact_swing=best)
+                     swing=best, calibration=cal, trials=start.trials, exact_swings=len(corrections),
+                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections))
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
