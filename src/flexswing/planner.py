@@ -12,7 +12,7 @@ Two methods, both returning a :class:`SwingPlan`:
 
 With ``options.shaft_model = "exact"`` either method plans on the stiffened model first;
 the plan is then corrected with a few swings of the geometrically exact engine
-(:func:`flexswing.exact.simulate_exact`) by quasi-Newton steps whose Jacobian is the
+(``simulate(shaft_model="exact")``, Exudyn, imported only then) by quasi-Newton steps whose Jacobian is the
 stiffened model's (finite differences, updated by Broyden from the exact swings), until
 |e_hv| <= 0.1 % and |theta_im - 3 pi / 2| <= 1e-3 rad on the exact engine.
 
