@@ -57,6 +57,7 @@ class ModalSystem(NamedTuple):
     damping: np.ndarray           # C_ij [N s/m]: modal damping force -C qdot; empty (0 x 0) when off, as in the paper
     # the stiffened (second-order) model's terms, docs/stiffened-model.md; each empty (0 x 0)
     # in the paper's linear model, so that a linear swing pays nothing for them
+    stiffened: bool                      # whether the four terms below are on (a flag, read in the hot path)
     shortening_mass: np.ndarray          # G_ij [kg/m]: the club's first moment lost to shortening, 1/2 q G q
     grip_shortening_moment: np.ndarray   # H_ij = L2 G + H0 [kg]: its inertia about the wrist lost, q H q
     inverse_shortening_mass: np.ndarray  # Mq^-1 G [1/m], for the solve
@@ -186,36 +187,37 @@ def generalized_forces(q1, y, s, f):
             for j in range(n):
                 cq += C[i, j] * y[m + 2 + j]
             f[2 + i] -= cq
+    # The stiffened model's terms: G and H are empty (0 x 0) in the linear model, so these
+    # loops run zero times and every term stays an exact zero (adding or subtracting one
+    # changes no bit: the paper's arithmetic exactly). No branch: a branch around array
+    # code defeats numba's reference-count pruning and slowed every swing several times.
+    sin2 = math.sin(th2)
     e1 = 0.0
     e2 = 0.0
-    if G.shape[0] != 0:  # the stiffened model (empty when off: the paper's terms exactly)
-        sin2 = math.sin(th2)
-        e1dot = 0.0
-        e2dot = 0.0
-        qdgqd = 0.0
-        for i in range(n):
-            gq = 0.0
-            hq = 0.0
-            gqd = 0.0
-            for j in range(n):
-                gq += G[i, j] * y[2 + j]
-                hq += H[i, j] * y[2 + j]
-                gqd += G[i, j] * y[m + 2 + j]
-            f[m + i] = gq
-            e1 += 0.5 * y[2 + i] * gq
-            e2 += 0.5 * y[2 + i] * hq
-            e1dot += y[m + 2 + i] * gq
-            e2dot += y[m + 2 + i] * hq
-            qdgqd += y[m + 2 + i] * gqd
-            # tension: the wrist's centripetal pull, the club's own rotation, gravity along the shaft
-            f[2 + i] -= (lc * w1 * w1 - gs * sin2) * gq + w2 * w2 * hq
-        k = (c2 - e1) * ls - d1 * lc
-        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - s.g1 * math.cos(th1)
-        f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((s.g2 - gs * e1) * cos2 - gs * d1 * sin2)
-        return lc, ls, d1, d2, e1, e2
-    k = c2 * ls - d1 * lc
-    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - s.g1 * math.cos(th1)
-    f[1] = -(-k * w1 * w1 + d2dot * w2) - (s.g2 * cos2 - gs * d1 * math.sin(th2))
+    e1dot = 0.0
+    e2dot = 0.0
+    qdgqd = 0.0
+    axial_pull = lc * w1 * w1 - gs * sin2
+    spin2 = w2 * w2
+    for i in range(G.shape[0]):
+        gq = 0.0
+        hq = 0.0
+        gqd = 0.0
+        for j in range(n):
+            gq += G[i, j] * y[2 + j]
+            hq += H[i, j] * y[2 + j]
+            gqd += G[i, j] * y[m + 2 + j]
+        f[m + i] = gq
+        e1 += 0.5 * y[2 + i] * gq
+        e2 += 0.5 * y[2 + i] * hq
+        e1dot += y[m + 2 + i] * gq
+        e2dot += y[m + 2 + i] * hq
+        qdgqd += y[m + 2 + i] * gqd
+        # tension: the wrist's centripetal pull, gravity along the shaft, the club's own rotation
+        f[2 + i] -= axial_pull * gq + spin2 * hq
+    k = (c2 - e1) * ls - d1 * lc
+    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - s.g1 * math.cos(th1)
+    f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((s.g2 - gs * e1) * cos2 - gs * d1 * sin2)
     return lc, ls, d1, d2, e1, e2
 
 
@@ -228,7 +230,7 @@ def mass_matrix_and_forces(t, y, s, J, f):
     A, B, Mq = s.first_moment, s.grip_coupling, s.modal_mass
     n = A.shape[0]
     m = 2 + n
-    stiff = s.shortening_mass.shape[0] != 0
+    stiff = s.stiffened
     lc, ls, d1, d2, e1, e2 = generalized_forces(torque_at(t, s.torque_times_s, s.torque_values_nm), y, s, f)
     J[0, 0] = s.c1
     J[0, 1] = (s.c2 - e1) * lc + d1 * ls
@@ -255,6 +257,7 @@ def derivatives(t, y, locked, s, dy, f):
     """
     A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
         s.inverse_first_moment, s.inverse_grip_coupling
+    MG = s.inverse_shortening_mass   # empty in the linear model: its loops below run zero times
     n = A.shape[0]
     m = 2 + n
     q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
@@ -277,27 +280,26 @@ def derivatives(t, y, locked, s, dy, f):
     s11 = s.c3 + d2 - s.bb
     r0 = f[0] - lc * au
     r1 = f[1] - bu
-    stiff = s.shortening_mass.shape[0] != 0
-    if stiff:
-        MG = s.inverse_shortening_mass
-        gu = 0.0
-        magq = 0.0
-        mbgq = 0.0
-        gqmg = 0.0
-        for i in range(n):
-            mg = 0.0
-            for j in range(n):
-                mg += MG[i, j] * y[2 + j]
-            f[m + n + i] = mg
-            gq = f[m + i]
-            gu += gq * dy[m + 2 + i]
-            magq += MA[i] * gq
-            mbgq += MB[i] * gq
-            gqmg += gq * mg
-        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
-        s01 -= e1 * lc + ls * mbgq
-        s11 -= 2.0 * e2
-        r0 -= ls * gu
+    # The stiffened model's parts (exact zeros in the linear model; no branch around array
+    # code, see generalized_forces): Gq is in f[m:m + n], Minv G q goes to f[m + n:].
+    gu = 0.0
+    magq = 0.0
+    mbgq = 0.0
+    gqmg = 0.0
+    for i in range(MG.shape[0]):
+        mg = 0.0
+        for j in range(n):
+            mg += MG[i, j] * y[2 + j]
+        f[m + n + i] = mg
+        gq = f[m + i]
+        gu += gq * dy[m + 2 + i]
+        magq += MA[i] * gq
+        mbgq += MB[i] * gq
+        gqmg += gq * mg
+    s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+    s01 -= e1 * lc + ls * mbgq
+    s11 -= 2.0 * e2
+    r0 -= ls * gu
     if locked:
         # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
         a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
@@ -306,7 +308,7 @@ def derivatives(t, y, locked, s, dy, f):
         det = s00 * s11 - s01 * s01
         a1 = (s11 * r0 - s01 * r1) / det
         a2 = (s00 * r1 - s01 * r0) / det
-    if stiff:
+    if s.stiffened:
         # The truncated (second-order) kinetic energy is positive definite only for moderate
         # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
         if (s00 + 2.0 * s01 + s11 <= 0.0) if locked else (s00 <= 0.0 or s00 * s11 - s01 * s01 <= 0.0):
@@ -316,9 +318,8 @@ def derivatives(t, y, locked, s, dy, f):
     dy[m + 1] = a2
     for i in range(n):
         dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
-    if stiff:
-        for i in range(n):
-            dy[m + 2 + i] -= ls * f[m + n + i] * a1
+    for i in range(MG.shape[0]):
+        dy[m + 2 + i] -= ls * f[m + n + i] * a1
     dy[2 * m] = q1 * y[m]
 
 
@@ -434,10 +435,9 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
             for i in range(n):
                 yp += head_deflection[i] * y[2 + i]
             lr = head_distance_m
-            if head_shortening.shape[0] != 0:
-                for i in range(n):
-                    for j in range(n):
-                        lr -= 0.5 * y[2 + i] * head_shortening[i, j] * y[2 + j]
+            for i in range(head_shortening.shape[0]):  # stiffened only (empty otherwise: no branch)
+                for j in range(n):
+                    lr -= 0.5 * y[2 + i] * head_shortening[i, j] * y[2 + j]
             v = arm_length_m * c1 + lr * c2 - yp * s2
         out[e] = v
 
@@ -926,18 +926,17 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         else:
             for i in range(dim):
                 f0[i] = f1[i]
-        if tracking:
-            # the validity read-outs, up to the impact state itself
-            at_impact = impact_row >= 0 and ev_found[impact_row]
-            tip_now = 0.0
-            slope_now = 0.0
-            for i in range(n):
-                qi = ev_y[impact_row, 2 + i] if at_impact else y[2 + i]
-                tip_now += tip[i] * qi
-                slope_now += slope[i] * qi
-            largest_tip = max(largest_tip, abs(tip_now))
-            largest_slope = max(largest_slope, abs(slope_now))
-            tracking = not at_impact
+        # The validity read-outs at the step ends before the impact (the impact state itself is
+        # added after the loop). Scalar weights, not a branch around the array code.
+        tracking = tracking and not (impact_row >= 0 and ev_found[impact_row])
+        weight = 1.0 if tracking else 0.0
+        tip_now = 0.0
+        slope_now = 0.0
+        for i in range(n):
+            tip_now += tip[i] * y[2 + i]
+            slope_now += slope[i] * y[2 + i]
+        largest_tip = max(largest_tip, weight * abs(tip_now))
+        largest_slope = max(largest_slope, weight * abs(slope_now))
         if keep_steps:
             if k >= capacity:
                 outcome = OUTCOME_FULL
@@ -949,6 +948,14 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     if not keep_steps:
         _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
         k += 1
+    if impact_row >= 0 and ev_found[impact_row]:
+        tip_now = 0.0
+        slope_now = 0.0
+        for i in range(n):
+            tip_now += tip[i] * ev_y[impact_row, 2 + i]
+            slope_now += slope[i] * ev_y[impact_row, 2 + i]
+        largest_tip = max(largest_tip, abs(tip_now))
+        largest_slope = max(largest_slope, abs(slope_now))
     out_extremes[0] = largest_tip
     out_extremes[1] = largest_slope
     return k, outcome, n_steps, release_step
