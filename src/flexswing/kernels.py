@@ -7,7 +7,11 @@ Python (the benchmark's reference path; ``kernel.py_func`` runs one kernel uncom
 All kernels live in this one file so that numba's on-disk cache, which is keyed on the
 file, is never stale across a change. The small kernels are inlined at numba's IR level
 (``inline="always"``): a call with many arguments otherwise costs as much as the
-arithmetic it does. ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
+arithmetic it does. In an inlined kernel, read the fields of the system (``s.field``) into
+locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
+their (empty) arrays or by branches on those locals: a field read inside a branch defeats
+numba's reference-count pruning (each evaluation then pays dozens of atomic reference
+counts; it made every swing 7x slower once). ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
 as divergence) instead of raising, which removes an exception branch from every division.
 
 The model is one :class:`ModalSystem`, a NamedTuple whose fields are the named terms of
@@ -155,6 +159,8 @@ def generalized_forces(q1, y, s, f):
     """
     A, N, Kq, C = s.first_moment, s.softening, s.stiffness, s.damping
     G, H = s.shortening_mass, s.grip_shortening_moment
+    stiffened = s.stiffened
+    g1, g2 = s.g1, s.g2
     n = A.shape[0]
     m = 2 + n
     th1, th2 = y[0], y[1]
@@ -215,9 +221,14 @@ def generalized_forces(q1, y, s, f):
         qdgqd += y[m + 2 + i] * gqd
         # tension: the wrist's centripetal pull, gravity along the shaft, the club's own rotation
         f[2 + i] -= axial_pull * gq + spin2 * hq
-    k = (c2 - e1) * ls - d1 * lc
-    f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - s.g1 * math.cos(th1)
-    f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((s.g2 - gs * e1) * cos2 - gs * d1 * sin2)
+    if stiffened:  # a branch on scalars bound above (reading s inside a branch defeats the pruning)
+        k = (c2 - e1) * ls - d1 * lc
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * math.cos(th1)
+        f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
+    else:
+        k = c2 * ls - d1 * lc
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - g1 * math.cos(th1)
+        f[1] = -(-k * w1 * w1 + d2dot * w2) - (g2 * cos2 - gs * d1 * sin2)
     return lc, ls, d1, d2, e1, e2
 
 
@@ -258,6 +269,7 @@ def derivatives(t, y, locked, s, dy, f):
     A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
         s.inverse_first_moment, s.inverse_grip_coupling
     MG = s.inverse_shortening_mass   # empty in the linear model: its loops below run zero times
+    stiffened = s.stiffened
     n = A.shape[0]
     m = 2 + n
     q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
@@ -296,10 +308,11 @@ def derivatives(t, y, locked, s, dy, f):
         magq += MA[i] * gq
         mbgq += MB[i] * gq
         gqmg += gq * mg
-    s00 -= ls * (2.0 * lc * magq + ls * gqmg)
-    s01 -= e1 * lc + ls * mbgq
-    s11 -= 2.0 * e2
-    r0 -= ls * gu
+    if stiffened:
+        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+        s01 -= e1 * lc + ls * mbgq
+        s11 -= 2.0 * e2
+        r0 -= ls * gu
     if locked:
         # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
         a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
@@ -308,7 +321,7 @@ def derivatives(t, y, locked, s, dy, f):
         det = s00 * s11 - s01 * s01
         a1 = (s11 * r0 - s01 * r1) / det
         a2 = (s00 * r1 - s01 * r0) / det
-    if s.stiffened:
+    if stiffened:
         # The truncated (second-order) kinetic energy is positive definite only for moderate
         # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
         if (s00 + 2.0 * s01 + s11 <= 0.0) if locked else (s00 <= 0.0 or s00 * s11 - s01 * s01 <= 0.0):
