@@ -8,6 +8,7 @@ shapes, finite differences, Rayleigh's estimate.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -184,3 +185,81 @@ def test_first_frequency_against_rayleigh(radius_m, max_excess):
     w1 = uniform_shaft_modes(club, 1).omega_rad_s[0]
     rayleigh = math.sqrt(3 * 80.0 / 1.0**3 / (0.2 + 33 / 140 * 0.075))
     assert 0.0 < rayleigh / w1 - 1.0 < max_excess
+
+
+# --- station-table shafts, by finite elements --------------------------------------------
+
+def _uniform_profile(club):
+    from flexswing.modes import ShaftProfile, club_shaft
+    return ShaftProfile.uniform(club_shaft(club))
+
+
+def test_profile_solver_reproduces_the_closed_form_modes():
+    """A uniform station table through the finite-element solver: the first six frequencies
+    within 1e-8 relative of the characteristic equation's (measured <= 8.9e-9 at 240
+    elements), converging at order 4 (16x per halving of the element), and every modal
+    integral within 5e-8 of the closed form's."""
+    from flexswing.modes import club_head, modal_integrals, profile_shaft_shapes, uniform_shaft_shapes, club_shaft
+    club = fs.Club()
+    head, prof = club_head(club), _uniform_profile(club)
+    exact = uniform_shaft_shapes(club_shaft(club), head, 6)
+    fe = profile_shaft_shapes(prof, head, 6)
+    rel = np.abs(fe.omega_rad_s / exact.omega_rad_s - 1.0)
+    assert rel.max() < 1e-8, rel
+    coarse = [np.abs(profile_shaft_shapes(prof, head, 6, ne).omega_rad_s / exact.omega_rad_s - 1.0)
+              for ne in (60, 120)]
+    assert np.all(coarse[0][2:] / coarse[1][2:] > 12.0) and np.all(coarse[1][2:] / rel[2:] > 12.0)
+    a, b = modal_integrals(fe, head), modal_integrals(exact, head)
+    for name in ("first_moment_kg", "axial_moment_kgm", "translational_mass_kg", "modal_mass_kg",
+                 "modal_stiffness_n_per_m", "head_deflection", "tip_deflection", "tip_slope_per_m",
+                 "shortening_mass_kg_per_m", "shortening_moment_kg", "head_shortening_per_m"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.abs(x - y).max() <= 5e-8 * np.abs(y).max(), name
+
+
+@pytest.mark.parametrize("model", ["linear", "stiffened"])
+def test_profile_modes_swing_as_the_closed_form(model):
+    """The base case swung on the finite-element modes of the uniform table: Hv within 1e-6."""
+    from flexswing import dynamics, integrators
+    from flexswing.modes import club_head, modal_integrals, profile_shaft_shapes
+    from flexswing.protocol import IMPACT, swing_protocol
+    from flexswing.swing import initial_state
+    club, robot, torque = fs.Club(), fs.Robot(), fs.TrapezoidTorque()
+    options = fs.SimulationOptions(shaft_model=model)
+    modes = modal_integrals(profile_shaft_shapes(_uniform_profile(club), club_head(club), 2), club_head(club))
+    system = dynamics.modal_system(robot, club, modes, torque, shaft_model=model)
+    raw = integrators.integrate(system, swing_protocol(fs.ReleaseAtZeroCrossing(), modes), fs.RK4(1e-3),
+                                initial_state(system, options), 1.5, np.array(torque.corner_times_s), 0.3)
+    _, _, vx, vy = dynamics.head_kinematics(system, raw.event_state(IMPACT))
+    ref = fs.simulate(options=options)
+    assert math.hypot(vx, vy) == pytest.approx(ref.head_speed_mps, rel=1e-6)
+
+
+def test_tapered_profile_converges_and_is_stiffer_than_its_tip():
+    """A shaft three times stiffer at the butt than at the tip (as real shafts are): the
+    frequencies converge (240 vs 480 elements within 1e-8) and lie between those of uniform
+    shafts with the tip's and the butt's EI."""
+    from flexswing.modes import ShaftProfile, club_head, profile_shaft_shapes
+    head = club_head(fs.Club())
+    taper = ShaftProfile((0.0, 0.5, 1.0), (150.0, 90.0, 50.0), (0.09, 0.075, 0.06))
+    f240 = profile_shaft_shapes(taper, head, 3).omega_rad_s
+    f480 = profile_shaft_shapes(taper, head, 3, 480).omega_rad_s
+    assert np.abs(f240 / f480 - 1.0).max() < 1e-8
+    soft = profile_shaft_shapes(ShaftProfile((0.0, 1.0), (50.0, 50.0), (0.075, 0.075)), head, 1).omega_rad_s[0]
+    stiff = profile_shaft_shapes(ShaftProfile((0.0, 1.0), (150.0, 150.0), (0.075, 0.075)), head, 1).omega_rad_s[0]
+    assert soft < f240[0] < stiff
+    mbar, sbar = taper.outboard(np.array([0.0, 0.25, 1.0]))
+    assert mbar[0] == pytest.approx(0.5 * 0.5 * (0.09 + 0.075) + 0.5 * 0.5 * (0.075 + 0.06), rel=1e-14)
+    assert mbar[2] == 0.0 and sbar[2] == 0.0
+
+
+@pytest.mark.parametrize("x, ei, mass, needle", [
+    ((0.0, 0.5, 0.5), (80.0,) * 3, (0.075,) * 3, "x_m[2] = 0.5 does not increase"),
+    ((0.1, 1.0), (80.0,) * 2, (0.075,) * 2, "x_m[0] = 0.1"),
+    ((0.0, 1.0), (80.0, -1.0), (0.075,) * 2, "ei_nm2[1] = -1.0 is not positive"),
+    ((0.0, 1.0), (80.0,) * 2, (0.075, float("nan")), "mass_per_length_kg_m[1] = nan is not finite"),
+])
+def test_bad_profiles_name_the_station(x, ei, mass, needle):
+    from flexswing.modes import ShaftProfile
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        ShaftProfile(x, ei, mass)

@@ -287,6 +287,183 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
     )
 
 
+@dataclass(frozen=True)
+class ShaftProfile:
+    """A shaft given by a station table: EI(x) [N m^2] and mass per length m(x) [kg/m] at
+    stations x [m] from the clamp (x = 0) to the tip, piecewise linear between stations.
+
+    The seam for measured shafts: :func:`profile_shaft_shapes` solves its modes with the
+    head by finite elements. Raises ValueError naming the station for a table that is not
+    increasing from 0 or has a non-positive or non-finite value.
+    """
+
+    x_m: tuple[float, ...]
+    ei_nm2: tuple[float, ...]
+    mass_per_length_kg_m: tuple[float, ...]
+
+    def __post_init__(self):
+        x, ei, mass = (np.asarray(v, dtype=float) for v in (self.x_m, self.ei_nm2, self.mass_per_length_kg_m))
+        if not (x.ndim == 1 and x.size >= 2 and ei.shape == x.shape and mass.shape == x.shape):
+            raise ValueError("a shaft profile needs at least two stations, each with x, EI and mass per length")
+        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise ValueError(f"ShaftProfile.{name}[{bad[0]}] = {float(values[bad[0]])!r} is not finite")
+        if x[0] != 0.0:
+            raise ValueError(f"ShaftProfile.x_m[0] = {float(x[0])!r}: the stations start at the clamp, x = 0")
+        step = np.flatnonzero(np.diff(x) <= 0.0)
+        if step.size:
+            raise ValueError(f"ShaftProfile.x_m[{step[0] + 1}] = {float(x[step[0] + 1])!r} does not increase "
+                             f"from x_m[{step[0]}] = {float(x[step[0]])!r}")
+        for name, values in (("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
+            bad = np.flatnonzero(values <= 0.0)
+            if bad.size:
+                raise ValueError(f"ShaftProfile.{name}[{bad[0]}] = {float(values[bad[0]])!r} is not positive")
+        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
+            object.__setattr__(self, name, tuple(float(v) for v in values))
+
+    @classmethod
+    def uniform(cls, shaft: UniformShaft) -> "ShaftProfile":
+        """The two-station table of a uniform shaft."""
+        rho = shaft.mass_per_length_kg_m
+        return cls((0.0, shaft.length_m), (shaft.ei_nm2, shaft.ei_nm2), (rho, rho))
+
+    @property
+    def length_m(self) -> float:
+        return self.x_m[-1]
+
+    def ei_at(self, x) -> np.ndarray:
+        return np.interp(x, self.x_m, self.ei_nm2)
+
+    def mass_at(self, x) -> np.ndarray:
+        return np.interp(x, self.x_m, self.mass_per_length_kg_m)
+
+    def outboard(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """int_x^L m and int_x^L m sigma dsigma at x, exactly for the piecewise-linear m."""
+        xs, ms = np.asarray(self.x_m), np.asarray(self.mass_per_length_kg_m)
+        # Per segment: int m = h (m0 + m1)/2; int m sigma = h (m0 (2 x0 + x1) + m1 (x0 + 2 x1)) / 6.
+        h = np.diff(xs)
+        seg_mass = 0.5 * h * (ms[:-1] + ms[1:])
+        seg_moment = h * (ms[:-1] * (2 * xs[:-1] + xs[1:]) + ms[1:] * (xs[:-1] + 2 * xs[1:])) / 6.0
+        tail_mass = np.concatenate([np.cumsum(seg_mass[::-1])[::-1], [0.0]])
+        tail_moment = np.concatenate([np.cumsum(seg_moment[::-1])[::-1], [0.0]])
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        k = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(h) - 1)
+        x1, mx, m1 = xs[k + 1], self.mass_at(x), ms[k + 1]
+        part_mass = 0.5 * (x1 - x) * (mx + m1)
+        part_moment = (x1 - x) * (mx * (2 * x + x1) + m1 * (x + 2 * x1)) / 6.0
+        return tail_mass[k + 1] + part_mass, tail_moment[k + 1] + part_moment
+
+
+FE_ELEMENTS = 240       # Hermite beam elements of the profile solver (frequencies converged to ~1e-10)
+_FE_GAUSS = np.polynomial.legendre.leggauss(4)
+
+
+def _hermite(xi: np.ndarray, h: float, derivative: int) -> np.ndarray:
+    """Cubic Hermite shape functions (w0, w0', w1, w1') on an element of length h, shape (4, len(xi))."""
+    if derivative == 0:
+        return np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3,
+                         h * (-xi**2 + xi**3)])
+    if derivative == 1:
+        return np.array([-6 * xi + 6 * xi**2, h * (1 - 4 * xi + 3 * xi**2), 6 * xi - 6 * xi**2,
+                         h * (-2 * xi + 3 * xi**2)]) / h
+    return np.array([-6 + 12 * xi, h * (-4 + 6 * xi), 6 - 12 * xi, h * (-2 + 6 * xi)]) / h**2
+
+
+def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest eigenpairs of K v = w^2 M v, accurate to rounding for the low modes.
+
+    A dense generalized eigensolver loses the lowest eigenvalues of a fine beam mesh to
+    K's conditioning (1e-6 relative for the first mode at 240 elements); subspace
+    iteration with K's Cholesky factor (K^-1 M favours the low modes) then Rayleigh-Ritz
+    recovers them, started from the dense solver's vectors.
+    """
+    from scipy.linalg import cho_factor, cho_solve, eigh
+
+    if n_modes == 0:
+        return np.zeros(0), np.zeros((K.shape[0], 0))
+    m = min(n_modes + 4, K.shape[0])
+    _, V = eigh(K, M, subset_by_index=[0, m - 1])
+    factor = cho_factor(K)
+    for _ in range(4):
+        V = cho_solve(factor, M @ V)
+        vals, Q = eigh(V.T @ K @ V, V.T @ M @ V)
+        V = V @ Q
+    return vals[:n_modes], V[:, :n_modes]
+
+
+def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
+                         n_elements: int = FE_ELEMENTS) -> ModeShapes:
+    """The first ``n_modes`` modes of a station-table shaft with the head, by finite elements.
+
+    Euler-Bernoulli cubic Hermite elements (the stations are element boundaries too),
+    clamped at x = 0; the head (mass Mp, centre Rp beyond the tip along the tangent, own
+    inertia Ip) adds Mp (w + Rp w')^2 + Ip w'^2 at the tip to the mass. Element integrals by
+    4-point Gauss, exact for the piecewise-linear EI and mass; the same points are the
+    returned quadrature rule, so the modal stiffness is the eigenvalue's exactly.
+    Normalised as the closed form (eq. 7, tip deflection > 0).
+    """
+    L = profile.length_m
+    base = np.linspace(0.0, L, n_elements + 1)
+    nodes = np.unique(np.concatenate([base, np.asarray(profile.x_m)]))
+    ne = nodes.size - 1
+    ndof = 2 * (ne + 1)
+    K = np.zeros((ndof, ndof))
+    M = np.zeros((ndof, ndof))
+    gx, gw = _FE_GAUSS
+    xi = 0.5 * (gx + 1.0)
+    wxi = 0.5 * gw
+    xq, wq = [], []
+    for e in range(ne):
+        x0, h = nodes[e], nodes[e + 1] - nodes[e]
+        x = x0 + h * xi
+        N0, N2 = _hermite(xi, h, 0), _hermite(xi, h, 2)
+        w = wxi * h
+        ke = (N2 * (w * profile.ei_at(x))) @ N2.T
+        me = (N0 * (w * profile.mass_at(x))) @ N0.T
+        sl = slice(2 * e, 2 * e + 4)
+        K[sl, sl] += ke
+        M[sl, sl] += me
+        xq.append(x)
+        wq.append(w)
+    mp, rp, ip = head.mass_kg, head.radius_m, head.inertia_kgm2
+    M[-2:, -2:] += mp * np.array([[1.0, rp], [rp, rp * rp]]) + ip * np.array([[0.0, 0.0], [0.0, 1.0]])
+    free = slice(2, ndof)   # clamped: w(0) = w'(0) = 0
+    vals, vecs = _lowest_modes(K[free, free], M[free, free], n_modes)
+    dofs = np.zeros((ndof, n_modes))
+    dofs[2:] = vecs
+    x_all, w_all = np.concatenate(xq), np.concatenate(wq)
+    shaft_mass = float(w_all @ profile.mass_at(x_all))
+    # eq. (7): mass inner product with the head = shaft mass; tip deflection positive
+    norms = np.sqrt(np.einsum("ij,ik,kj->j", dofs, M, dofs) / shaft_mass) if n_modes else np.zeros(0)
+    dofs = dofs / norms
+    dofs = dofs * np.where(dofs[-2] >= 0.0, 1.0, -1.0)
+
+    def shape(x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
+        x = np.atleast_1d(np.asarray(x_m, dtype=float))
+        e = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, ne - 1)
+        h = nodes[e + 1] - nodes[e]
+        t = (x - nodes[e]) / h
+        out = np.zeros((n_modes, x.size))
+        for k in range(x.size):
+            basis = _hermite(np.array([t[k]]), h[k], derivative)[:, 0]
+            out[:, k] = basis @ dofs[2 * e[k]:2 * e[k] + 4]
+        return out
+
+    mbar, sbar = profile.outboard(x_all)
+    ddphi = shape(x_all, 2)
+    # The frequencies as Rayleigh quotients in their sum-of-squares form, int EI phi''^2 / M3:
+    # no cancellation (K's entries are ~1e9 times the first mode's stiffness), and an
+    # eigenvector error eps costs only eps^2.
+    omega = np.sqrt((ddphi**2 * (w_all * profile.ei_at(x_all))).sum(axis=1) / shaft_mass)
+    return ModeShapes(
+        length_m=L, x_m=x_all, weights_m=w_all, mass_per_length_kg_m=profile.mass_at(x_all),
+        ei_nm2=profile.ei_at(x_all), outboard_mass_kg=mbar, outboard_moment_kgm=sbar,
+        phi=shape(x_all, 0), dphi=shape(x_all, 1), ddphi=ddphi,
+        tip=dofs[-2].copy(), tip_slope_per_m=dofs[-1].copy(), omega_rad_s=omega, shape=shape,
+    )
+
+
 def club_shaft(club: Club) -> UniformShaft:
     """The shaft description of a club (uniform today)."""
     return UniformShaft(club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2)
@@ -316,5 +493,6 @@ def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
     return shaft_modes(club, n_modes)
 
 
-__all__ = ["ShaftModes", "ModeShapes", "UniformShaft", "Head", "modal_integrals", "shaft_modes",
+__all__ = ["ShaftModes", "ModeShapes", "UniformShaft", "ShaftProfile", "Head", "modal_integrals", "shaft_modes",
+           "profile_shaft_shapes",
            "uniform_shaft_shapes", "uniform_shaft_modes", "characteristic_function", "characteristic_roots"]
