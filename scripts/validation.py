@@ -392,7 +392,7 @@ def figures(data: dict, out: Path) -> list[Path]:
         ax.set_xlabel("commanded head speed Hvs [m/s]")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, handlelength=4.0)  # long enough to show the EI 80 lines dashed
     axes[2].legend(fontsize=7, loc="lower left")
     fig.suptitle("Plans (Tmax, Tu; Te 50 ms) for the same targets on each model (grey band: target)", fontsize=10)
     save(fig, "plans")
