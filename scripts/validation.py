@@ -38,6 +38,7 @@ import numpy as np
 
 import flexswing as fs
 from flexswing import exact
+from flexswing.numerics import finite_or_none
 from flexswing.planner import POSTURE_ANGLE_RAD, correct_on_exact_engine
 from flexswing.specs import ShaftModel
 from flexswing.validity import VALID_RANGES
@@ -282,17 +283,6 @@ def tables(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def strict(obj):
-    """NaN and infinities to None (strict JSON), recursively."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [strict(v) for v in obj]
-    return obj
-
-
 def write_csv(path: Path, rows: list[dict]) -> None:
     keys = [k for k in rows[0] if k != "history"]
     with open(path, "w", newline="") as fh:
@@ -434,7 +424,7 @@ def main(argv=None) -> int:
         data["comparisons"] = compare(rows)
         data["thresholds"] = {m: thresholds(data["comparisons"], m) for m in ("linear", "stiffened")}
         data["run_time_s"] = time.perf_counter() - t0
-        data = strict(data)
+        data = finite_or_none(data)
         (out / "validation.json").write_text(json.dumps(data, indent=1, allow_nan=False))
         write_csv(out / "validation.csv", rows)
     data["thresholds"] = {m: thresholds(data["comparisons"], m) for m in ("linear", "stiffened")}
