@@ -384,6 +384,25 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
     return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
 
 
+def _forward_jacobian(residual, x: np.ndarray, F: np.ndarray, steps, hi_x: np.ndarray) -> np.ndarray | None:
+    """Forward-difference Jacobian of ``residual`` at x (F = residual(x)), each step taken
+    backward where it would pass ``hi_x``; None when a probe gives a non-finite residual."""
+    Jm = np.empty((F.shape[0], x.shape[0]))
+    for j, dx in enumerate(steps):
+        xp = x.copy()
+        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
+        Fp = residual(xp)
+        if not np.all(np.isfinite(Fp)):
+            return None
+        Jm[:, j] = (Fp - F) / (xp[j] - x[j])
+    return Jm
+
+
+def _broyden_update(Jm: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
+    """Broyden's good update of the Jacobian after a step dx that changed the residual by dF."""
+    return Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx) if dx @ dx > 0 else Jm
+
+
 def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
     """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
     b = cal.bounds
@@ -402,15 +421,8 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
 
     def jacobian(x, F):
-        Jm = np.empty((2, 2))
-        for j, dx in enumerate((0.25, 0.25e-3)):
-            xp = x.copy()
-            xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
-            Fp = residual(xp)
-            if not np.all(np.isfinite(Fp)):
-                return None
-            Jm[:, j] = (Fp - F) / (xp[j] - x[j]) * scale[j]
-        return Jm
+        Jm = _forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
+        return None if Jm is None else Jm * scale
 
     x = np.array(_initial_guess(cal, speed))
     F = residual(x)
@@ -434,10 +446,7 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         if not accepted:
             Jm = jacobian(x, F)  # the model went stale: refresh it by finite differences
             continue
-        dx = (x_new - x) / scale
-        dF = F_new - F
-        if dx @ dx > 0:
-            Jm = Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx)  # Broyden's good update
+        Jm = _broyden_update(Jm, (x_new - x) / scale, F_new - F)
         x, F = x_new, F_new
     if not converged(F):
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
@@ -546,12 +555,8 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
 
     x = np.array([start.tmax_nm, start.tu_s * 1e3])
     F0 = modal_residual(x)
-    Jm = np.empty((2, 2))
-    for j, dx in enumerate((0.25, 0.25)):   # 0.25 N m, 0.25 ms
-        xp = x.copy()
-        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
-        Jm[:, j] = (modal_residual(xp) - F0) / (xp[j] - x[j])
-    if not np.all(np.isfinite(Jm)):
+    Jm = _forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
+    if Jm is None or not np.all(np.isfinite(Jm)):
         raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
     best, F = exact_swing(x)
     if not np.all(np.isfinite(F)):
@@ -564,9 +569,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
         x_new = np.clip(x + step, lo_x, hi_x)
         r, F_new = exact_swing(x_new)
         if np.all(np.isfinite(F_new)):
-            dx, dF = x_new - x, F_new - F
-            if dx @ dx > 0:
-                Jm = Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx)  # Broyden's good update
+            Jm = _broyden_update(Jm, x_new - x, F_new - F)
         if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
             x, F, best, step = x_new, F_new, r, None
         else:
