@@ -19,7 +19,7 @@ import pytest
 import sympy as sp
 
 import flexswing as fs
-from symbolic import lagrange, rel_err, unit_along, unit_normal
+from symbolic import lagrange, rel_err, sample_club, unit_along, unit_normal
 from flexswing import dynamics
 from flexswing.modes import uniform_shaft_modes
 
@@ -118,27 +118,15 @@ def derive_equations(robot: fs.Robot, club: fs.Club, n: int):
     """(J(v), f(Q1, v, v')) for the wrist free, summed over the bodies of docs/model.md."""
     bodies = _symbolic_bodies(n)
     modes = uniform_shaft_modes(club, n)
-    L1, M1, I1 = robot.arm_length_m, robot.arm_mass_kg, robot.arm_inertia_kgm2
-    L2, M2, I2 = robot.grip_length_m, robot.grip_mass_kg, robot.grip_inertia_kgm2
-    gs = robot.gravity_mps2 * math.sin(robot.plane_tilt_rad)
-    L3, M3, EI = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
-    Mp, Rp, Ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
+    c = sample_club(robot, club, modes, N_NODES)
 
-    xg, wg = np.polynomial.legendre.leggauss(N_NODES)
-    xs, ws = 0.5 * L3 * (xg + 1.0), 0.5 * L3 * wg
-    phi = modes.shape(xs)                       # (n, nodes)
-    phi2 = modes.shape(xs, derivative=2)
-    phi_L = modes.shape([L3])[:, 0]
-    dphi_L = modes.shape([L3], derivative=1)[:, 0]
-    rho_a = M3 / L3
-
-    terms = [(bodies["arm"], [L1, gs, M1, I1]), (bodies["grip"], [L1, gs, M2, I2, L2])]
+    terms = [(bodies["arm"], [c.L1, c.gs, c.M1, c.I1]), (bodies["grip"], [c.L1, c.gs, c.M2, c.I2, c.L2])]
     for k in range(N_NODES):                    # shaft: rho A w_k at axial L2 + x_k
-        terms.append((bodies["point"], [L1, gs, rho_a * ws[k], L2 + xs[k], *phi[:, k]]))
-        terms.append((bodies["strain"], [EI * ws[k], *phi2[:, k]]))
+        terms.append((bodies["point"], [c.L1, c.gs, c.rho_a * c.ws[k], c.L2 + c.xs[k], *c.phi[:, k]]))
+        terms.append((bodies["strain"], [c.EI * c.ws[k], *c.phi2[:, k]]))
     # head centre: Rp beyond the tip along the tip tangent
-    terms.append((bodies["point"], [L1, gs, Mp, L2 + L3 + Rp, *(phi_L + Rp * dphi_L)]))
-    terms.append((bodies["rot"], [Ip, *dphi_L]))
+    terms.append((bodies["point"], [c.L1, c.gs, c.Mp, c.L2 + c.L3 + c.Rp, *(c.phi_L + c.Rp * c.dphi_L)]))
+    terms.append((bodies["rot"], [c.Ip, *c.dphi_L]))
     m = 2 + n
 
     def evaluate(Q1, state):

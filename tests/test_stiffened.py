@@ -31,7 +31,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 import flexswing as fs
-from symbolic import lagrange, rel_err, unit_along, unit_normal
+from symbolic import lagrange, rel_err, sample_club, unit_along, unit_normal
 from flexswing import dynamics
 import stiffened_reference as sr
 from flexswing.modes import uniform_shaft_modes
@@ -145,30 +145,19 @@ def derive_equations(robot: fs.Robot, club: fs.Club, n: int):
     """(J, f, T, V) of the stiffened model for the wrist free, summed over the mass elements."""
     bodies = _symbolic_bodies(n)
     modes = uniform_shaft_modes(club, n)
-    L1, M1, I1 = robot.arm_length_m, robot.arm_mass_kg, robot.arm_inertia_kgm2
-    L2, M2, I2 = robot.grip_length_m, robot.grip_mass_kg, robot.grip_inertia_kgm2
-    gs = robot.gravity_mps2 * math.sin(robot.plane_tilt_rad)
-    L3, M3, EI = club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2
-    Mp, Rp, Ip = club.head_mass_kg, club.head_radius_m, club.head_inertia_kgm2
-
-    xg, wg = np.polynomial.legendre.leggauss(N_NODES)
-    xs, ws = 0.5 * L3 * (xg + 1.0), 0.5 * L3 * wg
-    phi, phi2 = modes.shape(xs), modes.shape(xs, derivative=2)
-    phi_L = modes.shape([L3])[:, 0]
-    dphi_L = modes.shape([L3], derivative=1)[:, 0]
+    c = sample_club(robot, club, modes, N_NODES)
 
     def S_at(s):
         """S(s) = int_0^s phi' phi'^T by Gauss-Legendre on [0, s]."""
-        sig, wsig = 0.5 * s * (xg + 1.0), 0.5 * s * wg
+        sig, wsig = 0.5 * s * (c.xg + 1.0), 0.5 * s * c.wg
         dp = modes.shape(sig, derivative=1)
         return (dp * wsig) @ dp.T
 
-    rho_a = M3 / L3
-    terms = [(bodies["arm"], [L1, gs, M1, I1]), (bodies["grip"], [L1, gs, M2, I2, L2])]
+    terms = [(bodies["arm"], [c.L1, c.gs, c.M1, c.I1]), (bodies["grip"], [c.L1, c.gs, c.M2, c.I2, c.L2])]
     for k in range(N_NODES):
-        terms.append((bodies["point"], [L1, gs, rho_a * ws[k], L2 + xs[k], *phi[:, k], *_upper(S_at(xs[k]))]))
-        terms.append((bodies["strain"], [EI * ws[k], *phi2[:, k]]))
-    head_params = [L1, gs, Mp, Ip, Rp, L2 + L3, *phi_L, *dphi_L, *_upper(S_at(L3))]
+        terms.append((bodies["point"], [c.L1, c.gs, c.rho_a * c.ws[k], c.L2 + c.xs[k], *c.phi[:, k], *_upper(S_at(c.xs[k]))]))
+        terms.append((bodies["strain"], [c.EI * c.ws[k], *c.phi2[:, k]]))
+    head_params = [c.L1, c.gs, c.Mp, c.Ip, c.Rp, c.L2 + c.L3, *c.phi_L, *c.dphi_L, *_upper(S_at(c.L3))]
     terms.append((bodies["head"], head_params))
     m = 2 + n
 
