@@ -190,8 +190,8 @@ def test_first_frequency_against_rayleigh(radius_m, max_excess):
 # --- station-table shafts, by finite elements --------------------------------------------
 
 def _uniform_profile(club):
-    from flexswing.modes import ShaftProfile, club_shaft
-    return ShaftProfile.uniform(club_shaft(club))
+    from flexswing.modes import club_shaft, uniform_profile
+    return uniform_profile(club_shaft(club))
 
 
 def test_profile_solver_reproduces_the_closed_form_modes():
@@ -254,10 +254,10 @@ def test_tapered_profile_converges_and_is_stiffer_than_its_tip():
 
 
 @pytest.mark.parametrize("x, ei, mass, needle", [
-    ((0.0, 0.5, 0.5), (80.0,) * 3, (0.075,) * 3, "x_m[2] = 0.5 does not increase"),
+    ((0.0, 0.5, 0.5), (80.0,) * 3, (0.075,) * 3, "x_m[2] = 0.5 is out of range: allowed more than x_m[1]"),
     ((0.1, 1.0), (80.0,) * 2, (0.075,) * 2, "x_m[0] = 0.1"),
-    ((0.0, 1.0), (80.0, -1.0), (0.075,) * 2, "ei_nm2[1] = -1.0 is not positive"),
-    ((0.0, 1.0), (80.0,) * 2, (0.075, float("nan")), "mass_per_length_kg_m[1] = nan is not finite"),
+    ((0.0, 1.0), (80.0, -1.0), (0.075,) * 2, "ei_nm2[1] = -1.0 is out of range: allowed (0, inf) N m^2"),
+    ((0.0, 1.0), (80.0,) * 2, (0.075, float("nan")), "mass_per_length_kg_m[1] = nan is out of range: allowed a finite"),
 ])
 def test_bad_profiles_name_the_station(x, ei, mass, needle):
     from flexswing.modes import ShaftProfile

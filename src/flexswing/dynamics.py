@@ -44,6 +44,11 @@ def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
     L1, L2 = robot.arm_length_m, robot.grip_length_m
     M1, M2, Mp = robot.arm_mass_kg, robot.grip_mass_kg, club.head_mass_kg
     m3, s1, s2 = modes.shaft_mass_kg, modes.shaft_first_moment_kgm, modes.shaft_second_moment_kgm2
+    # The club's part inside the grip part (fitting-unit clubs) is rigid with it: it adds to
+    # the shaft's rigid-body mass moments about O' and to nothing modal.
+    m3 += club.clamped_mass_kg
+    s1 += club.clamped_first_moment_kgm
+    s2 += club.clamped_second_moment_kgm2
     LR = L2 + club.shaft_length_m + club.head_radius_m
     gs = robot.in_plane_gravity_mps2
     c1 = robot.arm_inertia_kgm2 + (M2 + m3 + Mp) * L1**2

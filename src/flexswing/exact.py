@@ -180,11 +180,24 @@ class _Model:
         r, c = robot, club
         self.L1, self.M1, self.I1 = r.arm_length_m, r.arm_mass_kg, r.arm_inertia_kgm2
         self.L2, self.M2, self.I2 = r.grip_length_m, r.grip_mass_kg, r.grip_inertia_kgm2
-        self.L3, self.M3, self.EI = c.shaft_length_m, c.shaft_mass_kg, c.shaft_ei_nm2
+        # The club's part inside the grip part (Club.clamped_*) is rigid with it.
+        mc, fc, ic = c.clamped_mass_kg, c.clamped_first_moment_kgm, c.clamped_second_moment_kgm2
+        self.M2 = self.M2 + mc
+        self.grip_com = (0.5 * r.grip_mass_kg * self.L2 + mc * self.L2 + fc) / self.M2
+        self.I2 = self.I2 + mc * self.L2**2 + 2.0 * self.L2 * fc + ic
+        self.L3, self.M3 = c.shaft_length_m, c.shaft_mass_kg
         self.Mp, self.Rp, self.Ip = c.head_mass_kg, c.head_radius_m, c.head_inertia_kgm2
         self.EA = axial_stiffness_n
-        self.rhoA = self.M3 / self.L3
         self.le = self.L3 / n_elements
+        # Per element: uniform, or the element means of a station table (exact for a linear piece).
+        if c.shaft_profile is None:
+            self.rhoA = np.full(n_elements, self.M3 / self.L3)
+            self.EI = np.full(n_elements, c.shaft_ei_nm2)
+        else:
+            gx, gw = _gauss(4)
+            xe = self.le * (np.arange(n_elements)[:, None] + gx[None, :])
+            self.rhoA = c.shaft_profile.mass_at(xe) @ gw
+            self.EI = c.shaft_profile.ei_at(xe) @ gw
         self.g = r.in_plane_gravity_mps2
         th1, th2 = options.start_theta1_rad, options.start_theta2_rad
 
@@ -200,15 +213,16 @@ class _Model:
         w = np.array([self.L1 * math.cos(th1), self.L1 * math.sin(th1)])
         self.nB = mbs.AddNode(ii.NodeRigidBody2D(referenceCoordinates=[w[0], w[1], th2]))
         oB = mbs.AddObject(ii.ObjectRigidBody2D(mass=self.M2, inertia=self.I2,
-                                                centerOfMass=[0.5 * self.L2, 0.0], nodeNumber=self.nB))
+                                                centerOfMass=[self.grip_com, 0.0], nodeNumber=self.nB))
         e2 = np.array([math.cos(th2), math.sin(th2)])
         root = w + self.L2 * e2
         # Shaft: straight in the reference configuration, along the grip axis.
         self.cable_nodes = [mbs.AddNode(ii.NodePoint2DSlope1(
             referenceCoordinates=[*(root + i * self.le * e2), *e2])) for i in range(n_elements + 1)]
         self.cable_elements = [mbs.AddObject(ii.ObjectANCFCable2D(
-            length=self.le, massPerLength=self.rhoA, bendingStiffness=self.EI, axialStiffness=self.EA,
-            nodeNumbers=[self.cable_nodes[i], self.cable_nodes[i + 1]])) for i in range(n_elements)]
+            length=self.le, massPerLength=float(self.rhoA[i]), bendingStiffness=float(self.EI[i]),
+            axialStiffness=self.EA, nodeNumbers=[self.cable_nodes[i], self.cable_nodes[i + 1]]))
+            for i in range(n_elements)]
         head = root + (self.L3 + self.Rp) * e2
         self.nH = mbs.AddNode(ii.NodeRigidBody2D(referenceCoordinates=[head[0], head[1], th2]))
         oH = mbs.AddObject(ii.ObjectRigidBody2D(mass=self.Mp, inertia=self.Ip, nodeNumber=self.nH))
@@ -260,8 +274,8 @@ class _Model:
         # Element integrals for the energies (per unit of rho A and of the element).
         xm, wm = _gauss(4)
         s, _, _ = _shape(xm, self.le)
-        self.mass_ij = self.rhoA * self.le * np.einsum("ip,jp,p->ij", s, s, wm)     # exact (cubic)
-        self.first_i = self.rhoA * self.le * (s @ wm)
+        self.mass_ij = self.le * np.einsum("ip,jp,p->ij", s, s, wm)     # per unit rho A; exact (cubic)
+        self.first_i = self.le * (s @ wm)
         xa, self.wa = _gauss(5)   # ObjectANCFCable2D: Gauss order 9 for the axial strain,
         xb, self.wb = _gauss(3)   # order 5 for the bending moment (useReducedOrderIntegration=0)
         self.dsa = _shape(xa, self.le)[1]
@@ -316,7 +330,7 @@ class _Model:
         ke = np.zeros(Q.shape[0])
         pg = np.zeros(Q.shape[0])
         for i0, m, inertia, com in ((self.iA, self.M1, self.I1, 0.5 * self.L1),
-                                    (self.iB, self.M2, self.I2, 0.5 * self.L2),
+                                    (self.iB, self.M2, self.I2, self.grip_com),
                                     (self.iH, self.Mp, self.Ip, 0.0)):
             phi, w = Q[:, i0 + 2], V[:, i0 + 2]
             v = V[:, i0:i0 + 2]
@@ -333,15 +347,15 @@ class _Model:
             pos, slo = c[..., 0:2], c[..., 2:4]
             return np.stack([pos[:, :-1], slo[:, :-1], pos[:, 1:], slo[:, 1:]], axis=2)
         eq, ev = element_dofs(cq), element_dofs(cv)                               # (rows, el, 4, 2)
-        ke += 0.5 * np.einsum("ij,reid,rejd->r", self.mass_ij, ev, ev)
-        pg += g * np.einsum("i,rei->r", self.first_i, eq[..., 1])
+        ke += 0.5 * np.einsum("e,ij,reid,rejd->r", self.rhoA, self.mass_ij, ev, ev)
+        pg += g * np.einsum("e,i,rei->r", self.rhoA, self.first_i, eq[..., 1])
         r1a = np.einsum("ip,reid->repd", self.dsa, eq)
         eps = np.linalg.norm(r1a, axis=-1) - 1.0
         r1b = np.einsum("ip,reid->repd", self.dsb, eq)
         r2b = np.einsum("ip,reid->repd", self.ddsb, eq)
         kappa = (r1b[..., 0] * r2b[..., 1] - r1b[..., 1] * r2b[..., 0]) / np.sum(r1b * r1b, axis=-1)
         pe = 0.5 * self.le * (self.EA * np.einsum("rep,p->r", eps**2, self.wa)
-                              + self.EI * np.einsum("rep,p->r", kappa**2, self.wb))
+                              + np.einsum("e,rep,p->r", self.EI, kappa**2, self.wb))
         return ke, pg, pe, self.EA * (eps[:, 0, :] @ self.wa)
 
 

@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-from .specs import Club
+from .specs import Club, ShaftProfile
 
 # Gauss-Legendre nodes on [0, 1]: exact enough (1e-15) for modes up to lambda ~ 30.
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(128)
@@ -287,74 +287,6 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
     )
 
 
-@dataclass(frozen=True)
-class ShaftProfile:
-    """A shaft given by a station table: EI(x) [N m^2] and mass per length m(x) [kg/m] at
-    stations x [m] from the clamp (x = 0) to the tip, piecewise linear between stations.
-
-    The seam for measured shafts: :func:`profile_shaft_shapes` solves its modes with the
-    head by finite elements. Raises ValueError naming the station for a table that is not
-    increasing from 0 or has a non-positive or non-finite value.
-    """
-
-    x_m: tuple[float, ...]
-    ei_nm2: tuple[float, ...]
-    mass_per_length_kg_m: tuple[float, ...]
-
-    def __post_init__(self):
-        x, ei, mass = (np.asarray(v, dtype=float) for v in (self.x_m, self.ei_nm2, self.mass_per_length_kg_m))
-        if not (x.ndim == 1 and x.size >= 2 and ei.shape == x.shape and mass.shape == x.shape):
-            raise ValueError("a shaft profile needs at least two stations, each with x, EI and mass per length")
-        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
-            bad = np.flatnonzero(~np.isfinite(values))
-            if bad.size:
-                raise ValueError(f"ShaftProfile.{name}[{bad[0]}] = {float(values[bad[0]])!r} is not finite")
-        if x[0] != 0.0:
-            raise ValueError(f"ShaftProfile.x_m[0] = {float(x[0])!r}: the stations start at the clamp, x = 0")
-        step = np.flatnonzero(np.diff(x) <= 0.0)
-        if step.size:
-            raise ValueError(f"ShaftProfile.x_m[{step[0] + 1}] = {float(x[step[0] + 1])!r} does not increase "
-                             f"from x_m[{step[0]}] = {float(x[step[0]])!r}")
-        for name, values in (("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
-            bad = np.flatnonzero(values <= 0.0)
-            if bad.size:
-                raise ValueError(f"ShaftProfile.{name}[{bad[0]}] = {float(values[bad[0]])!r} is not positive")
-        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
-            object.__setattr__(self, name, tuple(float(v) for v in values))
-
-    @classmethod
-    def uniform(cls, shaft: UniformShaft) -> "ShaftProfile":
-        """The two-station table of a uniform shaft."""
-        rho = shaft.mass_per_length_kg_m
-        return cls((0.0, shaft.length_m), (shaft.ei_nm2, shaft.ei_nm2), (rho, rho))
-
-    @property
-    def length_m(self) -> float:
-        return self.x_m[-1]
-
-    def ei_at(self, x) -> np.ndarray:
-        return np.interp(x, self.x_m, self.ei_nm2)
-
-    def mass_at(self, x) -> np.ndarray:
-        return np.interp(x, self.x_m, self.mass_per_length_kg_m)
-
-    def outboard(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """int_x^L m and int_x^L m sigma dsigma at x, exactly for the piecewise-linear m."""
-        xs, ms = np.asarray(self.x_m), np.asarray(self.mass_per_length_kg_m)
-        # Per segment: int m = h (m0 + m1)/2; int m sigma = h (m0 (2 x0 + x1) + m1 (x0 + 2 x1)) / 6.
-        h = np.diff(xs)
-        seg_mass = 0.5 * h * (ms[:-1] + ms[1:])
-        seg_moment = h * (ms[:-1] * (2 * xs[:-1] + xs[1:]) + ms[1:] * (xs[:-1] + 2 * xs[1:])) / 6.0
-        tail_mass = np.concatenate([np.cumsum(seg_mass[::-1])[::-1], [0.0]])
-        tail_moment = np.concatenate([np.cumsum(seg_moment[::-1])[::-1], [0.0]])
-        x = np.atleast_1d(np.asarray(x, dtype=float))
-        k = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(h) - 1)
-        x1, mx, m1 = xs[k + 1], self.mass_at(x), ms[k + 1]
-        part_mass = 0.5 * (x1 - x) * (mx + m1)
-        part_moment = (x1 - x) * (mx * (2 * x + x1) + m1 * (x + 2 * x1)) / 6.0
-        return tail_mass[k + 1] + part_mass, tail_moment[k + 1] + part_moment
-
-
 FE_ELEMENTS = 240       # Hermite beam elements of the profile solver (frequencies converged to ~1e-10)
 _FE_GAUSS = np.polynomial.legendre.leggauss(4)
 
@@ -464,9 +396,26 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     )
 
 
-def club_shaft(club: Club) -> UniformShaft:
-    """The shaft description of a club (uniform today)."""
+def club_shaft(club: Club) -> UniformShaft | ShaftProfile:
+    """The shaft description of a club: its station table, or a uniform shaft."""
+    if club.shaft_profile is not None:
+        return club.shaft_profile
     return UniformShaft(club.shaft_length_m, club.shaft_mass_kg, club.shaft_ei_nm2)
+
+
+def uniform_profile(shaft: UniformShaft) -> ShaftProfile:
+    """The two-station table of a uniform shaft."""
+    return ShaftProfile.uniform(shaft.length_m, shaft.mass_kg, shaft.ei_nm2)
+
+
+def shaft_shapes(shaft: UniformShaft | ShaftProfile, head: Head, n_modes: int) -> ModeShapes:
+    """The modes of any shaft description with the head: the closed form for a uniform
+    shaft, finite elements (:func:`profile_shaft_shapes`) for a station table."""
+    if isinstance(shaft, UniformShaft):
+        return uniform_shaft_shapes(shaft, head, n_modes)
+    if isinstance(shaft, ShaftProfile):
+        return profile_shaft_shapes(shaft, head, n_modes)
+    raise TypeError(f"no mode solver for {type(shaft).__name__}")
 
 
 def club_head(club: Club) -> Head:
@@ -477,15 +426,10 @@ def club_head(club: Club) -> Head:
 def shaft_modes(club: Club, n_modes: int) -> ShaftModes:
     """The first ``n_modes`` modes of the club's shaft with its head, and their modal integrals (cached).
 
-    The one entry point for every shaft description: a uniform shaft uses the exact
-    closed form; a new description adds its solver here.
+    The one entry point for every shaft description (:func:`shaft_shapes`): a uniform
+    shaft uses the exact closed form, a station table the finite-element solver.
     """
-    shaft = club_shaft(club)
-    if isinstance(shaft, UniformShaft):
-        shapes = uniform_shaft_shapes(shaft, club_head(club), n_modes)
-    else:  # pragma: no cover - every description has a solver
-        raise TypeError(f"no mode solver for {type(shaft).__name__}")
-    return modal_integrals(shapes, club_head(club))
+    return modal_integrals(shaft_shapes(club_shaft(club), club_head(club), n_modes), club_head(club))
 
 
 def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
@@ -494,5 +438,5 @@ def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
 
 
 __all__ = ["ShaftModes", "ModeShapes", "UniformShaft", "ShaftProfile", "Head", "modal_integrals", "shaft_modes",
-           "profile_shaft_shapes",
+           "profile_shaft_shapes", "shaft_shapes", "uniform_profile", "club_shaft", "club_head",
            "uniform_shaft_shapes", "uniform_shaft_modes", "characteristic_function", "characteristic_roots"]

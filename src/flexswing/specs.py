@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Union
 
+import numpy as np
+
 
 class SpecError(ValueError):
     """A specification field has a value outside its allowed range."""
@@ -97,6 +99,151 @@ class Robot:
         return _from_mapping(cls, data)
 
 
+PLAUSIBLE_EI_NM2 = (1.0, 1000.0)
+GRIP_EDGE_M = 5.0e-4   # a grip's ends as 0.5 mm ramps in mass per length (a step, kept piecewise linear)   # a golf shaft's EI lies well inside this range anywhere along it
+
+
+@dataclass(frozen=True)
+class ShaftProfile:
+    """A shaft given by a station table: EI(x) [N m^2] and mass per length m(x) [kg/m] at
+    stations x [m] from the shaft's clamped end (x = 0) to its tip, piecewise linear between.
+
+    In a :class:`Club` the table starts at the robot's clamp (the flexible part); a whole
+    shaft (fitting units, :mod:`flexswing.fitting`) starts at its butt. Raises SpecError
+    naming the station for a table that is not increasing from 0 or has a non-positive or
+    non-finite value; :meth:`implausible_stations` lists EI values outside 1 to 1,000 N m^2.
+    """
+
+    x_m: tuple[float, ...]
+    ei_nm2: tuple[float, ...]
+    mass_per_length_kg_m: tuple[float, ...]
+
+    def __post_init__(self):
+        x, ei, mass = (np.asarray(v, dtype=float) for v in (self.x_m, self.ei_nm2, self.mass_per_length_kg_m))
+        if not (x.ndim == 1 and x.size >= 2 and ei.shape == x.shape and mass.shape == x.shape):
+            raise SpecError("ShaftProfile", f"{x.size} x, {ei.size} EI, {mass.size} mass values",
+                            "at least two stations, each with x, EI and mass per length")
+        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise SpecError(f"ShaftProfile.{name}[{bad[0]}]", float(values[bad[0]]), "a finite number")
+        if x[0] != 0.0:
+            raise SpecError("ShaftProfile.x_m[0]", float(x[0]), "0: the stations start at the clamped end")
+        step = np.flatnonzero(np.diff(x) <= 0.0)
+        if step.size:
+            k = int(step[0]) + 1
+            raise SpecError(f"ShaftProfile.x_m[{k}]", float(x[k]), f"more than x_m[{k - 1}] = {float(x[k - 1])!r} "
+                            "(stations increase along the shaft)")
+        if x[-1] > 3.0:
+            raise SpecError("ShaftProfile.x_m[-1]", float(x[-1]), "a shaft length in (0, 3] m")
+        for name, values, unit in (("ei_nm2", ei, "N m^2"), ("mass_per_length_kg_m", mass, "kg/m")):
+            bad = np.flatnonzero(values <= 0.0)
+            if bad.size:
+                raise SpecError(f"ShaftProfile.{name}[{bad[0]}]", float(values[bad[0]]), f"(0, inf) {unit}")
+        for name, values in (("x_m", x), ("ei_nm2", ei), ("mass_per_length_kg_m", mass)):
+            object.__setattr__(self, name, tuple(float(v) for v in values))
+
+    @classmethod
+    def uniform(cls, length_m: float, mass_kg: float, ei_nm2: float) -> "ShaftProfile":
+        """The two-station table of a uniform shaft."""
+        rho = mass_kg / length_m
+        return cls((0.0, length_m), (ei_nm2, ei_nm2), (rho, rho))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ShaftProfile":
+        return _from_mapping(cls, data)
+
+    @property
+    def length_m(self) -> float:
+        return self.x_m[-1]
+
+    @property
+    def is_uniform(self) -> bool:
+        return len(set(self.ei_nm2)) == 1 and len(set(self.mass_per_length_kg_m)) == 1
+
+    def ei_at(self, x) -> np.ndarray:
+        return np.interp(x, self.x_m, self.ei_nm2)
+
+    def mass_at(self, x) -> np.ndarray:
+        return np.interp(x, self.x_m, self.mass_per_length_kg_m)
+
+    def mass_moments(self) -> tuple[float, float, float]:
+        """int m x^k dx over the shaft for k = 0, 1, 2 [kg, kg m, kg m^2] (exact, piecewise linear m)."""
+        xs, ms = np.asarray(self.x_m), np.asarray(self.mass_per_length_kg_m)
+        gx, gw = np.polynomial.legendre.leggauss(3)
+        x0, h = xs[:-1, None], np.diff(xs)[:, None]
+        x = x0 + 0.5 * h * (gx + 1.0)
+        w = 0.5 * h * gw * self.mass_at(x)
+        return float(w.sum()), float((w * x).sum()), float((w * x * x).sum())
+
+    @property
+    def mass_kg(self) -> float:
+        return self.mass_moments()[0]
+
+    @property
+    def tip_equivalent_ei_nm2(self) -> float:
+        """The uniform EI with the same static tip compliance: 3/L^3 int (L - x)^2 / EI(x) dx = 1/EI_eq.
+
+        A deflection board's stiffness; exact for a uniform table.
+        """
+        xs = np.asarray(self.x_m)
+        gx, gw = np.polynomial.legendre.leggauss(8)
+        x0, h = xs[:-1, None], np.diff(xs)[:, None]
+        x = x0 + 0.5 * h * (gx + 1.0)
+        L = self.length_m
+        compliance = float((0.5 * h * gw * (L - x) ** 2 / self.ei_at(x)).sum())
+        return L**3 / (3.0 * compliance)
+
+    def outboard(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """int_x^L m and int_x^L m sigma dsigma at x, exactly for the piecewise-linear m."""
+        xs, ms = np.asarray(self.x_m), np.asarray(self.mass_per_length_kg_m)
+        # Per segment: int m = h (m0 + m1)/2; int m sigma = h (m0 (2 x0 + x1) + m1 (x0 + 2 x1)) / 6.
+        h = np.diff(xs)
+        seg_mass = 0.5 * h * (ms[:-1] + ms[1:])
+        seg_moment = h * (ms[:-1] * (2 * xs[:-1] + xs[1:]) + ms[1:] * (xs[:-1] + 2 * xs[1:])) / 6.0
+        tail_mass = np.concatenate([np.cumsum(seg_mass[::-1])[::-1], [0.0]])
+        tail_moment = np.concatenate([np.cumsum(seg_moment[::-1])[::-1], [0.0]])
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        k = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(h) - 1)
+        x1, mx, m1 = xs[k + 1], self.mass_at(x), ms[k + 1]
+        part_mass = 0.5 * (x1 - x) * (mx + m1)
+        part_moment = (x1 - x) * (mx * (2 * x + x1) + m1 * (x + 2 * x1)) / 6.0
+        return tail_mass[k + 1] + part_mass, tail_moment[k + 1] + part_moment
+
+    def stations_between(self, x0: float, x1: float) -> np.ndarray:
+        """The stations strictly inside (x0, x1) with both ends: the breakpoints of a piece."""
+        xs = np.asarray(self.x_m)
+        return np.concatenate([[x0], xs[(xs > x0) & (xs < x1)], [x1]])
+
+    def piece(self, x0: float, x1: float | None = None) -> "ShaftProfile":
+        """The part of the shaft from x0 to x1 (default: the tip), its x measured from x0."""
+        x1 = self.length_m if x1 is None else x1
+        xs = self.stations_between(x0, x1)
+        return ShaftProfile(tuple(xs - x0), tuple(self.ei_at(xs)), tuple(self.mass_at(xs)))
+
+    def scaled(self, ei_factor: float = 1.0, mass_factor: float = 1.0) -> "ShaftProfile":
+        """The same shape with EI and mass per length scaled."""
+        return ShaftProfile(self.x_m, tuple(ei_factor * e for e in self.ei_nm2),
+                            tuple(mass_factor * m for m in self.mass_per_length_kg_m))
+
+    def with_mass_added(self, x0: float, x1: float, mass_kg: float) -> "ShaftProfile":
+        """The shaft with ``mass_kg`` spread evenly over [x0, x1] (a grip on the butt end)."""
+        if mass_kg == 0.0 or x1 <= x0:
+            return self
+        xs = np.unique(np.concatenate([self.x_m, [x0, x1]]))
+        # a step in mass per length at x0 and x1: stations just inside keep it piecewise linear
+        eps = GRIP_EDGE_M
+        xs = np.unique(np.concatenate([xs, [max(x0 - eps, 0.0) if x0 > 0 else x0, min(x1 + eps, self.length_m)]]))
+        added = np.where((xs >= x0) & (xs <= x1), mass_kg / (x1 - x0), 0.0)
+        return ShaftProfile(tuple(xs), tuple(self.ei_at(xs)), tuple(self.mass_at(xs) + added))
+
+    def implausible_stations(self) -> list[str]:
+        """One line per station whose EI is outside 1 to 1,000 N m^2 (not an error: a warning)."""
+        lo, hi = PLAUSIBLE_EI_NM2
+        return [f"station {k} (x = {x:.4g} m): EI {e:.4g} N m^2 is outside the plausible {lo:g} to {hi:g} N m^2"
+                for k, (x, e) in enumerate(zip(self.x_m, self.ei_nm2)) if not lo <= e <= hi]
+
+
 def sphere_inertia_kgm2(mass_kg: float, radius_m: float) -> float:
     """Own moment of inertia of a solid sphere about its centre: 2/5 m r^2."""
     return 0.4 * mass_kg * radius_m**2
@@ -110,6 +257,14 @@ class Club:
     ``head_inertia_kgm2`` is the head's own inertia about its centre; ``None`` means a
     solid sphere, 2/5 Mp Rp^2 (the paper does not say; see docs/choices.md).
     Defaults are the paper's lightest club with EI = 80 N m^2.
+
+    ``shaft_profile``, when given, is the flexible shaft as a station table from the clamp
+    (:class:`ShaftProfile`); ``shaft_length_m``, ``shaft_mass_kg`` and ``shaft_ei_nm2`` are
+    then derived from it (EI: the uniform shaft with the same static tip compliance).
+    ``clamped_*`` describe the part of the club inside the robot's grip part, rigid with
+    it (a club entered in fitting units, :mod:`flexswing.fitting`): its mass, and its first
+    and second moments about the clamp O' along the shaft axis (negative: inboard). They
+    are zero in the paper's convention, where the flexible shaft starts at the clamp.
     """
 
     shaft_length_m: float = 1.0
@@ -118,8 +273,30 @@ class Club:
     head_mass_kg: float = 0.20
     head_radius_m: float = 0.025
     head_inertia_kgm2: float | None = None
+    shaft_profile: ShaftProfile | None = None
+    clamped_mass_kg: float = 0.0
+    clamped_first_moment_kgm: float = 0.0
+    clamped_second_moment_kgm2: float = 0.0
 
     def __post_init__(self):
+        if self.shaft_profile is not None:
+            profile = self.shaft_profile
+            if isinstance(profile, Mapping):
+                profile = ShaftProfile.from_dict(profile)
+            if not isinstance(profile, ShaftProfile):
+                raise SpecError("Club.shaft_profile", profile, "a ShaftProfile or None")
+            object.__setattr__(self, "shaft_profile", profile)
+            object.__setattr__(self, "shaft_length_m", profile.length_m)
+            object.__setattr__(self, "shaft_mass_kg", profile.mass_kg)
+            object.__setattr__(self, "shaft_ei_nm2", profile.tip_equivalent_ei_nm2)
+        object.__setattr__(self, "clamped_mass_kg",
+                           _check("Club.clamped_mass_kg", self.clamped_mass_kg, 0.0, 5.0, unit="kg"))
+        object.__setattr__(self, "clamped_first_moment_kgm",
+                           _check("Club.clamped_first_moment_kgm", self.clamped_first_moment_kgm, -5.0, 5.0,
+                                  unit="kg m"))
+        object.__setattr__(self, "clamped_second_moment_kgm2",
+                           _check("Club.clamped_second_moment_kgm2", self.clamped_second_moment_kgm2, 0.0, 5.0,
+                                  unit="kg m^2"))
         object.__setattr__(self, "shaft_length_m",
                            _check("Club.shaft_length_m", self.shaft_length_m, 0.0, 3.0, low_open=True, unit="m"))
         object.__setattr__(self, "shaft_mass_kg",
@@ -149,8 +326,9 @@ class Club:
         Ic = M3 L3^2 / 3 + Mp (L3 + Rp)^2 + Ip, on the straight shaft. The grip part (hand
         plus grip, L2) belongs to the robot. See docs/choices.md for why this definition.
         """
-        return (self.shaft_mass_kg * self.shaft_length_m**2 / 3.0
-                + self.head_mass_kg * self.head_centre_distance_m**2 + self.head_inertia_kgm2)
+        shaft = (self.shaft_mass_kg * self.shaft_length_m**2 / 3.0 if self.shaft_profile is None
+                 else self.shaft_profile.mass_moments()[2])
+        return shaft + self.head_mass_kg * self.head_centre_distance_m**2 + self.head_inertia_kgm2
 
     @classmethod
     def from_moment_of_inertia(cls, moment_of_inertia_kgm2: float, *, shaft_mass_kg: float = 0.075,
@@ -176,6 +354,9 @@ class Club:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "Club":
+        data = dict(data)
+        if isinstance(data.get("shaft_profile"), Mapping):
+            data["shaft_profile"] = ShaftProfile.from_dict(data["shaft_profile"])
         return _from_mapping(cls, data)
 
 
@@ -319,7 +500,7 @@ def release_from_text(text: str) -> ReleaseRule:
 from .torque import TorqueProfile, TrapezoidTorque  # noqa: E402  (the torque specs live in torque.py)
 
 __all__ = [
-    "SpecError", "Robot", "Club", "TrapezoidTorque", "TorqueProfile", "DeflectionSignal", "ReleaseAtZeroCrossing",
+    "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "TrapezoidTorque", "TorqueProfile", "DeflectionSignal", "ReleaseAtZeroCrossing",
     "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]
