@@ -28,7 +28,7 @@ from typing import Any, Callable, Sequence
 
 from . import __version__
 from .numerics import finite_or_none as _finite_or_none
-from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ShaftModel, SimulationOptions,
+from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
                     SpecError, TrapezoidTorque, release_from_text)
 
 PROG = "flexswing"
@@ -53,6 +53,21 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "SimulationOptions.damping_ratio": ("--damping-ratio", "damping_ratio"),
     "Club.head_inertia_kgm2": ("--head-inertia", "head_inertia"),
     "method": ("--method", "method"),
+    "Club.shaft_length_m": ("--shaft-length", "shaft_length"),
+    "Club.head_radius_m": ("--head-radius", "head_radius"),
+    "Robot.arm_length_m": ("--arm-length", "arm_length"),
+    "Robot.arm_mass_kg": ("--arm-mass", "arm_mass"),
+    "Robot.arm_inertia_kgm2": ("--arm-inertia", "arm_inertia"),
+    "Robot.grip_length_m": ("--grip-part-length", "grip_part_length"),
+    "Robot.grip_mass_kg": ("--grip-part-mass", "grip_part_mass"),
+    "Robot.grip_inertia_kgm2": ("--grip-part-inertia", "grip_part_inertia"),
+    **{key: ("--" + key.replace("_", "-"), key) for key in (
+        "length_in", "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in",
+        "tip_weight_g", "swingweight", "moi_kgcm2", "ei", "shaft_mass", "head_mass", "head_inertia", "head_radius",
+        "shaft_length")},
+    "frequency_cpm": ("--cpm", "cpm"),
+    "clamp_m": ("--clamp-in", "clamp_in"),
+    "tip_weight_kg": ("--tip-weight-g", "tip_weight_g"),
 }
 
 
@@ -82,12 +97,25 @@ def _default(cls, name: str) -> Any:
 
 # --- shared flag groups --------------------------------------------------------------------
 def add_club_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the club flags: --ei, --shaft-mass, and --head-mass or --ic (mutually exclusive)."""
-    g = parser.add_argument_group("club (defaults: the Club spec's, the paper's lightest club with EI 80 N m^2)")
+    """Add the club flags, the same on every command: a preset or club file, fitting units, SI.
+
+    Any fitting-unit flag makes a club entered in fitting units (solved by
+    :func:`flexswing.fitting.solve_club`, held by the robot where its grip part ends); SI
+    flags alone keep the paper's convention (docs/clubs.md). A flag given with --club or
+    --club-file replaces the file's entries for the same quantity.
+    """
+    g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI 80 N m^2)")
+    g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R")
+    g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)")
+    g.add_argument("--shaft-profile", metavar="PATH",
+                   help="the shaft's EI and mass per length as a CSV station table, units in the header "
+                        "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)")
     g.add_argument("--ei", type=_number, metavar="NM2",
                    help=f"shaft bending stiffness EI [N m^2] (default {_default(Club, 'shaft_ei_nm2'):g})")
     g.add_argument("--shaft-mass", type=_number, metavar="KG",
                    help=f"shaft mass M3 [kg] (default {_default(Club, 'shaft_mass_kg'):g})")
+    g.add_argument("--shaft-length", type=_number, metavar="M",
+                   help=f"flexible shaft length L3 [m] (default {_default(Club, 'shaft_length_m'):g})")
     heads = g.add_mutually_exclusive_group()
     heads.add_argument("--head-mass", type=_number, metavar="KG",
                        help=f"head mass Mp [kg] (default {_default(Club, 'head_mass_kg'):g})")
@@ -97,27 +125,104 @@ def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--head-inertia", type=_number, metavar="KGM2",
                    help="the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, "
                         "2/5 Mp Rp^2)")
+    g.add_argument("--head-radius", type=_number, metavar="M",
+                   help=f"head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default "
+                        f"{_default(Club, 'head_radius_m'):g})")
+    f = parser.add_argument_group("club in fitting units (unset ones: a generic 45 in driver, 200 g head, 65 g "
+                                  "shaft, 50 g grip, 245 cpm)")
+    f.add_argument("--length-in", type=_number, metavar="IN", help="club length, butt to the head's centre [in]")
+    f.add_argument("--shaft-length-in", type=_number, metavar="IN", help="shaft length, butt to tip [in]")
+    f.add_argument("--head-g", type=_number, metavar="G", help="head mass [g]")
+    f.add_argument("--shaft-g", type=_number, metavar="G", help="shaft mass [g]")
+    f.add_argument("--grip-g", type=_number, metavar="G", help="grip mass [g], spread over the grip's length")
+    f.add_argument("--grip-length-in", type=_number, metavar="IN", help="grip length from the butt [in] (default 10.5)")
+    f.add_argument("--cpm", type=_number, metavar="CPM",
+                   help="frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact "
+                        "eigenproblem")
+    f.add_argument("--clamp-in", type=_number, metavar="IN", help="the analyzer's clamp length from the butt [in] "
+                                                                  "(default 5)")
+    f.add_argument("--tip-weight-g", type=_number, metavar="G",
+                   help="the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)")
+    f.add_argument("--swingweight", metavar="SW", help="swingweight on the Lorythmic scale (14 in fulcrum), e.g. D2")
+    f.add_argument("--moi-kgcm2", type=_number, metavar="KGCM2", help="moment of inertia about the butt [kg cm^2]")
+    add_robot_arguments(parser)
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the robot geometry flags (SI): arm length, mass and inertia, grip part length, mass and inertia."""
+    r = parser.add_argument_group("robot (defaults: the paper's robot)")
+    r.add_argument("--arm-length", type=_number, metavar="M",
+                   help=f"arm length L1 [m] (default {_default(Robot, 'arm_length_m'):g})")
+    r.add_argument("--arm-mass", type=_number, metavar="KG",
+                   help=f"arm mass M1 [kg] (default {_default(Robot, 'arm_mass_kg'):g})")
+    r.add_argument("--arm-inertia", type=_number, metavar="KGM2",
+                   help=f"arm inertia about the shoulder [kg m^2] (default {_default(Robot, 'arm_inertia_kgm2'):g})")
+    r.add_argument("--grip-part-length", type=_number, metavar="M",
+                   help=f"the robot's grip part L2, wrist to clamp [m] (default {_default(Robot, 'grip_length_m'):g})")
+    r.add_argument("--grip-part-mass", type=_number, metavar="KG",
+                   help=f"grip part mass M2 [kg] (default {_default(Robot, 'grip_mass_kg'):g})")
+    r.add_argument("--grip-part-inertia", type=_number, metavar="KGM2",
+                   help=f"grip part inertia about the wrist [kg m^2] (default {_default(Robot, 'grip_inertia_kgm2'):g})")
+
+
+ROBOT_FLAGS = (("arm_length_m", "arm_length"), ("arm_mass_kg", "arm_mass"), ("arm_inertia_kgm2", "arm_inertia"),
+               ("grip_length_m", "grip_part_length"), ("grip_mass_kg", "grip_part_mass"),
+               ("grip_inertia_kgm2", "grip_part_inertia"))
+ENTRY_FLAGS = ("ei", "shaft_mass", "shaft_length", "head_mass", "ic", "head_inertia", "head_radius", "length_in",
+               "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in", "tip_weight_g",
+               "swingweight", "moi_kgcm2")
+
+
+def robot_from_args(args: argparse.Namespace) -> Robot:
+    """The Robot the robot flags describe. Raises SpecError."""
+    return Robot(**{name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None})
+
+
+def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
+    """The entries of --club or --club-file (not both)."""
+    if getattr(args, "club", None) is not None and getattr(args, "club_file", None) is not None:
+        raise CliError("--club and --club-file both give the club: give one")
+    if getattr(args, "club", None) is None and getattr(args, "club_file", None) is None:
+        return {}
+    from . import clubfiles
+
+    try:
+        if getattr(args, "club", None) is not None:
+            return clubfiles.read_preset(args.club)
+        if getattr(args, "club_file", None) is not None:
+            return clubfiles.read_club_file(args.club_file)
+    except (OSError, ValueError) as exc:
+        raise CliError(str(exc)) from None
+    return {}
+
+
+def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
+    """The ClubChoice (club in the robot, its build, how it was solved) the club flags describe."""
+    from .club_entries import EntryError, club_from_entries, merge_entries
+    from .fitting import FittingError
+
+    entries = _file_entries(args)
+    flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS}
+    if getattr(args, "shaft_profile", None) is not None:
+        from . import clubfiles
+
+        try:
+            profile, warnings = clubfiles.read_profile_csv(args.shaft_profile)
+        except (OSError, ValueError) as exc:
+            raise CliError(str(exc)) from None
+        flags["shaft_profile"] = profile
+        entries.pop("profile_warnings", None)
+        flags["profile_warnings"] = warnings or None
+    merged = merge_entries(entries, flags)
+    try:
+        return club_from_entries(merged, robot if robot is not None else robot_from_args(args))
+    except (EntryError, FittingError) as exc:
+        raise CliError(str(exc)) from None
 
 
 def club_from_args(args: argparse.Namespace) -> Club:
-    """The Club the club flags describe; unset flags keep the spec defaults. Raises SpecError."""
-    kw: dict[str, Any] = {}
-    if args.ei is not None:
-        kw["shaft_ei_nm2"] = args.ei
-    if args.shaft_mass is not None:
-        kw["shaft_mass_kg"] = args.shaft_mass
-    if getattr(args, "head_inertia", None) is not None:
-        if getattr(args, "ic", None) is not None:
-            raise CliError("--ic solves the head mass for a solid-sphere head: give --head-mass with --head-inertia")
-        kw["head_inertia_kgm2"] = args.head_inertia
-    if getattr(args, "ic", None) is not None:
-        shaft = Club(**kw)  # checks --ei and --shaft-mass first, so their errors name them
-        return Club.from_moment_of_inertia(args.ic, shaft_mass_kg=shaft.shaft_mass_kg,
-                                           shaft_ei_nm2=shaft.shaft_ei_nm2, shaft_length_m=shaft.shaft_length_m,
-                                           head_radius_m=shaft.head_radius_m)
-    if args.head_mass is not None:
-        kw["head_mass_kg"] = args.head_mass
-    return Club(**kw)
+    """The Club (as the robot holds it) the club flags describe. Raises SpecError or CliError."""
+    return club_choice_from_args(args).club
 
 
 def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
@@ -311,6 +416,29 @@ def _check_output_path(flag: str, path: str | None) -> None:
         raise CliError(f"{flag} {path}: is a directory, not a file")
 
 
+def _describes_more(choice) -> bool:
+    """Whether a club needs more than the SI line to say what it is (a name, fitting units, a profile)."""
+    return bool(choice.name) or choice.fitting_units or choice.club.shaft_profile is not None
+
+
+def describe_choice(choice) -> str:
+    """One line: the club as entered (name, fitting quantities) and how the robot holds it."""
+    from .fitting import club_report
+
+    rep = club_report(choice.build, n_modes=1, frequency=choice.reading)
+    name = f"{choice.name}: " if choice.name else ""
+    shaft = "uniform shaft" if rep["shaft_uniform"] else (
+        f"profiled shaft, EI {rep['shaft_ei_butt_nm2']:.4g} (butt) to {rep['shaft_ei_tip_nm2']:.4g} N m^2 (tip)")
+    reading = (f"{rep['frequency_cpm']:.1f} cpm ({rep['frequency_clamp_in']:g} in clamp, "
+               + ("head on)" if rep["frequency_tip_weight_g"] is None
+                  else f"raw shaft, {rep['frequency_tip_weight_g']:g} g tip weight)"))
+    held = ("flexible from the butt (the paper's convention)" if rep["robot_clamp_in"] == 0.0
+            else f"held to {rep['robot_clamp_in']:.2f} in from the butt")
+    return (f"{name}{rep['length_in']:.2f} in, head {rep['head_g']:.1f} g, shaft {rep['shaft_g']:.1f} g, grip "
+            f"{rep['grip_g']:.1f} g, {shaft}, {reading}, swingweight {rep['swingweight']}, MOI "
+            f"{rep['moi_butt_kgcm2']:.0f} kg cm^2; {held}")
+
+
 # --- subcommands ---------------------------------------------------------------------------
 def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
@@ -335,14 +463,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     _check_output_path("--csv", args.csv)
     _check_output_path("--out-json", args.out_json)
-    club = club_from_args(args)
+    robot = robot_from_args(args)
+    choice = club_choice_from_args(args, robot)
+    club = choice.club
     torque = torque_from_args(args)
     options = options_from_args(args)
     release = release_from_args(args, options)
     if options.shaft_model is ShaftModel.EXACT and args.method != "rk4":
         raise CliError("--method applies to the modal shaft models; the exact engine has its own integrator")
     try:
-        result = simulate(club=club, torque=torque, release=release, options=options, method=args.method)
+        result = simulate(club=club, torque=torque, robot=robot, release=release, options=options,
+                          method=args.method)
     except ImportError as exc:
         print(f"{args.prog}: error: {exc}", file=sys.stderr)
         return 2
@@ -360,7 +491,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.json:
         print(summary_json(result))
     else:
+        if _describes_more(choice):
+            print(f"club: {describe_choice(choice)}")
         print(format_summary(result))
+        for line in choice.warnings:
+            print(f"warning: {line}")
         for line in written:
             print(line)
     return 0
@@ -434,7 +569,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .planner import PlanBounds, PlanningError, plan
 
     speeds = parse_speeds(args.head_speed)
-    club = club_from_args(args)
+    robot = robot_from_args(args)
+    choice = club_choice_from_args(args, robot)
+    club = choice.club
     options = options_from_args(args)
     if options.n_modes == 0:
         raise CliError("--modes 0: the planner needs a flexible shaft (its release is the shaft's zero crossing)")
@@ -450,7 +587,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     plans, failures = [], []
     for speed in speeds:
         try:
-            plans.append(plan(club, speed, method=args.method, te_s=te, bounds=bounds, options=options))
+            plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
         except ImportError as exc:
             print(f"{args.prog}: error: {exc}", file=sys.stderr)
             return 2
@@ -472,6 +609,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                          "message": dict(failures)[speed]})
         print(json.dumps(_finite_or_none(objs[0] if len(objs) == 1 else objs), indent=2))
     else:
+        if _describes_more(choice):
+            print(f"club: {describe_choice(choice)}")
         print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model, "
               f"{options.n_modes} modes")
@@ -499,8 +638,19 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
     return add(subparsers)
 
 
+def add_club_parser(subparsers) -> argparse.ArgumentParser:
+    from .cli_clubs import add_club_parser as add
+    return add(subparsers)
+
+
+def add_compare_parser(subparsers) -> argparse.ArgumentParser:
+    from .cli_clubs import add_compare_parser as add
+    return add(subparsers)
+
+
 # Registration functions, in the order the subcommands are listed by --help.
-SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_reproduce_parser]
+SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_parser, add_compare_parser,
+                               add_reproduce_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -337,7 +337,11 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     """
     L = profile.length_m
     base = np.linspace(0.0, L, n_elements + 1)
-    nodes = np.unique(np.concatenate([base, np.asarray(profile.x_m)]))
+    stations = np.asarray(profile.x_m)
+    # Stations are nodes; a mesh node within a quarter element of a station gives way to it
+    # (an element much shorter than its neighbours only costs conditioning).
+    gap = np.min(np.abs(base[:, None] - stations[None, :]), axis=1)
+    nodes = np.unique(np.concatenate([base[gap > 0.25 * L / n_elements], stations]))
     ne = nodes.size - 1
     ndof = 2 * (ne + 1)
     K = np.zeros((ndof, ndof))
