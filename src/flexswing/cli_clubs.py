@@ -175,7 +175,7 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
 
 COMPARE_COLUMNS = ("club", "status", "tmax [N m]", "tu [ms]", "te [ms]", "release [ms]", "impact [ms]",
                    "deflection at impact [mm]", "lead or lag", "hv [m/s]", "e_hv [%]", "theta_im [rad]",
-                   "frequency [cpm]", "swingweight", "moi [kg cm^2]")
+                   "frequency [cpm]", "swingweight", "moi [kg cm^2]", "max tip deflection [mm]", "warnings")
 
 
 def _club_args(kind: str, value: str) -> argparse.Namespace:
@@ -237,7 +237,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
             "lead or lag": "lead" if defl > 0 else "lag", "hv [m/s]": pl.head_speed_mps,
             "e_hv [%]": pl.e_hv_percent, "theta_im [rad]": pl.theta_im_rad,
             "frequency [cpm]": rep["frequency_cpm"], "swingweight": rep["swingweight"],
-            "moi [kg cm^2]": rep["moi_butt_kgcm2"]})
+            "moi [kg cm^2]": rep["moi_butt_kgcm2"], "max tip deflection [mm]": swing.max_tip_deflection_m * 1e3,
+            "warnings": " | ".join(swing.warnings)})
     written = []
     if out_dir is not None:
         try:
@@ -248,7 +249,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 for row in rows:
                     w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
             written.append(f"table written to {out_dir / 'compare.csv'}")
-            done = [(p, lab) for p, lab in zip(plans, labels) if p is not None]
+            done = [(p[0], lab) for p, lab in zip(plans, labels) if p is not None]
             if done:
                 from .plot import plot_compare
                 plot_compare([p for p, _ in done], [lab for _, lab in done], out_dir / "compare.png")
@@ -275,6 +276,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
                              f"{r['impact [ms]']:.2f}", f"{r['deflection at impact [mm]']:+.1f}",
                              f"{r['hv [m/s]']:.3f}", f"{r['theta_im [rad]']:.4f}", f"{r['frequency [cpm]']:.0f}",
                              r["swingweight"], f"{r['moi [kg cm^2]']:.0f}"))
+        for label, p in zip(labels, plans):
+            for w in (p[1].warnings if p is not None else ()):
+                print(f"warning ({label}): {w}")
         for line in failures:
             print(f"cannot plan {line}")
         for line in written:

@@ -394,8 +394,8 @@ def solve_club(meas: ClubMeasurements) -> FittedClub:
     if any(abs(a + b * mh - e) > s for _, e, a, b, s in rows):
         lines = [f"{_describe(n, e, meas)} entered, {_describe(n, a + b * mh, meas)} on the best club "
                  f"(off by {abs(a + b * mh - e) / s:.1f} x its tolerance)" for n, e, a, b, s in rows]
-        raise FittingError("inconsistent measurements of the head mass, swingweight and MOI "
-                           f"(least-squares head {_text_mass(mh)}): " + "; ".join(lines))
+        raise FittingError(f"inconsistent measurements: {fixed['head mass'].replace(' (least squares)', '')} "
+                           f"disagree (least-squares head {_text_mass(mh)}): " + "; ".join(lines))
     build = with_head(mh)
     # 4. EI level: log-linear in the scale k (frequency ~ k^1/2, EI ~ k).
     erows = []   # (name, entered, value at k = 1, power, relative sigma)
