@@ -356,7 +356,8 @@ def solve_club(meas: ClubMeasurements) -> FittedClub:
     fixed["grip mass"] = "the grip mass" if meas.grip_mass_kg is not None else "default (50 g)"
     base = ClubBuild(shaft=shape, head_mass_kg=0.0, head_radius_m=rp, head_inertia_kgm2=meas.head_inertia_kgm2,
                      grip_mass_kg=grip,
-                     grip_length_m=min(meas.grip_length_m or DEFAULT_GRIP_LENGTH_M, shape.length_m),
+                     grip_length_m=min(DEFAULT_GRIP_LENGTH_M if meas.grip_length_m is None else meas.grip_length_m,
+                                       shape.length_m),
                      clamp_in_robot_m=meas.clamp_in_robot_m, name=meas.name)
     # 3. Head mass: each measurement is a + b Mh; weighted least squares.
     own_inertia = (lambda mh: meas.head_inertia_kgm2) if meas.head_inertia_kgm2 is not None else (
@@ -490,7 +491,7 @@ def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
     }
 
 
-__all__ = ["ClubBuild", "ClubMeasurements", "FrequencyMeasurement", "FittedClub", "FittingError", "solve_club",
+__all__ = ["ClubBuild", "ClubMeasurements", "FrequencyMeasurement", "FittedClub", "FittingError", "solve_club", "robot_clamp_m",
            "measurements_of", "club_report", "robot_club", "build_from_club", "clamped_frequency_hz",
            "mass_moments", "total_mass_kg", "balance_point_m", "moi_butt_kgm2", "swingweight_moment_kgm",
            "DEFAULT_CLAMP_M", "DEFAULT_GRIP_LENGTH_M", "TOLERANCES"]

@@ -6,19 +6,26 @@ so importing :mod:`flexswing.plot` costs nothing and plotting works without a di
 
 :func:`new_figure` and :func:`figure_bytes` make and serialise a figure;
 :func:`draw_stick_frames` draws the frames of :func:`flexswing.kinematics.stick_frames`
-and :func:`stick_picture` draws any :class:`~flexswing.SwingResult`. The reproduction's
+and :func:`stick_picture` draws any :class:`~flexswing.SwingResult`; :func:`plot_club`
+draws clubs along their length (EI, mass per length, mode shapes in the robot) and
+:func:`plot_compare` the planned swings of several clubs side by side. The reproduction's
 figures (:mod:`flexswing.study.figures`) draw with these. This module reads the core only
-(:mod:`flexswing.kinematics`), never the study. Units are converted here, at the edge.
+(:mod:`flexswing.kinematics`; :mod:`flexswing.fitting`, :mod:`flexswing.modes` and
+:mod:`flexswing.swing` lazily, for the club and comparison figures), never the study.
+Units are converted here, at the edge.
 """
 
 from __future__ import annotations
 
 import io
+import math
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from .kinematics import stick_frames
+from .units import GRAM_KG, INCH_M
 
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 IMPACT_COLOUR = (0.85, 0.1, 0.1)
@@ -100,4 +107,264 @@ def stick_picture(result, every_s: float = 0.010, n_points: int = 31, ax=None):
     return fig if fig is not None else ax.figure
 
 
-__all__ = ["COLOURS", "new_figure", "figure_bytes", "draw_stick_frames", "stick_axes", "stick_picture"]
+# --- saving ---------------------------------------------------------------------------------
+_METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
+
+
+def save_figure(fig, path) -> Path:
+    """Write a figure to ``path`` atomically, the format from its suffix (.png, .svg, .pdf), no timestamps."""
+    import matplotlib
+
+    from .files import atomic_write
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    buf = io.BytesIO()
+    with matplotlib.rc_context({"svg.hashsalt": "flexswing", "svg.fonttype": "path"}):
+        fig.savefig(buf, format=fmt, metadata=_METADATA.get(fmt))
+    atomic_write(path, buf.getvalue())
+    return path
+
+
+def _legend_outside(ax, **kw):
+    """A legend to the right of the axes (never over the data)."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8,
+                     frameon=False, **kw)
+
+
+# --- clubs along their length ---------------------------------------------------------------
+MODE_STYLES = ("-", "--", ":", "-.")
+MODE_SCALES = ("peak", "tip")
+
+
+def club_figure(builds, robot=None, n_modes: int = 3, labels: Sequence[str] | None = None,
+                mode_scale: str = "peak"):
+    """The Figure of :func:`plot_club` (not saved): three panels sharing x from the butt [in].
+
+    Panel 1 (top): EI(x) [N m^2] of the shaft. Panel 2: mass per length [g/in] of shaft
+    and grip (:meth:`~flexswing.fitting.ClubBuild.distributed`). Panel 3: the first
+    ``n_modes`` mode shapes of the club in the robot (:func:`~flexswing.fitting.robot_club`),
+    drawn from the robot's clamp out to the shaft's tip, the legend giving each mode's
+    frequency in Hz and cpm. ``mode_scale`` "peak" scales each mode to a largest
+    |phi| of 1 with the tip deflection positive; "tip" to a unit tip deflection (higher modes
+    then reach tens, since a heavy head nearly pins the tip). Thin vertical lines mark the
+    5 in analyzer clamp and the robot clamp. Colour per build, line style per mode; with
+    several builds the earlier ones are drawn wider, so curves that coincide stay visible.
+    Two figure legends, outside the panels: the builds and clamp marks above, the modes
+    (a column per build) below.
+
+    Lines per axes (``ax.lines``), for ``b`` builds with ``c`` distinct robot clamps:
+    panels 1 and 2 hold ``b + 1 + c`` (a curve per build, the clamp lines), panel 3
+    ``b * n_modes + 2 + c`` (a zero line too).
+    """
+    from matplotlib.lines import Line2D
+
+    from .fitting import DEFAULT_CLAMP_M, ClubBuild, robot_clamp_m, robot_club
+    from .modes import shaft_modes
+    from .specs import Robot, SpecError
+
+    builds = [builds] if isinstance(builds, ClubBuild) else list(builds)
+    if not builds:
+        raise SpecError("builds", builds, "one ClubBuild or more")
+    if mode_scale not in MODE_SCALES:
+        raise SpecError("mode_scale", mode_scale, " or ".join(repr(m) for m in MODE_SCALES))
+    if labels is None:
+        labels = [b.name or f"club {k + 1}" for k, b in enumerate(builds)]
+    if len(labels) != len(builds):
+        raise SpecError("labels", f"{len(labels)} labels", f"one per build ({len(builds)})")
+    robot = Robot() if robot is None else robot
+    several = len(builds) > 1
+
+    fig = new_figure(7.5, 8.5)
+    ax_ei, ax_m, ax_phi = fig.subplots(3, 1, sharex=True)
+    clamps, mode_handles = [], []
+    for k, (build, label) in enumerate(zip(builds, labels)):
+        colour = COLOURS[k % len(COLOURS)]
+        # earlier builds drawn wider, so curves that coincide (same mass, normalised modes) stay visible
+        lw = 1.2 + 1.6 * (len(builds) - 1 - k) / max(1, len(builds) - 1) if several else 1.6
+        shaft, whole = build.shaft, build.distributed()
+        # the tables are piecewise linear: their stations draw them exactly (the grip's steps too)
+        ax_ei.plot(np.asarray(shaft.x_m) / INCH_M, shaft.ei_nm2, "-", color=colour, lw=lw, label=label)
+        ax_m.plot(np.asarray(whole.x_m) / INCH_M, np.asarray(whole.mass_per_length_kg_m) * INCH_M / GRAM_KG, "-",
+                  color=colour, lw=lw, label=label)
+
+        xc = robot_clamp_m(build, robot)
+        clamps.append(xc)
+        club = robot_club(build, robot)
+        modes = shaft_modes(club, n_modes)
+        length = club.shaft_profile.length_m if club.shaft_profile is not None else club.shaft_length_m
+        x = np.linspace(0.0, length, 241)
+        phi = modes.shape(x)
+        if several:   # a column of the legend per build, headed by its label
+            mode_handles.append(Line2D([], [], lw=0.0, label=label))
+        for i in range(n_modes):
+            tip = phi[i, -1]
+            scale = tip if mode_scale == "tip" else math.copysign(np.max(np.abs(phi[i])), tip)
+            f_hz = float(modes.frequencies_hz[i])
+            text = f"mode {i + 1}: {f_hz:.2f} Hz ({60.0 * f_hz:.0f} cpm)"
+            line, = ax_phi.plot((xc + x) / INCH_M, phi[i] / scale, MODE_STYLES[i % len(MODE_STYLES)], color=colour,
+                                lw=lw, label=text)
+            mode_handles.append(line)
+
+    marks = [(DEFAULT_CLAMP_M, f"analyzer clamp ({DEFAULT_CLAMP_M / INCH_M:g} in)", "--")]
+    marks += [(xc, f"robot clamp ({xc / INCH_M:.2f} in)", ":") for xc in sorted(set(clamps))]
+    for ax in (ax_ei, ax_m, ax_phi):
+        for xm, text, style in marks:
+            ax.axvline(xm / INCH_M, color="0.45", lw=0.8, ls=style, label=text if ax is ax_ei else None)
+        ax.grid(alpha=0.25)
+    ax_phi.axhline(0.0, color="0.6", lw=0.6)
+
+    ax_ei.set_ylim(bottom=0.0)
+    ax_m.set_ylabel("mass per length [g/in]\n(shaft + grip)")
+    ax_m.set_ylim(bottom=0.0)
+    ax_phi.set_ylabel(r"mode shape $\phi_i / \phi_i(\mathrm{tip})$" if mode_scale == "tip"
+                      else r"mode shape $\phi_i / \max|\phi_i|$")
+    ax_phi.set_xlabel("distance from the butt [in]")
+    ax_phi.set_xlim(left=0.0)
+    ax_ei.set_ylabel("shaft EI [N m$^2$]")
+    ax_phi.set_title("in the robot: rigid up to the robot clamp, flexible beyond it", fontsize=9)
+    # legends outside the data: builds and clamp marks above the panels, the modes below them
+    entries = len(builds) + len(marks)
+    fig.legend(*ax_ei.get_legend_handles_labels(), loc="outside upper center", ncol=min(entries, 3), fontsize=8,
+               frameon=False)
+    fig.legend(handles=mode_handles, loc="outside lower center", ncol=len(builds) if several else min(n_modes, 3),
+               fontsize=8, frameon=False, title="natural frequencies in the robot", title_fontsize=8)
+    return fig
+
+
+def plot_club(builds, path, robot=None, n_modes: int = 3, labels: Sequence[str] | None = None,
+              mode_scale: str = "peak") -> Path:
+    """Draw one club or several (overlaid) along their length and save the figure to ``path``.
+
+    Parameters
+    ----------
+    builds : a :class:`~flexswing.fitting.ClubBuild` or a list of them.
+    path : the file to write (.png; .svg and .pdf work too).
+    robot : the robot that holds the club (default: the paper's, Table 1).
+    n_modes : how many mode shapes to draw.
+    labels : one per build; default ``build.name``, or "club N".
+    mode_scale : "peak" (largest |phi| 1, tip positive) or "tip" (unit tip deflection).
+
+    Returns the path written. See :func:`club_figure` for the panels.
+
+    Examples
+    --------
+    >>> import flexswing, tempfile, pathlib
+    >>> from flexswing.fitting import build_from_club
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "club.png"
+    >>> plot_club(build_from_club(flexswing.Club()), out).stat().st_size > 10_000
+    True
+    """
+    return save_figure(club_figure(builds, robot, n_modes, labels, mode_scale), path)
+
+
+# --- planned swings side by side ------------------------------------------------------------
+_COMPARE_HISTORIES = ("time_s", "head_speed_mps", "tip_deflection_m", "torque_nm")
+
+
+def swing_histories(swing) -> dict[str, np.ndarray]:
+    """Time, head speed, tip deflection and torque histories of a swing, re-simulated when it kept events only.
+
+    The swing is re-run from its own inputs (club, torque, robot, release rule, options and
+    integrator), so the histories are those of the same swing.
+    """
+    h = swing.histories
+    if not all(name in h for name in _COMPARE_HISTORIES):
+        from .integrators import ExactEngine
+        from .swing import simulate, simulate_exact_result
+
+        if isinstance(swing.integrator, ExactEngine):
+            e = swing.integrator
+            swing = simulate_exact_result(swing.club, swing.torque, swing.robot, swing.release, swing.options,
+                                          n_elements=e.n_elements, dt_s=e.dt_s, axial_stiffness_n=e.axial_stiffness_n)
+        else:
+            swing = simulate(swing.club, swing.torque, swing.robot, swing.release, swing.options,
+                             integrator=swing.integrator)
+        h = swing.histories
+    return {name: np.asarray(h[name]) for name in _COMPARE_HISTORIES}
+
+
+def compare_figure(plans: Sequence, labels: Sequence[str]):
+    """The Figure of :func:`plot_compare` (not saved): three panels sharing time [ms].
+
+    Head speed Hv [m/s], tip deflection [mm] and the planned shoulder torque [N m] of each
+    plan's swing, from the start to its impact, one colour per club; a circle marks the
+    release and a star the impact. A dashed line on the speed panel marks each distinct
+    commanded speed.
+
+    Lines per axes (``ax.lines``), for ``p`` plans with ``s`` distinct commanded speeds:
+    3 per plan (the curve, its release and impact markers), plus ``s`` on the speed panel
+    and a zero line on the deflection panel.
+    """
+    from matplotlib.lines import Line2D
+
+    from .specs import SpecError
+
+    plans = list(plans)
+    labels = list(labels)
+    if not plans:
+        raise SpecError("plans", plans, "one SwingPlan or more")
+    if len(labels) != len(plans):
+        raise SpecError("labels", f"{len(labels)} labels", f"one per plan ({len(plans)})")
+
+    fig = new_figure(8.0, 7.5)
+    ax_v, ax_d, ax_t = fig.subplots(3, 1, sharex=True)
+    panels = ((ax_v, "head_speed_mps", 1.0), (ax_d, "tip_deflection_m", 1.0e3), (ax_t, "torque_nm", 1.0))
+    for k, (p, label) in enumerate(zip(plans, labels)):
+        colour = COLOURS[k % len(COLOURS)]
+        h = swing_histories(p.swing)
+        t = h["time_s"]
+        t_rel, t_imp = p.swing.release_time_s, p.swing.impact_time_s
+        shown = t <= t_imp if math.isfinite(t_imp) else np.ones_like(t, dtype=bool)
+        for ax, name, factor in panels:
+            y = h[name] * factor
+            ts, ys = t[shown], y[shown]
+            if math.isfinite(t_imp):   # end the curve on the located impact, not the last step before it
+                ts, ys = np.append(ts, t_imp), np.append(ys, np.interp(t_imp, t, y))
+            if ax is ax_v:
+                text = f"{label}: Hv {p.head_speed_mps:.2f} m/s"
+            elif ax is ax_t:
+                text = f"{label}: Tmax {p.tmax_nm:.1f} N m, Tu {1e3 * p.tu_s:.0f} ms"
+            else:
+                text = f"{label}: max |tip| {1e3 * p.swing.max_tip_deflection_m:.0f} mm"
+            ax.plot(1e3 * ts, ys, "-", color=colour, lw=1.5, label=text)
+            for t_ev, marker, size in ((t_rel, "o", 6), (t_imp, "*", 10)):
+                if math.isfinite(t_ev):
+                    ax.plot([1e3 * t_ev], [np.interp(t_ev, t, y)], marker, color=colour, ms=size, mec="k", mew=0.6,
+                            zorder=5)
+                else:   # keep one marker line per event and plan, so a figure's structure does not vary
+                    ax.plot([], [], marker, color=colour)
+
+    for speed in sorted({p.commanded_speed_mps for p in plans}):
+        ax_v.axhline(speed, color="0.45", lw=0.8, ls="--")
+    ax_d.axhline(0.0, color="0.6", lw=0.6)
+    for ax in (ax_v, ax_d, ax_t):
+        ax.grid(alpha=0.25)
+    events = [Line2D([], [], ls="none", marker="o", color="0.7", mec="k", mew=0.6, ms=6, label="release"),
+              Line2D([], [], ls="none", marker="*", color="0.7", mec="k", mew=0.6, ms=10, label="impact"),
+              Line2D([], [], color="0.45", lw=0.8, ls="--", label="commanded Hv")]
+    handles, texts = ax_v.get_legend_handles_labels()
+    _legend_outside(ax_v, handles=handles + events, labels=texts + [e.get_label() for e in events])
+    _legend_outside(ax_d)
+    _legend_outside(ax_t)
+    speeds = ", ".join(f"{s:g}" for s in sorted({p.commanded_speed_mps for p in plans}))
+    ax_v.set_title(f"planned swings for a commanded head speed of {speeds} m/s", fontsize=10)
+    ax_v.set_ylabel("head speed Hv [m/s]")
+    ax_d.set_ylabel("tip deflection [mm]")
+    ax_t.set_ylabel("shoulder torque [N m]")
+    ax_t.set_xlabel("time [ms]")
+    ax_t.set_xlim(left=0.0)
+    return fig
+
+
+def plot_compare(plans: Sequence, labels: Sequence[str], path) -> Path:
+    """Draw the planned swings of several clubs side by side and save the figure to ``path``.
+
+    ``plans`` are :class:`~flexswing.SwingPlan` objects (usually one commanded speed),
+    ``labels`` one per plan. Returns the path written; see :func:`compare_figure` for the panels.
+    """
+    return save_figure(compare_figure(plans, labels), path)
+
+
+__all__ = ["COLOURS", "new_figure", "figure_bytes", "save_figure", "draw_stick_frames", "stick_axes", "stick_picture",
+           "club_figure", "plot_club", "swing_histories", "compare_figure", "plot_compare"]

@@ -99,8 +99,8 @@ class Robot:
         return _from_mapping(cls, data)
 
 
-PLAUSIBLE_EI_NM2 = (1.0, 1000.0)
-GRIP_EDGE_M = 5.0e-4   # a grip's ends as 0.5 mm ramps in mass per length (a step, kept piecewise linear)   # a golf shaft's EI lies well inside this range anywhere along it
+PLAUSIBLE_EI_NM2 = (1.0, 1000.0)   # a golf shaft's EI lies well inside this range anywhere along it
+GRIP_EDGE_M = 5.0e-4   # a grip's ends as 0.5 mm ramps in mass per length (a step, kept piecewise linear)
 
 
 @dataclass(frozen=True)
