@@ -49,6 +49,7 @@ def _report(choice, robot, n_modes: int) -> dict[str, Any]:
     rep["fitting_units"] = choice.fitting_units
     rep["fixed_by"] = dict(choice.fitted.fixed_by) if choice.fitted else {"club": "SI entries (the paper's convention)"}
     rep["residuals"] = dict(choice.fitted.residuals) if choice.fitted else {}
+    rep["over_determined"] = list(choice.fitted.over_determined) if choice.fitted else []
     rep["warnings"] = list(choice.warnings)
     return rep
 
@@ -70,7 +71,9 @@ def format_report(rep: dict[str, Any]) -> str:
                                                   "(the robot's grip part), flexible beyond")
     rows = []
     if rep["name"]:
-        rows.append(("club", rep["name"] + (f" ({rep['source']})" if rep["source"] else "")))
+        rows.append(("club", rep["name"]))
+    if rep["source"]:
+        rows.append(("source", rep["source"]))
     rows += [
         ("length", f"{rep['length_in']:.2f} in to the head's centre (shaft {rep['shaft_length_in']:.2f} in)"),
         ("masses", f"head {rep['head_g']:.1f} g, shaft {rep['shaft_g']:.1f} g, grip {rep['grip_g']:.1f} g; total "
@@ -87,7 +90,11 @@ def format_report(rep: dict[str, Any]) -> str:
     ]
     for what, how_fixed in rep["fixed_by"].items():
         rows.append(("fixed by", f"{what}: {how_fixed}"))
-    for name, value in rep["residuals"].items():
+    shown = [name for name in rep["residuals"] if rep["over_determined"]
+             and (name in ("frequency", "shaft_ei_nm2")) == ("EI" in rep["over_determined"])
+             or (name not in ("frequency", "shaft_ei_nm2") and "head mass" in rep["over_determined"])]
+    for name in shown:
+        value = rep["residuals"][name]
         label, scale, unit = RESIDUAL_TEXT.get(name, (name, 1.0, ""))
         rows.append(("residual", f"{label}: {value * scale:+.3g} {unit} (club minus entered)"))
     for w in rep["warnings"]:

@@ -287,6 +287,7 @@ class FittedClub:
     build: ClubBuild
     fixed_by: dict[str, str] = field(default_factory=dict)
     residuals: dict[str, float] = field(default_factory=dict)   # measurement name -> (club - entered), its unit
+    over_determined: tuple[str, ...] = ()   # the unknowns solved by least squares ("head mass", "EI")
 
 
 def _text_mass(kg: float) -> str:
@@ -432,7 +433,8 @@ def solve_club(meas: ClubMeasurements) -> FittedClub:
                             _describe(n, vv * k**pp, meas) for n, _, vv, pp, _ in erows)
                         + f" ({100 * abs(value / e - 1):.1f} % off the {_describe(name, e, meas)}, tolerance "
                           f"{100 * s:g} %)")
-    return FittedClub(build=build, fixed_by=fixed, residuals=residuals)
+    over = tuple(what for what, n in (("head mass", len(rows)), ("EI", len(erows))) if n > 1)
+    return FittedClub(build=build, fixed_by=fixed, residuals=residuals, over_determined=over)
 
 
 def measurements_of(build: ClubBuild, frequency: FrequencyMeasurement | None = None) -> ClubMeasurements:
