@@ -1,0 +1,151 @@
+"""The club flags on every command, ``flexswing club`` and ``flexswing compare``, as a user runs them."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from flexswing.cli import main
+
+JSON_KEYS = ("shaft_ei_nm2", "natural_frequencies_hz", "frequency_cpm", "swingweight", "swingweight_gin",
+             "moi_butt_kgcm2", "balance_point_in", "total_mass_g")
+
+
+def _run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def _club_json(capsys, *argv) -> dict:
+    code, out, err = _run(capsys, "club", *argv, "--json")
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_club_json_has_the_contract_keys(capsys):
+    rep = _club_json(capsys, "--club", "driver-R")
+    for key in JSON_KEYS:
+        assert key in rep, key
+    assert rep["frequency_cpm"] == pytest.approx(245.0, rel=1e-9)
+    assert rep["swingweight"].startswith("D")
+    assert len(rep["natural_frequencies_hz"]) == 3
+
+
+def test_raw_shaft_example_of_the_issue(capsys):
+    """--shaft-length-in 45 --shaft-g 60 --cpm 250 --tip-weight-g 205: the raw shaft's EI, read back at 250 cpm."""
+    rep = _club_json(capsys, "--shaft-length-in", "45", "--shaft-g", "60", "--cpm", "250", "--tip-weight-g", "205")
+    assert rep["frequency_cpm"] == pytest.approx(250.0, rel=1e-9)
+    assert rep["frequency_tip_weight_g"] == 205.0
+    assert rep["shaft_length_in"] == pytest.approx(45.0)
+    assert 20.0 < rep["shaft_ei_nm2"] < 120.0
+
+
+def test_every_fitting_entry_round_trips_through_the_command_line(capsys):
+    entered = _club_json(capsys, "--length-in", "44.5", "--shaft-g", "62", "--grip-g", "48", "--cpm", "255",
+                         "--swingweight", "D2")
+    assert entered["frequency_cpm"] == pytest.approx(255.0, rel=1e-9)
+    assert entered["swingweight"] == "D2.0"
+    by_moi = _club_json(capsys, "--length-in", "44.5", "--shaft-g", "62", "--grip-g", "48", "--cpm", "255",
+                        "--moi-kgcm2", str(entered["moi_butt_kgcm2"]))
+    assert by_moi["head_g"] == pytest.approx(entered["head_g"], rel=1e-9)
+    assert by_moi["swingweight_gin"] == pytest.approx(entered["swingweight_gin"], rel=1e-9)
+
+
+def test_saved_club_file_reads_back_the_same_club(capsys, tmp_path):
+    path = tmp_path / "mine.toml"
+    code, _, err = _run(capsys, "club", "--club", "driver-R-profile", "--save", str(path))
+    assert code == 0, err
+    a = _club_json(capsys, "--club", "driver-R-profile")
+    b = _club_json(capsys, "--club-file", str(path))
+    for key in ("frequency_cpm", "swingweight_gin", "moi_butt_kgcm2", "total_mass_g"):
+        assert b[key] == pytest.approx(a[key], rel=1e-9), key
+    assert b["natural_frequencies_hz"] == pytest.approx(a["natural_frequencies_hz"], rel=1e-9)
+
+
+def test_a_flag_replaces_the_presets_entry_for_the_same_quantity(capsys):
+    rep = _club_json(capsys, "--club", "driver-R", "--cpm", "272")
+    assert rep["frequency_cpm"] == pytest.approx(272.0, rel=1e-9)
+    stiff = _club_json(capsys, "--club", "driver-X")
+    assert rep["shaft_ei_nm2"] == pytest.approx(stiff["shaft_ei_nm2"], rel=1e-9)
+
+
+def test_the_robot_holds_a_fitting_club_at_its_grip_part(capsys):
+    default = _club_json(capsys, "--club", "driver-R")
+    longer = _club_json(capsys, "--club", "driver-R", "--grip-part-length", "0.15")
+    assert default["robot_clamp_in"] == pytest.approx(0.1 / 0.0254)
+    assert longer["robot_clamp_in"] == pytest.approx(0.15 / 0.0254)
+    assert longer["natural_frequencies_hz"][0] > default["natural_frequencies_hz"][0]   # shorter flexible part
+    assert longer["frequency_cpm"] == pytest.approx(default["frequency_cpm"])          # the analyzer does not care
+    paper = _club_json(capsys, "--club", "paper-ei80")
+    assert paper["robot_clamp_in"] == 0.0
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (("--club", "driver-Q"), "driver-R"),                       # unknown preset: the list
+    (("--club", "driver-R", "--club-file", "x.toml"), "give one"),
+    (("--head-g", "200", "--head-mass", "0.2"), "both give the same quantity"),
+    (("--length-in", "45", "--ic", "0.3"), "--moi-kgcm2"),
+    (("--length-in", "45", "--head-g", "200", "--shaft-g", "60", "--grip-g", "50", "--swingweight", "C5"),
+     "swingweight C5.0"),
+    (("--cpm", "250", "--ei", "80", "--length-in", "45"), "inconsistent stiffness"),
+    (("--swingweight", "Z9", "--length-in", "45"), "--swingweight"),
+    (("--head-g", "-3", "--length-in", "45"), "--head-g = -3.0 is out of range"),
+    (("--shaft-profile", "missing.csv"), "missing.csv"),
+])
+def test_bad_club_entries_are_one_line_errors(capsys, argv, needle):
+    code, out, err = _run(capsys, "club", *argv)
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_profile_file_on_the_command_line(capsys, tmp_path):
+    path = tmp_path / "shaft.csv"
+    path.write_text("x [in],EI [lbf in^2],mass [g/in]\n0,30000,1.7\n20,20000,1.5\n40,9000,1.3\n")
+    si = _club_json(capsys, "--shaft-profile", str(path))          # the paper's convention: flexible from x = 0
+    assert si["robot_clamp_in"] == 0.0 and not si["shaft_uniform"]
+    fit = _club_json(capsys, "--shaft-profile", str(path), "--cpm", "250", "--length-in", str(40 + 0.025 / 0.0254))
+    assert fit["frequency_cpm"] == pytest.approx(250.0, rel=1e-9)
+    assert fit["shaft_ei_butt_nm2"] / fit["shaft_ei_tip_nm2"] == pytest.approx(30000 / 9000, rel=1e-9)
+    path.write_text("x [in],EI [lbf in^2],mass [g/in]\n0,30000,1.7\n20,-2,1.5\n")
+    code, _, err = _run(capsys, "club", "--shaft-profile", str(path))
+    assert code == 2 and "line 3" in err
+
+
+def test_club_plot_is_written(capsys, tmp_path):
+    path = tmp_path / "club.png"
+    code, out, err = _run(capsys, "club", "--club", "driver-R-profile", "--plot", str(path))
+    assert code == 0, err
+    assert path.stat().st_size > 20_000 and "figure written" in out
+
+
+def test_simulate_and_plan_take_the_same_club_flags(capsys):
+    code, out, err = _run(capsys, "simulate", "--club", "driver-R", "--json")
+    assert code == 0, err
+    swing = json.loads(out)
+    assert swing["status"] == "impact"
+    assert swing["inputs"]["club"]["clamped_mass_kg"] > 0.0
+    code, out, err = _run(capsys, "plan", "--club", "driver-R", "--head-speed", "38", "--json")
+    assert code == 0, err
+    assert json.loads(out)["head_speed_mps"] == pytest.approx(38.0, rel=5e-4)
+    code, out, _ = _run(capsys, "simulate", "--club", "driver-R", "--arm-length", "0.5", "--json")
+    assert json.loads(out)["head_speed_mps"] != pytest.approx(swing["head_speed_mps"], rel=1e-3)
+
+
+def test_compare_writes_the_figure_and_the_table(capsys, tmp_path):
+    out_dir = tmp_path / "cmp"
+    code, out, err = _run(capsys, "compare", "--club", "driver-L", "--club", "driver-X", "--head-speed", "38",
+                          "--out", str(out_dir))
+    assert code == 0, err
+    rows = list(csv.DictReader(open(out_dir / "compare.csv")))
+    assert [r["club"] for r in rows] == ["driver-L", "driver-X"]
+    for r in rows:
+        assert float(r["hv [m/s]"]) == pytest.approx(38.0, rel=5e-4)
+        assert float(r["theta_im [rad]"]) == pytest.approx(4.71239, abs=2e-3)
+        assert r["lead or lag"] == ("lead" if float(r["deflection at impact [mm]"]) > 0 else "lag")
+    assert (out_dir / "compare.png").stat().st_size > 20_000
+    code, _, err = _run(capsys, "compare", "--head-speed", "38")
+    assert code == 2 and "--club" in err
