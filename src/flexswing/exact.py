@@ -193,11 +193,11 @@ class _Model:
         if c.shaft_profile is None:
             self.rhoA = np.full(n_elements, self.M3 / self.L3)
             self.EI = np.full(n_elements, c.shaft_ei_nm2)
-        else:
-            gx, gw = _gauss(4)
-            xe = self.le * (np.arange(n_elements)[:, None] + gx[None, :])
-            self.rhoA = c.shaft_profile.mass_at(xe) @ gw
-            self.EI = c.shaft_profile.ei_at(xe) @ gw
+        else:  # each element's exact means of the piecewise-linear table
+            prof = c.shaft_profile
+            cuts = [prof.stations_between(i * self.le, min((i + 1) * self.le, self.L3)) for i in range(n_elements)]
+            self.rhoA = np.array([np.trapezoid(prof.mass_at(xs), xs) for xs in cuts]) / self.le
+            self.EI = np.array([np.trapezoid(prof.ei_at(xs), xs) for xs in cuts]) / self.le
         self.g = r.in_plane_gravity_mps2
         th1, th2 = options.start_theta1_rad, options.start_theta2_rad
 

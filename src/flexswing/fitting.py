@@ -195,7 +195,8 @@ def robot_club(build: ClubBuild, robot: Robot | None = None) -> Club:
         clamped = dict(clamped_mass_kg=m, clamped_first_moment_kgm=s - m * xc,
                        clamped_second_moment_kgm2=i - 2.0 * xc * s + m * xc**2)
     if flexible.is_uniform:
-        return Club(shaft_length_m=flexible.length_m, shaft_mass_kg=flexible.mass_kg,
+        return Club(shaft_length_m=flexible.length_m,
+                    shaft_mass_kg=flexible.mass_per_length_kg_m[0] * flexible.length_m,
                     shaft_ei_nm2=flexible.ei_nm2[0], **head, **clamped)
     return Club(shaft_profile=flexible, **head, **clamped)
 
@@ -445,7 +446,9 @@ def measurements_of(build: ClubBuild, frequency: FrequencyMeasurement | None = N
     return ClubMeasurements(length_m=build.length_m, head_mass_kg=build.head_mass_kg,
                             shaft_mass_kg=build.shaft_mass_kg, grip_mass_kg=build.grip_mass_kg, frequency=reading,
                             swingweight_moment_kgm=swingweight_moment_kgm(build), moi_butt_kgm2=moi_butt_kgm2(build),
-                            head_radius_m=build.head_radius_m, grip_length_m=build.grip_length_m,
+                            head_radius_m=build.head_radius_m, head_inertia_kgm2=build.head_inertia_kgm2,
+                            shaft_profile=None if build.shaft.is_uniform else build.shaft,
+                            grip_length_m=build.grip_length_m,
                             clamp_in_robot_m=build.clamp_in_robot_m, name=build.name)
 
 

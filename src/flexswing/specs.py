@@ -227,14 +227,19 @@ class ShaftProfile:
                             tuple(mass_factor * m for m in self.mass_per_length_kg_m))
 
     def with_mass_added(self, x0: float, x1: float, mass_kg: float) -> "ShaftProfile":
-        """The shaft with ``mass_kg`` spread evenly over [x0, x1] (a grip on the butt end)."""
+        """The shaft with ``mass_kg`` spread evenly over [x0, x1] (a grip on the butt end).
+
+        An end inside the shaft is a ramp GRIP_EDGE_M wide centred on it (the table stays
+        piecewise linear), so the added mass and its centre are exact.
+        """
         if mass_kg == 0.0 or x1 <= x0:
             return self
-        xs = np.unique(np.concatenate([self.x_m, [x0, x1]]))
-        # a step in mass per length at x0 and x1: stations just inside keep it piecewise linear
-        eps = GRIP_EDGE_M
-        xs = np.unique(np.concatenate([xs, [max(x0 - eps, 0.0) if x0 > 0 else x0, min(x1 + eps, self.length_m)]]))
-        added = np.where((xs >= x0) & (xs <= x1), mass_kg / (x1 - x0), 0.0)
+        c, half, L = mass_kg / (x1 - x0), 0.5 * GRIP_EDGE_M, self.length_m
+        ends = []   # (x, added density)
+        ends += [(0.0, c)] if x0 <= 0.0 else [(x0 - half, 0.0), (x0 + half, c)]
+        ends += [(L, c)] if x1 >= L else [(x1 - half, c), (x1 + half, 0.0)]
+        xs = np.unique(np.concatenate([self.x_m, [x for x, _ in ends]]))
+        added = np.interp(xs, [x for x, _ in ends], [a for _, a in ends], left=0.0, right=0.0)
         return ShaftProfile(tuple(xs), tuple(self.ei_at(xs)), tuple(self.mass_at(xs) + added))
 
     def implausible_stations(self) -> list[str]:
