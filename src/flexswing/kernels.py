@@ -82,6 +82,77 @@ class ModalSystem(NamedTuple):
     torque_values_nm: np.ndarray
 
 
+# --- one argument for the modal terms ------------------------------------------------------
+# Passing a ModalSystem from Python unboxes each of its 18 arrays on every call (some 7 us,
+# a twentieth of a swing). A prepared swing packs the modal terms once into one buffer with
+# a table of offsets and shapes (:func:`pack_system`); the compiled entry point rebuilds the
+# ModalSystem from views of it (:func:`unpack_system`, free in compiled code), and the torque
+# comes as its own two arrays. A new term is one entry in each of the two lists below.
+SYSTEM_FLOAT_FIELDS = ("arm_length_m", "grip_length_m", "head_distance_m", "c1", "c2", "c3", "g1", "g2",
+                       "gravity_mps2", "aa", "ab", "bb")
+SYSTEM_ARRAY_FIELDS = ("first_moment", "grip_coupling", "modal_mass", "softening", "stiffness", "damping",
+                       "shortening_mass", "grip_shortening_moment", "inverse_shortening_mass", "head_shortening",
+                       "head_deflection", "tip_deflection", "tip_slope", "modal_mass_inverse", "inverse_first_moment",
+                       "inverse_grip_coupling")
+
+
+class PackedSystem(NamedTuple):
+    """A ModalSystem's terms less the torque as four plain arguments (see :func:`pack_system`)."""
+
+    buffer: np.ndarray    # every array field, flattened one after another
+    layout: np.ndarray    # (fields, 3) int64: offset, rows, columns (columns 0 for a vector)
+    floats: np.ndarray    # the scalar fields, in SYSTEM_FLOAT_FIELDS order
+    stiffened: bool
+
+
+def pack_system(s: ModalSystem) -> PackedSystem:
+    """The modal terms of ``s`` (not its torque) packed for :func:`run_protocol_packed`."""
+    arrays = [np.ascontiguousarray(getattr(s, name), dtype=np.float64) for name in SYSTEM_ARRAY_FIELDS]
+    layout = np.zeros((len(arrays), 3), dtype=np.int64)
+    offset = 0
+    for k, a in enumerate(arrays):
+        layout[k] = (offset, a.shape[0], a.shape[1] if a.ndim == 2 else 0)
+        offset += a.size
+    buffer = np.concatenate([a.ravel() for a in arrays]) if offset else np.zeros(0)
+    floats = np.array([float(getattr(s, name)) for name in SYSTEM_FLOAT_FIELDS])
+    return PackedSystem(buffer, layout, floats, bool(s.stiffened))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _vector(buffer, layout, k):
+    o = layout[k, 0]
+    return buffer[o:o + layout[k, 1]]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _matrix(buffer, layout, k):
+    o, r, c = layout[k, 0], layout[k, 1], layout[k, 2]
+    return buffer[o:o + r * c].reshape((r, c))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
+    """The ModalSystem of a PackedSystem and a torque: views of the buffer, no copies."""
+    return ModalSystem(
+        arm_length_m=floats[0], grip_length_m=floats[1], head_distance_m=floats[2], c1=floats[3], c2=floats[4],
+        c3=floats[5], g1=floats[6], g2=floats[7], gravity_mps2=floats[8],
+        first_moment=_vector(buffer, layout, 0), grip_coupling=_vector(buffer, layout, 1),
+        modal_mass=_matrix(buffer, layout, 2), softening=_matrix(buffer, layout, 3),
+        stiffness=_matrix(buffer, layout, 4), damping=_matrix(buffer, layout, 5), stiffened=stiffened,
+        shortening_mass=_matrix(buffer, layout, 6), grip_shortening_moment=_matrix(buffer, layout, 7),
+        inverse_shortening_mass=_matrix(buffer, layout, 8), head_shortening=_matrix(buffer, layout, 9),
+        head_deflection=_vector(buffer, layout, 10), tip_deflection=_vector(buffer, layout, 11),
+        tip_slope=_vector(buffer, layout, 12), modal_mass_inverse=_matrix(buffer, layout, 13),
+        inverse_first_moment=_vector(buffer, layout, 14), inverse_grip_coupling=_vector(buffer, layout, 15),
+        aa=floats[9], ab=floats[10], bb=floats[11], torque_times_s=torque_times_s, torque_values_nm=torque_values_nm)
+
+
+@njit(cache=True, error_model="numpy")
+def unpack_system_call(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
+    """:func:`unpack_system` callable from Python (for tests)."""
+    return unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
+
+
 class IntegratorSettings(NamedTuple):
     """An integrator's settings as the compiled loop takes them: RK4 uses ``dt_s``, DOP853
     the tolerances and the step cap."""
@@ -972,6 +1043,18 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     out_extremes[0] = largest_tip
     out_extremes[1] = largest_slope
     return k, outcome, n_steps, release_step
+
+
+@njit(cache=True, error_model="numpy")
+def run_protocol_packed(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, buffer, layout,
+                        floats, stiffened, torque_times_s, torque_values_nm, table, ev_params, ev_weights, post_impact,
+                        keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found,
+                        out_extremes):
+    """:func:`run_protocol` with the system as a PackedSystem's fields and a torque (fewer arrays to unbox)."""
+    s = unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
+    return run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table,
+                        ev_params, ev_weights, post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense,
+                        out_h, ev_t, ev_y, ev_found, out_extremes)
 
 
 @njit(cache=True, error_model="numpy")

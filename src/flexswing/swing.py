@@ -173,6 +173,7 @@ class PreparedSwing:
         self.system = modal_system(self.robot, self.club, self.modes, damping_ratio=self.options.damping_ratio,
                                    shaft_model=model)
         self._y0 = initial_state(self.system, self.options)
+        self._packed = K.pack_system(self.system)   # the modal terms as one buffer, for every swing of the club
 
     def integrate(self, torque, keep: Keep | str = Keep.STEPS):
         """Integrate one swing; returns the raw record and the modal system it used."""
@@ -183,7 +184,7 @@ class PreparedSwing:
         breaks = set(torque.profile().corner_times_s) | set(self.protocol.break_times_s)
         breaks = np.array(sorted(b for b in breaks if b < opt.end_time_s), dtype=float)
         raw = integrate(system, self.protocol, self.integrator, self._y0, opt.end_time_s, breaks,
-                        opt.post_impact_s, keep_steps=keep_from(keep) is Keep.STEPS)
+                        opt.post_impact_s, keep_steps=keep_from(keep) is Keep.STEPS, packed=self._packed)
         return raw, system
 
     def head_speed_and_theta_im(self, torque) -> tuple[float, float]:
