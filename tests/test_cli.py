@@ -124,10 +124,10 @@ def test_json_flag_prints_only_json_even_with_files(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, flag, allowed", [
-    (["--ei", "-5"], "--ei", "(0, 100000] N m^2"),
-    (["--ei", "abc"], "--ei", "(0, 100000] N m^2"),
-    (["--ei", "nan"], "--ei", "(0, 100000] N m^2"),
-    (["--shaft-mass", "0"], "--shaft-mass", "(0, 5] kg"),
+    (["--ei", "-5"], "--ei", "[1, 100000] N m^2"),
+    (["--ei", "abc"], "--ei", "[1, 100000] N m^2"),
+    (["--ei", "nan"], "--ei", "[1, 100000] N m^2"),
+    (["--shaft-mass", "0"], "--shaft-mass", "[0.001, 5] kg"),
     (["--head-mass", "9"], "--head-mass", "[0, 5] kg"),
     (["--ic", "0.01"], "--ic", "kg m^2"),
     (["--tmax", "-1"], "--tmax", "[0, 5000] N m"),
@@ -161,7 +161,7 @@ def test_bad_values_exit_2_naming_the_flag(capsys, argv, flag, allowed):
 def test_the_documented_error_message(capsys):
     assert main(["simulate", "--ei", "-5"]) == 2
     assert capsys.readouterr().err == (
-        "flexswing simulate: error: --ei = -5.0 is out of range: allowed (0, 100000] N m^2\n")
+        "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n")
 
 
 def test_every_spec_field_the_flags_set_maps_to_a_flag():
@@ -199,7 +199,7 @@ def test_python_dash_m_in_a_subprocess():
                          text=True, env=env, timeout=300)
     assert bad.returncode == 2
     assert bad.stdout == ""
-    assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed (0, 100000] N m^2\n"
+    assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n"
 
 
 def test_shaft_model_flag_and_validity_fields(capsys):

@@ -14,8 +14,8 @@ from flexswing.specs import release_from_text
 
 # (constructor, field named in the error, offending value, text of the allowed range)
 BAD_VALUES = [
-    (lambda: fs.Club(shaft_ei_nm2=-1), "Club.shaft_ei_nm2", -1, "(0, 100000] N m^2"),
-    (lambda: fs.Club(shaft_length_m=0.0), "Club.shaft_length_m", 0.0, "(0, 3] m"),
+    (lambda: fs.Club(shaft_ei_nm2=-1), "Club.shaft_ei_nm2", -1, "[1, 100000] N m^2"),
+    (lambda: fs.Club(shaft_length_m=0.0), "Club.shaft_length_m", 0.0, "[0.1, 3] m"),
     (lambda: fs.Club(head_mass_kg=math.nan), "Club.head_mass_kg", None, "[0, 5] kg"),
     (lambda: fs.Club(head_inertia_kgm2=-1e-3), "Club.head_inertia_kgm2", -1e-3, "[0, 1] kg m^2"),
     (lambda: fs.TrapezoidTorque(tu_s=0.01, te_s=0.05), "TrapezoidTorque.tu_s", 0.01, "[0.05, 5] s"),

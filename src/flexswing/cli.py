@@ -409,6 +409,8 @@ def format_summary(result) -> str:
 def _check_output_path(flag: str, path: str | None) -> None:
     if path is None:
         return
+    if path == "":
+        raise CliError(f"{flag} '': give a file name")
     parent = Path(path).expanduser().resolve().parent
     if not parent.is_dir():
         raise CliError(f"{flag} {path}: the directory {str(parent)!r} does not exist")

@@ -249,6 +249,11 @@ class ShaftProfile:
                 for k, (x, e) in enumerate(zip(self.x_m, self.ei_nm2)) if not lo <= e <= hi]
 
 
+MIN_SHAFT_LENGTH_M = 0.1
+MIN_SHAFT_MASS_KG = 1.0e-3
+MIN_SHAFT_EI_NM2 = 1.0
+
+
 def sphere_inertia_kgm2(mass_kg: float, radius_m: float) -> float:
     """Own moment of inertia of a solid sphere about its centre: 2/5 m r^2."""
     return 0.4 * mass_kg * radius_m**2
@@ -302,12 +307,14 @@ class Club:
         object.__setattr__(self, "clamped_second_moment_kgm2",
                            _check("Club.clamped_second_moment_kgm2", self.clamped_second_moment_kgm2, 0.0, 5.0,
                                   unit="kg m^2"))
+        # Physically meaningful ranges, so that nothing degenerate reaches the mode solver: a
+        # shaft of at least 0.1 m, 1 g and EI 1 N m^2 (a rope below that).
         object.__setattr__(self, "shaft_length_m",
-                           _check("Club.shaft_length_m", self.shaft_length_m, 0.0, 3.0, low_open=True, unit="m"))
+                           _check("Club.shaft_length_m", self.shaft_length_m, MIN_SHAFT_LENGTH_M, 3.0, unit="m"))
         object.__setattr__(self, "shaft_mass_kg",
-                           _check("Club.shaft_mass_kg", self.shaft_mass_kg, 0.0, 5.0, low_open=True, unit="kg"))
+                           _check("Club.shaft_mass_kg", self.shaft_mass_kg, MIN_SHAFT_MASS_KG, 5.0, unit="kg"))
         object.__setattr__(self, "shaft_ei_nm2",
-                           _check("Club.shaft_ei_nm2", self.shaft_ei_nm2, 0.0, 1.0e5, low_open=True, unit="N m^2"))
+                           _check("Club.shaft_ei_nm2", self.shaft_ei_nm2, MIN_SHAFT_EI_NM2, 1.0e5, unit="N m^2"))
         object.__setattr__(self, "head_mass_kg",
                            _check("Club.head_mass_kg", self.head_mass_kg, 0.0, 5.0, unit="kg"))
         object.__setattr__(self, "head_radius_m",
@@ -346,6 +353,10 @@ class Club:
         """
         ic = _check("Club.moment_of_inertia_kgm2", moment_of_inertia_kgm2, 0.0, 10.0,
                     low_open=True, unit="kg m^2")
+        shaft_mass_kg = _check("Club.shaft_mass_kg", shaft_mass_kg, MIN_SHAFT_MASS_KG, 5.0, unit="kg")
+        shaft_ei_nm2 = _check("Club.shaft_ei_nm2", shaft_ei_nm2, MIN_SHAFT_EI_NM2, 1.0e5, unit="N m^2")
+        shaft_length_m = _check("Club.shaft_length_m", shaft_length_m, MIN_SHAFT_LENGTH_M, 3.0, unit="m")
+        head_radius_m = _check("Club.head_radius_m", head_radius_m, 0.0, 0.5, unit="m")
         shaft_part = shaft_mass_kg * shaft_length_m**2 / 3.0
         per_head_kg = (shaft_length_m + head_radius_m) ** 2 + 0.4 * head_radius_m**2
         head_mass = (ic - shaft_part) / per_head_kg
