@@ -667,9 +667,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--tu -1e-3`` as ``--tu=-1e-3``: argparse takes '-1e-3' and '-inf' for flags, so the
+    range check would never see them."""
+    out: list[str] = []
+    for tok in argv:
+        prev = out[-1] if out else ""
+        if (tok.startswith("-") and prev.startswith("--") and "=" not in prev and len(tok) > 1
+                and not tok.startswith("--")):
+            try:
+                float(tok)
+            except ValueError:
+                pass
+            else:
+                out[-1] = f"{prev}={tok}"
+                continue
+        out.append(tok)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 output failure, 2 bad usage)."""
     parser = build_parser()
+    argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version and argparse errors
