@@ -50,3 +50,22 @@ def test_club_from_moment_of_inertia_checks_every_argument(ic, shaft_mass):
     except fs.SpecError:
         return
     assert club.moment_of_inertia_kgm2 == pytest.approx(float(ic), rel=1e-9)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tmax=st.floats(20.0, 500.0), tu=st.floats(0.06, 0.6), release=st.one_of(st.none(), st.floats(0.0, 0.8)),
+       ei=st.floats(1.0, 300.0))
+def test_no_event_of_a_reported_swing_comes_after_its_impact(tmax, tu, release, ei):
+    """A release after the impact is no release (status never_released); a late theta_im is marked."""
+    rule = fs.ReleaseAtZeroCrossing() if release is None else fs.ReleaseAtTime(release)
+    try:
+        r = fs.simulate(club=fs.Club(shaft_ei_nm2=ei), torque=fs.TrapezoidTorque(tmax, tu, min(0.05, tu)),
+                        release=rule, keep="events")
+    except fs.SpecError:
+        return
+    if math.isfinite(r.impact_time_s):
+        assert not r.release_time_s > r.impact_time_s
+        if r.status is fs.SwingStatus.IMPACT:
+            assert math.isfinite(r.release_time_s)
+        assert r.theta_im_after_impact == (r.theta_im_time_s > r.impact_time_s)
+        assert r.summary()["theta_im_after_impact"] == r.theta_im_after_impact

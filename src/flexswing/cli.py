@@ -382,8 +382,10 @@ def format_summary(result) -> str:
     rows.append(("head speed Hv", "not reached" if not math.isfinite(hv) else f"{hv:.3f} m/s"))
     th = result.theta_im_rad
     if math.isfinite(th):
+        late = (f"; found {1e3 * (result.theta_im_time_s - result.impact_time_s):.1f} ms after the impact"
+                if result.theta_im_after_impact else "")
         rows.append(("theta_im", f"{th:.4f} rad = {math.degrees(th):.2f} deg "
-                                 f"(posture target 3pi/2 = {1.5 * math.pi:.4f} rad = 270 deg)"))
+                                 f"(posture target 3pi/2 = {1.5 * math.pi:.4f} rad = 270 deg{late})"))
     else:
         rows.append(("theta_im", "not reached (theta1 = theta2 did not occur)"))
     hx, hy = result.head_position_m

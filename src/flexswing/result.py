@@ -178,6 +178,13 @@ class SwingResult:
         return math.nan if ev is None else float(ev.state[0])
 
     @property
+    def theta_im_after_impact(self) -> bool:
+        """Whether theta1 = theta2 came only after the impact (kept for the planner's continuity;
+        the posture at impact is then the arm's lead, not a catch-up)."""
+        return (math.isfinite(self.theta_im_time_s) and math.isfinite(self.impact_time_s)
+                and self.theta_im_time_s > self.impact_time_s)
+
+    @property
     def n_modes(self) -> int:
         return self.options.n_modes
 
@@ -247,6 +254,7 @@ class SwingResult:
             "impact_time_s": finite_float(self.impact_time_s),
             "theta_im_rad": finite_float(self.theta_im_rad),
             "theta_im_time_s": finite_float(self.theta_im_time_s),
+            "theta_im_after_impact": self.theta_im_after_impact,
             "head_position_m": None if finite_float(hx) is None else [float(hx), float(hy)],
             "shaft_model": self.shaft_model,
             "max_tip_deflection_m": finite_float(self.max_tip_deflection_m),

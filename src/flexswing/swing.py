@@ -109,6 +109,23 @@ def swing_status(raw: RawSwing, release: ReleaseRule, end_time_s: float) -> tupl
     return SwingStatus.IMPACT, msg
 
 
+def events_of_the_swing(events: dict, status: SwingStatus, message: str) -> tuple[dict, SwingStatus, str]:
+    """Drop a release that came after the impact: that swing was never released.
+
+    The protocol keeps watching after the impact (theta_im may come later), so a release
+    rule can fire there; the head's speed at impact is then the locked wrist's, and the
+    result must say so rather than report a release (issue: no wrong result as a success).
+    """
+    release, impact = events.get(RELEASE), events.get(IMPACT)
+    if release is not None and impact is not None and release.time_s > impact.time_s:
+        events = {k: v for k, v in events.items() if k != RELEASE}
+        status = SwingStatus.NEVER_RELEASED
+        message = (f"the wrist was never released before impact: its release rule fired at "
+                   f"{release.time_s * 1e3:.1f} ms, after the impact at {impact.time_s * 1e3:.1f} ms "
+                   f"(Hv is the locked wrist's)")
+    return events, status, message
+
+
 def _history_table(raw: RawSwing, system) -> dict[str, np.ndarray]:
     """Every time history of a run, by name (units in result.HISTORY_UNITS)."""
     n = system.first_moment.shape[0]
@@ -216,6 +233,7 @@ class PreparedSwing:
         for i, name in enumerate(raw.event_names):
             if raw.event_found[i]:
                 events[name] = SwingEvent(name, float(raw.event_times_s[i]), _readonly(raw.event_states[i]))
+        events, status, message = events_of_the_swing(events, status, message)
         hv, position = math.nan, (math.nan, math.nan)
         if IMPACT in events:
             x, y, vx, vy = K.head_kinematics_call(events[IMPACT].state, system)
@@ -303,12 +321,12 @@ def simulate_exact_result(club: Club | None = None, torque=None, robot: Robot | 
             if name == "theta_im":
                 state[0] = ex.theta_im_rad
             events[name] = SwingEvent(name, float(t_ev), _readonly(state))
-    status = SwingStatus(ex.status)
+    events, status, message = events_of_the_swing(events, SwingStatus(ex.status), ex.message)
     warnings = validity_warnings(ShaftModel.EXACT, ex.max_tip_deflection_m, ex.max_tip_slope_rad, club.shaft_length_m)
     modes = shaft_modes(club, options.n_modes)
     return SwingResult(
         robot=robot, club=club, torque=torque, release=release, options=options,
-        integrator=ExactEngine(ex.n_elements, ex.dt_s, ex.axial_stiffness_n), status=status, message=ex.message,
+        integrator=ExactEngine(ex.n_elements, ex.dt_s, ex.axial_stiffness_n), status=status, message=message,
         events=MappingProxyType(events), head_speed_mps=ex.head_speed_mps, head_position_m=ex.head_position_m,
         natural_frequencies_hz=tuple(float(f) for f in modes.frequencies_hz),
         stored_histories=MappingProxyType({k: _readonly(v) for k, v in h.items()}),
