@@ -38,8 +38,9 @@ def test_every_valid_club_swings_without_an_exception(values, n_modes):
     except fs.SpecError:   # e.g. the default step is above this club's stability limit: named, not a crash
         return
     assert r.status in set(fs.SwingStatus)
-    if r.status is fs.SwingStatus.IMPACT:
+    if r.status is fs.SwingStatus.IMPACT:   # a reported success keeps its energy balance
         assert math.isfinite(r.head_speed_mps) and r.head_speed_mps > 0.0
+        assert abs(r.energy_error) <= fs.swing.ENERGY_TOLERANCE
 
 
 @settings(max_examples=60, deadline=None)

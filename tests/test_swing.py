@@ -200,3 +200,25 @@ def test_exact_engine_through_simulate_is_a_swing_result():
     assert back.integrator == r.integrator
     with pytest.raises(ValueError, match="exact engine"):
         r.at(0.1)
+
+
+def test_a_swing_that_breaks_its_energy_balance_is_reported_inaccurate():
+    """Issue 10's case: a 1 kg head on a 19 g, EI 3.65 shaft; at a step RK4 finds stable the swing
+    gains 55 % of the shoulder's work from nowhere (Hv 7.3 m/s); at 0.1 ms it keeps its balance
+    to 1e-5 and gives Hv 3.49 m/s (0.03 ms: the same to 5e-5)."""
+    bad = fs.Club(shaft_mass_kg=0.01868, shaft_ei_nm2=3.6525, head_mass_kg=1.0124, head_radius_m=0,
+                  head_inertia_kgm2=1.43e-7)
+    limit = fs.largest_stable_step(club=bad, n_modes=4, shaft_model="linear")
+
+    def run(dt):
+        return fs.simulate(club=bad, options=fs.SimulationOptions(
+            n_modes=4, initial_shaft="straight", start_theta1_rad=0, end_time_s=20, dt_s=dt, shaft_model="linear"),
+            keep="events")
+
+    coarse, fine = run(0.99 * limit), run(1e-4)
+    assert coarse.status is fs.SwingStatus.INACCURATE and abs(coarse.energy_error) > 0.1
+    assert "energy balance" in coarse.message
+    assert fine.status is fs.SwingStatus.IMPACT and abs(fine.energy_error) < 1e-4
+    assert fine.head_speed_mps == pytest.approx(3.4898, rel=1e-3)
+    base = fs.simulate(keep="events")
+    assert base.status is fs.SwingStatus.IMPACT and abs(base.energy_error) < 1e-3

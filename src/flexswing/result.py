@@ -37,6 +37,7 @@ class SwingStatus(str, enum.Enum):
     NEVER_RELEASED = "never_released"
     NO_IMPACT = "no_impact"
     DIVERGED = "diverged"
+    INACCURATE = "inaccurate"   # the energy balance is off by more than ENERGY_TOLERANCE: the step is too coarse
 
 
 class Keep(str, enum.Enum):
@@ -130,6 +131,7 @@ class SwingResult:
     max_tip_deflection_m: float = math.nan
     max_tip_slope_rad: float = math.nan
     warnings: tuple[str, ...] = ()
+    energy_error: float = math.nan   # (E - E0 - W) / max(|W|, kinetic energy, 1 mJ) at the impact (or the end)
 
     @property
     def histories(self) -> Mapping[str, np.ndarray]:
@@ -260,6 +262,7 @@ class SwingResult:
             "max_tip_deflection_m": finite_float(self.max_tip_deflection_m),
             "max_tip_deflection_fraction": finite_float(self.max_tip_deflection_m / self.club.shaft_length_m),
             "max_tip_slope_rad": finite_float(self.max_tip_slope_rad),
+            "energy_error": finite_float(self.energy_error),
             "warnings": list(self.warnings),
             "natural_frequencies_hz": [float(f) for f in self.natural_frequencies_hz],
             "natural_frequencies_cpm": [float(f) * 60.0 for f in self.natural_frequencies_hz],
@@ -313,7 +316,8 @@ class SwingResult:
             stored_histories=MappingProxyType(histories), states=states, dense=dense, steps=int(data.get("steps", 0)),
             max_tip_deflection_m=_float_or_nan(data.get("max_tip_deflection_m")),
             max_tip_slope_rad=_float_or_nan(data.get("max_tip_slope_rad")),
-            warnings=tuple(str(w) for w in data.get("warnings", ())))
+            warnings=tuple(str(w) for w in data.get("warnings", ())),
+            energy_error=_float_or_nan(data.get("energy_error")))
 
     def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:
         """Write the summary (and optionally the histories and dense output) as JSON, atomically."""

@@ -109,6 +109,20 @@ def swing_status(raw: RawSwing, release: ReleaseRule, end_time_s: float) -> tupl
     return SwingStatus.IMPACT, msg
 
 
+# The energy balance a swing must keep: gained energy minus the shoulder's work, relative
+# to that work (or the kinetic energy). Sound swings keep it to 2e-5 (linear) and 2e-4
+# (stiffened) at the default 1 ms step; a swing beyond 0.5 % is reported as inaccurate.
+ENERGY_TOLERANCE = 5.0e-3
+
+
+def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
+    """(E(y) - E(y0) - W) / max(|W|, kinetic energy at y, 1 mJ); W is the state's last entry."""
+    e0 = sum(K.energies(np.ascontiguousarray(y0), system))
+    kinetic, gravity, strain = K.energies(np.ascontiguousarray(y), system)
+    work = float(y[-1])
+    return float((kinetic + gravity + strain - e0 - work) / max(abs(work), kinetic, 1e-3))
+
+
 def events_of_the_swing(events: dict, status: SwingStatus, message: str) -> tuple[dict, SwingStatus, str]:
     """Drop a release that came after the impact: that swing was never released.
 
@@ -238,6 +252,14 @@ class PreparedSwing:
         if IMPACT in events:
             x, y, vx, vy = K.head_kinematics_call(events[IMPACT].state, system)
             hv, position = math.hypot(vx, vy), (x, y)
+        drift = math.nan
+        if status is not SwingStatus.DIVERGED and not self.options.damping_ratio:   # damping dissipates
+            drift = energy_error(system, self._y0, events[IMPACT].state if IMPACT in events else raw.states[-1])
+            if abs(drift) > ENERGY_TOLERANCE:
+                status = SwingStatus.INACCURATE
+                message = (f"the energy balance is off by {100 * abs(drift):.2g} % (tolerance "
+                           f"{100 * ENERGY_TOLERANCE:g} %): the step is too coarse for this club; try a smaller "
+                           f"--dt or --method adaptive ({message})")
         histories, source, dense, states = {}, None, None, _readonly(raw.states[-1:])
         if keep is Keep.STEPS:
             histories, source = None, functools.partial(_history_table, raw, system)
@@ -252,7 +274,7 @@ class PreparedSwing:
             natural_frequencies_hz=tuple(float(f) for f in self.modes.frequencies_hz),
             stored_histories=None if histories is None else MappingProxyType(histories), states=states, dense=dense,
             steps=raw.steps, history_source=source, max_tip_deflection_m=raw.max_tip_deflection_m,
-            max_tip_slope_rad=raw.max_tip_slope_rad, warnings=warnings)
+            max_tip_slope_rad=raw.max_tip_slope_rad, warnings=warnings, energy_error=drift)
 
 
 def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
