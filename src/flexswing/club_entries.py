@@ -116,6 +116,9 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
     meta = dict(name=str(e.get("name", "")), source=str(e.get("source", "")))
     if not any(k in e for k in FITTING_KEYS):
         club = _si_club(e, profile)
+        if e.get("ic") is not None and not 0.1 <= club.head_mass_kg <= 0.35:
+            warnings += (f"--ic {e['ic']:g} implies a {club.head_mass_kg * 1e3:.0f} g head (a solid sphere on "
+                         f"this shaft); club heads weigh 180 to 320 g",)
         return ClubChoice(club=club, build=build_from_club(club).replace(name=meta["name"]), reading=reading,
                           warnings=warnings, **meta)
     if e.get("ic") is not None:

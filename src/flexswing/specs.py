@@ -462,11 +462,12 @@ class SimulationOptions:
         is_integral = isinstance(self.n_modes, int) or (
             isinstance(self.n_modes, float) and self.n_modes.is_integer())
         if isinstance(self.n_modes, bool) or not is_integral or not 0 <= self.n_modes <= MAX_MODES:
-            raise SpecError("SimulationOptions.n_modes", self.n_modes, f"an integer in [0, {MAX_MODES}]")
+            shown = int(self.n_modes) if is_integral and not isinstance(self.n_modes, bool) else self.n_modes
+            raise SpecError("SimulationOptions.n_modes", shown, f"an integer in [0, {MAX_MODES}]")
         object.__setattr__(self, "n_modes", int(self.n_modes))
         object.__setattr__(self, "end_time_s",
                            _check("SimulationOptions.end_time_s", self.end_time_s, 0.0, 20.0, low_open=True, unit="s"))
-        if self.end_time_s / self.dt_s > MAX_STEPS:
+        if self.end_time_s / self.dt_s > MAX_STEPS * (1.0 + 1e-12):   # (the bound itself is allowed)
             # The history is kept in memory: bound it (2e6 steps of 17 floats is 270 MB).
             raise SpecError("SimulationOptions.dt_s", self.dt_s,
                             f"[{self.end_time_s / MAX_STEPS:.3g}, 0.01] s for end_time_s = {self.end_time_s:g} s "

@@ -10,6 +10,8 @@ planner varies (with their bounds) and builds a torque from them.
 
 from __future__ import annotations
 
+import contextlib
+
 import functools
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
@@ -93,6 +95,19 @@ class TorqueProfile:
         return cls.from_table(data.get("times_s", ()), data.get("values_nm", ()))
 
 
+@contextlib.contextmanager
+def _milliseconds_hint():
+    """A time of 5 to 5,000 "seconds" is most likely milliseconds: say so in the SpecError."""
+    try:
+        yield
+    except SpecError as exc:
+        v = exc.value
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and 5.0 < v <= 5000.0:
+            raise SpecError(exc.field_name, v, f"{exc.allowed}; {v:g} looks like milliseconds: "
+                                                f"{v / 1000:g} s?") from None
+        raise
+
+
 @dataclass(frozen=True)
 class TrapezoidTorque:
     """Shoulder torque: a symmetric trapezoid of height ``tmax_nm``, base ``tu_s``, plateau ``te_s``.
@@ -108,9 +123,10 @@ class TrapezoidTorque:
 
     def __post_init__(self):
         object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
-        object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
-        object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
-                                                low_open=self.te_s == 0.0, unit="s (at least te_s)"))
+        with _milliseconds_hint():
+            object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
+            object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
+                                                    low_open=self.te_s == 0.0, unit="s (at least te_s)"))
 
     @property
     def ramp_s(self) -> float:
