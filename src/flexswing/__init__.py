@@ -9,6 +9,7 @@ from .protocol import EventRule, Protocol, swing_protocol
 from .result import Keep, SwingEvent, SwingResult, SwingStatus
 from .swing import PreparedSwing, largest_stable_step, simulate
 from .planner import Calibration, PlanBounds, PlanningError, SwingPlan, calibrate, plan
+from .adapt import correct_plan
 
 __version__ = "0.1.0"
 
@@ -18,5 +19,5 @@ __all__ = [
     "ShaftModes", "UniformShaft", "shaft_modes", "uniform_shaft_modes", "RK4", "DOP853",
     "EventRule", "Protocol", "swing_protocol", "Keep",
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
-    "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan",
+    "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
 ]

@@ -548,6 +548,11 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--tmax-max", type=_number, metavar="NM", help="largest Tmax searched [N m] (default 500)")
     g.add_argument("--tu-min", type=_number, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=_number, metavar="S", help="longest Tu searched [s] (default 0.6)")
+    g.add_argument("--trials", metavar="CSV",
+                   help="correct the plan from trial swings on the robot: a CSV with the header "
+                        "tmax_nm,tu_s,head_speed_mps,theta_im_rad, one row per trial in the order swung (just the "
+                        "header: none yet); prints the next torque to try, or that the last trial met the command "
+                        "(docs/plan-correction.md). One --head-speed only")
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true",
@@ -584,6 +589,80 @@ def cmd_plan(args: argparse.Namespace) -> int:
                  if getattr(args, dest) is not None}
     bounds = PlanBounds(**bounds_kw)
     te = args.te if args.te is not None else 0.050
+    if args.trials is not None:   # correct the plan from trial swings on the robot (flexswing.adapt)
+        from .adapt import Trial, next_trial
+
+        def read_trials(path: str) -> list:
+            """The trials of a CSV file; a bad file is a CliError naming the file and the line."""
+            import csv
+            header = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")
+            try:
+                with open(path, newline="", encoding="utf-8-sig") as f:
+                    rows = [(n, r) for n, r in enumerate(csv.reader(f), 1) if any(c.strip() for c in r)]
+            except (OSError, UnicodeDecodeError, csv.Error) as exc:
+                raise CliError(f"--trials {path}: cannot read the file ({getattr(exc, 'strerror', None) or exc})") from None
+            if not rows or tuple(c.strip() for c in rows[0][1]) != header:
+                found = f"not {','.join(rows[0][1])!r}" if rows else "the file is empty"
+                raise CliError(f"--trials {path}, line {rows[0][0] if rows else 1}: the header must be "
+                               f"{','.join(header)} ({found})")
+            trials = []
+            for line, row in rows[1:]:
+                where = f"--trials {path}, line {line} (trial {len(trials) + 1})"
+                if len(row) != len(header):
+                    raise CliError(f"{where}: {len(row)} columns, expected {len(header)} ({','.join(header)})")
+                values = []
+                for name, cell in zip(header, row):
+                    try:
+                        values.append(float(cell))
+                    except ValueError:
+                        raise CliError(f"{where}: {name} = {cell.strip()!r} is not a number") from None
+                    if not math.isfinite(values[-1]):
+                        raise CliError(f"{where}: {name} = {cell.strip()!r} is not a finite number")
+                try:
+                    trials.append(Trial(*values))
+                except SpecError as exc:
+                    raise CliError(f"{where}: {exc}") from None
+            return trials
+
+        if len(speeds) != 1:
+            raise CliError("--trials corrects one plan: give one --head-speed, not a series")
+        if args.method != "exact":
+            raise CliError("--trials corrects the exact plan: drop --method paper")
+        trials = read_trials(args.trials)
+        try:
+            advice = next_trial(club, speeds[0], trials, robot=robot, options=options, te_s=te, bounds=bounds)
+        except ImportError as exc:
+            print(f"{args.prog}: error: {exc}", file=sys.stderr)
+            return 2
+        except PlanningError as exc:
+            print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
+            return 1
+        if args.json:
+            print(json.dumps(_finite_or_none(advice.summary()), indent=2))
+            return 0
+        mp = advice.model_plan
+        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+              f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model")
+        print(f"model plan for {mp.commanded_speed_mps:g} m/s: Tmax {mp.tmax_nm:.3f} N m, Tu {mp.tu_s * 1e3:.3f} ms, "
+              f"Te {mp.te_s * 1e3:.1f} ms (the model: Hv {mp.head_speed_mps:.3f} m/s, theta_im {mp.theta_im_rad:.4f} rad)")
+        print(f"trials ({len(advice.trials)}; tolerances: Hv {100 * advice.hv_tolerance:g} %, "
+              f"theta_im {advice.theta_tolerance_rad:g} rad):")
+        if advice.trials:
+            print(f"{'#':>4s} {'Tmax':>9s} {'Tu':>9s} {'Hv':>8s} {'e_hv':>8s} {'theta_im':>9s} {'error':>9s} {'swings':>6s}\n"
+                  f"{'':>4s} {'[N m]':>9s} {'[ms]':>9s} {'[m/s]':>8s} {'[%]':>8s} {'[rad]':>9s} {'[rad]':>9s}")
+            for k, t in enumerate(advice.trials, 1):
+                e_hv, e_th = t.errors(advice.commanded_speed_mps)
+                print(f"{k:4d} {t.tmax_nm:9.3f} {t.tu_s * 1e3:9.3f} {t.head_speed_mps:8.3f} {100 * e_hv:+8.3f} "
+                      f"{t.theta_im_rad:9.4f} {e_th:+9.4f} {t.swings:6d}")
+        tq = advice.torque
+        if advice.converged:
+            print(f"converged: {advice.message}; keep Tmax {tq.tmax_nm:.3f} N m, Tu {tq.tu_s * 1e3:.3f} ms, "
+                  f"Te {tq.te_s * 1e3:.1f} ms")
+        else:
+            print(f"next trial: Tmax {tq.tmax_nm:.3f} N m, Tu {tq.tu_s * 1e3:.3f} ms, Te {tq.te_s * 1e3:.1f} ms")
+            print(f"  {advice.message}")
+            print(f"  then add the row {tq.tmax_nm:.3f},{tq.tu_s:.6f},HV,THETA_IM to {args.trials}")
+        return 0
     progress = None
     if len(speeds) > 1 and not args.no_progress and sys.stderr.isatty():
         from tqdm import tqdm
@@ -652,9 +731,14 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
     return add(subparsers)
 
 
+def add_identify_parser(subparsers) -> argparse.ArgumentParser:
+    from .cli_identify import add_identify_parser as add
+    return add(subparsers)
+
+
 # Registration functions, in the order the subcommands are listed by --help.
 SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_parser, add_compare_parser,
-                               add_reproduce_parser]
+                               add_identify_parser, add_reproduce_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -366,5 +366,69 @@ def plot_compare(plans: Sequence, labels: Sequence[str], path) -> Path:
     return save_figure(compare_figure(plans, labels), path)
 
 
+# --- an identification: measured against fitted ------------------------------------------
+def identification_figure(identification):
+    """The Figure of :func:`plot_identification` (not saved): time [ms] on every panel.
+
+    Top: theta1 and theta2 [deg], measured (dots) and fitted (lines). Middle: their
+    residuals, fitted minus measured [mrad]. Bottom: the tip deflection [mm], measured
+    (dots, when the record has it) and fitted. A dotted line marks the logged release.
+    The title gives each fitted parameter with its standard uncertainty.
+    """
+    ident = identification
+    m, fit = ident.measured, ident.fitted
+    t_ms = 1e3 * m.time_s
+    fig = new_figure(8.0, 8.0)
+    ax_a, ax_r, ax_d = fig.subplots(3, 1, sharex=True)
+    size = max(1.0, min(6.0, 2000.0 / max(m.time_s.size, 1)))
+    for k, (name, label) in enumerate((("theta1_rad", "theta1"), ("theta2_rad", "theta2"))):
+        colour = COLOURS[k]
+        data = getattr(m, name)
+        ax_a.plot(t_ms, np.degrees(data), ".", color=colour, ms=size, alpha=0.5, label=f"{label} measured")
+        ax_a.plot(t_ms, np.degrees(fit[name]), "-", color=colour, lw=1.2, label=f"{label} fitted")
+        ax_r.plot(t_ms, 1e3 * (fit[name] - data), "-", color=colour, lw=0.8,
+                  label=f"{label}: RMS {1e3 * ident.residual_rms[name]:.3g} mrad")
+    if m.tip_deflection_m is not None:
+        ax_d.plot(t_ms, 1e3 * m.tip_deflection_m, ".", color=COLOURS[2], ms=size, alpha=0.5, label="measured")
+        ax_d.plot(t_ms, 1e3 * fit["tip_deflection_m"], "-", color=COLOURS[3], lw=1.2,
+                  label=f"fitted: RMS {1e3 * ident.residual_rms['tip_deflection_m']:.3g} mm")
+    else:
+        ax_d.plot(t_ms, 1e3 * fit["tip_deflection_m"], "-", color=COLOURS[3], lw=1.2,
+                  label="fitted (not measured)")
+    for ax in (ax_a, ax_r, ax_d):
+        if m.release_time_s is not None:
+            ax.axvline(1e3 * m.release_time_s, color=RELEASE_COLOUR, lw=0.8, ls=":",
+                       label="logged release" if ax is ax_a else None)
+        ax.grid(alpha=0.25)
+        _legend_outside(ax)
+    ax_r.axhline(0.0, color="0.6", lw=0.6)
+    ax_d.axhline(0.0, color="0.6", lw=0.6)
+    units = {"ei": ("EI", 1.0, " N m^2"), "head_mass": ("head", 1e3, " g"), "ic": ("Ic", 1.0, " kg m^2"),
+             "torque_gain": ("gain", 1.0, "")}
+    parts = []
+    for name in ident.parameters:
+        label, f, unit = units[name]
+        value, sigma = ident.estimates.get(name), ident.uncertainties.get(name)
+        parts.append(f"{label} not determined" if value is None
+                     else f"{label} {f * value:.4g} +/- {f * sigma:.2g}{unit}")
+    ax_a.set_title("identified: " + ", ".join(parts), fontsize=9)
+    ax_a.set_ylabel("angle [deg]")
+    ax_r.set_ylabel("fitted - measured [mrad]")
+    ax_d.set_ylabel("tip deflection [mm]")
+    ax_d.set_xlabel("time [ms]")
+    ax_d.set_xlim(left=0.0)
+    return fig
+
+
+def plot_identification(identification, path) -> Path:
+    """Draw a measured swing against the identified model's and save the figure to ``path``.
+
+    ``identification`` is a :class:`~flexswing.identify.Identification`; returns the path
+    written. See :func:`identification_figure` for the panels.
+    """
+    return save_figure(identification_figure(identification), path)
+
+
 __all__ = ["COLOURS", "new_figure", "figure_bytes", "save_figure", "draw_stick_frames", "stick_axes", "stick_picture",
-           "club_figure", "plot_club", "swing_histories", "compare_figure", "plot_compare"]
+           "club_figure", "plot_club", "swing_histories", "compare_figure", "plot_compare", "identification_figure",
+           "plot_identification"]

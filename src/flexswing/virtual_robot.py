@@ -104,13 +104,23 @@ class VirtualRobot:
         return SimulationOptions(shaft_model=self.engine)
 
     def true_swing(self, torque):
-        """The swing the robot really makes for a commanded torque (no measurement noise)."""
-        from .swing import simulate
+        """The swing the robot really makes for a commanded torque (no measurement noise).
 
+        The modal engine runs at a stable step for the true club (the planner's choice); the
+        exact engine takes the trapezoid, scaled by the gain.
+        """
+        from .swing import simulate, simulate_exact_result, stable_options
+
+        if self.engine == "exact":
+            if not isinstance(torque, TrapezoidTorque):
+                raise SpecError("torque", torque, "a TrapezoidTorque (the exact engine takes the trapezoid only)")
+            applied = TrapezoidTorque(self.torque_gain * torque.tmax_nm, torque.tu_s, torque.te_s)
+            return simulate_exact_result(self.club, applied, self.robot, ReleaseAtZeroCrossing(), self._options())
         profile = torque.profile()
         applied = TorqueProfile(profile.times_s, tuple(self.torque_gain * v for v in profile.values_nm))
+        options, _ = stable_options(self.robot, self.club, self._options())
         return simulate(club=self.club, torque=applied, robot=self.robot, release=ReleaseAtZeroCrossing(),
-                        options=self._options())
+                        options=options)
 
     def swing(self, tmax_nm: float, tu_s: float, te_s: float = 0.050) -> tuple[float, float]:
         """One trial: (Hv [m/s] from a launch monitor, theta_im [rad] from the encoders), with noise."""
