@@ -110,7 +110,7 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
     tip_g = _num(e, "tip_weight_g", 0.0, 2000.0, "g")
     reading = None
     if clamp_in is not None or tip_g is not None:
-        reading_cpm = _num(e, "cpm", 0.0, 3000.0, "cpm", low_open=True) or 1.0
+        reading_cpm = _num(e, "cpm", 30.0, 3000.0, "cpm") or 100.0
         reading = FrequencyMeasurement(reading_cpm, DEFAULT_CLAMP_M if clamp_in is None else clamp_in * INCH_M,
                                        None if tip_g is None else tip_g * GRAM_KG)
     meta = dict(name=str(e.get("name", "")), source=str(e.get("source", "")))
@@ -147,7 +147,7 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
                                                                           low_open=True),
         grip_mass_kg=None if e.get("grip_g") is None else _num(e, "grip_g", 0.0, 1000.0, "g") * GRAM_KG,
         frequency=(None if e.get("cpm") is None else
-                   FrequencyMeasurement(_num(e, "cpm", 0.0, 3000.0, "cpm", low_open=True),
+                   FrequencyMeasurement(_num(e, "cpm", 30.0, 3000.0, "cpm"),
                                         DEFAULT_CLAMP_M if clamp_in is None else clamp_in * INCH_M,
                                         None if tip_g is None else tip_g * GRAM_KG)),
         swingweight_moment_kgm=sw_moment,

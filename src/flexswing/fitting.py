@@ -219,8 +219,8 @@ class FrequencyMeasurement:
     tip_weight_kg: float | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "frequency_cpm", _check("frequency_cpm", self.frequency_cpm, 0.0, 3000.0,
-                                                         low_open=True, unit="cpm"))
+        object.__setattr__(self, "frequency_cpm", _check("frequency_cpm", self.frequency_cpm, 30.0, 3000.0,
+                                                         unit="cpm"))
         object.__setattr__(self, "clamp_m", _check("clamp_m", self.clamp_m, 0.0, 1.0, unit="m"))
         if self.tip_weight_kg is not None:
             object.__setattr__(self, "tip_weight_kg", _check("tip_weight_kg", self.tip_weight_kg, 0.0, 2.0,

@@ -71,8 +71,8 @@ class PlanBounds:
                                                        low_open=True, unit="N m"))
         # Checked against the smallest Tmax searched, so that the error names the bound a user sets.
         object.__setattr__(self, "tmax_max_nm", _check("PlanBounds.tmax_max_nm", self.tmax_max_nm, self.tmax_min_nm,
-                                                       5000.0, low_open=True,
-                                                       unit=f"N m (above the smallest Tmax searched, "
+                                                       5000.0,
+                                                       unit=f"N m (at least the smallest Tmax searched, "
                                                             f"{self.tmax_min_nm:g} N m)"))
         object.__setattr__(self, "tu_max_s", _check("PlanBounds.tu_max_s", self.tu_max_s, 0.0, 5.0, low_open=True, unit="s"))
         object.__setattr__(self, "tu_min_s", _check("PlanBounds.tu_min_s", self.tu_min_s, 0.0, self.tu_max_s,

@@ -25,6 +25,9 @@ class SpecError(ValueError):
         self.allowed = allowed
         super().__init__(f"{field_name} = {value!r} is out of range: allowed {allowed}")
 
+    def __reduce__(self):   # picklable, so that a worker process's SpecError reaches the parent whole
+        return type(self), (self.field_name, self.value, self.allowed)
+
 
 def _check(name: str, value: Any, low: float | None = None, high: float | None = None,
            *, low_open: bool = False, high_open: bool = False, unit: str = "") -> float:
