@@ -236,3 +236,13 @@ def test_bad_model_flags_are_one_line_errors(capsys, argv, needle):
     assert main(["simulate", *argv]) == 2
     err = capsys.readouterr().err
     assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_run_too_costly_to_finish_is_refused_up_front(capsys):
+    """Issue 10: an adaptive 20 s swing of a very stiff club with 6 modes ran for minutes in silence."""
+    code = main(["simulate", "--method", "adaptive", "--modes", "6", "--ei", "100000", "--end-time", "20",
+                 "--release", "never"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--method adaptive would take about" in err and "--end-time" in err
+    steps, seconds = flexswing.swing.estimated_cost(flexswing.Robot(), Club(), SimulationOptions(), "rk4")
+    assert steps == 1500 and seconds < 0.01

@@ -443,6 +443,37 @@ def describe_choice(choice) -> str:
             f"{rep['moi_butt_kgcm2']:.0f} kg cm^2; {held}")
 
 
+def _warn_about_cost(robot, club, options, method: str) -> None:
+    """Refuse an adaptive run that cannot fit its storage; warn on stderr of one that takes long."""
+    from .specs import MAX_STEPS
+    from .swing import estimated_cost
+
+    steps, seconds = estimated_cost(robot, club, options, method)
+    if method == "adaptive" and steps > MAX_STEPS:
+        raise CliError(f"--method adaptive would take about {steps:.1e} steps for --end-time {options.end_time_s:g} s "
+                       f"with {options.n_modes} modes of this club (at most {MAX_STEPS:.0e} are kept): shorten "
+                       "--end-time, use fewer --modes, or use RK4")
+    if seconds > 20.0:
+        print(f"flexswing: this swing takes about {steps:.2g} steps, some {seconds:.0f} s; Ctrl-C stops it",
+              file=sys.stderr)
+
+
+def announce_compilation() -> None:
+    """Say once, on a terminal's stderr, that the first swing of an installation compiles the kernels."""
+    if not sys.stderr.isatty():
+        return
+    try:
+        from . import kernels as K
+
+        cache = Path(K.run_protocol_packed._cache._cache_path)
+        if any(cache.glob("kernels.run_protocol_packed-*.nbi")):
+            return
+    except Exception:   # numba's cache layout is private: say nothing rather than fail
+        return
+    print("flexswing: compiling the numerical kernels for this installation (once, some 15 to 60 s) ...",
+          file=sys.stderr, flush=True)
+
+
 # --- subcommands ---------------------------------------------------------------------------
 def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
@@ -475,6 +506,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     release = release_from_args(args, options)
     if options.shaft_model is ShaftModel.EXACT and args.method != "rk4":
         raise CliError("--method applies to the modal shaft models; the exact engine has its own integrator")
+    if options.shaft_model is not ShaftModel.EXACT:
+        _warn_about_cost(robot, club, options, args.method)
+    announce_compilation()
     try:
         result = simulate(club=club, torque=torque, robot=robot, release=release, options=options,
                           method=args.method)

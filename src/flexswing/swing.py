@@ -59,6 +59,23 @@ def largest_stable_step(robot: Robot | None = None, club: Club | None = None, n_
     return _largest_stable_step(robot or Robot(), club or Club(), n_modes, model)
 
 
+# Measured on this project's 2-core machine: an RK4 step costs about (n + 2) * 0.25 us, an
+# adaptive DOP853 step about 15 us and takes about twice RK4's stability limit's count of steps.
+RK4_STEP_S_PER_DOF = 0.25e-6
+DOP853_STEP_S = 15e-6
+
+
+def estimated_cost(robot: Robot, club: Club, options: SimulationOptions, method: str = "rk4") -> tuple[int, float]:
+    """(steps, seconds) a modal swing will take at most, known before it runs (for a warning)."""
+    n = options.n_modes
+    if method == "rk4":
+        steps = options.end_time_s / options.dt_s
+        return int(steps), steps * (n + 2) * RK4_STEP_S_PER_DOF
+    h = largest_stable_step(robot, club, n, options.shaft_model) if n else options.end_time_s / 100.0
+    steps = 2.0 * options.end_time_s / h
+    return int(steps), steps * DOP853_STEP_S
+
+
 def stable_options(robot: Robot, club: Club, options: SimulationOptions) -> tuple[SimulationOptions, str]:
     """The options with an RK4 step that is stable for this club, and a note when it had to be chosen.
 
