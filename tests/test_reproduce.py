@@ -17,6 +17,7 @@ import shutil
 import subprocess
 import sys
 import time
+import os
 from pathlib import Path
 
 import pytest
@@ -532,3 +533,30 @@ def test_compare_and_sentence():
     assert S.changes_table(ch)["changed [-]"] == ["yes", "no", "n/a"]
     with pytest.raises(ValueError):
         S.compare(lin, st[:2])
+
+
+def test_sigterm_stops_the_run_and_its_workers(tmp_path):
+    """Issue 10: SIGTERM to reproduce left its pool workers running."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent.parent / "src"),
+                                         env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    p = subprocess.Popen([sys.executable, "-m", "flexswing", "reproduce", "--quick", "--workers", "2",
+                          "--no-stiffened", "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, env=env)
+    kids: list[str] = []
+    deadline = time.time() + 60
+    while time.time() < deadline and not kids and p.poll() is None:
+        time.sleep(0.2)
+        kids = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout.split()
+    if p.poll() is not None:
+        pytest.skip("the run finished before it could be stopped")
+    p.send_signal(signal.SIGTERM)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode in (143, 0), out
+    time.sleep(0.5)
+    assert kids and not [k for k in kids if os.path.exists(f"/proc/{k}")]

@@ -36,6 +36,7 @@ import io
 import json
 import os
 import signal
+import threading
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -238,8 +239,15 @@ class _Executor:
                 on_done(futures[f], f.result())
 
     def close(self, cancel: bool = False) -> None:
+        """Shut the pool down; ``cancel`` also stops the workers' running tasks (Ctrl-C, SIGTERM)."""
         if self.pool is not None:
+            workers = list(getattr(self.pool, "_processes", {}).values()) if cancel else []
             self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+            for p in workers:
+                if p.is_alive():
+                    p.terminate()
+            for p in workers:
+                p.join(timeout=5)
 
 
 def _progress(total: int, enabled: bool):
@@ -289,6 +297,25 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     if progress is None:
         progress = sys.stderr.isatty()
     say = log or (lambda s: None)
+    if threading.current_thread() is threading.main_thread():
+        # SIGTERM stops the run as Ctrl-C does: the pool's workers go with it (the except below).
+        previous_term = signal.signal(signal.SIGTERM, _raise_on_sigterm)
+    else:
+        previous_term = None
+    try:
+        return _run(out, quick, workers, progress, say, t0, stiffened)
+    finally:
+        if previous_term is not None:
+            signal.signal(signal.SIGTERM, previous_term)
+
+
+def _raise_on_sigterm(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[str], None], t0: float,
+         stiffened: bool) -> "RunResult":
+    """The body of :func:`run_reproduction` (which validates the inputs and handles SIGTERM)."""
     grid = Grid.quick_grid() if quick else Grid.full()
     out.mkdir(parents=True, exist_ok=True)
     for d in SUBDIRS:
@@ -328,13 +355,22 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
     n_workers = max(1, min(workers, len(todo) or 1))
     executor = _Executor(n_workers)
     bar = _progress(len(todo) + len(FIGURES), progress)
+
+    finished = [0]
+
+    def tick(what: str) -> None:
+        """One task done: the bar on a terminal, else a line (a log shows the run is alive)."""
+        bar.update(1)
+        finished[0] += 1
+        if not progress:
+            say(f"done: {what} ({finished[0]} of {bar.total})")
     try:
         def piece_done(spec: PieceSpec, text: str) -> None:
             atomic_write(out / "cache" / f"{spec.name}.json", text)
             rec = json.loads(text)
             pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
             result.pieces_computed.append(spec.name)
-            bar.update(1)
+            tick(f"piece {spec.name}")
 
         if todo:
             say(f"computing {len(todo)} piece(s) on {n_workers} worker(s); {len(result.pieces_reused)} from the cache")
@@ -361,7 +397,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             atomic_write(out / "cache" / f"{data.name}.figure.json",
                          to_json({"key": fig_keys[data.name], "files": result.files[data.name]}))
             result.figures_drawn.append(data.name)
-            bar.update(1)
+            tick(f"figure {data.name}")
 
         # The claims are pure: scored now, they say which figures the stiffened run must rebuild.
         claims, read = figures_read(figs)
@@ -408,7 +444,7 @@ def run_reproduction(out_dir: str | os.PathLike = DEFAULT_OUT, *, quick: bool = 
             else:
                 s_pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
             result.stiffened_pieces_computed.append(spec.name)
-            bar.update(1)
+            tick(f"stiffened piece {spec.name}")
 
         # The stiffened pieces (the heavier tasks) first, then the drawings, in one pool.
         tasks = s_tasks + [(_render, (d,), ("figure", d)) for d in to_draw]
