@@ -21,6 +21,8 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import flexswing as fs
 
@@ -560,3 +562,60 @@ def test_sigterm_stops_the_run_and_its_workers(tmp_path):
     assert p.returncode in (143, 0), out
     time.sleep(0.5)
     assert kids and not [k for k in kids if os.path.exists(f"/proc/{k}")]
+
+
+DAMAGES = ("truncate", "empty", "garbage", "key_only", "list", "tables_emptied")
+
+
+def _damage(path: Path, how: str) -> None:
+    raw = path.read_bytes()
+    if how == "truncate":
+        path.write_bytes(raw[: len(raw) // 2])
+    elif how == "empty":
+        path.write_bytes(b"")
+    elif how == "garbage":
+        path.write_bytes(b"\x89PNG not really" if path.suffix == ".png" else b"garbage,1\n2,3\n")
+    elif path.suffix == ".json":
+        rec = json.loads(raw)
+        if how == "key_only":
+            path.write_text(json.dumps({"key": rec.get("key")}))
+        elif how == "list":
+            path.write_text("[1, 2]")
+        else:
+            if "tables" in rec:
+                rec["tables"] = {k: {} for k in rec["tables"]}
+            rec["files"] = []
+            path.write_text(json.dumps(rec))
+    else:
+        path.write_bytes(raw[: len(raw) // 3])
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                HealthCheck.too_slow])
+@given(which=st.sampled_from(["piece", "figure_record", "csv", "png"]), how=st.sampled_from(DAMAGES),
+       pick=st.integers(0, 1000))
+def test_a_damaged_cache_or_output_is_recomputed_not_trusted(quick, tmp_path_factory, which, how, pick):
+    """Issue 10: damaged cache records crashed every rerun, damaged outputs were kept; now each is rebuilt."""
+    src, _, _ = quick
+    out = tmp_path_factory.mktemp("damaged") / "out"
+    shutil.copytree(src, out)
+    pools = {"piece": [p for p in (out / "cache").glob("*.json") if not p.name.endswith(".figure.json")],
+             "figure_record": sorted((out / "cache").glob("*.figure.json")),
+             "csv": sorted((out / "data").glob("*.csv")), "png": sorted((out / "figures").glob("*.png"))}
+    files = sorted(pools[which])
+    target = files[pick % len(files)]
+    before = target.read_bytes()
+    _damage(target, how)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False, stiffened=False)
+    assert res.claims
+    if which in ("csv", "png", "piece"):
+        assert target.read_bytes() == before or which == "png"   # the PNG is redrawn (same pixels, maybe other bytes)
+        assert target.stat().st_size > 0
+    if which == "piece":
+        assert target.stem in res.pieces_computed
+    elif which in ("csv", "png"):
+        assert res.figures_drawn   # the figure that owns the file was drawn again
+    else:   # the record is whole again, and every output it vouches for is the one it hashed
+        rec = json.loads(target.read_text())
+        assert isinstance(rec, dict) and rec["digests"]
+        assert all(runner.file_digest(out / f) == d for f, d in rec["digests"].items())

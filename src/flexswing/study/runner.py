@@ -165,20 +165,45 @@ def piece_key(spec: PieceSpec, grid: Grid) -> str:
                    "flexswing": __version__, "code": code_fingerprint()})
 
 
+def _content_digest(tables: Any, meta: Any) -> str:
+    """The hash of a piece's results as JSON reads them back (so a record checks itself on load)."""
+    return key_of(json.loads(to_json({"tables": tables, "meta": meta})))
+
+
 def _piece_record(spec: PieceSpec, key: str, piece: Piece, grid: Grid) -> dict:
     return {"key": key, "piece": spec.name, "function": spec.function_name, "params": spec.params,
             "flexswing": __version__, "code": code_fingerprint(), "grid": grid.as_dict(),
-            "tables": piece.tables, "meta": piece.meta}
+            "tables": piece.tables, "meta": piece.meta, "digest": _content_digest(piece.tables, piece.meta)}
+
+
+def _valid_record(rec: Any, key: str) -> bool:
+    """A cache record that is whole: the right key, and a piece whose results match their digest
+    (or an error record). Anything else (truncated, emptied, edited, not a dict) is recomputed."""
+    if not isinstance(rec, dict) or rec.get("key") != key:
+        return False
+    if "error" in rec:
+        return isinstance(rec["error"], str)
+    if not (isinstance(rec.get("piece"), str) and isinstance(rec.get("tables"), dict)
+            and isinstance(rec.get("meta"), dict)):
+        return False
+    try:
+        return rec.get("digest") == _content_digest(rec["tables"], rec["meta"])
+    except (TypeError, ValueError):
+        return False
 
 
 def _load_piece(path: Path, key: str) -> Piece | None:
-    try:
-        rec = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    if not isinstance(rec, dict) or rec.get("key") != key:
+    rec = _load_record(path, key)
+    if rec is None or "error" in rec:
         return None
     return Piece(rec["piece"], rec["tables"], rec["meta"])
+
+
+def file_digest(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def _compute_record(spec: PieceSpec, grid: Grid, key: str) -> str:
@@ -201,12 +226,12 @@ def _compute_record_or_error(spec: PieceSpec, grid: Grid, key: str) -> str:
 
 
 def _load_record(path: Path, key: str) -> dict | None:
-    """A cache record (a piece or an error record) whose key matches, else None."""
+    """A whole cache record (a piece or an error record) whose key matches, else None."""
     try:
         rec = json.loads(path.read_text())
     except (OSError, ValueError):
         return None
-    return rec if isinstance(rec, dict) and rec.get("key") == key else None
+    return rec if _valid_record(rec, key) else None
 
 
 def _render(data: FigureData) -> dict[str, bytes]:
@@ -346,11 +371,14 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
         return [f"figures/{name}.png", f"figures/{name}.svg"] + [f"data/{stem}.csv" for stem in data.tables]
 
     def figure_current(name: str, files: list[str]) -> bool:
+        """Whether the figure's record matches and every output file is the one it wrote (by hash)."""
         try:
             rec = json.loads((out / "cache" / f"{name}.figure.json").read_text())
         except (OSError, ValueError):
             return False
-        return rec.get("key") == fig_keys[name] and all((out / f).is_file() for f in files)
+        if not isinstance(rec, dict) or rec.get("key") != fig_keys[name] or not isinstance(rec.get("digests"), dict):
+            return False
+        return all(rec["digests"].get(f) is not None and rec["digests"].get(f) == file_digest(out / f) for f in files)
 
     n_workers = max(1, min(workers, len(todo) or 1))
     executor = _Executor(n_workers)
@@ -395,7 +423,8 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
             for fmt, raw in images.items():
                 atomic_write(out / "figures" / f"{data.name}.{fmt}", raw)
             atomic_write(out / "cache" / f"{data.name}.figure.json",
-                         to_json({"key": fig_keys[data.name], "files": result.files[data.name]}))
+                         to_json({"key": fig_keys[data.name], "files": result.files[data.name],
+                                  "digests": {f: file_digest(out / f) for f in result.files[data.name]}}))
             result.figures_drawn.append(data.name)
             tick(f"figure {data.name}")
 
