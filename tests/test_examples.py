@@ -104,8 +104,9 @@ def test_readme_setup_commands_are_what_ci_runs():
     lang, body, _ = _blocks()[0]
     assert lang == "bash"
     install, test = body.strip().splitlines()
-    assert install == 'python -m pip install -e ".[test]" && flexswing reproduce'
-    assert test == 'python -m pip install -e ".[test]" && python -m pytest -q'
+    venv = "python3 -m venv .venv && . .venv/bin/activate && "
+    assert install == venv + 'python -m pip install -e ".[test]" && flexswing reproduce'
+    assert test == venv + 'python -m pip install -e ".[test]" && python -m pytest -q'
     ci = (ROOT / ".ci" / "run").read_text()
     assert '-m pip install -e ".[test]"' in ci
     assert "\npython -m pytest -q\n" in ci
