@@ -94,6 +94,7 @@ def test_the_robot_holds_a_fitting_club_at_its_grip_part(capsys):
     (("--swingweight", "Z9", "--length-in", "45"), "--swingweight"),
     (("--head-g", "-3", "--length-in", "45"), "--head-g = -3.0 is out of range"),
     (("--shaft-profile", "missing.csv"), "missing.csv"),
+    (("--moi-kgcm2", "5e-324"), "--moi-kgcm2 = 5e-324 is out of range"),   # found by the closing note's fuzzing
 ])
 def test_bad_club_entries_are_one_line_errors(capsys, argv, needle):
     code, out, err = _run(capsys, "club", *argv)

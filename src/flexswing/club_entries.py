@@ -136,7 +136,7 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
     shaft_g = _num(e, "shaft_g", 0.0, 5000.0, "g", low_open=True)
     length_in = _num(e, "length_in", 0.0, 120.0, "in", low_open=True)
     shaft_length_in = _num(e, "shaft_length_in", 0.0, 118.0, "in", low_open=True)
-    moi = _num(e, "moi_kgcm2", 0.0, 100000.0, "kg cm^2", low_open=True)
+    moi = _num(e, "moi_kgcm2", 100.0, 100000.0, "kg cm^2")   # a club about its butt: 2,000 to 4,000
     grip_length_in = _num(e, "grip_length_in", 0.0, 40.0, "in", low_open=True)
     meas = ClubMeasurements(
         length_m=None if length_in is None else length_in * INCH_M,
