@@ -90,3 +90,20 @@ def test_plan_takes_the_model_flags(capsys):
     assert "dt = 0.00029 s was used" in out
     code, out, err = run(capsys, "--head-speed", "38", "--modes", "0")
     assert code == 2 and "--modes 0" in err
+
+
+def test_plan_writes_the_planned_swing(capsys, tmp_path):
+    """Issue 10: plan --csv / --out-json write the planned swing (with its histories) and the plan."""
+    import csv as _csv
+    import json as _json
+
+    from flexswing.cli import main
+
+    code = main(["plan", "--head-speed", "38", "--ei", "100", "--csv", str(tmp_path / "p.csv"),
+                 "--out-json", str(tmp_path / "p.json")])
+    assert code == 0, capsys.readouterr().err
+    data = _json.loads((tmp_path / "p.json").read_text())
+    assert data["swing"]["head_speed_mps"] == pytest.approx(data["plan"]["head_speed_mps"], rel=1e-12)
+    rows = list(_csv.reader(open(tmp_path / "p.csv")))
+    assert rows[0][0] == "time_s [s]" and len(rows) > 100
+    assert main(["plan", "--head-speed", "35:37:1", "--csv", str(tmp_path / "q.csv")]) == 2

@@ -592,6 +592,10 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     out.add_argument("--json", action="store_true",
                      help="print one JSON object (a list of objects for a series) instead of the table")
     out.add_argument("--no-progress", action="store_true", help="no progress bar, even on a terminal")
+    out.add_argument("--csv", metavar="PATH", help="write the planned swing's time histories to PATH as CSV "
+                                                     "(one speed only)")
+    out.add_argument("--out-json", metavar="PATH", help="write the planned swing's summary and the plan to PATH "
+                                                          "as JSON (one speed only)")
     p.set_defaults(func=cmd_plan)
     return p
 
@@ -612,6 +616,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .planner import PlanBounds, PlanningError, plan
 
     speeds = parse_speeds(args.head_speed)
+    _check_output_path("--csv", args.csv)
+    _check_output_path("--out-json", args.out_json)
+    if (args.csv is not None or args.out_json is not None) and len(speeds) > 1:
+        raise CliError("--csv and --out-json write one planned swing: give one --head-speed")
     robot = robot_from_args(args)
     choice = club_choice_from_args(args, robot)
     club = choice.club
@@ -718,6 +726,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             progress.update(1)
     if progress is not None:
         progress.close()
+    written = _write_planned_swing(args, plans[0] if len(plans) == 1 else None, robot)
+    if written is None:
+        return 1
     if args.json:
         objs = []
         for speed, pl in zip(speeds, plans):
@@ -740,6 +751,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         for speed, pl in zip(speeds, plans):
             for w in (pl.swing.warnings if pl is not None else ()):
                 print(f"warning ({speed:g} m/s): {w}")
+        for line in written:
+            print(line)
         done = [pl for pl in plans if pl is not None]
         if args.method == "paper" and done:
             cal = done[0].calibration
@@ -748,6 +761,34 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   f"Tu = {cal.tu_line.slope * 1e3:.3f} Hv {cal.tu_line.intercept * 1e3:+.1f} ms "
                   f"(R^2 {cal.tu_line.r_squared:.4f}), {cal.tmax_line.n_points} points")
     return 1 if failures else 0
+
+
+def _write_planned_swing(args: argparse.Namespace, plan, robot) -> list[str] | None:
+    """--csv / --out-json of ``plan``: the planned swing with its histories. None when a write failed."""
+    if getattr(args, "csv", None) is None and getattr(args, "out_json", None) is None:
+        return []
+    if plan is None:
+        return []
+    from .swing import simulate
+
+    swing = plan.swing
+    if swing.method != "exact" and swing.stored_histories is None and swing.history_source is None:
+        swing = simulate(club=swing.club, torque=plan.torque, robot=robot, release=swing.release,
+                         options=swing.options)   # the planner keeps events only: the same swing, with histories
+    written = []
+    try:
+        if args.csv is not None:
+            swing.to_csv(args.csv)
+            written.append(f"histories of the planned swing written to {args.csv}")
+        if args.out_json is not None:
+            data = {"plan": plan.summary(), "swing": swing.summary()}
+            from .files import atomic_write
+            atomic_write(args.out_json, json.dumps(_finite_or_none(data), indent=2, allow_nan=False) + "\n")
+            written.append(f"plan and swing written to {args.out_json}")
+    except OSError as exc:
+        print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
+        return None
+    return written
 
 
 def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
