@@ -350,7 +350,7 @@ def compare_figure(plans: Sequence, labels: Sequence[str]):
     speeds = ", ".join(f"{s:g}" for s in sorted({p.commanded_speed_mps for p in plans}))
     ax_v.set_title(f"planned swings for a commanded head speed of {speeds} m/s", fontsize=10)
     ax_v.set_ylabel("head speed Hv [m/s]")
-    ax_d.set_ylabel("tip deflection [mm]")
+    ax_d.set_ylabel("tip deflection [mm] (+ lead)")
     ax_t.set_ylabel("shoulder torque [N m]")
     ax_t.set_xlabel("time [ms]")
     ax_t.set_xlim(left=0.0)
@@ -414,7 +414,7 @@ def identification_figure(identification):
     ax_a.set_title("identified: " + ", ".join(parts), fontsize=9)
     ax_a.set_ylabel("angle [deg]")
     ax_r.set_ylabel("fitted - measured [mrad]")
-    ax_d.set_ylabel("tip deflection [mm]")
+    ax_d.set_ylabel("tip deflection [mm] (+ lead)")
     ax_d.set_xlabel("time [ms]")
     ax_d.set_xlim(left=0.0)
     return fig

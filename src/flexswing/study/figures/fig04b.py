@@ -42,7 +42,7 @@ def draw(data: FigureData) -> Any:
         ax.plot([tr], [0.0], "o", color=plot.COLOURS[1], label=f"release (zero crossing) {tr:.1f} ms")
         ax.axvline(m["tu_s"] * 1e3, color="0.6", lw=0.8)
         ax.set_xlabel("time [ms]")
-        ax.set_ylabel("shaft deflection [mm]")
+        ax.set_ylabel("shaft deflection [mm] (+ lead)")
         tu = m["tu_s"] * 1e3
         ax.set_title((f"base case, Tu {tu:g} ms" if case == "base" else f"posture met, Tu {tu:.1f} ms"), fontsize=10)
         ax.legend(fontsize=8)

@@ -137,11 +137,11 @@ def draw(data: FigureData) -> Any:
         tu = cm["torque"]["tu_s"] * 1e3
         axes[0, j].set_title((f"base case, Tu {tu:g} ms" if case == "base" else f"posture met, Tu {tu:.1f} ms")
                              + f"; release {tr:.1f} ms", fontsize=10)
-        axes[0, j].legend(fontsize=7.5, loc="upper left")
+        axes[0, j].legend(fontsize=7.5, loc="lower right")   # the curves peak top left and top right
         axes[1, j].axhline(0.0, color="0.3", lw=0.8)
         axes[1, j].set_ylabel("theta1 - theta2 [rad] (> 0: arm leads)")
         axes[1, j].legend(fontsize=7.5)
-    fig.suptitle("Fig. 5: rigid shaft (n_modes = 0, released at the flexible swing's release time) vs flexible",
+    fig.suptitle("Fig. 5: rigid shaft (no shaft modes, released at the flexible swing's release time) vs flexible",
                  fontsize=11)
     return fig
 
