@@ -33,19 +33,14 @@ from typing import Any, Mapping
 
 import tomllib
 
-from .files import atomic_write
+from .files import LocatedFileError, atomic_write
 from .specs import PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
-from .units import EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor, gin_from_swingweight
+from .units import (EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor, gin_from_swingweight,
+                    split_header_cell)
 
 
-class ProfileFileError(ValueError):
+class ProfileFileError(LocatedFileError):
     """A profile CSV that cannot be read: the message names the file, the line and the column."""
-
-    def __init__(self, path, message: str, line: int | None = None, column: str | None = None):
-        self.path, self.line, self.column = str(path), line, column
-        where = self.path + (f", line {line}" if line is not None else "") + (
-            f", column '{column}'" if column is not None else "")
-        super().__init__(f"{where}: {message}")
 
 
 class ClubFileError(ValueError):
@@ -60,7 +55,6 @@ class ClubFileError(ValueError):
 _COLUMNS = {"x": LENGTH_UNITS, "from_tip": LENGTH_UNITS, "ei": EI_UNITS, "mass": MASS_PER_LENGTH_UNITS}
 _QUANTITY = {"x": "a station from the butt", "from_tip": "a station from the tip", "ei": "EI",
              "mass": "mass per length"}
-_HEADER = re.compile(r"^\s*(.*?)\s*\[\s*(.*?)\s*\]\s*$")
 
 
 def _accepted_columns() -> str:
@@ -76,18 +70,17 @@ def _parse_header(path, row: list[str], line: int) -> dict[str, tuple[int, str, 
         text = cell.strip()
         if not text:
             continue
-        m = _HEADER.match(text)
-        kind = re.sub(r"[\s\-]+", "_", (m.group(1) if m else text).strip().lower())
+        kind, unit = split_header_cell(text)
         if kind not in _COLUMNS:
             raise ProfileFileError(path, f"unknown column: {_accepted_columns()}", line, text)
-        if not m:
+        if unit is None:
             raise ProfileFileError(path, f"the column needs its unit in brackets, e.g. '{kind} [...]': "
                                    + _accepted_columns(), line, text)
         if kind in found or (kind in ("x", "from_tip") and ({"x", "from_tip"} & set(found))):
             raise ProfileFileError(path, "a second column of the same kind (one station column, one EI, "
                                    "one mass)", line, text)
         try:
-            f = factor(m.group(2), _COLUMNS[kind], _QUANTITY[kind])
+            f = factor(unit, _COLUMNS[kind], _QUANTITY[kind])
         except ValueError as exc:
             raise ProfileFileError(path, str(exc), line, text) from None
         found[kind] = (k, text, f)

@@ -8,6 +8,16 @@ import tempfile
 from pathlib import Path
 
 
+class LocatedFileError(ValueError):
+    """A file that cannot be read: the message names the file, and the line and column where known."""
+
+    def __init__(self, path, message: str, line: int | None = None, column: str | None = None):
+        self.path, self.line, self.column = str(path), line, column
+        where = self.path + (f", line {line}" if line is not None else "") + (
+            f", column '{column}'" if column is not None else "")
+        super().__init__(f"{where}: {message}")
+
+
 class NotARegularFileError(OSError):
     """The output path is a directory, a device, a FIFO or a socket: only regular files are written."""
 

@@ -26,9 +26,9 @@ import warnings
 
 import numpy as np
 
-from .files import atomic_write
+from .files import LocatedFileError, atomic_write
 from .specs import SpecError
-from .units import factor
+from .units import factor, split_header_cell
 from .virtual_robot import MeasuredSwing
 
 MIN_SAMPLE_HZ = 500.0
@@ -47,18 +47,11 @@ _COLUMNS = {
     "tip_deflection": ("tip_deflection_m", DEFLECTION_UNITS, "the tip deflection", False),
 }
 _ALIASES = {"time": "t"}
-_HEADER = re.compile(r"^\s*(.*?)\s*\[\s*(.*?)\s*\]\s*$")
 _RELEASE = re.compile(r"^#\s*release_time\s*(?:\[\s*(.*?)\s*\])?\s*=\s*(.*?)\s*$", re.IGNORECASE)
 
 
-class SwingFileError(ValueError):
+class SwingFileError(LocatedFileError):
     """A measured-swing CSV that cannot be read: the message names the file, the line and the column."""
-
-    def __init__(self, path, message: str, line: int | None = None, column: str | None = None):
-        self.path, self.line, self.column = str(path), line, column
-        where = self.path + (f", line {line}" if line is not None else "") + (
-            f", column '{column}'" if column is not None else "")
-        super().__init__(f"{where}: {message}")
 
 
 class LowSampleRateWarning(UserWarning):
@@ -78,19 +71,18 @@ def _parse_header(path, row: list[str], line: int) -> dict[str, tuple[int, str, 
         text = cell.strip()
         if not text:
             continue
-        m = _HEADER.match(text)
-        kind = re.sub(r"[\s\-]+", "_", (m.group(1) if m else text).strip().lower())
+        kind, unit = split_header_cell(text)
         kind = _ALIASES.get(kind, kind)
         if kind not in _COLUMNS:
             raise SwingFileError(path, f"unknown column: {_accepted()}", line, text)
-        if not m:
+        if unit is None:
             raise SwingFileError(path, f"the column needs its unit in brackets, e.g. '{kind} [...]': {_accepted()}",
                                  line, text)
         if kind in found:
             raise SwingFileError(path, f"a second {kind} column", line, text)
         _, units, quantity, _ = _COLUMNS[kind]
         try:
-            f = factor(m.group(2), units, quantity)
+            f = factor(unit, units, quantity)
         except ValueError as exc:
             raise SwingFileError(path, str(exc), line, text) from None
         found[kind] = (k, text, f)

@@ -76,6 +76,19 @@ def gin_from_swingweight(label: str) -> float:
     return SWINGWEIGHT_A0_GIN + SWINGWEIGHT_POINT_GIN * points
 
 
+_HEADER_CELL = re.compile(r"^\s*(.*?)\s*\[\s*(.*?)\s*\]\s*$")
+
+
+def split_header_cell(text: str) -> tuple[str, str | None]:
+    """A CSV header cell as (column kind, unit): 'EI [lbf in^2]' -> ('ei', 'lbf in^2'); no brackets: unit None.
+
+    The kind is lower case with spaces and dashes as underscores ('from-tip' -> 'from_tip').
+    """
+    m = _HEADER_CELL.match(text)
+    kind = re.sub(r"[\s\-]+", "_", (m.group(1) if m else text).strip().lower())
+    return kind, (m.group(2) if m else None)
+
+
 def _normalise(unit: str) -> str:
     return re.sub(r"\s+", " ", unit.strip().replace("·", " ").replace("*", " ")).replace("²", "^2")
 
@@ -92,4 +105,4 @@ def factor(unit: str, table: dict[str, float], quantity: str) -> float:
 __all__ = ["INCH_M", "GRAM_KG", "LBF_N", "KGF_N", "CPM_HZ", "SWINGWEIGHT_FULCRUM_M", "SWINGWEIGHT_A0_GIN",
            "SWINGWEIGHT_POINT_GIN", "LENGTH_UNITS", "MASS_UNITS", "EI_UNITS", "MASS_PER_LENGTH_UNITS",
            "gin_from_kgm", "kgm_from_gin", "swingweight_points", "swingweight_label", "gin_from_swingweight",
-           "factor"]
+           "factor", "split_header_cell"]
