@@ -10,6 +10,7 @@ from .result import Keep, SwingEvent, SwingResult, SwingStatus
 from .swing import PreparedSwing, largest_stable_step, simulate
 from .planner import Calibration, PlanBounds, PlanningError, SwingPlan, calibrate, plan
 from .adapt import correct_plan
+from .batch import simulate_many
 
 __version__ = "0.1.0"
 
@@ -20,4 +21,5 @@ __all__ = [
     "EventRule", "Protocol", "swing_protocol", "Keep",
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
+    "simulate_many",
 ]
