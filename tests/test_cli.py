@@ -108,11 +108,13 @@ def test_csv_and_json_files(tmp_path, capsys):
     with open(csv_path, newline="") as fh:
         rows = list(csv.reader(fh))
     header = rows[0]
-    assert header[0] == "time_s [s]"
-    assert "theta1_rad [rad]" in header and "head_speed_mps [m/s]" in header and "torque_nm [N m]" in header
+    assert header[0] == "time [s]"        # one convention: "name [unit]", as every CSV of the package
+    assert "theta1 [rad]" in header and "head_speed [m/s]" in header and "torque [N m]" in header
     r = flexswing.simulate()
-    assert len(rows) - 1 == r.time_s.shape[0]
+    assert len(rows) - 1 == r.time_s.shape[0] + 1      # every step and a row at the impact instant
     assert all(len(row) == len(header) for row in rows)
+    times = [row[0] for row in rows[1:]]
+    assert f"{r.impact_time_s:.12g}" in times and "0.009" in times   # no float noise (0.009000000000000001)
     saved = json.loads(json_path.read_text())
     assert saved["head_speed_mps"] == r.head_speed_mps
 

@@ -105,5 +105,5 @@ def test_plan_writes_the_planned_swing(capsys, tmp_path):
     data = _json.loads((tmp_path / "p.json").read_text())
     assert data["swing"]["head_speed_mps"] == pytest.approx(data["plan"]["head_speed_mps"], rel=1e-12)
     rows = list(_csv.reader(open(tmp_path / "p.csv")))
-    assert rows[0][0] == "time_s [s]" and len(rows) > 100
+    assert rows[0][0] == "time [s]" and "head_speed [m/s]" in rows[0] and len(rows) > 100
     assert main(["plan", "--head-speed", "35:37:1", "--csv", str(tmp_path / "q.csv")]) == 2

@@ -20,6 +20,7 @@ import time
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -115,9 +116,10 @@ def test_report_claims_table_covers_every_claim(quick):
     cells = [re.split(r"(?<!\\)\|", r) for r in rows]  # cells split on unescaped pipes
     ids = [c[1].strip() for c in cells]
     assert sorted(ids) == sorted(C.CLAIM_IDS) and len(ids) == len(set(ids))
-    assert all(len(c) == 9 for c in cells)  # 7 columns
-    verdicts = [c[4].strip() for c in cells]
+    assert all(len(c) == 10 for c in cells)  # 8 columns: id, paper, verdict, evidence, model, criterion, reason, figure
+    verdicts = [c[3].strip() for c in cells]
     assert set(verdicts) <= {C.HOLDS, C.PARTLY, C.NOT}
+    assert all(c[4].strip() and "\n" not in c[4] for c in cells)   # one line of evidence each
 
 
 def test_report_html_is_self_contained(quick):
@@ -127,6 +129,157 @@ def test_report_html_is_self_contained(quick):
     assert 'src="figures/' not in html
     for cid in C.CLAIM_IDS:
         assert cid in html
+
+
+def _significant_digits(cell: str) -> int:
+    mantissa = re.split(r"[eE]", cell.lstrip("+-"))[0].replace(".", "").lstrip("0")
+    return len(mantissa.rstrip("0")) if "." in cell or "e" in cell.lower() else len(mantissa)
+
+
+def test_report_html_renders_code_links_and_details(quick):
+    """Backticks become <code>, every file is a relative link that exists, every claim has a verdict, one
+    line of evidence and its details on demand, the criteria have names, units and a meaning."""
+    import html as html_lib
+    from html.parser import HTMLParser
+
+    out, res, _ = quick
+    page = (out / "report.html").read_text()
+    assert "<code>flexswing reproduce</code>" in page
+    assert "`" not in re.sub(r"<code>.*?</code>", "", page)
+    hrefs = re.findall(r'href="([^"]+)"', page)
+    for files in res.files.values():
+        assert set(files) <= set(hrefs)
+    for h in hrefs:
+        if h.startswith("#"):
+            assert f'id="{h[1:]}"' in page, h
+        else:
+            assert "://" not in h and not h.startswith("/") and (out / h).is_file(), h
+    assert {"summary.json", "report.md", "stiffened/claims.csv"} <= set(hrefs)
+
+    class Rows(HTMLParser):
+        """The cells of the first table (the claims): text before any <details>, and the details' text."""
+        def __init__(self):
+            super().__init__()
+            self.tables, self.rows, self.cell, self.in_details = 0, [], None, 0
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "table":
+                self.tables += 1
+            elif tag == "tr" and self.tables == 1:
+                self.rows.append([])
+            elif tag in ("td", "th") and self.tables == 1:
+                self.cell = {"text": "", "details": "", "class": dict(attrs).get("class")}
+                self.rows[-1].append(self.cell)
+            elif tag == "details":
+                self.in_details += 1
+
+        def handle_endtag(self, tag):
+            if tag == "details":
+                self.in_details -= 1
+            elif tag in ("td", "th"):
+                self.cell = None
+
+        def handle_data(self, data):
+            if self.cell is not None:
+                self.cell["details" if self.in_details else "text"] += data
+
+    parser = Rows()
+    parser.feed(page)
+    header, *rows = parser.rows
+    assert [c["text"] for c in header] == ["id", "the paper says", "verdict", "evidence", "figure"]
+    assert [r[0]["text"] for r in rows] == list(C.CLAIM_IDS)
+    by_id = {c.id: c for c in res.claims}
+    for r in rows:
+        claim = by_id[r[0]["text"]]
+        assert r[2]["text"] == claim.verdict and r[2]["class"] == "verdict"
+        evidence = r[3]["text"].strip()
+        assert evidence == claim.evidence and re.search(r"\d", evidence) and len(evidence) < 200
+        assert "details" in r[3]["details"] and claim.criterion.split(" ")[0] in r[3]["details"]
+        assert r[4]["text"] == claim.figure
+    assert page.count("<details>") == 2 * len(C.CLAIM_IDS)   # the claims table and the stiffened table
+    # the criteria: human names, values with units, a meaning; the code's name as code
+    crit = page.split("<h2>Criteria</h2>", 1)[1].split("</table>", 1)[0]
+    for key, value in C.CRITERIA.items():
+        t = C.CRITERIA_TEXT[key]
+        assert html_lib.escape(t.name) in crit and t.value_text(value) in crit and f"<code>{key}</code>" in crit
+    assert "5 %" in crit and "0.04 rad" in crit
+
+
+def test_csvs_hold_numbers_without_float_noise(quick):
+    """12 significant digits at most in every CSV cell: a time is 0.009, not 0.009000000000000001."""
+    out, _, _ = quick
+    for path in [*sorted((out / "data").glob("*.csv")), out / "stiffened" / "claims.csv"]:
+        _, rows = _read_csv(path)
+        for r in rows:
+            for cell in r:
+                if re.fullmatch(r"[+-]?(\d+\.\d*|\d*\.\d+)([eE][+-]?\d+)?", cell):
+                    assert _significant_digits(cell) <= 12, (path.name, cell)
+    times = _column(out / "data" / "fig04.csv", "time [s]")
+    assert "0.009" in times and not any(len(t) > 16 for t in times)
+
+
+def test_history_tables_end_on_the_impact_instant(quick):
+    """fig04 and fig05's histories end on a row at the impact, whose Hv is the swing's."""
+    out, _, _ = quick
+    for hist, summary, key in (("fig04.csv", "fig04_summary.csv", "release [-]"),
+                               ("fig05.csv", "fig05_summary.csv", "shaft [-]")):
+        rows = _rows_as_dicts(out / "data" / hist)
+        for s in _rows_as_dicts(out / "data" / summary):
+            mine = [r for r in rows if r["case [-]"] == s["case [-]"] and r[key] == s[key]]
+            assert mine and mine[-1]["time [s]"] == s["impact_time [s]"]
+            assert mine[-1]["head_speed [m/s]"] == s["head_speed [m/s]"]
+            assert float(mine[-2]["time [s]"]) < float(s["impact_time [s]"])
+
+
+def test_fig10b_labels_the_second_branch(quick):
+    """Fig. 10 (b): the posture points past the first rising stretch are the curve's second Tu branch,
+    drawn as crosses with a legend entry and explained in the caption."""
+    out, _, _ = quick
+    fig10 = _assembled(out)["fig10"]
+    rows = _rows_as_dicts(out / "data" / "fig10_posture.csv")
+    for ic, d in fig10.meta["per_ic"].items():
+        sb = d["second_branch"]
+        mine = [r for r in rows if float(r["ic [kg m^2]"]) == float(ic)]
+        last = max(k for k, r in enumerate(mine) if r["in_first_rising_stretch [-]"] == "True")
+        after = mine[last + 1:]
+        assert len(after) == sb["n_points"] > 0 and all(r["in_fit [-]"] == "False" for r in after)
+        assert float(after[0]["tmax [N m]"]) == sb["tmax_range_nm"][0]
+        assert all(float(r["tu [s]"]) < sb["stretch_end_tu_s"] for r in after)   # the shorter-Tu branch
+        falls = [float(a["tu [s]"]) - float(b["tu [s]"]) for a, b in zip(mine[last:], mine[last + 1:])]
+        assert sb["jump_from_tu_s"] - sb["jump_to_tu_s"] == pytest.approx(max(falls))
+        assert max(falls) > 2 * sorted(falls)[-2]                                   # a jump, not a slope
+    assert "second branch" in fig10.caption and "not fitted" in fig10.caption
+    bx = figures.BY_NAME["fig10"].draw(fig10).axes[1]
+    assert any("second branch" in t.get_text() for t in bx.get_legend().get_texts())
+    assert any(line.get_marker() == "x" and len(line.get_xdata()) for line in bx.lines)
+
+
+def test_fig04_tu_line_is_drawn_above_the_release_lines(quick):
+    out, _, _ = quick
+    fig04 = _assembled(out)["fig04"]
+    fig = figures.BY_NAME["fig04"].draw(fig04)
+    for ax, case in zip(fig.axes[:2], ("base", "posture")):
+        tu_ms = fig04.meta["cases"][case]["torque"]["tu_s"] * 1e3
+        tu = [ln for ln in ax.lines if list(ln.get_xdata()) == [tu_ms, tu_ms]]
+        releases = [ln for ln in ax.lines if ln.get_linestyle() == ":" and len(ln.get_xdata()) == 2]
+        assert len(tu) == 1 and tu[0].get_linestyle() == "--" and len(releases) == 3
+        assert tu[0].get_zorder() > max(r.get_zorder() for r in releases)
+        assert any(t.get_text().startswith("Tu ") for t in ax.texts)
+        assert any("the torque ends" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_fig12_legend_covers_no_frame(quick):
+    """The legend sits where no stick frame (early or late) is drawn."""
+    out, _, _ = quick
+    fig = figures.BY_NAME["fig12"].draw(_assembled(out)["fig12"])
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    box = ax.get_legend().get_window_extent()
+    for patch in ax.patches:   # the heads
+        assert not box.overlaps(patch.get_window_extent()), patch
+    for line in ax.lines:
+        xy = ax.transData.transform(line.get_xydata()) if len(line.get_xdata()) else np.empty((0, 2))
+        assert not any(box.contains(x, y) for x, y in xy), line
 
 
 def test_summary_json_is_strict_and_has_claims(quick):
@@ -176,6 +329,40 @@ def test_drawing_code_takes_the_papers_numbers_from_the_paper_module():
             assert not paper_values.search(line), f"{path.name}:{i}: {line.strip()}"
 
 
+def _assembled(out: Path) -> dict:
+    """The figures of the quick run, assembled again from its cached pieces."""
+    grid = Grid.quick_grid()
+    pieces = {}
+    for spec in figures.piece_specs(grid):
+        rec = json.loads((out / "cache" / f"{spec.name}.json").read_text())
+        pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
+    return {f.name: f.assemble({p: pieces[p] for p in f.piece_names(grid)}, grid) for f in figures.FIGURES}
+
+
+def test_figures_draw_the_papers_numbers_from_their_data(quick):
+    """The drawing functions name no constant of flexswing.study.paper: assemble() passes the paper's
+    numbers in (FigureData.meta), so a figure is drawn from its data alone."""
+    import inspect
+
+    from flexswing.study import paper
+    from flexswing.study.figures import _calibration
+
+    for fn in [f.draw for f in figures.FIGURES] + [_calibration.draw_calibration]:
+        src = inspect.getsource(fn)
+        assert "PAPER_" not in src and "POSTURE_ANGLE" not in src, fn.__module__
+    assert "PAPER_" not in (Path(fs.__file__).parent / "plot.py").read_text()
+    figs = _assembled(quick[0])
+    assert figs["fig09"].meta["paper_tu_s"] == paper.PAPER_BASE_TU_S
+    assert figs["fig11"].meta["paper_e_hv_band_percent"] == paper.PAPER_E_HV_BAND_PERCENT
+    for name in ("fig07", "fig08"):
+        assert figs[name].meta["paper_speed_range_mps"] == list(paper.PAPER_SPEED_RANGE_MPS)
+    # what the data say is what is drawn: another "paper's Tu" moves the dotted line
+    other = copy.deepcopy(figs["fig09"])
+    other.meta["paper_tu_s"] = 0.2
+    ax = figures.BY_NAME["fig09"].draw(other).axes[0]
+    assert any(line.get_xdata()[0] == 200.0 for line in ax.lines if line.get_linestyle() == ":")
+
+
 # --- the data are the model's ------------------------------------------------------------------
 def test_fig09_points_equal_direct_simulations(quick):
     out, _, _ = quick
@@ -210,11 +397,12 @@ def test_fig04_base_case_is_simulate_on_the_papers_model(quick):
     rows = _rows_as_dicts(out / "data" / "fig04_summary.csv")
     base = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "zero_crossing")
     res = fs.simulate(options=PAPER)
-    assert float(base["release_time [s]"]) == res.release_time_s
-    assert float(base["head_speed [m/s]"]) == res.head_speed_mps
+    # the CSVs hold 12 significant digits (runner.csv_text); the cache and summary.json every digit
+    assert float(base["release_time [s]"]) == pytest.approx(res.release_time_s, rel=1e-11)
+    assert float(base["head_speed [m/s]"]) == pytest.approx(res.head_speed_mps, rel=1e-11)
     early = next(r for r in rows if r["case [-]"] == "base" and r["release [-]"] == "early")
     res_e = fs.simulate(release=fs.ReleaseAtTime(res.release_time_s - 0.02), options=PAPER)
-    assert abs(float(early["head_speed [m/s]"]) - res_e.head_speed_mps) <= 1e-12
+    assert float(early["head_speed [m/s]"]) == pytest.approx(res_e.head_speed_mps, rel=1e-11)
 
 
 def test_fig11_e_hv_is_consistent(quick):

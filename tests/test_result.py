@@ -100,3 +100,102 @@ def test_validity_fields_round_trip_and_match_the_histories():
     assert back.max_tip_slope_rad == r.max_tip_slope_rad and back.warnings == r.warnings
     calm = fs.simulate(club=fs.Club(shaft_ei_nm2=100.0), torque=fs.TrapezoidTorque(81.9, 0.33022))
     assert calm.warnings == () and json.loads(json.dumps(calm.summary()))["warnings"] == []
+
+
+# --- the CSV export: "name [unit]" headers, no float noise, a row at the impact instant ------------
+def _read_csv(path):
+    import csv
+
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], [[float(c) for c in r] for r in rows[1:]]
+
+
+def test_csv_headers_are_quantities_with_units():
+    from flexswing.result import csv_column
+
+    assert csv_column("time_s", "s") == "time [s]"
+    assert csv_column("theta1_rad", "rad") == "theta1 [rad]"
+    assert csv_column("omega2_rad_s", "rad/s") == "omega2 [rad/s]"
+    assert csv_column("head_speed_mps", "m/s") == "head_speed [m/s]"
+    assert csv_column("torque_nm", "N m") == "torque [N m]"
+    assert csv_column("q1dot_mps", "m/s") == "q1dot [m/s]" and csv_column("q2_m", "m") == "q2 [m]"
+    assert csv_column("wrist_locked", "-") == "wrist_locked [-]"
+    assert csv_column("root_tension_n", "N") == "root_tension [N]"
+    assert csv_column("tmax", "N m") == "tmax [N m]"       # a name without the suffix is kept
+
+
+def test_csv_numbers_have_no_float_noise():
+    from flexswing.result import csv_cell, csv_number
+
+    assert csv_number(0.1 + 0.2) == "0.3" and csv_number(0.009000000000000001) == "0.009"
+    assert csv_number(1.0) == "1.0" and csv_number(-0.0) == "-0.0"
+    assert csv_number(float("nan")) == "nan" and csv_number(float("-inf")) == "-inf"
+    assert csv_number(np.float64(3.8310292715577337)) == "3.83102927156"      # 12 significant digits
+    assert float(csv_number(1.2345678901234567e-7)) == pytest.approx(1.2345678901234567e-7, rel=1e-12)
+    assert csv_cell(True) == "True" and csv_cell(np.bool_(False)) == "False" and csv_cell(None) == ""
+    assert csv_cell("base") == "base" and csv_cell(np.int64(3)) == 3
+
+
+def test_to_csv_has_a_row_at_the_impact_instant(base_rk4, tmp_path):
+    r = base_rk4
+    path = tmp_path / "h.csv"
+    r.to_csv(path)
+    header, rows = _read_csv(path)
+    names = list(r.histories)
+    from flexswing.result import csv_column
+
+    assert header == [csv_column(n, r.unit_of(n)) for n in names]
+    assert header[:3] == ["time [s]", "theta1 [rad]", "theta2 [rad]"] and "head_speed [m/s]" in header
+    assert len(rows) == r.time_s.size + 1
+    t = [row[0] for row in rows]
+    assert all(b > a for a, b in zip(t, t[1:]))                 # in time order, strictly
+    k = t.index(float(f"{r.impact_time_s:.12g}"))
+    assert r.time_s[k - 1] < r.impact_time_s < r.time_s[k]     # inserted between the steps around it
+    row = dict(zip(header, rows[k]))
+    assert row["head_speed [m/s]"] == pytest.approx(r.head_speed_mps, rel=1e-11)
+    assert row["head_x [m]"] == pytest.approx(r.head_position_m[0], abs=1e-12)
+    assert row["theta1 [rad]"] == pytest.approx(r.events["impact"].state[0], rel=1e-11)
+    assert row["wrist_locked [-]"] == 0.0                      # released before the impact
+    # the steps are the histories, to 12 significant digits; no time shows float noise
+    steps = [x for j, x in enumerate(rows) if j != k]
+    np.testing.assert_allclose(np.array(steps), np.column_stack([r.histories[n] for n in names]),
+                               rtol=1e-11, atol=1e-300)
+    assert "0.009000000000000001" not in path.read_text() and "\n0.009," in path.read_text()
+    # the steps themselves are left alone: histories, dense output and JSON as integrated
+    assert r.histories["time_s"].size == r.time_s.size
+    # a result read back from JSON writes the same CSV (its impact row rebuilt from its inputs)
+    r.to_json(tmp_path / "s.json", include_histories=True)
+    back = fs.SwingResult.from_json(tmp_path / "s.json")
+    assert back.history_source is None and back.impact_row() == r.impact_row()
+    back.to_csv(tmp_path / "back.csv")
+    assert (tmp_path / "back.csv").read_text() == path.read_text()
+
+
+def test_impact_row_is_the_histories_function_of_the_event_state(base_rk4):
+    """Every column of the impact row, from the impact state, by the function the step histories come from:
+    checked by computing the same row at a step (whose state is recorded) against that step's histories."""
+    import dataclasses
+
+    r = base_rk4
+    k = 200
+    ev = dataclasses.replace(r.events["impact"], time_s=float(r.time_s[k]), state=r.states[k])
+    at_step = dataclasses.replace(r, events={**r.events, "impact": ev})
+    row = at_step.impact_row()
+    for name, values in r.histories.items():
+        assert row[name] == pytest.approx(values[k], rel=1e-12, abs=1e-15), name
+    assert at_step.histories_with_impact()["time_s"].size == r.time_s.size  # a step on the impact: no new row
+    lean = fs.simulate(keep="events", options=fs.SimulationOptions(shaft_model="linear"))
+    assert lean.impact_row() is None and lean.histories_with_impact() == {}
+
+
+def test_rigid_and_adaptive_swings_get_an_impact_row(tmp_path):
+    for r in (fs.simulate(release=fs.ReleaseAtTime(0.2), options=fs.SimulationOptions(n_modes=0)),
+              fs.simulate(method="adaptive")):
+        h = r.histories_with_impact()
+        j = int(np.flatnonzero(h["time_s"] == r.impact_time_s)[0])
+        assert h["head_speed_mps"][j] == pytest.approx(r.head_speed_mps, rel=1e-12)
+        assert np.all(np.diff(h["time_s"]) > 0)
+        r.to_csv(tmp_path / "x.csv")
+        _, rows = _read_csv(tmp_path / "x.csv")
+        assert all(b[0] > a[0] for a, b in zip(rows, rows[1:]))

@@ -107,6 +107,26 @@ def stick_picture(result, every_s: float = 0.010, n_points: int = 31, ax=None):
     return fig if fig is not None else ax.figure
 
 
+def labelled_vline(ax, x: float, text: str, *, color="k", ls=(0, (5, 2)), lw: float = 1.3, side: str = "left",
+                   zorder: float = 5, fontsize: float = 8):
+    """A vertical line at ``x`` drawn above the curves, its label written along it at the top of
+    the axes on ``side`` ("left" or "right") on a white ground, so that it stays legible beside
+    another line a few units away; a label that would leave the axes goes to the other side.
+    Returns the line (give it a legend label with ``set_label``)."""
+    lo, hi = ax.get_xlim()
+    room = 0.04 * (hi - lo)
+    if side == "right" and x > hi - room:
+        side = "left"
+    elif side == "left" and x < lo + room:
+        side = "right"
+    line = ax.axvline(x, color=color, ls=ls, lw=lw, zorder=zorder)
+    dx = -2 if side == "left" else 2
+    ax.annotate(text, xy=(x, 1.0), xycoords=("data", "axes fraction"), xytext=(dx, -4), textcoords="offset points",
+                ha="right" if side == "left" else "left", va="top", rotation=90, fontsize=fontsize, color=color,
+                zorder=zorder + 1, bbox={"boxstyle": "square,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85})
+    return line
+
+
 # --- saving ---------------------------------------------------------------------------------
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
 
@@ -430,5 +450,6 @@ def plot_identification(identification, path) -> Path:
 
 
 __all__ = ["COLOURS", "new_figure", "figure_bytes", "save_figure", "draw_stick_frames", "stick_axes", "stick_picture",
+           "labelled_vline",
            "club_figure", "plot_club", "swing_histories", "compare_figure", "plot_compare", "identification_figure",
            "plot_identification"]

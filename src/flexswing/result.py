@@ -16,7 +16,7 @@ import json
 import math
 import os
 from dataclasses import asdict, dataclass, field
-from types import MappingProxyType
+from types import MappingProxyType, SimpleNamespace
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -69,6 +69,50 @@ HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
     "wrist_locked": "-",
     "tip_slope_rad": "rad", "root_tension_n": "N",   # the exact engine's
 })
+
+
+# --- CSV: one header convention ("theta1 [rad]") and numbers without float noise -------------
+CSV_SIGNIFICANT_DIGITS = 12
+
+# the unit of a history -> the suffix its name carries ("theta1_rad" -> "theta1", unit rad)
+_NAME_SUFFIX = {"s": "_s", "rad": "_rad", "rad/s": "_rad_s", "m": "_m", "m/s": "_mps", "N m": "_nm", "J": "_j",
+                "N": "_n"}
+
+
+def csv_number(x: float) -> str:
+    """A float as a CSV cell: rounded to CSV_SIGNIFICANT_DIGITS (12) significant digits, then written
+    as the shortest text that reads back as that value, so that float noise from sums of steps
+    does not show (0.30000000000000004 -> "0.3"); "nan", "inf" and "-inf" as Python writes them.
+
+    Twelve digits are far beyond what a simulated swing is accurate to (its JSON keeps every digit).
+    """
+    x = float(x)
+    if not math.isfinite(x):
+        return repr(x)
+    return repr(float(f"{x:.{CSV_SIGNIFICANT_DIGITS}g}"))
+
+
+def csv_cell(value: Any) -> Any:
+    """A table value as a CSV cell: floats by :func:`csv_number`, booleans as True/False, None empty."""
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (float, np.floating)):
+        return csv_number(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def csv_column(name: str, unit: str) -> str:
+    """The CSV header cell of a quantity, "name [unit]", the unit suffix of a history name dropped:
+    ("theta1_rad", "rad") -> "theta1 [rad]", ("head_speed_mps", "m/s") -> "head_speed [m/s]",
+    ("wrist_locked", "-") -> "wrist_locked [-]"."""
+    suffix = _NAME_SUFFIX.get(unit)
+    if suffix and name.endswith(suffix) and len(name) > len(suffix):
+        name = name[:-len(suffix)]
+    return f"{name} [{unit}]"
 
 
 def _readonly(a: np.ndarray, dtype=None) -> np.ndarray:
@@ -330,14 +374,73 @@ class SwingResult:
         with open(path, encoding="utf-8") as fh:
             return cls.from_dict(json.load(fh))
 
-    def to_csv(self, path: str | os.PathLike) -> None:
-        """Write every time history as CSV, units in the column names ("theta1 [rad]")."""
+    def impact_row(self) -> dict[str, float] | None:
+        """Every time history at the impact instant (same names as :attr:`histories`), or None
+        without an impact or without histories.
+
+        A modal swing's row is computed from the impact event's own state, by the same function
+        that computes the histories from the steps, so its ``head_speed_mps`` is
+        :attr:`head_speed_mps` and its angles the event's; the wrist's state is the one of
+        the last step before the impact. The exact engine's (which has no modal state) is
+        interpolated linearly between its steps, as its events are, but for the head's speed and
+        position, which are the engine's own at impact (:attr:`head_speed_mps`, :attr:`head_position_m`).
+        """
+        ev = self.events.get("impact")
         h = self.histories
+        if ev is None or "time_s" not in h or h["time_s"].size == 0:
+            return None
+        t = float(ev.time_s)
+        ts = h["time_s"]
+        before = max(int(np.searchsorted(ts, t, side="right")) - 1, 0)
+        locked = h["wrist_locked"][before] if "wrist_locked" in h else 0.0
+        if not isinstance(self.integrator, ExactEngine) and self.states.ndim == 2 \
+                and ev.state.shape == self.states.shape[1:]:
+            from .dynamics import with_torque
+            from .swing import PreparedSwing, _history_table
+
+            prepared = PreparedSwing(self.club, self.robot, self.release, self.options, integrator=self.integrator)
+            one = SimpleNamespace(time_s=np.array([t]), states=np.asarray(ev.state, float)[None, :],
+                                  wrist_locked=np.array([bool(locked > 0.5)]))
+            row = _history_table(one, with_torque(prepared.system, self.torque))
+            return {name: float(row[name][0]) if name in row else float(np.interp(t, ts, h[name])) for name in h}
+        row = {name: float(np.interp(t, ts, v)) for name, v in h.items()}
+        row["time_s"] = t
+        if "wrist_locked" in row:
+            row["wrist_locked"] = float(locked)
+        # the headline figures at impact are the engine's own
+        for name, value in (("head_speed_mps", self.head_speed_mps), ("head_x_m", self.head_position_m[0]),
+                            ("head_y_m", self.head_position_m[1])):
+            if name in row and math.isfinite(value):
+                row[name] = float(value)
+        return row
+
+    def histories_with_impact(self) -> dict[str, np.ndarray]:
+        """The time histories with a row at the impact instant (:meth:`impact_row`) inserted in time
+        order: what :meth:`to_csv` writes. The steps themselves (:attr:`histories`, the dense
+        output, the JSON) are left as integrated. No row is added without an impact, or where a
+        step already lies on the impact (within 1e-12 s, which the CSV's 12 digits could not tell apart).
+        """
+        h = {name: np.asarray(v) for name, v in self.histories.items()}
+        row = self.impact_row()
+        if row is None:
+            return h
+        ts = h["time_s"]
+        t = row["time_s"]
+        j = int(np.searchsorted(ts, t))
+        if any(abs(ts[k] - t) <= 1.0e-12 * max(1.0, abs(t)) for k in (j - 1, j) if 0 <= k < ts.size):
+            return h
+        return {name: np.insert(np.asarray(v, dtype=float), j, row[name]) for name, v in h.items()}
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write every time history as CSV: a header of quantities with units ("time [s]",
+        "theta1 [rad]", "head_speed [m/s]"), one row per step plus a row at the impact instant
+        (:meth:`histories_with_impact`), numbers to 12 significant digits (:func:`csv_number`)."""
+        h = self.histories_with_impact()
         names = list(h)
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow([f"{n} [{self.unit_of(n)}]" for n in names])
-        w.writerows(np.column_stack([h[n] for n in names]).tolist())
+        w.writerow([csv_column(n, self.unit_of(n)) for n in names])
+        w.writerows([csv_number(x) for x in row] for row in np.column_stack([h[n] for n in names]))
         atomic_write(path, buf.getvalue())
 
 
@@ -373,4 +476,5 @@ def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
 
 
 __all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
-           "spec_dict", "release_dict", "release_from_dict"]
+           "spec_dict", "release_dict", "release_from_dict", "CSV_SIGNIFICANT_DIGITS", "csv_number", "csv_cell",
+           "csv_column"]

@@ -16,7 +16,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .base import FigureData
+from .base import FigureData, num_text
 from .paper import (PAPER_BASE_RELEASE_S, PAPER_BASE_TU_S, PAPER_E_HV_BAND_PERCENT, PAPER_RELEASE_OFFSET_S,
                     PAPER_RIGID_TMAX_NM, PAPER_SPEED_RANGE_MPS, PAPER_THETA_TOLERANCE_RAD, PAPER_TMAX_NM,
                     POSTURE_ANGLE_RAD)
@@ -56,16 +56,19 @@ class Claim:
     criterion: str
     reason: str
     figure: str
+    evidence: str = ""   # one line: the numbers that decide the verdict (``model`` has them all)
 
 
 @dataclass(frozen=True)
 class Finding:
-    """What a claim's function finds: the model's numbers, the verdict, its criterion and reason."""
+    """What a claim's function finds: the model's numbers, the verdict, its criterion and reason,
+    and ``evidence``, one line with the numbers that decide the verdict."""
 
     model: str
     verdict: str
     criterion: str
     reason: str = ""
+    evidence: str = ""
 
 
 @dataclass(frozen=True)
@@ -80,7 +83,7 @@ class ClaimCheck:
     def evaluate(self, figs: Figures) -> Claim:
         f = self.check(figs)
         return Claim(self.id, self.paper, f.model, f.verdict, f.criterion, f.reason if f.verdict != HOLDS else "",
-                     self.figure)
+                     self.figure, f.evidence)
 
 
 CLAIMS: list[ClaimCheck] = []
@@ -135,6 +138,66 @@ _TOL = f"{PAPER_THETA_TOLERANCE_RAD:g} rad"
 _OFFSET = _ms_g(PAPER_RELEASE_OFFSET_S)
 
 
+@dataclass(frozen=True)
+class CriterionText:
+    """What a criterion of :data:`CRITERIA` means, for the report: a name, the unit its value is
+    shown in (``scale`` times the value in CRITERIA: fractions are shown in %), and one line."""
+
+    name: str
+    unit: str
+    scale: float
+    meaning: str
+
+    def value_text(self, value: float) -> str:
+        return f"{value * self.scale:g}" + (" (dimensionless)" if self.unit == "-" else f" {self.unit}")
+
+
+_PCT = ("%", 100.0)
+# every key of CRITERIA, in its order: the report's criteria table (a test checks that none is missing)
+CRITERIA_TEXT: Mapping[str, CriterionText] = {
+    "release_time_holds_rel": CriterionText(
+        "release time, holds within", *_PCT,
+        f"the first zero crossing within this of the paper's {_ms_g(PAPER_BASE_RELEASE_S)}: base_release_time holds"),
+    "release_time_partly_rel": CriterionText(
+        "release time, partly within", *_PCT, "within this (but not the above): base_release_time holds partly"),
+    "posture_tol_rad": CriterionText(
+        "posture tolerance", "rad", 1.0,
+        "|theta_im - 3 pi/2| at most this: the impact posture is met (the paper's tolerance)"),
+    "clearly_lower_rel": CriterionText(
+        "\"clearly lower\" head speed", *_PCT,
+        f"a release {_OFFSET} earlier or later lowers Hv by at least this (release_timing)"),
+    "much_lower_rel": CriterionText(
+        "\"much lower\" rigid head speed", *_PCT,
+        "the rigid shaft's Hv at least this far below the flexible shaft's (rigid_lower_hv)"),
+    "rigid_torque_rel": CriterionText(
+        "rigid matching torque, within", *_PCT,
+        f"the rigid Tmax that matches the flexible Hv within this of the paper's {PAPER_RIGID_TMAX_NM:g} N m"),
+    "linear_r2": CriterionText(
+        "\"linear\": smallest R^2", "-", 1.0, "a least-squares line fits the points with R^2 at least this"),
+    "ic_spread_holds_rel": CriterionText(
+        "effect of Ic on Tmax, holds within", *_PCT,
+        "(max - min) / mean of the Tmax the three Ic need at a common Hv at most this: ic_little_effect holds"),
+    "ic_spread_partly_rel": CriterionText(
+        "effect of Ic on Tmax, partly within", *_PCT, "at most this (but not the above): holds partly"),
+    "theta_sensitive_holds_rel": CriterionText(
+        "theta_im sensitivity, holds within", "% of Tu", 100.0,
+        f"the Tu change that moves theta_im by {_TOL} at most this share of Tu: theta_im_sensitive holds"),
+    "theta_sensitive_partly_rel": CriterionText(
+        "theta_im sensitivity, partly within", "% of Tu", 100.0, "at most this (but not the above): holds partly"),
+    "small_slope_elasticity": CriterionText(
+        "\"very small slope\": largest elasticity", "-", 1.0,
+        "(Tu / Hv) dHv/dTu at most this: 1 % more Tu gives at most 0.1 % more Hv (hv_linear_tu)"),
+    "small_tu_change_rel": CriterionText(
+        "\"little change\" of Tu along the posture curve", *_PCT,
+        f"Tu changes by at most this over {_SPEEDS} (reported with hv_linear_tu, not scored)"),
+    "e_hv_band_percent": CriterionText(
+        "planner's head-speed band", "%", 1.0,
+        "|e_hv| = 100 |Hv - Hvs| / Hvs at most this (planner_3pct, planned_35_posture)"),
+}
+if list(CRITERIA_TEXT) != list(CRITERIA):
+    raise ValueError("CRITERIA_TEXT must describe every criterion of CRITERIA, in its order")
+
+
 def _release_cases(figs: Figures) -> tuple[dict, dict]:
     """The base case and the posture-meeting swing of Fig. 4."""
     cases = figs["fig04"].meta["cases"]
@@ -168,7 +231,8 @@ def base_release_time(figs: Figures) -> Finding:
         v, f"|t - {paper}| <= {C['release_time_holds_rel']:.0%} of {paper} holds, <= {C['release_time_partly_rel']:.0%} partly",
         "the first zero crossing depends on the shaft's frequencies "
         f"({', '.join(f'{f:.2f}' for f in base['natural_frequencies_hz'])} Hz) and the start state, which the paper "
-        "does not fully state")
+        "does not fully state",
+        f"release at {_ms(tr)}, {_pct((tr - PAPER_BASE_RELEASE_S) / PAPER_BASE_RELEASE_S)} from the paper's {paper}")
 
 
 @claim("base_posture", "fig04",
@@ -191,7 +255,8 @@ def base_posture(figs: Figures) -> Finding:
         f"the arm slow and the released club catches up with it at theta1 = {th:.2f} rad, long before the arm points "
         f"down. A {base['club']['head_mass_kg']:g} kg head at 35 m/s alone holds {eb['head_energy_at_35_mps_j']:.0f} J; "
         f"the posture-meeting swing at Tmax {post['torque']['tmax_nm']:g} N m needs Tu {_ms(post['torque']['tu_s'])} "
-        f"and {ep['shoulder_work_total_j']:.0f} J of shoulder work")
+        f"and {ep['shoulder_work_total_j']:.0f} J of shoulder work",
+        f"theta_im {th:.3f} rad, {err:+.3f} rad from 3 pi/2 (tolerance +-{C['posture_tol_rad']:g} rad)")
 
 
 @claim("release_timing", "fig04",
@@ -219,7 +284,10 @@ def release_timing(figs: Figures) -> Finding:
         f"most it stores while the wrist is locked is {eb['max_strain_energy_locked_j']:.1f} J and "
         f"{ep['max_strain_energy_locked_j']:.1f} J, {share_b:.0f} % and {share_p:.0f} % of the kinetic energy at "
         "impact: the elastic energy the release can exploit is small beside the swing's, and the zero-crossing "
-        "release does not sit at the Hv maximum in this model")
+        "release does not sit at the Hv maximum in this model",
+        f"Hv change for a release {_OFFSET} earlier / later: " + "; ".join(
+            f"{n} {_pct(c['hv_change_early_rel'])} / {_pct(c['hv_change_late_rel'])}"
+            for n, c in (("base", base), ("posture", post))))
 
 
 def _rigid_cases(figs: Figures) -> tuple[dict, dict]:
@@ -246,7 +314,9 @@ def rigid_lower_hv(figs: Figures) -> Finding:
         f"{ep['max_strain_energy_locked_j']:.1f} J (posture swing) while the wrist is locked, "
         f"{share_b:.0f} % and {share_p:.0f} % of the kinetic energy at "
         "impact, and is straight again at the release, so elasticity has little to give; the rigid club, released at "
-        "the same time, is faster")
+        "the same time, is faster",
+        "rigid / flexible Hv: " + "; ".join(f"{n} {c['rigid_over_flexible']:.3f}" for n, c in (("base", rb), ("posture", rp)))
+        + f" (much lower: <= {1 - C['much_lower_rel']:.2f})")
 
 
 @claim("rigid_torque_150", "fig05",
@@ -263,7 +333,9 @@ def rigid_torque_150(figs: Figures) -> Finding:
                   f"{c['torque']['tmax_nm']:g} N m)" for n, c in (("base", rb), ("posture", rp))), count_verdict(flags),
         f"matching Tmax within {C['rigid_torque_rel']:.0%} of {PAPER_RIGID_TMAX_NM:g} N m in both cases (one: partly)",
         f"the rigid shaft is already as fast or faster at {rb['torque']['tmax_nm']:g} N m (claim rigid_lower_hv), so "
-        "matching needs less torque, not more")
+        "matching needs less torque, not more",
+        "matching rigid Tmax: " + "; ".join(f"{n} {t:.0f} N m" for n, t in zip(("base", "posture"), tms))
+        + f" (the paper: about {PAPER_RIGID_TMAX_NM:g} N m)")
 
 
 @claim("rigid_arm_leads", "fig05", "With a rigid shaft the arm always leads the club at impact (theta1 > theta2).")
@@ -278,7 +350,9 @@ def rigid_arm_leads(figs: Figures) -> Finding:
         f"in the base case the {rb['torque']['tmax_nm']:g} N m pulse ends at {_ms(rb['torque']['tu_s'])} and impact "
         f"comes only at {_ms(rb['swings']['rigid']['impact_time_s'])}: the released rigid club overtakes the coasting "
         "arm before impact; with the matched (lower) torque, and in the posture-meeting swing whose pulse lasts until "
-        "impact, the arm leads")
+        "impact, the arm leads",
+        f"the arm leads at impact in {sum(rb['rigid_arm_leads'] + rp['rigid_arm_leads'])} of "
+        f"{len(rb['rigid_arm_leads'] + rp['rigid_arm_leads'])} rigid swings")
 
 
 @claim("hv_linear_tmax", "fig07", "Hv is linear in Tmax for each EI (70, 90, 110), the posture condition met.")
@@ -296,7 +370,8 @@ def hv_linear_tmax(figs: Figures) -> Finding:
         f"{fit_range}), for every EI (some: partly)",
         f"R^2 below {C['linear_r2']} for EI " + ", ".join(ei for ei, x in r2.items() if not x >= C["linear_r2"])
         + f": the posture curve is bent over {fit_range}, its slope falling towards the top of its first rising "
-        "stretch (Fig. 7), after which it turns over and jumps to another Tu branch")
+        "stretch (Fig. 7), after which it turns over and jumps to another Tu branch",
+        "R^2 of Hv(Tmax): " + ", ".join(f"EI {ei} {x:.4f}" for ei, x in r2.items()) + f" (linear: >= {C['linear_r2']})")
 
 
 @claim("stiffer_shifts_up", "fig07",
@@ -312,7 +387,9 @@ def stiffer_shifts_up(figs: Figures) -> Finding:
         "; ".join(f"EI {e}: Hv up to {h:.2f} m/s at Tmax {t:.0f} N m" for e, h, t in zip(eis, peaks, ptm)),
         count_verdict(flags),
         "the top of the first rising stretch of the posture curve (its Hv and its Tmax) rises strictly with EI "
-        "(one of the two: partly)", "see the figure: the range ends do not rise together")
+        "(one of the two: partly)", "see the figure: the range ends do not rise together",
+        "top of the first rising stretch: " + "; ".join(f"EI {e} {h:.1f} m/s at {t:.0f} N m"
+                                                         for e, h, t in zip(eis, peaks, ptm)))
 
 
 @claim("ic_little_effect", "fig08", "The club's moment of inertia Ic has little effect on Tmax (EI 70).")
@@ -329,7 +406,8 @@ def ic_little_effect(figs: Figures) -> Finding:
                     + ("" if d["tmax_line"] else ", no Tmax(Hv) line"))
         return Finding("not all three Ic have a fitted Tmax(Hv) line over a common speed range (" + "; ".join(
             fit(ic, d) for ic, d in f8["per_ic"].items()) + ")", NOT, criterion,
-            "without a fitted line for each Ic over a common speed range the spread cannot be measured")
+            "without a fitted line for each Ic over a common speed range the spread cannot be measured",
+            "no common speed range with a Tmax(Hv) line for all three Ic")
     s = sp["max_relative_spread"]
     v = HOLDS if s <= C["ic_spread_holds_rel"] else PARTLY if s <= C["ic_spread_partly_rel"] else NOT
     mid = len(sp["speeds_mps"]) // 2
@@ -341,7 +419,9 @@ def ic_little_effect(figs: Figures) -> Finding:
     reason = (f"the Tmax needed grows with Ic: from Ic {min(ics):g} to {max(ics):g} kg m^2 "
               f"(x {max(ics) / min(ics):.2f}) the Tmax for {sp['speeds_mps'][mid]:.1f} m/s grows x {growth:.2f}: "
               "a heavier club needs more shoulder work for the same head speed")
-    return Finding(model, v, criterion, reason)
+    return Finding(model, v, criterion, reason,
+                   f"Tmax spread over the three Ic at a common Hv: up to {100 * s:.1f} % (holds: <= "
+                   f"{C['ic_spread_holds_rel']:.0%}, partly: <= {C['ic_spread_partly_rel']:.0%})")
 
 
 @claim("theta_im_sensitive", "fig09", f"theta_im changes strongly with small changes of Tu (Tmax {PAPER_TMAX_NM:g} N m).")
@@ -366,7 +446,10 @@ def theta_im_sensitive(figs: Figures) -> Finding:
         "theta_im changes smoothly with Tu, by " + ", ".join(f"{abs(d['slope_rad_per_s']) * 1e-3:.4f}" for d in per.values()
                                                                if "slope_rad_per_s" in d)
         + f" rad per ms: sensitive (a few ms of Tu move it by the paper's {_TOL} tolerance) but, for some EI, not "
-        f"within {100 * C['theta_sensitive_holds_rel']:g} % of Tu")
+        f"within {100 * C['theta_sensitive_holds_rel']:g} % of Tu",
+        f"Tu change that moves theta_im by {_TOL}: " + ", ".join(
+            f"EI {ei} {100 * d['tu_change_for_tolerance_rel']:.1f} %" if "tu_change_for_tolerance_rel" in d
+            else f"EI {ei} no root" for ei, d in per.items()) + " of Tu")
 
 
 @claim("hv_linear_tu", "fig10",
@@ -410,7 +493,11 @@ def hv_linear_tu(figs: Figures) -> Finding:
         f"J with Tu {_ms(post['torque']['tu_s'])}, both at {base['torque']['tmax_nm']:g} N m). Along the posture curve "
         "(the planner's Tu(Hv) line) Tu changes by "
         + ", ".join(f"{100 * d['posture_curve_tu_change_rel']:.0f} %" for d in per.values()
-                    if "posture_curve_tu_change_rel" in d) + f" over {_SPEEDS}, not little either")
+                    if "posture_curve_tu_change_rel" in d) + f" over {_SPEEDS}, not little either",
+        "near the posture root: " + "; ".join(
+            f"Ic {ic} R^2 {d['window_fit']['r_squared']:.3f}, elasticity {d['elasticity']:.2f}"
+            if d.get("window_fit") and "elasticity" in d else f"Ic {ic} no root" for ic, d in per.items())
+        + f" (very small: <= {C['small_slope_elasticity']:g})")
 
 
 @claim("planner_3pct", "fig11",
@@ -436,7 +523,9 @@ def planner_3pct(figs: Figures) -> Finding:
         model, v,
         f"every commanded speed planned with |e_hv| <= {_BAND} and the posture met (status ok): holds; all planned "
         f"within {_BAND} but some posture_not_met or some not planned: partly; any planned speed outside {_BAND}: "
-        "does not hold", "see Fig. 11")
+        "does not hold", "see Fig. 11",
+        f"paper's method: max |e_hv| {num_text(m['max_abs_e_hv_percent'])} %, {m['n_within_band']} of {m['n']} within "
+        f"+-{_BAND}, {m['n_posture_not_met']} posture_not_met, {m['n_planning_error']} not planned")
 
 
 @claim("planned_35_posture", "fig12", "The planned 35 m/s swing meets the impact posture (Fig. 12).")
@@ -449,7 +538,8 @@ def planned_35_posture(figs: Figures) -> Finding:
         f"exact plan: Tmax {pl['tmax_nm']:.1f} N m, Tu {_ms(pl['tu_s'])}, Hv {pl['head_speed_mps']:.3f} m/s "
         f"(e_hv {pl['e_hv_percent']:+.3f} %), theta_im error {err:+.1e} rad, release {_ms(pl['release_time_s'])}, "
         f"impact {_ms(pl['impact_time_s'])}", HOLDS if ok else NOT,
-        f"|theta_im - 3 pi/2| <= {C['posture_tol_rad']} rad and |e_hv| <= {_BAND}", "the planner did not meet the posture")
+        f"|theta_im - 3 pi/2| <= {C['posture_tol_rad']} rad and |e_hv| <= {_BAND}", "the planner did not meet the posture",
+        f"theta_im error {err:+.1e} rad, e_hv {pl['e_hv_percent']:+.3f} %")
 
 
 CLAIM_IDS = tuple(c.id for c in CLAIMS)
@@ -460,5 +550,5 @@ def evaluate_claims(figs: Figures) -> list[Claim]:
     return [c.evaluate(figs) for c in CLAIMS]
 
 
-__all__ = ["HOLDS", "PARTLY", "NOT", "CRITERIA", "Claim", "Finding", "ClaimCheck", "CLAIMS", "CLAIM_IDS", "claim",
+__all__ = ["HOLDS", "PARTLY", "NOT", "CRITERIA", "CRITERIA_TEXT", "CriterionText", "Claim", "Finding", "ClaimCheck", "CLAIMS", "CLAIM_IDS", "claim",
            "combine", "count_verdict", "evaluate_claims"]

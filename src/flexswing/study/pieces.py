@@ -62,17 +62,15 @@ def impact_angles(r: SwingResult) -> tuple[float, float]:
     return float(ev.state[0]), float(ev.state[1])
 
 
-def until_impact(r: SwingResult) -> np.ndarray:
-    """Mask of the stored steps up to impact, and the first one past it."""
-    t = r.histories["time_s"]
+def up_to_impact(r: SwingResult) -> dict[str, np.ndarray]:
+    """The histories from the start to the impact instant, ending on a row at the impact itself
+    (:meth:`flexswing.SwingResult.histories_with_impact`); the whole record without an impact."""
+    h = r.histories_with_impact()
     ti = r.impact_time_s
     if not math.isfinite(ti):
-        return np.ones(t.shape, bool)
-    keep = t <= ti
-    idx = np.searchsorted(t, ti)  # the first step past impact, so the curve reaches it
-    if idx < t.size:
-        keep[idx] = True
-    return keep
+        return h
+    keep = h["time_s"] <= ti + 1.0e-12 * max(1.0, abs(ti))
+    return {k: v[keep] for k, v in h.items()}
 
 
 def energy(r: SwingResult) -> dict[str, float]:
@@ -80,19 +78,19 @@ def energy(r: SwingResult) -> dict[str, float]:
     h = r.histories
     t = h["time_s"]
     tu = r.torque.tu_s
-    keep = until_impact(r)
+    hi = up_to_impact(r)   # up to the impact instant, its row included
     tr = r.release_time_s
-    locked = keep & (h["wrist_locked"] > 0.5)
+    locked = hi["wrist_locked"] > 0.5
     return {
         "shoulder_work_by_tu_j": float(np.interp(tu, t, h["work_j"])),
         "arm_turn_by_tu_rad": float(np.interp(tu, t, h["theta1_rad"]) - h["theta1_rad"][0]),
-        "shoulder_work_total_j": float(h["work_j"][keep][-1]),
-        "gravity_energy_released_j": float(h["gravity_energy_j"][0] - h["gravity_energy_j"][keep][-1]),
-        "kinetic_energy_at_impact_j": float(h["kinetic_energy_j"][keep][-1]),
+        "shoulder_work_total_j": float(hi["work_j"][-1]),
+        "gravity_energy_released_j": float(h["gravity_energy_j"][0] - hi["gravity_energy_j"][-1]),
+        "kinetic_energy_at_impact_j": float(hi["kinetic_energy_j"][-1]),
         "head_translational_energy_at_impact_j": 0.5 * r.club.head_mass_kg * r.head_speed_mps ** 2,
-        "max_strain_energy_j": float(np.max(h["strain_energy_j"][keep])),
-        "max_strain_energy_locked_j": float(np.max(h["strain_energy_j"][locked])) if locked.any() else math.nan,
-        "max_abs_tip_deflection_m": float(np.max(np.abs(h["tip_deflection_m"][keep]))),
+        "max_strain_energy_j": float(np.max(hi["strain_energy_j"])),
+        "max_strain_energy_locked_j": float(np.max(hi["strain_energy_j"][locked])) if locked.any() else math.nan,
+        "max_abs_tip_deflection_m": float(np.max(np.abs(hi["tip_deflection_m"]))),
         "strain_energy_at_release_j": float(np.interp(tr, t, h["strain_energy_j"])) if math.isfinite(tr) else math.nan,
         "head_energy_at_35_mps_j": 0.5 * r.club.head_mass_kg * 35.0 ** 2,
     }
@@ -126,15 +124,15 @@ def release_piece(grid: Grid) -> Piece:
                                            options=grid.options()).simulate(torque)
         facts = {}
         for label, r in swings.items():
-            h, keep = r.histories, until_impact(r)
-            n = int(keep.sum())
+            h = up_to_impact(r)
+            n = h["time_s"].size
             hist["case [-]"] += [case] * n
             hist["release [-]"] += [label] * n
             for col, key in (("time [s]", "time_s"), ("head_speed [m/s]", "head_speed_mps"),
                              ("tip_deflection [m]", "tip_deflection_m"), ("head_deflection [m]", "head_deflection_m"),
                              ("wrist_locked [-]", "wrist_locked"), ("theta1 [rad]", "theta1_rad"),
                              ("theta2 [rad]", "theta2_rad")):
-                hist[col] += [float(v) for v in h[key][keep]]
+                hist[col] += [float(v) for v in h[key]]
             f = swing_facts(r)
             facts[label] = f
             for col, v in (("case [-]", case), ("release [-]", label), ("tmax [N m]", torque.tmax_nm),
@@ -236,6 +234,6 @@ def ic_tu_sweep_specs(grid: Grid) -> list[PieceSpec]:
             for ic in grid.ic_values_kgm2]
 
 
-__all__ = ["posture_point", "cases", "until_impact", "swing_facts", "line_dict", "release_piece", "calibration_piece",
+__all__ = ["posture_point", "cases", "up_to_impact", "swing_facts", "line_dict", "release_piece", "calibration_piece",
            "tu_sweep_piece", "release_specs", "ei_calibration_specs", "ic_calibration_specs", "ei_tu_sweep_specs",
            "ic_tu_sweep_specs"]

@@ -47,6 +47,7 @@ from typing import Any, Callable, Mapping
 from .. import __version__
 from ..files import atomic_write
 from ..numerics import finite_or_none
+from ..result import csv_cell
 from .base import FigureData, Piece, PieceSpec
 from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
@@ -150,12 +151,14 @@ def key_of(obj: Any) -> str:
 
 
 def csv_text(table: Mapping[str, list]) -> str:
-    """A table as CSV: the header holds the column names with units; floats at full precision."""
+    """A table as CSV: the header holds the column names with units ("tu [s]"); floats to 12
+    significant digits, without float noise (:func:`flexswing.result.csv_number`: a time
+    0.30000000000000004 is written 0.3). Every digit stays in the cache and in summary.json."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     cols = list(table)
     w.writerow(cols)
-    w.writerows(zip(*(table[c] for c in cols)))
+    w.writerows([csv_cell(v) for v in row] for row in zip(*(table[c] for c in cols)))
     return buf.getvalue()
 
 

@@ -14,6 +14,11 @@ from ..paper import PAPER_SPEED_RANGE_MPS
 from ..pieces import line_dict
 
 
+def paper_meta() -> dict:
+    """The paper's numbers the calibration figures draw (their FigureData.meta carries them to the drawing)."""
+    return {"paper_speed_range_mps": list(PAPER_SPEED_RANGE_MPS)}
+
+
 def calibration_table(pieces: Sequence[Piece], label_col: str, values: Sequence[float]) -> tuple[Table, dict]:
     """The posture curves stacked (labelled by ``label_col``), and per club its fits and the top of its rising stretch."""
     tabs, extra, per = [], [], {}
@@ -64,7 +69,7 @@ def draw_calibration(data: FigureData, table: str, label_col: str, per_key: str,
             x = np.array([tm[infit].min() - 10, tm[infit].max() + 10])
             ax.plot(x, fit["slope"] * x + fit["intercept"], "--", color=colour, lw=1.5)
         ax.plot(tm[infit], hv[infit], "o", color=colour, ms=5, label=lab)
-    lo, hi = PAPER_SPEED_RANGE_MPS
+    lo, hi = data.meta["paper_speed_range_mps"]
     ax.axhspan(lo, hi, color="0.9", zorder=0, label=f"{lo:g}-{hi:g} m/s (the paper's range)")
     ax.set_xlabel("Tmax [N m]")
     ax.set_ylabel("head speed Hv [m/s] (posture condition met)")

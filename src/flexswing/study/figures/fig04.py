@@ -54,7 +54,9 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
                       f"Te {grid.te_s * 1e3:g} ms, EI {ei:g} N m^2, default club) and for "
                       f"the posture-meeting swing at Tmax {grid.tmax_nm:g} N m, each released at the first zero "
                       "crossing of the tip "
-                      f"deflection and at fixed times {off} earlier and later; below, Hv against a fixed release time.",
+                      f"deflection and at fixed times {off} earlier and later (dotted lines: the release times; dots: "
+                      "the impacts; dashed black line: Tu, the end of the torque); below, Hv against a fixed release "
+                      "time.",
                       {"fig04": rel.tables["history"], "fig04_summary": rel.tables["summary"],
                        "fig04_release_sweep": rel.tables["sweep"]}, meta)
 
@@ -75,8 +77,13 @@ def draw(data: FigureData) -> Any:
                     label=f"release {label} ({s['release_time_s'] * 1e3:.1f} ms): Hv {s['head_speed_mps']:.2f} m/s")
             ax.axvline(s["release_time_s"] * 1e3, color=colour, ls=":", lw=1)
             ax.plot([s["impact_time_s"] * 1e3], [s["head_speed_mps"]], "o", color=colour, ms=5)
-        ax.axvline(cm["torque"]["tu_s"] * 1e3, color="0.5", lw=0.8)
-        ax.text(cm["torque"]["tu_s"] * 1e3, ax.get_ylim()[1] * 0.02, " Tu", color="0.4", fontsize=8)
+        # the end of the torque: dashed black, above the dotted release lines (one may lie within 2 ms of it)
+        tu_ms = cm["torque"]["tu_s"] * 1e3
+        early_ms = cm["swings"]["early"]["release_time_s"] * 1e3
+        plot.labelled_vline(ax, tu_ms, f"Tu {tu_ms:.4g} ms", side="right" if early_ms < tu_ms else "left").set_label(
+            f"Tu {tu_ms:.4g} ms: the torque ends")
+        ax.plot([], [], ":", color="0.4", lw=1, label="dotted: release times")
+        ax.plot([], [], "o", color="0.4", ms=5, label="dot: impact")
         ax.set_title(case_title(case, cm["torque"]), fontsize=10)
         ax.set_xlabel("time [ms]")
         ax.set_ylabel("head speed [m/s]")

@@ -23,7 +23,8 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
                       for c, m in rel.meta["cases"].items()}}
     return FigureData("fig04b", "Shaft tip deflection against time",
                       "Tip deflection y(L3, t) of the zero-crossing swings of Fig. 4; the release (first "
-                      "negative-to-positive zero crossing) is marked.", {"fig04b": {k: h[k] for k in keep}}, meta)
+                      "negative-to-positive zero crossing) and Tu, the end of the torque (dashed black), are marked.",
+                      {"fig04b": {k: h[k] for k in keep}}, meta)
 
 
 def draw(data: FigureData) -> Any:
@@ -40,16 +41,17 @@ def draw(data: FigureData) -> Any:
         ax.axhline(0.0, color="0.5", lw=0.8)
         ax.axvline(tr, color=plot.COLOURS[1], ls=":")
         ax.plot([tr], [0.0], "o", color=plot.COLOURS[1], label=f"release (zero crossing) {tr:.1f} ms")
-        ax.axvline(m["tu_s"] * 1e3, color="0.6", lw=0.8)
+        tu = m["tu_s"] * 1e3
+        plot.labelled_vline(ax, tu, f"Tu {tu:.4g} ms", side="left" if tu < tr else "right").set_label(
+            f"Tu {tu:.4g} ms: the torque ends")
         ax.set_xlabel("time [ms]")
         ax.set_ylabel("shaft deflection [mm] (+ lead)")
-        tu = m["tu_s"] * 1e3
         ax.set_title((f"base case, Tu {tu:g} ms" if case == "base" else f"posture met, Tu {tu:.1f} ms"), fontsize=10)
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     base = meta["cases"]["base"]
-    fig.suptitle(f"Fig. 4b: shaft deflection (Tmax {base['tmax_nm']:g} N m, EI {base['shaft_ei_nm2']:g} N m^2); "
-                 "grey line: end of the torque", fontsize=11)
+    fig.suptitle(f"Fig. 4b: shaft deflection (Tmax {base['tmax_nm']:g} N m, EI {base['shaft_ei_nm2']:g} N m$^2$); "
+                 "dashed black line: the end of the torque", fontsize=11)
     return fig
 
 

@@ -18,7 +18,7 @@ from ...specs import ReleaseAtTime, SimulationOptions, TrapezoidTorque
 from ...swing import PreparedSwing
 from ..base import Figure, FigureData, Piece, PieceSpec, floats, num_text, rows
 from ..grid import Grid
-from ..pieces import cases, swing_facts, until_impact
+from ..pieces import cases, swing_facts, up_to_impact
 
 
 def matching_tmax(prep: PreparedSwing, torque: TrapezoidTorque, target_mps: float, grid: Grid) -> dict:
@@ -61,16 +61,16 @@ def rigid_piece(grid: Grid) -> Piece:
             swings["rigid_matched"] = prep.simulate(TrapezoidTorque(match["tmax_nm"], torque.tu_s, torque.te_s))
         facts = {}
         for label, r in swings.items():
-            h, keep = r.histories, until_impact(r)
-            n = int(keep.sum())
+            h = up_to_impact(r)   # ends on a row at the impact instant
+            n = h["time_s"].size
             hist["case [-]"] += [case] * n
             hist["shaft [-]"] += [label] * n
             hist["tmax [N m]"] += [r.torque.tmax_nm] * n
-            hist["time [s]"] += [float(v) for v in h["time_s"][keep]]
-            hist["head_speed [m/s]"] += [float(v) for v in h["head_speed_mps"][keep]]
-            hist["theta1 [rad]"] += [float(v) for v in h["theta1_rad"][keep]]
-            hist["theta2 [rad]"] += [float(v) for v in h["theta2_rad"][keep]]
-            hist["theta1_minus_theta2 [rad]"] += [float(a - b) for a, b in zip(h["theta1_rad"][keep], h["theta2_rad"][keep])]
+            hist["time [s]"] += [float(v) for v in h["time_s"]]
+            hist["head_speed [m/s]"] += [float(v) for v in h["head_speed_mps"]]
+            hist["theta1 [rad]"] += [float(v) for v in h["theta1_rad"]]
+            hist["theta2 [rad]"] += [float(v) for v in h["theta2_rad"]]
+            hist["theta1_minus_theta2 [rad]"] += [float(a - b) for a, b in zip(h["theta1_rad"], h["theta2_rad"])]
             f = swing_facts(r)
             facts[label] = f
             for col, v in (("case [-]", case), ("shaft [-]", label), ("tmax [N m]", r.torque.tmax_nm),

@@ -7,7 +7,7 @@ from typing import Any, Mapping
 from ..base import Figure, FigureData, Piece
 from ..grid import Grid
 from ..pieces import ei_calibration_specs
-from ._calibration import calibration_notes, calibration_table, draw_calibration
+from ._calibration import calibration_notes, calibration_table, draw_calibration, paper_meta
 
 
 def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
@@ -18,7 +18,7 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
                       "Every point meets theta_im = 3 pi/2 (the calibration curve of flexswing.calibrate: for each Tmax "
                       "the smallest rising-branch Tu). Filled points: the planner's fit points (first rising stretch, "
                       f"Hv in {lo:g}-{hi:g} m/s); lines: Hv = a Tmax + b fitted to them. Light club masses (0.075 kg shaft, "
-                      "0.20 kg head).", {"fig07": tab}, {"per_ei": per})
+                      "0.20 kg head).", {"fig07": tab}, {"per_ei": per, **paper_meta()})
 
 
 def draw(data: FigureData) -> Any:

@@ -9,7 +9,7 @@ import numpy as np
 from ..base import Figure, FigureData, Piece
 from ..grid import Grid
 from ..pieces import ic_calibration_specs
-from ._calibration import calibration_notes, calibration_table, draw_calibration
+from ._calibration import calibration_notes, calibration_table, draw_calibration, paper_meta
 
 
 def tmax_spread(per: Mapping[str, dict]) -> dict | None:
@@ -33,7 +33,7 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
     return FigureData("fig08", f"Head speed against Tmax for three Ic at EI {grid.ic_shaft_ei_nm2:g} N m^2",
                       "As Fig. 7 for clubs given by Ic about the shaft root (Club.from_moment_of_inertia, "
                       f"{grid.ic_shaft_mass_kg:g} kg shaft, solid-sphere head) at EI {grid.ic_shaft_ei_nm2:g} N m^2.",
-                      {"fig08": tab}, {"per_ic": per, "tmax_spread": tmax_spread(per)})
+                      {"fig08": tab}, {"per_ic": per, "tmax_spread": tmax_spread(per), **paper_meta()})
 
 
 def draw(data: FigureData) -> Any:

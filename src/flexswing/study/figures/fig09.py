@@ -38,13 +38,15 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
                       f"Te {grid.te_s * 1e3:g} ms, light club; "
                       "gaps where theta1 = theta2 was not reached. Dashed: the posture angle 3 pi/2; dotted: the "
                       f"paper's Tu = {PAPER_BASE_TU_S * 1e3:g} ms.", {"fig09": concat(tabs, extra)},
-                      {"per_ei": per, "tmax_nm": grid.tmax_nm, "te_s": grid.te_s})
+                      {"per_ei": per, "tmax_nm": grid.tmax_nm, "te_s": grid.te_s, "paper_tu_s": PAPER_BASE_TU_S,
+                       "posture_angle_rad": POSTURE_ANGLE_RAD})
 
 
 def draw(data: FigureData) -> Any:
     fig = plot.new_figure(7.5, 5.0)
     ax = fig.subplots()
     tab = data.tables["fig09"]
+    posture = data.meta["posture_angle_rad"]
     for k, (key, d) in enumerate(data.meta["per_ei"].items()):
         sel = rows(tab, **{"ei [N m^2]": float(key)})
         lab = f"EI {float(key):g} N m$^2$"
@@ -52,9 +54,9 @@ def draw(data: FigureData) -> Any:
             lab += f": 3 pi/2 at Tu {d['posture_tu_s'] * 1e3:.1f} ms, {d['slope_rad_per_s'] * 1e-3:.4f} rad/ms"
         ax.plot(floats(sel["tu [s]"]) * 1e3, floats(sel["theta_im [rad]"]), "-", color=plot.COLOURS[k], label=lab)
         if "posture_tu_s" in d:
-            ax.plot([d["posture_tu_s"] * 1e3], [POSTURE_ANGLE_RAD], "o", color=plot.COLOURS[k])
-    ax.axhline(POSTURE_ANGLE_RAD, color="0.2", ls="--", lw=1, label="3 pi/2 (Y0 axis downward)")
-    tu_ms = PAPER_BASE_TU_S * 1e3
+            ax.plot([d["posture_tu_s"] * 1e3], [posture], "o", color=plot.COLOURS[k])
+    ax.axhline(posture, color="0.2", ls="--", lw=1, label="3 pi/2 (Y0 axis downward)")
+    tu_ms = data.meta["paper_tu_s"] * 1e3
     ax.axvline(tu_ms, color="0.5", ls=":", lw=1, label=f"the paper's Tu {tu_ms:g} ms")
     ax.set_xlabel("Tu [ms]")
     ax.set_ylabel("theta_im [rad]")
@@ -70,7 +72,7 @@ def notes(data: FigureData) -> list[str]:
     for k, d in data.meta["per_ei"].items():
         if "posture_tu_s" in d:
             out.append(f"EI {k} N m^2: theta_im = 3 pi/2 at Tu {d['posture_tu_s'] * 1e3:.1f} ms, slope "
-                       f"{d['slope_rad_per_s'] * 1e-3:.4f} rad/ms; theta_im at {PAPER_BASE_TU_S * 1e3:g} ms: "
+                       f"{d['slope_rad_per_s'] * 1e-3:.4f} rad/ms; theta_im at {data.meta['paper_tu_s'] * 1e3:g} ms: "
                        f"{d['theta_im_at_paper_tu_rad']:.3f} rad; theta1 = theta2 reached in "
                        f"{100 * d['reached_fraction']:.0f} % of the sweep.")
     return out

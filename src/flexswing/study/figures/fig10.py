@@ -8,7 +8,7 @@ import numpy as np
 
 from ... import plot
 from ...numerics import crossing, fit_line
-from ..base import Figure, FigureData, Piece, PieceSpec, concat, floats, num_text, rows
+from ..base import Figure, FigureData, Piece, PieceSpec, Table, concat, floats, num_text, rows
 from ..grid import Grid
 from ..paper import PAPER_SPEED_RANGE_MPS, POSTURE_ANGLE_RAD
 from ..pieces import ic_calibration_specs, ic_tu_sweep_specs, line_dict
@@ -16,6 +16,53 @@ from ..pieces import ic_calibration_specs, ic_tu_sweep_specs, line_dict
 
 def pieces(grid: Grid) -> list[PieceSpec]:
     return ic_tu_sweep_specs(grid) + ic_calibration_specs(grid)
+
+
+def second_branch(curve: Table) -> dict:
+    """The posture points past the first rising stretch of one club's posture curve (Fig. 10 b).
+
+    Along the posture curve Hv first rises with Tmax (the first rising stretch, which the
+    planner reads). Past its top Hv turns over and, a step or two further, the smallest Tu
+    that meets the posture condition jumps down to a second, shorter root of
+    theta_im(Tu) = 3 pi/2: the second branch, on which Tu falls steeply with Tmax while Hv
+    levels off. Those points meet the posture condition too; they are drawn as crosses and
+    not fitted. The jump is the largest fall of Tu between neighbouring points from the top
+    of the stretch on.
+    """
+    tm, tu = floats(curve["tmax [N m]"]), floats(curve["tu [s]"])
+    hv = floats(curve["head_speed [m/s]"])
+    stretch = np.asarray(curve["in_first_rising_stretch [-]"], bool)
+    if not stretch.any():
+        return {}
+    top = int(np.flatnonzero(stretch)[-1])
+    if top + 1 >= tm.size:
+        return {}
+    fall = tu[top:-1] - tu[top + 1:]               # the fall of Tu into each point past the top
+    jump = top + 1 + int(np.nanargmax(fall))
+    branch = slice(jump, None)
+    return {"second_branch": {"tmax_range_nm": [float(tm[top + 1]), float(tm[-1])],
+                              "n_points": int(tm.size - top - 1), "stretch_end_tu_s": float(tu[top]),
+                              "stretch_end_tmax_nm": float(tm[top]),
+                              "jump_tmax_nm": float(tm[jump]), "jump_from_tu_s": float(tu[jump - 1]),
+                              "jump_to_tu_s": float(tu[jump]),
+                              "tu_range_s": [float(np.nanmin(tu[branch])), float(np.nanmax(tu[branch]))],
+                              "hv_range_mps": [float(np.nanmin(hv[branch])), float(np.nanmax(hv[branch]))]}}
+
+
+def second_branch_sentence(per: Mapping[str, dict]) -> str:
+    """The caption's account of the crosses of (b), with the numbers of each club."""
+    parts = [f"Ic {ic}: the stretch ends at Tmax {b['stretch_end_tmax_nm']:g} N m, Tu jumps from "
+             f"{b['jump_from_tu_s'] * 1e3:.0f} to {b['jump_to_tu_s'] * 1e3:.0f} ms at {b['jump_tmax_nm']:g} N m, "
+             f"then falls to {b['tu_range_s'][0] * 1e3:.0f} ms with Hv {b['hv_range_mps'][0]:.1f}-"
+             f"{b['hv_range_mps'][1]:.1f} m/s"
+             for ic, d in per.items() if (b := d.get("second_branch"))]
+    if not parts:
+        return "Every posture point lies on the first rising stretch."
+    return ("Crosses: the posture points past the top of the first rising stretch, where Hv turns over and then "
+            "the smallest Tu that meets the posture condition jumps to a second, shorter root of theta_im(Tu) = "
+            "3 pi/2: the second branch of the posture curve, on which Tu falls steeply with Tmax while Hv levels "
+            "off (" + "; ".join(parts) + "). These swings meet the posture condition too; they are drawn, not "
+            "fitted: the planner reads the first rising stretch only.")
 
 
 def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
@@ -45,8 +92,11 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         # the posture-curve reading: Tu against Hv of the posture points (the planner's Tu(Hv) line)
         cal = p[cal_spec.name]
         c = cal.tables["curve"]
-        post_tabs.append({k: c[k] for k in ("tmax [N m]", "tu [s]", "head_speed [m/s]", "in_fit [-]")})
+        post_tabs.append({k: c[k] for k in ("tmax [N m]", "tu [s]", "head_speed [m/s]", "in_fit [-]",
+                                            "in_first_rising_stretch [-]")})
         post_extra.append({"ic [kg m^2]": ic})
+        info["fit_speed_range_mps"] = cal.meta["fit_speed_range_mps"]
+        info.update(second_branch(c))
         tl = cal.meta["tu_line"]
         if tl:
             lo, hi = PAPER_SPEED_RANGE_MPS
@@ -58,14 +108,16 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
     return FigureData("fig10", f"Head speed against Tu for three Ic at EI {grid.ic_shaft_ei_nm2:g} N m^2",
                       f"(a) Hv against Tu at Tmax {grid.tmax_nm:g} N m (every swing, posture met or not); lines "
                       f"fitted within +-{half * 1e3:g} ms of the Tu that meets the posture condition (marked). (b) Tu "
-                      "against Hv along the posture curve (posture met, Tmax varying) with the planner's line Tu(Hv).",
+                      "against Hv along the posture curve (posture met, Tmax varying) with the planner's line Tu(Hv) "
+                      "fitted to its fit points (filled; open circles: the rest of the first rising stretch). "
+                      + second_branch_sentence(per),
                       {"fig10": concat(tabs, extra), "fig10_posture": concat(post_tabs, post_extra)},
                       {"per_ic": per, "tmax_nm": grid.tmax_nm, "half_window_s": half,
                        "shaft_ei_nm2": grid.ic_shaft_ei_nm2})
 
 
 def draw(data: FigureData) -> Any:
-    fig = plot.new_figure(11.5, 4.8)
+    fig = plot.new_figure(11.5, 6.0)
     ax, bx = fig.subplots(1, 2)
     tab, post, meta = data.tables["fig10"], data.tables["fig10_posture"], data.meta
     for k, (key, d) in enumerate(meta["per_ic"].items()):
@@ -85,7 +137,11 @@ def draw(data: FigureData) -> Any:
         prow = rows(post, **{"ic [kg m^2]": float(key)})
         phv, ptu = floats(prow["head_speed [m/s]"]), floats(prow["tu [s]"]) * 1e3
         infit = np.asarray(prow["in_fit [-]"], bool)
-        bx.plot(phv[~infit], ptu[~infit], "o", mfc="none", color=colour, ms=4)
+        stretch = np.asarray(prow["in_first_rising_stretch [-]"], bool)
+        after = np.arange(phv.size) > (np.flatnonzero(stretch)[-1] if stretch.any() else phv.size)
+        rest = ~infit & ~after
+        bx.plot(phv[rest], ptu[rest], "o", mfc="none", color=colour, ms=4)
+        bx.plot(phv[after], ptu[after], "x", color=colour, ms=4, mew=1)
         tl = d.get("posture_curve_tu_line")
         lab2 = f"Ic {float(key):g}"
         if tl:
@@ -99,10 +155,18 @@ def draw(data: FigureData) -> Any:
                  f"+-{meta['half_window_s'] * 1e3:g} ms)", fontsize=9.5)
     ax.legend(fontsize=7.5, loc="lower right")
     ax.grid(alpha=0.3)
+    lo, hi = next(iter(meta["per_ic"].values()))["fit_speed_range_mps"]
+    bx.plot([], [], "o", color="0.4", ms=5, label=f"fit points: first rising stretch, Hv {lo:g}-{hi:g} m/s")
+    bx.plot([], [], "o", mfc="none", color="0.4", ms=4, label="first rising stretch, outside that range")
+    if any("second_branch" in d for d in meta["per_ic"].values()):
+        tm0 = min(d["second_branch"]["tmax_range_nm"][0] for d in meta["per_ic"].values() if "second_branch" in d)
+        bx.plot([], [], "x", color="0.4", ms=4, mew=1,
+                label=f"past the stretch, Tmax >= {tm0:g} N m (the second branch): not fitted")
     bx.set_xlabel("head speed Hv [m/s] (posture condition met)")
     bx.set_ylabel("Tu [ms]")
     bx.set_title("(b) Tu against Hv along the posture curve (Tmax varies)", fontsize=9.5)
-    bx.legend(fontsize=7.5)
+    # below the panel: the points of (b) spread over all of it (full grid: crosses reach its lower left corner)
+    bx.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)
     bx.grid(alpha=0.3)
     fig.suptitle(f"Fig. 10: Hv and Tu, EI {meta['shaft_ei_nm2']:g} N m$^2$, three Ic", fontsize=11)
     return fig

@@ -77,14 +77,15 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
                       f"paper's method found no trial within {PAPER_THETA_TOLERANCE_RAD:g} rad (posture_not_met). "
                       f"Light club, EI {ei:g} N m^2.",
                       {"fig11": tab}, {"club": pl.meta["club"], "methods": per, "tmax_line": pl.meta["tmax_line"],
-                                       "tu_line": pl.meta["tu_line"], "reachable_speed_mps": pl.meta["reachable_speed_mps"]})
+                                       "tu_line": pl.meta["tu_line"], "reachable_speed_mps": pl.meta["reachable_speed_mps"],
+                                       "paper_e_hv_band_percent": PAPER_E_HV_BAND_PERCENT})
 
 
 def draw(data: FigureData) -> Any:
     fig = plot.new_figure(7.5, 4.8)
     ax = fig.subplots()
     tab = data.tables["fig11"]
-    band = PAPER_E_HV_BAND_PERCENT
+    band = data.meta["paper_e_hv_band_percent"]
     ax.axhspan(-band, band, color="0.92", zorder=0, label=f"+-{band:g} % (the paper's band)")
     for k, (method, marker) in enumerate((("paper", "o"), ("exact", "s"))):
         r = rows(tab, **{"method [-]": method})

@@ -79,7 +79,9 @@ def draw(data: FigureData) -> Any:
     ax.plot([], [], "-", color="0.5", lw=0.8, label=f"every {data.meta['frame_s'] * 1e3:g} ms (light: early)")
     plot.stick_axes(ax, f"Fig. 12: exact plan for {pl['commanded_speed_mps']:g} m/s: Tmax {pl['tmax_nm']:.1f} N m, "
                         f"Tu {pl['tu_s'] * 1e3:.1f} ms, theta_im error {pl['theta_im_error_rad']:+.1e} rad")
-    ax.legend(fontsize=8, loc="upper right")
+    # lower right: the quarter the swing never enters (it starts to the right of the shoulder, goes up and over
+    # to the left and down to the impact below the shoulder), so the legend covers no frame, early or late
+    ax.legend(fontsize=8, loc="lower right")
     return fig
 
 
