@@ -14,9 +14,12 @@ import math
 
 import numpy as np
 
+from . import kernels as K
+from .integrators import RK4
+from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
-from .specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
-from .swing import PreparedSwing
+from .specs import Club, NeverRelease, ReleaseRule, Robot, SimulationOptions, SpecError
+from .swing import ENERGY_TOLERANCE, PreparedSwing
 from .torque import TrapezoidTorque
 
 # The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values.
@@ -48,6 +51,7 @@ def _run_scalar(prepared: PreparedSwing, tmax: np.ndarray, tu: np.ndarray, te: n
     """The reference path: each swing through PreparedSwing.simulate(keep='events')."""
     n = len(tmax)
     out = {name: np.full(n, math.nan) for name in BATCH_COLUMNS if name != "status"}
+    out["steps"], out["diverged"] = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_)
     status = np.empty(n, dtype=object)
     for k in range(n):
         r = prepared.simulate(TrapezoidTorque(float(tmax[k]), float(tu[k]), float(te[k])), keep="events")
@@ -57,22 +61,104 @@ def _run_scalar(prepared: PreparedSwing, tmax: np.ndarray, tu: np.ndarray, te: n
         out["impact_time_s"][k] = r.impact_time_s
         out["theta_im_time_s"][k] = r.theta_im_time_s
         out["energy_error"][k] = r.energy_error
+        out["steps"][k] = r.steps
+        out["diverged"][k] = r.status is SwingStatus.DIVERGED
         status[k] = r.status.value
     out["tmax_nm"], out["tu_s"], out["te_s"] = tmax.copy(), tu.copy(), te.copy()
     out["status"] = status
     return out
 
 
-def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str = "auto") -> dict[str, np.ndarray]:
+from .batch_kernels import LANES
+
+
+def batchable(prepared: PreparedSwing) -> bool:
+    """Whether the compiled batched loop runs this club's swings: RK4 and no clock events."""
+    from .batch_kernels import BATCH_LOOPS
+
+    return (isinstance(prepared.integrator, RK4) and prepared.options.n_modes in BATCH_LOOPS
+            and not np.any(prepared.protocol.table[:, K.EV_WATCH] == K.WATCH_TIME))
+
+
+def _row(prepared: PreparedSwing, name: str) -> int:
+    names = prepared.protocol.names
+    return names.index(name) if name in names else -1
+
+
+def _run_block(prepared, tmax, tu, te, out):
+    """One thread's share: the batched kernel over a contiguous block of swings."""
+    from .batch_kernels import BATCH_LOOPS
+
+    p, opt = prepared._packed, prepared.options
+    BATCH_LOOPS[opt.n_modes](
+        float(prepared.integrator.dt_s), float(opt.end_time_s), float(opt.post_impact_s),
+        np.ascontiguousarray(prepared._y0, dtype=float), p.buffer, p.layout, p.floats, p.stiffened, tmax, tu, te,
+        prepared.protocol.table, prepared.protocol.params, prepared.protocol.weights, _row(prepared, IMPACT),
+        _row(prepared, THETA_IM), not opt.damping_ratio, bool(prepared.system.damping.shape[0]), *out)
+
+
+def _run_batched(prepared: PreparedSwing, tmax, tu, te, *, threads: int | None = None):
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    n = len(tmax)
+    n_ev = prepared.protocol.table.shape[0]
+    ev_t = np.full((n, n_ev), math.nan)
+    diverged = np.zeros(n, dtype=np.bool_)
+    hv, theta, energy = np.full(n, math.nan), np.full(n, math.nan), np.full(n, math.nan)
+    steps = np.zeros(n, dtype=np.int64)
+    threads = threads or os.cpu_count() or 1
+    threads = max(1, min(threads, n // (4 * LANES)))   # a thread is worth it from 4 lanes' worth of swings
+    cuts = np.linspace(0, n, threads + 1).astype(int)
+    blocks = [slice(a, b) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+    args = [(tmax[b], tu[b], te[b], (ev_t[b], diverged[b], hv[b], theta[b], energy[b], steps[b]))
+            for b in blocks]
+    if len(blocks) == 1:
+        _run_block(prepared, *args[0])
+    else:
+        with ThreadPoolExecutor(len(blocks)) as pool:   # the kernel releases the GIL
+            for f in [pool.submit(_run_block, prepared, *a) for a in args]:
+                f.result()
+    rel, th, imp = (_row(prepared, name) for name in (RELEASE, THETA_IM, IMPACT))
+    nan = np.full(n, math.nan)
+    release_t = ev_t[:, rel].copy() if rel >= 0 else nan.copy()
+    theta_t = ev_t[:, th] if th >= 0 else nan
+    impact_t = ev_t[:, imp] if imp >= 0 else nan
+    released, impact = np.isfinite(release_t), np.isfinite(impact_t)
+    # swing.swing_status, then swing.events_of_the_swing, then the energy balance, as simulate() decides
+    status = np.where(impact, SwingStatus.IMPACT.value, SwingStatus.NO_IMPACT.value).astype(object)
+    if not isinstance(prepared.release, NeverRelease):
+        status[~released] = SwingStatus.NEVER_RELEASED.value
+    status[diverged] = SwingStatus.DIVERGED.value
+    late = released & impact & (release_t > impact_t)
+    release_t[late] = math.nan
+    status[late] = SwingStatus.NEVER_RELEASED.value
+    drift = np.where(status != SwingStatus.DIVERGED.value, energy, math.nan)
+    status[np.abs(np.nan_to_num(drift)) > ENERGY_TOLERANCE] = SwingStatus.INACCURATE.value
+    return {"tmax_nm": tmax.copy(), "tu_s": tu.copy(), "te_s": te.copy(), "head_speed_mps": hv,
+            "theta_im_rad": theta, "release_time_s": release_t, "impact_time_s": impact_t.copy(),
+            "theta_im_time_s": theta_t.copy(), "status": status, "energy_error": drift, "steps": steps,
+            "diverged": diverged}
+
+
+def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str = "auto",
+              threads: int | None = None) -> dict[str, np.ndarray]:
     """Every swing of ``prepared`` with the trapezoids (tmax_nm[k], tu_s[k], te_s[k]), as BATCH_COLUMNS arrays.
 
-    ``engine``: "batched" (the compiled batched loop), "scalar" (one swing at a time through
-    the scalar loop: the reference) or "auto" (batched where it applies: RK4, no damping).
+    ``engine``: "batched" (the compiled batched loop: RK4 and a release by a zero crossing
+    or never), "scalar" (one swing at a time through the scalar loop: the reference) or
+    "auto" (batched where it applies). ``threads``: the batched loop's threads (default:
+    one per core).
     """
     tmax, tu, te = trapezoid_arrays(tmax_nm, tu_s, te_s)
     if engine not in ("auto", "batched", "scalar"):
         raise SpecError("engine", engine, "'auto', 'batched' or 'scalar'")
-    return _run_scalar(prepared, tmax, tu, te)
+    if engine == "batched" and not batchable(prepared):
+        raise SpecError("engine", engine, "'scalar' or 'auto' for this swing (the batched loop takes RK4 swings "
+                        "released by a zero crossing or never)")
+    if engine == "scalar" or not batchable(prepared) or len(tmax) == 0:
+        return _run_scalar(prepared, tmax, tu, te)
+    return _run_batched(prepared, tmax, tu, te, threads=threads)
 
 
 def simulate_many(club: Club | None = None, tmax_nm=100.0, tu_s=0.116, te_s=0.050, robot: Robot | None = None,

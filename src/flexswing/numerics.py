@@ -74,7 +74,7 @@ class BracketedRoot:
 
 
 def scan_roots(f: Callable[[float], float], x: Sequence[float], *, xtol: float, rtol: float = 1e-12,
-               hold_nonfinite: bool = False) -> Iterator[BracketedRoot]:
+               hold_nonfinite: bool = False, values: Sequence[float] | None = None) -> Iterator[BracketedRoot]:
     """Scan f on the grid ``x``, then refine each sign change by Brent's method, in grid order.
 
     f is evaluated on the whole grid first; each root is then refined lazily, as the caller
@@ -83,12 +83,13 @@ def scan_roots(f: Callable[[float], float], x: Sequence[float], *, xtol: float, 
     ``hold_nonfinite``, a NaN or infinity of f inside a bracket counts as f(a) (a function
     with gaps, such as theta_im where theta1 = theta2 is not reached, can still be bracketed).
     A sign change across a jump gives a "root" at the jump: callers check f there.
+    ``values``: f on the grid, computed beforehand (for example by a batched evaluation).
 
     >>> [round(r.x, 9) for r in scan_roots(lambda t: t * t - 2.0, [-2.0, 0.0, 2.0], xtol=1e-12)]
     [-1.414213562, 1.414213562]
     """
     xs = list(x)
-    values = np.array([f(v) for v in xs])
+    values = np.array([f(v) for v in xs]) if values is None else np.asarray(values, dtype=float)
     for i in sign_changes(values):
         a, b, fa, fb = xs[i], xs[i + 1], values[i], values[i + 1]
         if fa == 0.0:

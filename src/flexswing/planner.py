@@ -248,21 +248,44 @@ class _CountingSwing:
         return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
 
 
-def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds) -> list[PosturePoint]:
+def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
+                  scan_errors: np.ndarray | None = None) -> list[PosturePoint]:
     """Every Tu in the bounds where theta_im = 3 pi / 2 for this Tmax.
 
     theta_im is not monotonic in Tu and jumps where the release or the catch-up event
     appears or vanishes: the Tu range is scanned, each sign change refined by Brent's
     method, and a sign change that does not converge to a zero (a jump) is dropped.
+    ``scan_errors``: theta_im - 3 pi / 2 on the scan (:func:`scan_tu`), computed beforehand.
     """
-    tu_lo = max(bounds.tu_min_s, swing.te_s)
-    tus = np.linspace(tu_lo, bounds.tu_max_s, bounds.tu_scan_points)
+    tus = scan_tu(swing, bounds)
     roots = []
-    for r in scan_roots(lambda tu: swing.theta_error(tmax_nm, tu), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True):
+    for r in scan_roots(lambda tu: swing.theta_error(tmax_nm, tu), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True,
+                        values=scan_errors):
         hv, theta = swing(tmax_nm, r.x)
         if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
             roots.append(PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising))
     return roots
+
+
+def scan_tu(swing: _CountingSwing, bounds: PlanBounds) -> np.ndarray:
+    """The Tu values at which the posture condition is scanned for every Tmax."""
+    return np.linspace(max(bounds.tu_min_s, swing.te_s), bounds.tu_max_s, bounds.tu_scan_points)
+
+
+def scan_errors_batched(swing: _CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
+    """theta_im - 3 pi / 2 on the whole (Tmax, Tu) scan in one batched run (None: the club's
+    swings are not batchable). The same values as one swing at a time (tests/test_batch.py);
+    the roots are then refined one swing at a time, as before."""
+    from .batch import batchable, run_batch
+
+    if not batchable(swing.prepared):
+        return None
+    tus = scan_tu(swing, bounds)
+    tmax, tu = np.meshgrid(grid_nm, tus, indexing="ij")
+    out = run_batch(swing.prepared, tmax.ravel(), tu.ravel(), swing.te_s, engine="batched")
+    swing.count += tmax.size
+    theta = np.where(out["diverged"], np.nan, out["theta_im_rad"])   # as head_speed_and_theta_im
+    return (theta - POSTURE_ANGLE_RAD).reshape(tmax.shape)
 
 
 def choose_root(roots: list[PosturePoint]) -> PosturePoint | None:
@@ -309,8 +332,9 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
-    for tmax in grid:
-        roots = posture_roots(swing, float(tmax), bounds)
+    scan = scan_errors_batched(swing, grid, bounds)
+    for k, tmax in enumerate(grid):
+        roots = posture_roots(swing, float(tmax), bounds, None if scan is None else scan[k])
         every.extend(roots)
         chosen = choose_root(roots)
         if chosen is not None:
