@@ -41,7 +41,8 @@ def _imports(path: Path) -> set[str]:
 
 
 def _layer(module: str) -> int:
-    if module in ("flexswing.cli", "flexswing.cli_clubs", "flexswing.cli_identify", "flexswing.__main__"):
+    if module in ("flexswing.cli", "flexswing.cli_clubs", "flexswing.cli_identify", "flexswing.cli_sweep",
+                  "flexswing.__main__"):
         return 3
     if module == "flexswing.study" or module.startswith("flexswing.study."):
         return 2

@@ -11,6 +11,7 @@ from .swing import PreparedSwing, largest_stable_step, simulate
 from .planner import Calibration, PlanBounds, PlanningError, SwingPlan, calibrate, plan
 from .adapt import correct_plan
 from .batch import simulate_many
+from .sweeps import sweep
 
 __version__ = "0.1.0"
 
@@ -21,5 +22,5 @@ __all__ = [
     "EventRule", "Protocol", "swing_protocol", "Keep",
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
-    "simulate_many",
+    "simulate_many", "sweep",
 ]

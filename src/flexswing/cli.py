@@ -811,9 +811,14 @@ def add_identify_parser(subparsers) -> argparse.ArgumentParser:
     return add(subparsers)
 
 
+def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
+    from .cli_sweep import add_sweep_parser as add
+    return add(subparsers)
+
+
 # Registration functions, in the order the subcommands are listed by --help.
 SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_parser, add_compare_parser,
-                               add_identify_parser, add_reproduce_parser]
+                               add_identify_parser, add_sweep_parser, add_reproduce_parser]
 
 
 def build_parser() -> argparse.ArgumentParser:
