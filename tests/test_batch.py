@@ -1,4 +1,4 @@
-"""The batched swing loop (flexswing.batch, flexswing.batch_kernels) against the scalar loop.
+"""The batched swing loop (flexswing.batch, flexswing.kernels) against the scalar loop.
 
 Each batched swing must equal ``flexswing.simulate`` of that swing: the same status, the
 same events to 1e-12 (the step arithmetic is the scalar loop's, in the same order; only
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import flexswing
-from flexswing import batch_kernels as BK
+from flexswing import kernels as BK
 from flexswing.batch import BATCH_COLUMNS, batchable, run_batch
 from flexswing.specs import ReleaseAtTime, SpecError
 from flexswing.swing import PreparedSwing

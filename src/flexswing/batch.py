@@ -2,7 +2,7 @@
 
 :func:`run_batch` is the numeric core (numpy arrays in, a dict of numpy arrays out): the
 swings of one :class:`~flexswing.swing.PreparedSwing` with different trapezoids, side by
-side in the compiled batched loop (:mod:`flexswing.batch_kernels`) when the club and
+side in the compiled batched loop (``kernels.BATCH_LOOPS``) when the club and
 integrator allow, one by one through the scalar loop otherwise. :func:`simulate_many` is
 the same as a pandas DataFrame. Each row equals :func:`flexswing.simulate` of that swing
 (same events, to 1e-12; tests/test_batch.py).
@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from . import kernels as K
+from .kernels import BATCH_LOOPS, LANES
 from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
@@ -69,13 +70,10 @@ def _run_scalar(prepared: PreparedSwing, tmax: np.ndarray, tu: np.ndarray, te: n
     return out
 
 
-from .batch_kernels import LANES
 
 
 def batchable(prepared: PreparedSwing) -> bool:
     """Whether the compiled batched loop runs this club's swings: RK4 and no clock events."""
-    from .batch_kernels import BATCH_LOOPS
-
     return (isinstance(prepared.integrator, RK4) and prepared.options.n_modes in BATCH_LOOPS
             and not np.any(prepared.protocol.table[:, K.EV_WATCH] == K.WATCH_TIME))
 
@@ -87,8 +85,6 @@ def _row(prepared: PreparedSwing, name: str) -> int:
 
 def _run_block(prepared, tmax, tu, te, out):
     """One thread's share: the batched kernel over a contiguous block of swings."""
-    from .batch_kernels import BATCH_LOOPS
-
     p, opt = prepared._packed, prepared.options
     BATCH_LOOPS[opt.n_modes](
         float(prepared.integrator.dt_s), float(opt.end_time_s), float(opt.post_impact_s),
