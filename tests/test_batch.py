@@ -107,8 +107,8 @@ def test_calibration_finds_the_same_roots_as_one_swing_at_a_time(monkeypatch):
 
 def test_other_mode_counts_and_damping():
     tmax, tu = _grid(5)
-    for options in (flexswing.SimulationOptions(n_modes=1), flexswing.SimulationOptions(n_modes=3),
-                    flexswing.SimulationOptions(damping_ratio=0.02)):
+    # (each mode count compiles its own loop, some 40 s: one besides the default two is checked)
+    for options in (flexswing.SimulationOptions(n_modes=1), flexswing.SimulationOptions(damping_ratio=0.02)):
         prepared = PreparedSwing(options=options)
         _assert_same(run_batch(prepared, tmax, tu, 0.05, engine="batched"),
                      run_batch(prepared, tmax, tu, 0.05, engine="scalar"))

@@ -1479,7 +1479,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
             times[0], times[1], times[2], times[3] = 0.0, r, fall[l], tu[l]
             values[0], values[1], values[2], values[3] = 0.0, T[l], T[l], 0.0
             sl = unpack_system(buffer, layout, floats, stiffened, times, values)
-            derivatives_call(0.0, y0, True, sl, f0v, fs)
+            derivatives_call(0.0, y0, locked[l] != 0.0, sl, f0v, fs)   # (a bool, not a literal: one specialisation)
             for i in range(dim):
                 Y[i, l] = y0[i]
                 F0[i, l] = f0v[i]
@@ -1605,7 +1605,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                         ev_t[l, released] = tl
                         for i in range(dim):
                             ev_y[l, released, i] = ye[i]
-                        derivatives_call(tl, ye, False, sl, f0v, fs)
+                        derivatives_call(tl, ye, locked[l] != 0.0, sl, f0v, fs)   # (free now; a bool, not a literal)
                         for i in range(dim):
                             F0[i, l] = f0v[i]
                     else:
