@@ -79,6 +79,17 @@ def test_one_swing_equals_simulate():
         assert row[name] == pytest.approx(getattr(r, name), rel=1e-12, abs=1e-15)
 
 
+def test_histories_on_request():
+    df = flexswing.simulate_many(tmax_nm=[100.0, 140.0], tu_s=0.2, keep="steps")
+    for row in df.itertuples():
+        assert row.result.status.value == row.status
+        assert row.result.impact_time_s == pytest.approx(row.impact_time_s, rel=1e-12)
+        assert row.result.history("theta1_rad").shape[0] > 100
+    assert "result" not in flexswing.simulate_many(tmax_nm=100.0).columns
+    with pytest.raises(SpecError, match="keep"):
+        flexswing.simulate_many(tmax_nm=100.0, keep="all")
+
+
 def test_results_do_not_depend_on_threads_lanes_or_neighbours():
     """Each swing's arithmetic is its own lane's: bit for bit whichever swings share the run."""
     prepared = PreparedSwing()

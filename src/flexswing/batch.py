@@ -159,13 +159,15 @@ def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str
 
 def simulate_many(club: Club | None = None, tmax_nm=100.0, tu_s=0.116, te_s=0.050, robot: Robot | None = None,
                   release: ReleaseRule | None = None, options: SimulationOptions | None = None, *,
-                  engine: str = "auto"):
+                  engine: str = "auto", keep: str = "events"):
     """Many swings of one club with trapezoid torques, as a pandas DataFrame (one row per swing).
 
     ``tmax_nm``, ``tu_s`` and ``te_s`` are numbers or arrays broadcast to one length. The
     columns are BATCH_COLUMNS: the torque, ``head_speed_mps``, ``theta_im_rad``,
     ``release_time_s``, ``impact_time_s``, ``theta_im_time_s`` (NaN where not reached),
     ``status`` (as :class:`~flexswing.result.SwingStatus` values) and ``energy_error``.
+    ``keep="steps"`` adds a column ``result``: each swing's full
+    :class:`~flexswing.result.SwingResult` with its histories (computed one swing at a time).
 
     >>> import flexswing
     >>> df = flexswing.simulate_many(tmax_nm=[100.0, 120.0], tu_s=0.116)
@@ -174,9 +176,15 @@ def simulate_many(club: Club | None = None, tmax_nm=100.0, tu_s=0.116, te_s=0.05
     """
     import pandas as pd  # a thin layer: pandas only here
 
+    if keep not in ("events", "steps"):
+        raise SpecError("keep", keep, "'events' (the events and headline figures) or 'steps' (also every history)")
     prepared = PreparedSwing(club, robot, release, options)
     columns = run_batch(prepared, tmax_nm, tu_s, te_s, engine=engine)
-    return pd.DataFrame({name: columns[name] for name in BATCH_COLUMNS})
+    frame = pd.DataFrame({name: columns[name] for name in BATCH_COLUMNS})
+    if keep == "steps":
+        frame["result"] = [prepared.simulate(TrapezoidTorque(float(a), float(b), float(c)), keep="steps")
+                           for a, b, c in zip(columns["tmax_nm"], columns["tu_s"], columns["te_s"])]
+    return frame
 
 
 __all__ = ["BATCH_COLUMNS", "run_batch", "simulate_many", "trapezoid_arrays"]
