@@ -12,16 +12,20 @@ crossing), all on this machine and in this run, so the ratios are like for like:
 (b) the same kernel loop in pure Python: a subprocess with ``NUMBA_DISABLE_JIT=1`` runs the
     very same kernel code uncompiled; the ratio pure / compiled;
 (c) cold: a fresh interpreter with an empty numba cache (``NUMBA_CACHE_DIR`` a new temp
-    dir) timing ``import flexswing`` and the first ``simulate()`` (which compiles), then
-    a second fresh interpreter on the same cache dir (loads the compiled code from disk).
-    The import must compile nothing: the cache dir must still be empty after it and no
-    kernel may have a compiled signature.
+    dir) timing ``import flexswing`` and the first ``simulate()``, which starts the
+    background compile and runs interpreted (flexswing.compiled), and when that compile
+    was done; then a second fresh interpreter on the same cache dir (loads the compiled
+    code from disk); and a third on another empty cache with
+    ``FLEXSWING_BACKGROUND_COMPILE=0``, whose first ``simulate()`` compiles in the process
+    (the compile's own cost). The import must compile nothing: the cache dir must still be
+    empty after it and no kernel may have a compiled signature.
 
 (d) the stiffened shaft model's loop against the linear one's on the same case, in
     interleaved rounds (the median of the per-round ratios).
 
 Targets: warm loop <= 0.5 ms per swing; compiled >= 100x faster than pure Python; import
-under 1 s and compiling nothing; a stiffened swing at most 1.5x a linear one. The exit status is 0 even when a target is
+under 1 s and compiling nothing; the first swing on an empty cache (import and simulate)
+in at most 5 s; a stiffened swing at most 1.5x a linear one. The exit status is 0 even when a target is
 missed; each target is printed as PASS or MISS.
 """
 
@@ -43,6 +47,7 @@ TARGET_LOOP_US = 500.0
 TARGET_RATIO = 100.0
 TARGET_IMPORT_S = 1.0
 TARGET_STIFFENED_RATIO = 1.5
+TARGET_FIRST_SWING_S = 5.0
 
 
 def _ensure_importable() -> None:
@@ -182,12 +187,28 @@ def worker_cold(cache_dir: str) -> dict:
     t1 = time.perf_counter()
     flexswing.simulate()
     t_first = time.perf_counter() - t1
+    compiled_by_first = sum(len(d.signatures) for d in dispatchers)
     t2 = time.perf_counter()
     flexswing.simulate()
     t_second = time.perf_counter() - t2
-    return {"import_s": t_import, "first_simulate_s": t_first, "second_simulate_s": t_second,
-            "kernels": len(dispatchers), "signatures_compiled_by_import": compiled_at_import,
-            "cache_files_after_import": files_after_import, "cache_files_after_run": _files_under(cache_dir)}
+    out = {"import_s": t_import, "first_simulate_s": t_first, "second_simulate_s": t_second,
+           "kernels": len(dispatchers), "signatures_compiled_by_import": compiled_at_import,
+           "signatures_compiled_by_first_simulate": compiled_by_first,
+           "cache_files_after_import": files_after_import}
+    try:   # the background compile a first single swing starts (flexswing.compiled)
+        from flexswing import compiled
+    except ImportError:
+        compiled = None
+    process = compiled._state["process"] if compiled is not None else None
+    out["background_compile"] = process is not None
+    if process is not None:
+        process.wait()
+        out["background_compile_done_s"] = time.perf_counter() - t1   # from the first simulate() call
+    t3 = time.perf_counter()
+    flexswing.simulate()
+    out["compiled_simulate_after_s"] = time.perf_counter() - t3
+    out["cache_files_after_run"] = _files_under(cache_dir)
+    return out
 
 
 def _run_worker(kind: str, env_extra: dict, extra_args: list[str], timeout: float = 1800.0) -> dict:
@@ -224,6 +245,10 @@ def run(repeats: int, pure_repeats: int) -> dict:
         imports = [_run_worker("import", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache]) for _ in range(5)]
         cold = _run_worker("cold", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache])
         cached = _run_worker("cold", {"NUMBA_CACHE_DIR": cache}, ["--cache-dir", cache])
+    with tempfile.TemporaryDirectory(prefix="flexswing-numba-cache-") as cache:
+        # the compile itself, in the process (no background compile, no interpreted swing)
+        in_process = _run_worker("cold", {"NUMBA_CACHE_DIR": cache, "FLEXSWING_BACKGROUND_COMPILE": "0"},
+                                 ["--cache-dir", cache])
     ratio = pure["median_us"] / loop["median_us"]
     import_s = [w["import_s"] for w in imports]
     import_alone = {"median_s": statistics.median(import_s), "max_s": max(import_s), "runs": len(import_s),
@@ -235,6 +260,8 @@ def run(repeats: int, pure_repeats: int) -> dict:
         "import flexswing < 1 s (median of fresh interpreters)": import_alone["median_s"] < TARGET_IMPORT_S,
         "stiffened swing <= 1.5x a linear one (median of interleaved rounds)": (
             max(models["events_only"]["ratio_median"], models["steps_kept"]["ratio_median"]) <= TARGET_STIFFENED_RATIO),
+        "first swing on an empty cache <= 5 s (import + simulate())": (
+            cold["import_s"] + cold["first_simulate_s"] <= TARGET_FIRST_SWING_S),
         "import compiles nothing (empty cache dir, no signatures)": (
             import_alone["cache_files_after_import"] == 0 and import_alone["signatures_compiled_by_import"] == 0
             and cold["cache_files_after_import"] == 0 and cold["signatures_compiled_by_import"] == 0
@@ -249,6 +276,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
         "stiffened_over_linear": models,
         "pure_over_compiled": ratio, "pure_vs_compiled_event_time_difference_s": same_events,
         "import_alone": import_alone, "cold_empty_cache": cold, "cold_with_disk_cache": cached,
+        "cold_compile_in_process": in_process,
         "targets": {k: _verdict(v) for k, v in targets.items()},
     }
 
@@ -297,8 +325,11 @@ def report(r: dict) -> str:
          "compiled signatures after import"),
         ("cold: import + first simulate()", f"{cold['import_s'] + cold['first_simulate_s']:10.2f} s",
          f"empty cache: import {cold['import_s']:.3f} s, simulate() {cold['first_simulate_s']:.2f} s"),
-        ("", "", f"the first simulate() compiles {cold['kernels']} kernels and writes "
-                 f"{cold['cache_files_after_run']} cache files"),
+        ("", "", f"it compiles {cold['signatures_compiled_by_first_simulate']} kernels itself (runs interpreted); the "
+                 f"background compile was done {cold.get('background_compile_done_s', float('nan')):.1f} s after it "
+                 f"and wrote {cold['cache_files_after_run']} cache files"),
+        ("cold, compiling in the process", f"{r['cold_compile_in_process']['first_simulate_s']:10.2f} s",
+         "empty cache, FLEXSWING_BACKGROUND_COMPILE=0: the first simulate() compiles its kernels"),
         ("cached: import + first simulate()", f"{cached['import_s'] + cached['first_simulate_s']:10.2f} s",
          f"next fresh interpreter, same cache dir: import {cached['import_s']:.3f} s, "
          f"simulate() {cached['first_simulate_s']:.3f} s"),

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from . import kernels as K
+from . import compiled
 from .kernels import BATCH_LOOPS, LANES
 from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
@@ -152,6 +153,7 @@ def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str
     if engine == "batched" and not batchable(prepared):
         raise SpecError("engine", engine, "'scalar' or 'auto' for this swing (the batched loop takes RK4 swings "
                         "released by a zero crossing or never)")
+    compiled.kernels()    # many swings: wait for a first compile under way rather than run them interpreted
     if engine == "scalar" or not batchable(prepared) or len(tmax) == 0:
         return _run_scalar(prepared, tmax, tu, te)
     return _run_batched(prepared, tmax, tu, te, threads=threads)

@@ -459,18 +459,18 @@ def _warn_about_cost(robot, club, options, method: str) -> None:
 
 
 def announce_compilation() -> None:
-    """Say once, on a terminal's stderr, that the first swing of an installation compiles the kernels."""
+    """Say once, on a terminal's stderr, that this command compiles kernels (a first use of the installation).
+
+    For many swings (plan, sweep): a single swing runs interpreted meanwhile and says so
+    itself (:mod:`flexswing.compiled`).
+    """
     if not sys.stderr.isatty():
         return
-    try:
-        from . import kernels as K
+    from . import compiled
 
-        cache = Path(K.run_protocol_packed._cache._cache_path)
-        if any(cache.glob("kernels.run_protocol_packed-*.nbi")):
-            return
-    except Exception:   # numba's cache layout is private: say nothing rather than fail
+    if compiled.cached(compiled.SINGLE_SWING_KERNELS + ("_run_batch",)):
         return
-    print("flexswing: compiling the numerical kernels for this installation (once, some 15 to 60 s) ...",
+    print("flexswing: compiling the numerical kernels for this installation (once, some 30 to 90 s) ...",
           file=sys.stderr, flush=True)
 
 
@@ -508,7 +508,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise CliError("--method applies to the modal shaft models; the exact engine has its own integrator")
     if options.shaft_model is not ShaftModel.EXACT:
         _warn_about_cost(robot, club, options, args.method)
-    announce_compilation()
     try:
         result = simulate(club=club, torque=torque, robot=robot, release=release, options=options,
                           method=args.method)
@@ -631,6 +630,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                  if getattr(args, dest) is not None}
     bounds = PlanBounds(**bounds_kw)
     te = args.te if args.te is not None else 0.050
+    announce_compilation()
     if args.trials is not None:   # correct the plan from trial swings on the robot (flexswing.adapt)
         from .adapt import Trial, next_trial
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernels as K
+from .compiled import call
 from .kernels import ModalSystem
 from .modes import ShaftModes
 from .specs import RK4_STABILITY_LIMIT, Club, Robot, ShaftModel, shaft_model_from
@@ -107,26 +108,27 @@ def mass_matrix_and_forces(system: ModalSystem, t: float, y: np.ndarray) -> tupl
     """J(v) and p u - h - g at time t and state y, wrist free."""
     n = n_modes_of(system)
     m = 2 + n
-    J, f = np.zeros((m, m)), np.zeros(K.force_scratch_size(n))
-    K.mass_matrix_and_forces(t, np.asarray(y, float), system, J, f)
+    J, f = np.zeros((m, m)), np.zeros(K.force_scratch_size.py_func(n))
+    call("mass_matrix_and_forces", float(t), np.asarray(y, float), system, J, f, single_swing=True)
     return J, f[:m]
 
 
 def derivatives(system: ModalSystem, t: float, y: np.ndarray, locked: bool) -> np.ndarray:
     """dy/dt; ``locked`` brakes the wrist."""
     dy = np.zeros_like(np.asarray(y, float))
-    K.derivatives_call(t, np.asarray(y, float), locked, system, dy, np.zeros(K.force_scratch_size(n_modes_of(system))))
+    call("derivatives_call", float(t), np.asarray(y, float), bool(locked), system, dy,
+         np.zeros(K.force_scratch_size.py_func(n_modes_of(system))), single_swing=True)
     return dy
 
 
 def total_energy(system: ModalSystem, y: np.ndarray) -> float:
     """Kinetic + gravitational + strain energy of state y [J]."""
-    return float(sum(K.energies(np.asarray(y, float), system)))
+    return float(sum(call("energies", np.asarray(y, float), system, single_swing=True)))
 
 
 def head_kinematics(system: ModalSystem, y: np.ndarray) -> tuple[float, float, float, float]:
     """Head-centre (X, Y, vX, vY) in the fixed frame at state y."""
-    return K.head_kinematics_call(np.asarray(y, float), system)
+    return call("head_kinematics_call", np.asarray(y, float), system, single_swing=True)
 
 
 def static_deflection(system: ModalSystem, theta2_rad: float) -> np.ndarray:

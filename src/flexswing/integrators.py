@@ -20,6 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import kernels as K
+from .compiled import call
 from .kernels import ModalSystem
 from .protocol import Protocol
 from .specs import MAX_STEPS, SpecError, _check
@@ -197,12 +198,13 @@ def integrator_from_dict(data: Mapping[str, Any]) -> Integrator | ExactEngine:
 
 def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y0: np.ndarray, t_end_s: float,
               breaks: np.ndarray, post_impact_s: float, keep_steps: bool = True,
-              packed: K.PackedSystem | None = None) -> RawSwing:
+              packed: K.PackedSystem | None = None, single_swing: bool = False) -> RawSwing:
     """Run one swing: the protocol's events in the integrator's steps, up to ``t_end_s``.
 
     ``keep_steps`` False keeps the events and the final state only (for planners and sweeps).
     ``packed`` is ``K.pack_system(system)`` made once for many swings of one club (the
-    torque is taken from ``system``); None packs it here.
+    torque is taken from ``system``); None packs it here. ``single_swing`` True may run the
+    loop interpreted while the kernels first compile (:func:`flexswing.compiled.kernels`).
     """
     if packed is None:
         packed = K.pack_system(system)
@@ -223,12 +225,14 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
         ev_y = np.full((n_ev, dim), np.nan)
         ev_found = np.zeros(n_ev, dtype=np.bool_)
         extremes = np.zeros(2)
-        k, outcome, steps, release_step = K.run_protocol_packed(
+        k, outcome, steps, release_step = call(
+            "run_protocol",
             integrator.settings(), integrator.coefficients(), integrator.code, float(integrator.first_step_s),
             np.ascontiguousarray(y0, dtype=float), True, float(t_end_s), np.ascontiguousarray(breaks, dtype=float),
             packed.buffer, packed.layout, packed.floats, packed.stiffened, system.torque_times_s,
             system.torque_values_nm, protocol.table, protocol.params, protocol.weights, float(post_impact_s),
-            bool(keep_steps), out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found, extremes)
+            bool(keep_steps), out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found, extremes,
+            single_swing=single_swing)
         if outcome == K.OUTCOME_FULL and integrator.code == K.INTEGRATOR_DOP853 and capacity < MAX_STEPS:
             capacity = min(4 * capacity, MAX_STEPS)  # an adaptive run needed more steps than guessed
             continue

@@ -5,9 +5,10 @@ decorated with numba's ``njit(cache=True)``: nothing compiles at import, the fir
 compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code as pure
 Python (the benchmark's reference path; ``kernel.py_func`` runs one kernel uncompiled).
 All kernels live in this one file so that numba's on-disk cache, which is keyed on the
-file, is never stale across a change. The small kernels are inlined at numba's IR level
-(``inline="always"``): a call with many arguments otherwise costs as much as the
-arithmetic it does. In an inlined kernel, read the fields of the system (``s.field``) into
+file, is never stale across a change. The small kernels are inlined by LLVM
+(``forceinline=True``): a call with many arguments otherwise costs as much as the
+arithmetic it does. (numba's own IR-level inlining, ``inline="always"``, ran as fast but
+re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.) In an inlined kernel, read the fields of the system (``s.field``) into
 locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
 their (empty) arrays or by branches on those locals: a field read inside a branch defeats
 numba's reference-count pruning (each evaluation then pays dozens of atomic reference
@@ -109,7 +110,7 @@ class PackedSystem(NamedTuple):
 
 
 def pack_system(s: ModalSystem) -> PackedSystem:
-    """The modal terms of ``s`` (not its torque) packed for :func:`run_protocol_packed`."""
+    """The modal terms of ``s`` (not its torque) packed for :func:`run_protocol`."""
     arrays = [np.ascontiguousarray(getattr(s, name), dtype=np.float64) for name in SYSTEM_ARRAY_FIELDS]
     layout = np.zeros((len(arrays), 3), dtype=np.int64)
     offset = 0
@@ -121,32 +122,32 @@ def pack_system(s: ModalSystem) -> PackedSystem:
     return PackedSystem(buffer, layout, floats, bool(s.stiffened))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _vector(buffer, layout, k):
-    o = layout[k, 0]
-    return buffer[o:o + layout[k, 1]]
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _vector(buffer, row):
+    o = row[0]
+    return buffer[o:o + row[1]]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _matrix(buffer, layout, k):
-    o, r, c = layout[k, 0], layout[k, 1], layout[k, 2]
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _matrix(buffer, row):
+    o, r, c = row[0], row[1], row[2]
     return buffer[o:o + r * c].reshape((r, c))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
     """The ModalSystem of a PackedSystem and a torque: views of the buffer, no copies."""
     return ModalSystem(
         arm_length_m=floats[0], grip_length_m=floats[1], head_distance_m=floats[2], c1=floats[3], c2=floats[4],
         c3=floats[5], g1=floats[6], g2=floats[7], gravity_mps2=floats[8],
-        first_moment=_vector(buffer, layout, 0), grip_coupling=_vector(buffer, layout, 1),
-        modal_mass=_matrix(buffer, layout, 2), softening=_matrix(buffer, layout, 3),
-        stiffness=_matrix(buffer, layout, 4), damping=_matrix(buffer, layout, 5), stiffened=stiffened,
-        shortening_mass=_matrix(buffer, layout, 6), grip_shortening_moment=_matrix(buffer, layout, 7),
-        inverse_shortening_mass=_matrix(buffer, layout, 8), head_shortening=_matrix(buffer, layout, 9),
-        head_deflection=_vector(buffer, layout, 10), tip_deflection=_vector(buffer, layout, 11),
-        tip_slope=_vector(buffer, layout, 12), modal_mass_inverse=_matrix(buffer, layout, 13),
-        inverse_first_moment=_vector(buffer, layout, 14), inverse_grip_coupling=_vector(buffer, layout, 15),
+        first_moment=_vector(buffer, layout[0]), grip_coupling=_vector(buffer, layout[1]),
+        modal_mass=_matrix(buffer, layout[2]), softening=_matrix(buffer, layout[3]),
+        stiffness=_matrix(buffer, layout[4]), damping=_matrix(buffer, layout[5]), stiffened=stiffened,
+        shortening_mass=_matrix(buffer, layout[6]), grip_shortening_moment=_matrix(buffer, layout[7]),
+        inverse_shortening_mass=_matrix(buffer, layout[8]), head_shortening=_matrix(buffer, layout[9]),
+        head_deflection=_vector(buffer, layout[10]), tip_deflection=_vector(buffer, layout[11]),
+        tip_slope=_vector(buffer, layout[12]), modal_mass_inverse=_matrix(buffer, layout[13]),
+        inverse_first_moment=_vector(buffer, layout[14]), inverse_grip_coupling=_vector(buffer, layout[15]),
         aa=floats[9], ab=floats[10], bb=floats[11], torque_times_s=torque_times_s, torque_values_nm=torque_values_nm)
 
 
@@ -222,7 +223,7 @@ def torque_at(t, times, values):
 
 
 # --- equations of motion -----------------------------------------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def generalized_forces(q1, y, s, f):
     """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2, E1, E2).
 
@@ -330,7 +331,7 @@ def mass_matrix_and_forces(t, y, s, J, f):
             J[2 + i, 2 + j] = Mq[i, j]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def derivatives(t, y, locked, s, dy, f):
     """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
 
@@ -452,7 +453,7 @@ def energies(y, s):
     return kinetic, gravity, strain
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def head_kinematics(y, s):
     """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
     psi = s.head_deflection
@@ -497,7 +498,7 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
                  out):
     """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
@@ -529,7 +530,7 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
         out[e] = v
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def event_guard_holds(e, y, s, table):
     """Whether a located crossing of row e counts (the impact needs the head below the X0 axis)."""
     if table[e, EV_GUARD] == GUARD_HEAD_BELOW_AXIS:
@@ -538,13 +539,13 @@ def event_guard_holds(e, y, s, table):
     return True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def crossed(direction, g0, g1):
     """A crossing in the watched direction over a step: +1 from g < 0 to g >= 0, -1 from g > 0 to g <= 0."""
     return direction * g0 < 0.0 and direction * g1 >= 0.0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def interpolate(kind, dense, h, s, out):
     """The step's own interpolant at fraction s in [0, 1] of the step (length h).
 
@@ -639,7 +640,7 @@ def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, 
 
 
 # --- integrators: one step each, with the step's dense output -----------------------------
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, tmp, f):
     """One classical RK4 step from (t, y), y' = f0, to t_next; y1 and f1 = y'(t_next) out.
 
@@ -744,7 +745,7 @@ def _record(k, t, y, dy, locked, out_t, out_y, out_rate, out_locked):
 
 
 # --- one step of an integrator, chosen when the loop compiles ------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
     """RK4's step: fixed dt, landing on the next break; fills y1 and f1 (the interpolant:
     :func:`_rk4_dense`, written only when a result keeps it or an event is located).
@@ -762,7 +763,7 @@ def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, 
     return t_next, h, h_try, True
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _rk4_dense(y, f0, y1, f1, dense):
     """RK4's step interpolant (cubic Hermite) as rows y0, f0, y1, f1: filled only when needed."""
     for i in range(y.shape[0]):
@@ -801,7 +802,7 @@ def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y
 
 
 # --- the swing protocol -------------------------------------------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def any_crossing(phase, table, g_prev, g_end, ev_found):
     """Whether a row not yet found and watched in this phase crossed zero over the step."""
     for e in range(table.shape[0]):
@@ -864,9 +865,9 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
 
 
 @njit(cache=True, error_model="numpy")
-def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table, ev_params, ev_weights,
-                 post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found,
-                 out_extremes):
+def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, buffer, layout,
+                 floats, stiffened, torque_times_s, torque_values_nm, table, ev_params, ev_weights, post_impact,
+                 keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found, out_extremes):
     """Integrate one swing, run by its event table; one loop for every integrator.
 
     ``settings`` is an :class:`IntegratorSettings` and ``coefficients`` None for RK4 (fixed
@@ -890,6 +891,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
 
     Returns (number of recorded points, outcome flag, number of steps, RK4 release step or -1).
     """
+    s = unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
     dim = y0.shape[0]
     n = s.first_moment.shape[0]
     m = 2 + n
@@ -1049,18 +1051,6 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
 
 
 @njit(cache=True, error_model="numpy")
-def run_protocol_packed(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, buffer, layout,
-                        floats, stiffened, torque_times_s, torque_values_nm, table, ev_params, ev_weights, post_impact,
-                        keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found,
-                        out_extremes):
-    """:func:`run_protocol` with the system as a PackedSystem's fields and a torque (fewer arrays to unbox)."""
-    s = unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
-    return run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, s, table,
-                        ev_params, ev_weights, post_impact, keep_steps, out_t, out_y, out_rate, out_locked, out_dense,
-                        out_h, ev_t, ev_y, ev_found, out_extremes)
-
-
-@njit(cache=True, error_model="numpy")
 def history_columns(ts, ys, s):
     """Derived histories of a state history, shape (k, 8): head X, Y, vX, vY, torque, and the
     kinetic, gravitational and strain energies."""
@@ -1094,7 +1084,7 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def sincos(x):
     """(sin x, cos x) for |x| < 1e5 without a library call (vectorisable)."""
     k = (x * _TWO_OVER_PI + _ROUNDER) - _ROUNDER
@@ -1125,7 +1115,7 @@ def sincos_array(x, s_out, c_out):
 LANES = 64   # swings side by side in the batched loop: a compile-time constant (see batch_derivatives)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _torque(t, tmax, ramp, fall, tu):
     """The trapezoid (0, ramp, fall = ramp + te, tu) -> (0, tmax, tmax, 0) at t, as torque_at computes it."""
     v = 0.0
@@ -1141,7 +1131,7 @@ def _torque(t, tmax, ramp, fall, tu):
 
 # Offsets of the modal coefficients in the flat array the batched derivative reads (one
 # array, so that LLVM needs a single overlap check against the output to vectorise).
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _coefficient_offsets(nm):
     """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size) offsets for nm modes."""
     q = nm * nm
@@ -1176,7 +1166,7 @@ def batch_coefficients(s, nm, stiff, damped):
 LP_TIME, LP_TMAX, LP_RAMP, LP_FALL, LP_TU, LP_LOCKED = range(6)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, st, nm, stiff, damped):
     """dy/dt of every lane (Y: dim rows of LANES) into KS's block st; the lanes' derivatives.
 
@@ -1312,7 +1302,7 @@ def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, s
             KS[(st * dim + i) * LANES + l] = Y[(m + i) * LANES + l]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distance_m, head_deflection,
                        head_shortening, GV, lanes, nm):
     """Every event row's value for every lane, into GV (rows, lanes); as event_values computes it."""

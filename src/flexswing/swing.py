@@ -16,6 +16,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import kernels as K
+from .compiled import call
 from .dynamics import largest_stable_step_s, modal_system, state_size, static_deflection, with_torque
 from .integrators import DOP853, RK4, ExactEngine, Integrator, RawSwing, integrate
 from .modes import shaft_modes
@@ -134,8 +135,8 @@ ENERGY_TOLERANCE = 5.0e-3
 
 def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
     """(E(y) - E(y0) - W) / max(|W|, kinetic energy at y, 1 mJ); W is the state's last entry."""
-    e0 = sum(K.energies(np.ascontiguousarray(y0), system))
-    kinetic, gravity, strain = K.energies(np.ascontiguousarray(y), system)
+    e0 = sum(call("energies", np.ascontiguousarray(y0), system, single_swing=True))
+    kinetic, gravity, strain = call("energies", np.ascontiguousarray(y), system, single_swing=True)
     work = float(y[-1])
     return float((kinetic + gravity + strain - e0 - work) / max(abs(work), kinetic, 1e-3))
 
@@ -162,7 +163,7 @@ def _history_table(raw: RawSwing, system) -> dict[str, np.ndarray]:
     n = system.first_moment.shape[0]
     m = 2 + n
     ys = np.ascontiguousarray(raw.states)
-    derived = K.history_columns(np.ascontiguousarray(raw.time_s), ys, system)
+    derived = call("history_columns", np.ascontiguousarray(raw.time_s), ys, system, single_swing=True)
     q, qd = ys[:, 2:m], ys[:, m + 2:2 * m]
     energy = derived[:, 5:8]
     out = {
@@ -223,8 +224,12 @@ class PreparedSwing:
         self._y0 = initial_state(self.system, self.options)
         self._packed = K.pack_system(self.system)   # the modal terms as one buffer, for every swing of the club
 
-    def integrate(self, torque, keep: Keep | str = Keep.STEPS):
-        """Integrate one swing; returns the raw record and the modal system it used."""
+    def integrate(self, torque, keep: Keep | str = Keep.STEPS, single_swing: bool = False):
+        """Integrate one swing; returns the raw record and the modal system it used.
+
+        ``single_swing`` True (simulate) lets it run interpreted while the kernels first compile
+        (:mod:`flexswing.compiled`); planners and sweeps leave it False.
+        """
         if not isinstance(torque, (TrapezoidTorque, TorqueProfile)):
             raise SpecError("torque", torque, "a TrapezoidTorque or a TorqueProfile")
         system = with_torque(self.system, torque)
@@ -232,7 +237,8 @@ class PreparedSwing:
         breaks = set(torque.profile().corner_times_s) | set(self.protocol.break_times_s)
         breaks = np.array(sorted(b for b in breaks if b < opt.end_time_s), dtype=float)
         raw = integrate(system, self.protocol, self.integrator, self._y0, opt.end_time_s, breaks,
-                        opt.post_impact_s, keep_steps=keep_from(keep) is Keep.STEPS, packed=self._packed)
+                        opt.post_impact_s, keep_steps=keep_from(keep) is Keep.STEPS, packed=self._packed,
+                        single_swing=single_swing)
         return raw, system
 
     def head_speed_and_theta_im(self, torque) -> tuple[float, float]:
@@ -242,7 +248,7 @@ class PreparedSwing:
             return math.nan, math.nan
         hv = math.nan
         if raw.found(IMPACT):
-            _, _, vx, vy = K.head_kinematics_call(raw.event_state(IMPACT), system)
+            _, _, vx, vy = call("head_kinematics_call", raw.event_state(IMPACT), system)
             hv = math.hypot(vx, vy)
         theta_im = float(raw.event_state(THETA_IM)[0]) if raw.found(THETA_IM) else math.nan
         return hv, theta_im
@@ -251,7 +257,7 @@ class PreparedSwing:
         """One swing as a full :class:`SwingResult` (``keep="events"``: no histories)."""
         torque = torque if torque is not None else TrapezoidTorque()
         keep = keep_from(keep)
-        raw, system = self.integrate(torque, keep)
+        raw, system = self.integrate(torque, keep, single_swing=True)
         status, message = swing_status(raw, self.release, self.options.end_time_s)
         model = self.options.shaft_model
         if status is SwingStatus.DIVERGED and model is ShaftModel.STIFFENED:
@@ -267,7 +273,7 @@ class PreparedSwing:
         events, status, message = events_of_the_swing(events, status, message)
         hv, position = math.nan, (math.nan, math.nan)
         if IMPACT in events:
-            x, y, vx, vy = K.head_kinematics_call(events[IMPACT].state, system)
+            x, y, vx, vy = call("head_kinematics_call", events[IMPACT].state, system, single_swing=True)
             hv, position = math.hypot(vx, vy), (x, y)
         drift = math.nan
         if status is not SwingStatus.DIVERGED and not self.options.damping_ratio:   # damping dissipates
