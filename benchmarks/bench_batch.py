@@ -5,7 +5,7 @@
 The base-case club (the default Club, Robot and SimulationOptions: the stiffened model,
 RK4 at 1 ms, two modes, the zero-crossing release), events only, over a Tmax x Tu grid
 around the paper's base case (Tmax 60-200 N m, Tu 0.08-0.2 s, Te 50 ms). In each of R
-rounds, interleaved: the scalar compiled loop (``kernels.run_protocol_packed`` on arrays
+rounds, interleaved: the scalar compiled loop (``kernels.run_protocol`` on arrays
 prepared once, one call per swing: the loop's own cost), the planner's path
 (``PreparedSwing.head_speed_and_theta_im``: the loop plus its Python call), and
 ``batch.run_batch`` on one thread and on every core. CPU time of the process
@@ -57,7 +57,7 @@ def scalar_loop(prepared: PreparedSwing, tmax, tu, te):
     impacts = np.empty(len(tmax))
     start = time.process_time()
     for k, (s, br) in enumerate(zip(systems, breaks)):
-        K.run_protocol_packed(settings, coeffs, integ.code, float(integ.first_step_s), y0, True, opt.end_time_s, br,
+        K.run_protocol(settings, coeffs, integ.code, float(integ.first_step_s), y0, True, opt.end_time_s, br,
                               pk.buffer, pk.layout, pk.floats, pk.stiffened, s.torque_times_s, s.torque_values_nm,
                               proto.table, proto.params, proto.weights, opt.post_impact_s, False, *out)
         impacts[k] = out[6][proto.names.index(IMPACT)]

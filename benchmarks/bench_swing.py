@@ -83,12 +83,15 @@ def time_loop(repeats: int, keep_steps: bool = True) -> dict:
     """
     from flexswing.integrators import integrate
 
+    from flexswing.kernels import pack_system
+
     args = base_case()
-    raw = integrate(*args, keep_steps=keep_steps)  # warm-up (compiles or loads from cache when compiled)
+    packed = pack_system(args[0])   # part of the prebuilt system (as a PreparedSwing holds it)
+    raw = integrate(*args, keep_steps=keep_steps, packed=packed)  # warm-up (compiles or loads from the cache)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter_ns()
-        integrate(*args, keep_steps=keep_steps)
+        integrate(*args, keep_steps=keep_steps, packed=packed)
         times.append((time.perf_counter_ns() - t0) / 1e3)
     return {"median_us": statistics.median(times), "min_us": min(times), "repeats": repeats,
             "steps": int(raw.steps), "event_times_s": [float(t) for t in raw.event_times_s]}
@@ -223,6 +226,72 @@ def _run_worker(kind: str, env_extra: dict, extra_args: list[str], timeout: floa
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+def _tree_worker(tree: Path, kind: str, env_extra: dict, extra_args: list[str], timeout: float = 1800.0) -> dict:
+    """A worker of the bench_swing.py in another checkout ``tree``, on that tree's own sources."""
+    env = dict(os.environ)
+    env.pop("NUMBA_DISABLE_JIT", None)
+    env.update(env_extra)
+    env["PYTHONPATH"] = str(tree / "src")
+    proc = subprocess.run([sys.executable, str(tree / "benchmarks" / "bench_swing.py"), "--worker", kind, *extra_args],
+                          capture_output=True, text=True, env=env, timeout=timeout, cwd=str(tree))
+    if proc.returncode != 0:
+        raise RuntimeError(f"{kind} worker of {tree} failed ({proc.returncode}):\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def compare_against(other: Path, repeats: int, rounds: int = 10, cold_rounds: int = 2) -> dict:
+    """This checkout's compiled loop and cold compile against another checkout's (e.g. the commit before a change).
+
+    The loop: each tree's own ``time_loop`` (its ``--worker pure`` with the JIT on) in
+    fresh processes, ``rounds`` interleaved rounds (the order alternating), the median of
+    the per-round ratios this / other. The compile: each tree's first ``simulate()`` on an
+    empty cache, compiling in its process (this tree with FLEXSWING_BACKGROUND_COMPILE=0),
+    ``cold_rounds`` times each, interleaved; the median of the per-round ratios.
+    """
+    here = SRC.parent
+    for tree in (here, other):   # compile (or load) each tree's kernels before the timed rounds
+        _tree_worker(tree, "pure", {}, ["--repeats", "1"])
+    loops = {"this": [], "other": []}
+    ratios = []
+    for r in range(rounds):
+        order = ("other", "this") if r % 2 == 0 else ("this", "other")
+        got = {}
+        for which in order:
+            tree = here if which == "this" else other
+            got[which] = _tree_worker(tree, "pure", {}, ["--repeats", str(repeats)])["median_us"]
+            loops[which].append(got[which])
+        ratios.append(got["this"] / got["other"])
+    cold = {"this": [], "other": []}
+    cold_ratios = []
+    for r in range(cold_rounds):
+        got = {}
+        for which in (("other", "this") if r % 2 == 0 else ("this", "other")):
+            tree = here if which == "this" else other
+            with tempfile.TemporaryDirectory(prefix="flexswing-numba-cache-") as cache:
+                got[which] = _tree_worker(tree, "cold", {"NUMBA_CACHE_DIR": cache,
+                                                         "FLEXSWING_BACKGROUND_COMPILE": "0"},
+                                          ["--cache-dir", cache])["first_simulate_s"]
+            cold[which].append(got[which])
+        cold_ratios.append(got["this"] / got["other"])
+    return {"other": str(other), "rounds": rounds, "repeats": repeats, "cold_rounds": cold_rounds,
+            "loop_this_us": statistics.median(loops["this"]), "loop_other_us": statistics.median(loops["other"]),
+            "loop_ratio_median": statistics.median(ratios), "loop_ratio_min": min(ratios),
+            "loop_ratio_max": max(ratios), "cold_compile_this_s": cold["this"], "cold_compile_other_s": cold["other"],
+            "cold_ratio_median": statistics.median(cold_ratios)}
+
+
+def report_against(c: dict) -> str:
+    return "\n".join([
+        f"against {c['other']} ({c['rounds']} interleaved rounds of {c['repeats']} swings):",
+        f"  compiled loop, this / other   {c['loop_ratio_median']:.3f} x   (min {c['loop_ratio_min']:.3f}, max "
+        f"{c['loop_ratio_max']:.3f}; {c['loop_this_us']:.1f} vs {c['loop_other_us']:.1f} us)",
+        f"  cold compile, first simulate() {statistics.median(c['cold_compile_this_s']):.1f} s vs "
+        f"{statistics.median(c['cold_compile_other_s']):.1f} s: {c['cold_ratio_median']:.2f} x (median of "
+        f"{c['cold_rounds']} interleaved rounds)",
+        f"  {_verdict(c['loop_ratio_median'] <= 1.10)}  loop within 10 % of the other's",
+        f"  {_verdict(c['cold_ratio_median'] <= 1.0)}  cold compile no longer than the other's"])
+
+
 def _verdict(ok: bool) -> str:
     return "PASS" if ok else "MISS"
 
@@ -352,7 +421,21 @@ def main(argv=None) -> int:
     p.add_argument("--pure-repeats", type=int, default=5, help="repetitions of the pure-Python loop (default 5)")
     p.add_argument("--worker", choices=("pure", "cold", "import"), help=argparse.SUPPRESS)
     p.add_argument("--cache-dir", help=argparse.SUPPRESS)
+    p.add_argument("--against", metavar="DIR",
+                   help="only compare this checkout's compiled loop and cold compile with another checkout's, e.g. "
+                        "the commit before a change (git worktree add ../before COMMIT)")
+    p.add_argument("--rounds", type=int, default=10, help="interleaved rounds of --against's loop (default 10)")
+    p.add_argument("--cold-rounds", type=int, default=2, help="interleaved cold compiles of --against (default 2)")
     args = p.parse_args(argv)
+    if args.against:
+        other = Path(args.against).resolve()
+        if not (other / "benchmarks" / "bench_swing.py").is_file():
+            p.error(f"--against {args.against}: no benchmarks/bench_swing.py there (a flexswing checkout?)")
+        result = compare_against(other, args.repeats, args.rounds, args.cold_rounds)
+        print(report_against(result))
+        if args.json:
+            Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
+        return 0
     if args.worker == "pure":
         _ensure_importable()
         print(json.dumps(time_loop(args.repeats)))

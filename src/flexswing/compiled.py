@@ -32,8 +32,9 @@ import numpy as np
 from . import kernels as K
 
 # The kernels a single swing (simulate) needs; the background compile makes each of them.
-SINGLE_SWING_KERNELS = ("run_protocol", "derivatives_call", "history_columns", "energies", "head_kinematics_call",
-                        "mass_matrix_and_forces")
+# (exactly those the base case compiles: tests/test_compiled.py checks that the background
+# compile leaves each in the cache, or every process would take the cache for empty)
+SINGLE_SWING_KERNELS = ("run_protocol", "history_columns", "energies", "head_kinematics_call", "mass_matrix_and_forces")
 LOCK_NAME = "flexswing-compile.lock"
 
 _state = {"ready": False, "process": None, "announced": False, "twin": None}
@@ -54,12 +55,15 @@ def cache_directory() -> Path | None:
 
 
 def cached(names=SINGLE_SWING_KERNELS) -> bool:
-    """Whether numba's cache holds compiled code of each of these kernels (an index file per kernel)."""
-    where = cache_directory()
-    if where is None or not where.is_dir():
+    """Whether numba's cache holds compiled code of each of these kernels for this very source.
+
+    Reads each kernel's cache index as numba does: an index written for another version of
+    kernels.py (another source stamp) counts as empty.
+    """
+    try:
+        return all(len(getattr(K, name)._cache._cache_file._load_index()) > 0 for name in names)
+    except Exception:   # numba's cache layout is private: take the cache for empty (compile as numba would)
         return False
-    present = {p.name.split("-")[0] for p in where.glob("kernels.*.nbi")}
-    return all(f"kernels.{name}" in present for name in names)
 
 
 def _jit_disabled() -> bool:

@@ -109,26 +109,26 @@ def mass_matrix_and_forces(system: ModalSystem, t: float, y: np.ndarray) -> tupl
     n = n_modes_of(system)
     m = 2 + n
     J, f = np.zeros((m, m)), np.zeros(K.force_scratch_size.py_func(n))
-    call("mass_matrix_and_forces", float(t), np.asarray(y, float), system, J, f, single_swing=True)
+    call("mass_matrix_and_forces", float(t), np.array(y, dtype=float), system, J, f, single_swing=True)
     return J, f[:m]
 
 
 def derivatives(system: ModalSystem, t: float, y: np.ndarray, locked: bool) -> np.ndarray:
     """dy/dt; ``locked`` brakes the wrist."""
     dy = np.zeros_like(np.asarray(y, float))
-    call("derivatives_call", float(t), np.asarray(y, float), bool(locked), system, dy,
+    call("derivatives_call", float(t), np.array(y, dtype=float), bool(locked), system, dy,
          np.zeros(K.force_scratch_size.py_func(n_modes_of(system))), single_swing=True)
     return dy
 
 
 def total_energy(system: ModalSystem, y: np.ndarray) -> float:
     """Kinetic + gravitational + strain energy of state y [J]."""
-    return float(sum(call("energies", np.asarray(y, float), system, single_swing=True)))
+    return float(sum(call("energies", np.array(y, dtype=float), system, single_swing=True)))
 
 
 def head_kinematics(system: ModalSystem, y: np.ndarray) -> tuple[float, float, float, float]:
     """Head-centre (X, Y, vX, vY) in the fixed frame at state y."""
-    return call("head_kinematics_call", np.asarray(y, float), system, single_swing=True)
+    return call("head_kinematics_call", np.array(y, dtype=float), system, single_swing=True)
 
 
 def static_deflection(system: ModalSystem, theta2_rad: float) -> np.ndarray:

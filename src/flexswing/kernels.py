@@ -8,7 +8,11 @@ All kernels live in this one file so that numba's on-disk cache, which is keyed 
 file, is never stale across a change. The small kernels are inlined by LLVM
 (``forceinline=True``): a call with many arguments otherwise costs as much as the
 arithmetic it does. (numba's own IR-level inlining, ``inline="always"``, ran as fast but
-re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.) In an inlined kernel, read the fields of the system (``s.field``) into
+re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.) Kernels that
+only other kernels call are compiled without a Python entry (``no_cpython_wrapper``,
+``no_cfunc_wrapper``): numba otherwise builds for each one a wrapper that unboxes every
+argument from Python, the whole ModalSystem included, which cost a fifth of the first
+swing's compile; ``kernel.py_func`` still runs each in Python. In an inlined kernel, read the fields of the system (``s.field``) into
 locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
 their (empty) arrays or by branches on those locals: a field read inside a branch defeats
 numba's reference-count pruning (each evaluation then pays dozens of atomic reference
@@ -122,33 +126,30 @@ def pack_system(s: ModalSystem) -> PackedSystem:
     return PackedSystem(buffer, layout, floats, bool(s.stiffened))
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
-def _vector(buffer, row):
-    o = row[0]
-    return buffer[o:o + row[1]]
-
-
-@njit(cache=True, forceinline=True, error_model="numpy")
-def _matrix(buffer, row):
-    o, r, c = row[0], row[1], row[2]
-    return buffer[o:o + r * c].reshape((r, c))
-
-
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
     """The ModalSystem of a PackedSystem and a torque: views of the buffer, no copies."""
+    b, o, r, c = buffer, layout[:, 0], layout[:, 1], layout[:, 2]   # (slices here, not 16 calls of a helper)
     return ModalSystem(
         arm_length_m=floats[0], grip_length_m=floats[1], head_distance_m=floats[2], c1=floats[3], c2=floats[4],
-        c3=floats[5], g1=floats[6], g2=floats[7], gravity_mps2=floats[8],
-        first_moment=_vector(buffer, layout[0]), grip_coupling=_vector(buffer, layout[1]),
-        modal_mass=_matrix(buffer, layout[2]), softening=_matrix(buffer, layout[3]),
-        stiffness=_matrix(buffer, layout[4]), damping=_matrix(buffer, layout[5]), stiffened=stiffened,
-        shortening_mass=_matrix(buffer, layout[6]), grip_shortening_moment=_matrix(buffer, layout[7]),
-        inverse_shortening_mass=_matrix(buffer, layout[8]), head_shortening=_matrix(buffer, layout[9]),
-        head_deflection=_vector(buffer, layout[10]), tip_deflection=_vector(buffer, layout[11]),
-        tip_slope=_vector(buffer, layout[12]), modal_mass_inverse=_matrix(buffer, layout[13]),
-        inverse_first_moment=_vector(buffer, layout[14]), inverse_grip_coupling=_vector(buffer, layout[15]),
-        aa=floats[9], ab=floats[10], bb=floats[11], torque_times_s=torque_times_s, torque_values_nm=torque_values_nm)
+        c3=floats[5], g1=floats[6], g2=floats[7], gravity_mps2=floats[8], aa=floats[9], ab=floats[10], bb=floats[11],
+        stiffened=stiffened, torque_times_s=torque_times_s, torque_values_nm=torque_values_nm,
+        first_moment=b[o[0]:o[0] + r[0]],
+        grip_coupling=b[o[1]:o[1] + r[1]],
+        modal_mass=b[o[2]:o[2] + r[2] * c[2]].reshape((r[2], c[2])),
+        softening=b[o[3]:o[3] + r[3] * c[3]].reshape((r[3], c[3])),
+        stiffness=b[o[4]:o[4] + r[4] * c[4]].reshape((r[4], c[4])),
+        damping=b[o[5]:o[5] + r[5] * c[5]].reshape((r[5], c[5])),
+        shortening_mass=b[o[6]:o[6] + r[6] * c[6]].reshape((r[6], c[6])),
+        grip_shortening_moment=b[o[7]:o[7] + r[7] * c[7]].reshape((r[7], c[7])),
+        inverse_shortening_mass=b[o[8]:o[8] + r[8] * c[8]].reshape((r[8], c[8])),
+        head_shortening=b[o[9]:o[9] + r[9] * c[9]].reshape((r[9], c[9])),
+        head_deflection=b[o[10]:o[10] + r[10]],
+        tip_deflection=b[o[11]:o[11] + r[11]],
+        tip_slope=b[o[12]:o[12] + r[12]],
+        modal_mass_inverse=b[o[13]:o[13] + r[13] * c[13]].reshape((r[13], c[13])),
+        inverse_first_moment=b[o[14]:o[14] + r[14]],
+        inverse_grip_coupling=b[o[15]:o[15] + r[15]])
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,7 +199,7 @@ DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
 # --- shoulder torque -------------------------------------------------------------------
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def torque_at(t, times, values):
     """The piecewise-linear torque profile at t [N m]: zero outside (times[0], times[-1]).
 
@@ -223,12 +224,13 @@ def torque_at(t, times, values):
 
 
 # --- equations of motion -----------------------------------------------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def generalized_forces(q1, y, s, f):
     """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2, E1, E2).
 
     Derived from the kinetic and potential energies of docs/model.md (checked by a
-    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero. With the
+    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero. Sines and
+    cosines by the inlined :func:`sincos` (no library call in the hot path). With the
     stiffened model's terms (docs/stiffened-model.md, tests/test_stiffened.py) it also
     fills f[m:m + n] with G q and returns E1 = 1/2 q G q, E2 = 1/2 q H q (both 0 when off).
     """
@@ -242,8 +244,9 @@ def generalized_forces(q1, y, s, f):
     w1, w2 = y[m], y[m + 1]
     L1 = s.arm_length_m
     d = th1 - th2
-    lc = L1 * math.cos(d)
-    ls = L1 * math.sin(d)
+    sin_d, cos_d = sincos(d)
+    lc = L1 * cos_d
+    ls = L1 * sin_d
     d1 = 0.0
     d1dot = 0.0
     d2 = 0.0
@@ -252,7 +255,8 @@ def generalized_forces(q1, y, s, f):
         d1 += A[i] * y[2 + i]
         d1dot += A[i] * y[m + 2 + i]
     c2, gs = s.c2, s.gravity_mps2
-    cos2 = math.cos(th2)
+    sin2, cos2 = sincos(th2)
+    cos1 = sincos(th1)[1]
     for i in range(n):
         nq = 0.0
         kq = 0.0
@@ -272,7 +276,6 @@ def generalized_forces(q1, y, s, f):
     # loops run zero times and every term stays an exact zero (adding or subtracting one
     # changes no bit: the paper's arithmetic exactly). No branch: a branch around array
     # code defeats numba's reference-count pruning and slowed every swing several times.
-    sin2 = math.sin(th2)
     e1 = 0.0
     e2 = 0.0
     e1dot = 0.0
@@ -298,11 +301,11 @@ def generalized_forces(q1, y, s, f):
         f[2 + i] -= axial_pull * gq + spin2 * hq
     if stiffened:  # a branch on scalars bound above (reading s inside a branch defeats the pruning)
         k = (c2 - e1) * ls - d1 * lc
-        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * math.cos(th1)
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
         f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
     else:
         k = c2 * ls - d1 * lc
-        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - g1 * math.cos(th1)
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - g1 * cos1
         f[1] = -(-k * w1 * w1 + d2dot * w2) - (g2 * cos2 - gs * d1 * sin2)
     return lc, ls, d1, d2, e1, e2
 
@@ -331,7 +334,7 @@ def mass_matrix_and_forces(t, y, s, J, f):
             J[2 + i, 2 + j] = Mq[i, j]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def derivatives(t, y, locked, s, dy, f):
     """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
 
@@ -411,7 +414,7 @@ def derivatives(t, y, locked, s, dy, f):
     dy[2 * m] = q1 * y[m]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def force_scratch_size(n):
     """Length of the scratch ``f`` that the force and derivative kernels take (n modes)."""
     return 2 * (2 + n) + n
@@ -453,7 +456,7 @@ def energies(y, s):
     return kinetic, gravity, strain
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def head_kinematics(y, s):
     """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
     psi = s.head_deflection
@@ -498,16 +501,15 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
                  out):
     """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
     the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
     watches need: a call with the whole system, once a step, costs more than the values."""
     n = head_deflection.shape[0]
-    c1 = math.cos(y[0])
-    c2 = math.cos(y[1])
-    s2 = math.sin(y[1])
+    c1 = sincos(y[0])[1]
+    s2, c2 = sincos(y[1])
     for e in range(table.shape[0]):
         watch = table[e, EV_WATCH]
         if watch == WATCH_MODAL:
@@ -530,22 +532,13 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
         out[e] = v
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
-def event_guard_holds(e, y, s, table):
-    """Whether a located crossing of row e counts (the impact needs the head below the X0 axis)."""
-    if table[e, EV_GUARD] == GUARD_HEAD_BELOW_AXIS:
-        _, yhead, _, _ = head_kinematics(y, s)
-        return yhead < 0.0
-    return True
-
-
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def crossed(direction, g0, g1):
     """A crossing in the watched direction over a step: +1 from g < 0 to g >= 0, -1 from g > 0 to g <= 0."""
     return direction * g0 < 0.0 and direction * g1 >= 0.0
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def interpolate(kind, dense, h, s, out):
     """The step's own interpolant at fraction s in [0, 1] of the step (length h).
 
@@ -574,7 +567,7 @@ def interpolate(kind, dense, h, s, out):
             out[i] = acc + dense[7, i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, out):
     """Fraction in (0, s_hi] of the step where row e's value crosses zero (Illinois method).
 
@@ -640,31 +633,7 @@ def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, 
 
 
 # --- integrators: one step each, with the step's dense output -----------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
-def rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, tmp, f):
-    """One classical RK4 step from (t, y), y' = f0, to t_next; y1 and f1 = y'(t_next) out.
-
-    Four inlined evaluations of the equations of motion (three stages and the end point):
-    sharing one call site in a loop compiles faster but ran the loop 40 % slower.
-    """
-    dim = y.shape[0]
-    h = t_next - t
-    k2, k3, k4 = stages[1], stages[2], stages[3]
-    for i in range(dim):
-        tmp[i] = y[i] + 0.5 * h * f0[i]
-    derivatives(t + 0.5 * h, tmp, locked, s, k2, f)
-    for i in range(dim):
-        tmp[i] = y[i] + 0.5 * h * k2[i]
-    derivatives(t + 0.5 * h, tmp, locked, s, k3, f)
-    for i in range(dim):
-        tmp[i] = y[i] + h * k3[i]
-    derivatives(t + h, tmp, locked, s, k4, f)
-    for i in range(dim):
-        y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    derivatives(t_next, y1, locked, s, f1, f)
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def dop853_stages(first, last, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f):
     """Stages first..last-1 of the DOP853 tableau: stages[st] = f(t + c_st h, y + h sum_r a_st,r stages[r])."""
     dim = y.shape[0]
@@ -677,7 +646,7 @@ def dop853_stages(first, last, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f)
         derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp, f):
     """One DOP853 step (Hairer's coefficients, as scipy ships them): y_new, and the stages.
 
@@ -697,7 +666,7 @@ def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp,
     derivatives_call(t + h, y_new, locked, s, stages[n_st], f)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def dop853_error_norm(y, y_new, h, stages, e3, e5, rtol, atol):
     """scipy's DOP853 error norm of the step (below 1: accept)."""
     dim = y.shape[0]
@@ -717,7 +686,7 @@ def dop853_error_norm(y, y_new, h, stages, e3, e5, rtol, atol):
     return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * dim)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, dense, tmp, f):
     """Fill ``dense`` (8 x dim) with DOP853's 7th-order interpolant of the step just taken."""
     dim = y.shape[0]
@@ -735,7 +704,7 @@ def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, d
         dense[7, i] = y[i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _record(k, t, y, dy, locked, out_t, out_y, out_rate, out_locked):
     out_t[k] = t
     out_locked[k] = locked
@@ -745,10 +714,16 @@ def _record(k, t, y, dy, locked, out_t, out_y, out_rate, out_locked):
 
 
 # --- one step of an integrator, chosen when the loop compiles ------------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
-def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
-    """RK4's step: fixed dt, landing on the next break; fills y1 and f1 (the interpolant:
-    :func:`_rk4_dense`, written only when a result keeps it or an event is located).
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, k2, k3, k4, tmp, f):
+    """RK4's step: one classical RK4 step of fixed dt, landing on the next break; fills y1 and
+    f1 = y'(t_next) (the interpolant: :func:`_rk4_dense`, written only when a result keeps it
+    or an event is located).
+
+    Four inlined evaluations of the equations of motion (three stages and the end point):
+    sharing one call site in a loop compiles faster but ran the loop 40 % slower. The stages
+    k2, k3, k4 and ``tmp`` are rows the caller takes once, before its loop: a view taken in
+    every step costs two atomic reference counts (3 % of a swing).
 
     Returns (t_next, h = t_next - t, next trial step, ok), as every integrator's step does.
     """
@@ -759,11 +734,22 @@ def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, 
     if t_next > t_stop:
         t_next = t_stop
     h = t_next - t
-    rk4_step(t, t_next, y, f0, locked, s, y1, f1, stages, work[0], f)
+    for i in range(dim):
+        tmp[i] = y[i] + 0.5 * h * f0[i]
+    derivatives(t + 0.5 * h, tmp, locked, s, k2, f)
+    for i in range(dim):
+        tmp[i] = y[i] + 0.5 * h * k2[i]
+    derivatives(t + 0.5 * h, tmp, locked, s, k3, f)
+    for i in range(dim):
+        tmp[i] = y[i] + h * k3[i]
+    derivatives(t + h, tmp, locked, s, k4, f)
+    for i in range(dim):
+        y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    derivatives(t_next, y1, locked, s, f1, f)
     return t_next, h, h_try, True
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _rk4_dense(y, f0, y1, f1, dense):
     """RK4's step interpolant (cubic Hermite) as rows y0, f0, y1, f1: filled only when needed."""
     for i in range(y.shape[0]):
@@ -773,7 +759,7 @@ def _rk4_dense(y, f0, y1, f1, dense):
         dense[3, i] = f1[i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
     """DOP853's step: retried with a smaller h until its error norm is below 1 (as :func:`_rk4_advance`)."""
     dim = y.shape[0]
@@ -802,7 +788,7 @@ def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y
 
 
 # --- the swing protocol -------------------------------------------------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def any_crossing(phase, table, g_prev, g_end, ev_found):
     """Whether a row not yet found and watched in this phase crossed zero over the step."""
     for e in range(table.shape[0]):
@@ -812,7 +798,7 @@ def any_crossing(phase, table, g_prev, g_end, ev_found):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, params, weights, t_end, t_stop,
                      post_impact, ev_t, ev_y, ev_found, ys, ye):
     """Apply the event table to a step in which some watched value crossed zero.
@@ -847,7 +833,8 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
             continue
         if crossed(table[e, EV_DIRECTION], g_prev[e], g_end[e]):
             x = locate_event(e, dense_kind, dense, h, t, s_end, y1, s, table, params, weights, ys)
-            if event_guard_holds(e, ys, s, table):
+            # the row's guard: the impact counts only with the head below the X0 axis
+            if table[e, EV_GUARD] != GUARD_HEAD_BELOW_AXIS or head_kinematics(ys, s)[1] < 0.0:
                 ev_found[e] = True
                 ev_t[e] = t + x * h
                 for i in range(dim):
@@ -935,7 +922,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
                 ev_y[e, i] = y[i]
             if table[e, EV_ACTION] == ACTION_RELEASE:
                 locked = False
-    derivatives_call(t, y, locked, s, f0, f)
+    derivatives(t, y, locked, s, f0, f)
     out_t[0] = t
     out_locked[0] = locked
     for i in range(dim):
@@ -950,20 +937,22 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     capacity = out_t.shape[0]
     outcome = OUTCOME_OK
     h_try = h_first
+    k2, k3, k4, tmp = stages[1], stages[2], stages[3], work[0]   # views made once, not every step
+    dense = scratch_dense
     event_values(t, y, table, ev_params, ev_weights, L1, LR, psi, P, g_prev)
     while t < t_stop - 1e-13:
         while kb < nb and breaks[kb] <= t + 1e-12:
             kb += 1
         t_break = breaks[kb] if kb < nb else np.inf
-        # DOP853's interpolant goes straight into the kept record (no copy), or into scratch.
-        dense = out_dense[k - 1] if keep_steps and coefficients is not None else scratch_dense
         # One step of the integrator. ``coefficients is None`` is known when the loop compiles
         # (numba prunes the other branch): RK4 swings compile only RK4's step, inlined (the
         # hot path); DOP853 swings only DOP853's, called (15 evaluations a step).
         if coefficients is None:
             t_next, h, h_try, ok = _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s,
-                                                y1, f1, dense, stages, work, f)
+                                                y1, f1, k2, k3, k4, tmp, f)
         else:
+            # DOP853's interpolant goes straight into the kept record (no copy), or into scratch.
+            dense = out_dense[k - 1] if keep_steps else scratch_dense
             t_next, h, h_try, ok = _dop853_advance(settings, coefficients, t, y, f0, h_try, t_break, t_stop,
                                                    locked, s, y1, f1, dense, stages, work, f)
         if not ok:
@@ -1011,7 +1000,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
             ev_t[released] = t
             for i in range(dim):
                 ev_y[released, i] = y[i]
-            derivatives_call(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
+            derivatives(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
         else:
             for i in range(dim):
                 f0[i] = f1[i]
@@ -1073,7 +1062,11 @@ def history_columns(ts, ys, s):
 # --- sine and cosine by polynomial --------------------------------------------------------
 # numba has no vector math library, and a call to libm's sin stops LLVM's loop vectoriser:
 # the batched loop evaluates sin and cos by Cody-Waite reduction to [-pi/4, pi/4] and
-# fdlibm's minimax kernels (within 1 ulp of libm; tests/test_batch.py).
+# fdlibm's minimax kernels (within 2 ulp of libm; tests/test_batch.py). The scalar loop's
+# equations of motion and event values use it too: some 18 libm calls a step were most of
+# a swing's time, and one inlined sincos costs less than one call (the swing 12 % faster;
+# results move by some 1e-15 relative). Angles stay below DIVERGENCE_LIMIT, well inside
+# the reduction's exact range.
 _TWO_OVER_PI = 6.36619772367581382433e-01
 _PIO2_HI = 1.57079632673412561417e+00     # the first 33 bits of pi/2: k * _PIO2_HI is exact for |k| < 2^20
 _PIO2_LO = 6.07710050650619224932e-11     # pi/2 - _PIO2_HI
@@ -1084,7 +1077,7 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sincos(x):
     """(sin x, cos x) for |x| < 1e5 without a library call (vectorisable)."""
     k = (x * _TWO_OVER_PI + _ROUNDER) - _ROUNDER
@@ -1115,7 +1108,7 @@ def sincos_array(x, s_out, c_out):
 LANES = 64   # swings side by side in the batched loop: a compile-time constant (see batch_derivatives)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _torque(t, tmax, ramp, fall, tu):
     """The trapezoid (0, ramp, fall = ramp + te, tu) -> (0, tmax, tmax, 0) at t, as torque_at computes it."""
     v = 0.0
@@ -1131,7 +1124,7 @@ def _torque(t, tmax, ramp, fall, tu):
 
 # Offsets of the modal coefficients in the flat array the batched derivative reads (one
 # array, so that LLVM needs a single overlap check against the output to vectorise).
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _coefficient_offsets(nm):
     """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size) offsets for nm modes."""
     q = nm * nm
@@ -1139,7 +1132,7 @@ def _coefficient_offsets(nm):
         4 * nm + 5 * q, 4 * nm + 6 * q, 4 * nm + 7 * q
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def batch_coefficients(s, nm, stiff, damped):
     """The modal terms of ``s`` in one flat array (zeros for the terms that are off)."""
     oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, size = _coefficient_offsets(nm)
@@ -1166,7 +1159,7 @@ def batch_coefficients(s, nm, stiff, damped):
 LP_TIME, LP_TMAX, LP_RAMP, LP_FALL, LP_TU, LP_LOCKED = range(6)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, st, nm, stiff, damped):
     """dy/dt of every lane (Y: dim rows of LANES) into KS's block st; the lanes' derivatives.
 
@@ -1302,7 +1295,7 @@ def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, s
             KS[(st * dim + i) * LANES + l] = Y[(m + i) * LANES + l]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distance_m, head_deflection,
                        head_shortening, GV, lanes, nm):
     """Every event row's value for every lane, into GV (rows, lanes); as event_values computes it."""
@@ -1334,7 +1327,7 @@ def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distanc
                 GV[e, l] = arm_length_m * c1 + lr * c2 - yp * s2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _lane_breaks(ramp, fall, tu, t_end, out):
     """The trapezoid's corner times after 0 and before t_end, sorted and distinct, inf-padded
     (as PreparedSwing.integrate builds a swing's breaks)."""
@@ -1349,7 +1342,7 @@ def _lane_breaks(ramp, fall, tu, t_end, out):
         out[j] = np.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
                ev_weights, impact_row, theta_row, energy_check, damped,
                out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, nm):
@@ -1490,7 +1483,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                 tnl = tl
             tn[l] = tnl
             h[l] = tnl - tl
-        # RK4, every lane at once (as rk4_step): stages k2, k3, k4 and the end's rate (KS[0..3])
+        # RK4, every lane at once (as _rk4_advance): stages k2, k3, k4 and the end's rate (KS[0..3])
         # from one (inlined) evaluation site
         for st in range(4):
             if st == 0:

@@ -135,8 +135,9 @@ ENERGY_TOLERANCE = 5.0e-3
 
 def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
     """(E(y) - E(y0) - W) / max(|W|, kinetic energy at y, 1 mJ); W is the state's last entry."""
-    e0 = sum(call("energies", np.ascontiguousarray(y0), system, single_swing=True))
-    kinetic, gravity, strain = call("energies", np.ascontiguousarray(y), system, single_swing=True)
+    # (writable copies: a read-only array is another type to numba, another compiled signature)
+    e0 = sum(call("energies", np.array(y0, dtype=float), system, single_swing=True))
+    kinetic, gravity, strain = call("energies", np.array(y, dtype=float), system, single_swing=True)
     work = float(y[-1])
     return float((kinetic + gravity + strain - e0 - work) / max(abs(work), kinetic, 1e-3))
 
@@ -248,7 +249,7 @@ class PreparedSwing:
             return math.nan, math.nan
         hv = math.nan
         if raw.found(IMPACT):
-            _, _, vx, vy = call("head_kinematics_call", raw.event_state(IMPACT), system)
+            _, _, vx, vy = call("head_kinematics_call", np.array(raw.event_state(IMPACT), dtype=float), system)
             hv = math.hypot(vx, vy)
         theta_im = float(raw.event_state(THETA_IM)[0]) if raw.found(THETA_IM) else math.nan
         return hv, theta_im
@@ -273,7 +274,8 @@ class PreparedSwing:
         events, status, message = events_of_the_swing(events, status, message)
         hv, position = math.nan, (math.nan, math.nan)
         if IMPACT in events:
-            x, y, vx, vy = call("head_kinematics_call", events[IMPACT].state, system, single_swing=True)
+            x, y, vx, vy = call("head_kinematics_call", np.array(events[IMPACT].state, dtype=float), system,
+                                single_swing=True)
             hv, position = math.hypot(vx, vy), (x, y)
         drift = math.nan
         if status is not SwingStatus.DIVERGED and not self.options.damping_ratio:   # damping dissipates
