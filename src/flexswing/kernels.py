@@ -12,7 +12,9 @@ re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.)
 only other kernels call are compiled without a Python entry (``no_cpython_wrapper``,
 ``no_cfunc_wrapper``): numba otherwise builds for each one a wrapper that unboxes every
 argument from Python, the whole ModalSystem included, which cost a fifth of the first
-swing's compile; ``kernel.py_func`` still runs each in Python. In an inlined kernel, read the fields of the system (``s.field``) into
+swing's compile; ``kernel.py_func`` still runs each in Python. The batched loop's own helpers
+(``batch_derivatives`` and the like) stay inlined at numba's IR level: there the mode
+count is a numba literal, which reaches their loops as a constant (unrolled) only so. In an inlined kernel, read the fields of the system (``s.field``) into
 locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
 their (empty) arrays or by branches on those locals: a field read inside a branch defeats
 numba's reference-count pruning (each evaluation then pays dozens of atomic reference
@@ -1108,7 +1110,7 @@ def sincos_array(x, s_out, c_out):
 LANES = 64   # swings side by side in the batched loop: a compile-time constant (see batch_derivatives)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _torque(t, tmax, ramp, fall, tu):
     """The trapezoid (0, ramp, fall = ramp + te, tu) -> (0, tmax, tmax, 0) at t, as torque_at computes it."""
     v = 0.0
@@ -1124,7 +1126,7 @@ def _torque(t, tmax, ramp, fall, tu):
 
 # Offsets of the modal coefficients in the flat array the batched derivative reads (one
 # array, so that LLVM needs a single overlap check against the output to vectorise).
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _coefficient_offsets(nm):
     """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size) offsets for nm modes."""
     q = nm * nm
@@ -1159,7 +1161,7 @@ def batch_coefficients(s, nm, stiff, damped):
 LP_TIME, LP_TMAX, LP_RAMP, LP_FALL, LP_TU, LP_LOCKED = range(6)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, st, nm, stiff, damped):
     """dy/dt of every lane (Y: dim rows of LANES) into KS's block st; the lanes' derivatives.
 
@@ -1295,7 +1297,7 @@ def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, s
             KS[(st * dim + i) * LANES + l] = Y[(m + i) * LANES + l]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distance_m, head_deflection,
                        head_shortening, GV, lanes, nm):
     """Every event row's value for every lane, into GV (rows, lanes); as event_values computes it."""
