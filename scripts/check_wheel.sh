@@ -22,6 +22,18 @@ export HOME="$work/home" XDG_CACHE_HOME="$work/home/.cache"   # numba falls back
 mkdir -p "$HOME"
 "$work/venv/bin/flexswing" simulate --json > swing.json
 "$work/venv/bin/python" -c 'import json; d = json.load(open("swing.json")); assert d["status"] == "impact", d'
+# That first swing ran interpreted while a background process compiled the kernels into the
+# user cache (flexswing.compiled): wait for it, then the kernels must be there.
+"$work/venv/bin/python" - <<'PY'
+import time
+from flexswing import compiled
+t0 = time.time()
+while compiled.compiling_in_background() and time.time() - t0 < 900:
+    time.sleep(1)
+assert compiled.cached(), "the background compile left the kernels out of the cache"
+PY
+"$work/venv/bin/flexswing" plan --head-speed 40 --json > plan.json
+"$work/venv/bin/python" -c 'import json; d = json.load(open("plan.json")); print("check_wheel: plan", d.get("tmax_nm"), d.get("tu_s"))'
 "$work/venv/bin/flexswing" club --club driver-R-profile --json > club.json
 "$work/venv/bin/python" -c 'import json; d = json.load(open("club.json")); assert abs(d["frequency_cpm"] - 245) < 1e-6, d'
 "$work/venv/bin/flexswing" club --list > presets.txt && grep -q "driver-X" presets.txt
