@@ -20,6 +20,7 @@ import pytest
 
 import flexswing as fs
 from flexswing import compiled
+from flexswing import swing as fs_swing
 
 HERE = Path(__file__).parent
 _spec = importlib.util.spec_from_file_location("make_reference_swings", HERE / "make_reference_swings.py")
@@ -36,6 +37,7 @@ def interpreted(monkeypatch):
     monkeypatch.setattr(compiled, "compiling_in_background", lambda: True)
     monkeypatch.setattr(compiled, "_start_background_compile", lambda: None)
     monkeypatch.setattr(compiled, "_background_allowed", lambda: True)
+    monkeypatch.setattr(fs_swing, "INTERPRETED_SWING_MAX_S", math.inf)   # every reference case, long ones too
     calls = []
     twin = compiled.interpreted_kernels()
     monkeypatch.setattr(twin, "run_protocol", _counting(twin.run_protocol, calls))
@@ -111,3 +113,13 @@ def test_a_first_swing_on_an_empty_cache_compiles_nothing_and_fills_the_cache(tm
     again = subprocess.run([sys.executable, "-c", "from flexswing import compiled; print(compiled.cached())"],
                            capture_output=True, text=True, env=env, timeout=120)
     assert again.stdout.strip() == "True"
+
+
+def test_a_long_swing_is_not_interpreted(interpreted, monkeypatch):
+    """Interpreted, a step costs some 400 compiled ones: a long swing waits for the compiled kernels instead."""
+    monkeypatch.setattr(fs_swing, "INTERPRETED_SWING_MAX_S", 5e-3)
+    options = fs.SimulationOptions(dt_s=1e-4, end_time_s=5.0)
+    assert fs_swing.PreparedSwing(options=options)._compiled_cost_s() > 5e-3
+    fs.simulate(options=options, keep="events")
+    assert not interpreted
+    assert fs_swing.PreparedSwing()._interpretable     # the base case is short enough

@@ -36,8 +36,11 @@ from . import kernels as K
 # compile leaves each in the cache, or every process would take the cache for empty)
 SINGLE_SWING_KERNELS = ("run_protocol", "history_columns", "energies", "head_kinematics_call", "mass_matrix_and_forces")
 LOCK_NAME = "flexswing-compile.lock"
+# A background compile still under way after this long is taken for hung: nothing waits for
+# it any more, and each process compiles what it needs itself (as numba does by itself).
+MAX_COMPILE_S = 900.0
 
-_state = {"ready": False, "process": None, "announced": False, "twin": None}
+_state = {"ready": False, "process": None, "started": 0.0, "announced": False, "twin": None}
 
 
 def _dispatchers() -> dict:
@@ -89,7 +92,7 @@ def interpreted_kernels() -> types.SimpleNamespace:
 
 
 def _lock_is_held(where: Path) -> bool:
-    """Whether a background compile (of any process) holds the lock in the cache directory."""
+    """Whether a background compile (of any process) holds the lock in the cache directory, and not for too long."""
     try:
         import fcntl
     except ImportError:
@@ -101,19 +104,28 @@ def _lock_is_held(where: Path) -> bool:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            return True
+            return time.time() - path.stat().st_mtime < MAX_COMPILE_S   # (the holder writes the lock when it starts)
         fcntl.flock(handle, fcntl.LOCK_UN)
     return False
 
 
 def _wait_for_lock(where: Path) -> None:
+    """Wait until no background compile holds the lock (or it has been held MAX_COMPILE_S)."""
     try:
         import fcntl
     except ImportError:
         return
     with open(where / LOCK_NAME, "a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_SH)
-        fcntl.flock(handle, fcntl.LOCK_UN)
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except OSError:
+                if not _lock_is_held(where):
+                    return
+                time.sleep(0.2)
+                continue
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            return
 
 
 def _start_background_compile() -> None:
@@ -124,6 +136,7 @@ def _start_background_compile() -> None:
         where.mkdir(parents=True, exist_ok=True)
         package_root = str(Path(__file__).resolve().parent.parent)   # the same flexswing, however it was found
         path = os.pathsep.join([package_root] + [p for p in [os.environ.get("PYTHONPATH")] if p])
+        _state["started"] = time.time()
         _state["process"] = subprocess.Popen(
             [sys.executable, "-m", "flexswing.compiled"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL, start_new_session=True, env={**os.environ, "FLEXSWING_BACKGROUND_COMPILE": "0", "PYTHONPATH": path})
@@ -141,7 +154,7 @@ def _announce(text: str) -> None:
 def compiling_in_background() -> bool:
     """Whether a background compile is under way (this process's, or another's holding the lock)."""
     process = _state["process"]
-    if process is not None and process.poll() is None:
+    if process is not None and process.poll() is None and time.time() - _state["started"] < MAX_COMPILE_S:
         return True
     where = cache_directory()
     return where is not None and _lock_is_held(where)
@@ -175,7 +188,10 @@ def kernels(single_swing: bool = False):
         _announce("waiting for the numerical kernels to finish compiling (once per installation) ...")
         process = _state["process"]
         if process is not None:
-            process.wait()
+            try:
+                process.wait(timeout=max(MAX_COMPILE_S - (time.time() - _state["started"]), 0.0))
+            except subprocess.TimeoutExpired:
+                pass      # hung: compile here what is needed
         where = cache_directory()
         if where is not None:
             _wait_for_lock(where)
@@ -228,6 +244,9 @@ def _main() -> int:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             return 0          # another process compiles already
+        handle.truncate(0)    # the lock's time is when this compile began (see _lock_is_held)
+        handle.write(f"{os.getpid()} {time.time():.0f}\n")
+        handle.flush()
         compile_single_swing_kernels()
     return 0
 

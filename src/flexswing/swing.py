@@ -63,6 +63,7 @@ def largest_stable_step(robot: Robot | None = None, club: Club | None = None, n_
 # Measured on this project's 2-core machine: an RK4 step costs about (n + 2) * 0.25 us, an
 # adaptive DOP853 step about 15 us and takes about twice RK4's stability limit's count of steps.
 RK4_STEP_S_PER_DOF = 0.25e-6
+INTERPRETED_SWING_MAX_S = 5e-3   # a swing of at most this compiled cost may run interpreted (some 2 s) during a first compile
 DOP853_STEP_S = 15e-6
 
 
@@ -224,6 +225,14 @@ class PreparedSwing:
                                    shaft_model=model)
         self._y0 = initial_state(self.system, self.options)
         self._packed = K.pack_system(self.system)   # the modal terms as one buffer, for every swing of the club
+        self._interpretable = self._compiled_cost_s() <= INTERPRETED_SWING_MAX_S
+
+    def _compiled_cost_s(self) -> float:
+        """The longest a swing of this club takes compiled, estimated before it runs."""
+        opt = self.options
+        if isinstance(self.integrator, RK4):
+            return opt.end_time_s / self.integrator.dt_s * (opt.n_modes + 2) * RK4_STEP_S_PER_DOF
+        return estimated_cost(self.robot, self.club, opt, "adaptive")[1]
 
     def integrate(self, torque, keep: Keep | str = Keep.STEPS, single_swing: bool = False):
         """Integrate one swing; returns the raw record and the modal system it used.
@@ -258,7 +267,8 @@ class PreparedSwing:
         """One swing as a full :class:`SwingResult` (``keep="events"``: no histories)."""
         torque = torque if torque is not None else TrapezoidTorque()
         keep = keep_from(keep)
-        raw, system = self.integrate(torque, keep, single_swing=True)
+        # (interpreted during a first compile only when short: an interpreted step costs some 400 compiled ones)
+        raw, system = self.integrate(torque, keep, single_swing=self._interpretable)
         status, message = swing_status(raw, self.release, self.options.end_time_s)
         model = self.options.shaft_model
         if status is SwingStatus.DIVERGED and model is ShaftModel.STIFFENED:
