@@ -9,8 +9,10 @@ call one another uncompiled. It takes about a tenth of a second and gives the co
 code's numbers (both are IEEE double arithmetic in the same order, with the same libm;
 tests/test_compiled.py checks the reference swings to 1e-12).
 
-Work of many swings (planners, batches, sweeps) would be slow interpreted (60 ms a swing):
-it waits for the background compile, or compiles in this process when none runs. Once the
+Only a short swing runs interpreted (``PreparedSwing`` estimates its compiled cost; an
+interpreted step costs some 400 compiled ones). A long swing and the work of many swings
+(planners, batches, sweeps) wait for the background compile instead, or compile in this
+process when none runs (or one has held its lock for over MAX_COMPILE_S: hung). Once the
 compile has finished, every call takes the compiled kernels, loaded from the cache.
 
 ``FLEXSWING_BACKGROUND_COMPILE=0`` turns the background compile off (every first use then
