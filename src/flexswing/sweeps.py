@@ -293,17 +293,23 @@ def _check_pairs(points: Mapping[str, np.ndarray]) -> None:
                             f"be at least Te (set te, or sweep tu from {te.max():g} s)")
 
 
+def _per_column(entries: Mapping[str, Any], label: str, parse) -> dict[str, Any]:
+    """{column: parse(column, value)} for each (name, value) of ``entries``; each column once."""
+    out = {}
+    for name, value in entries.items():
+        column = axis_name(name, label)
+        if column in out:
+            raise GridSpecError(label, name, "each name once", f"{label}: {_SHORT_OF[column]} is given twice")
+        out[column] = parse(column, value)
+    return out
+
+
 def grid_axes(axes: Mapping[str, Any], label: str = "grid") -> dict[str, np.ndarray]:
     """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns)."""
     if not isinstance(axes, Mapping):
         raise GridSpecError(label, axes, "a mapping", f"{label}: give a mapping of names to values, e.g. "
                                                       "{'tmax': '20:200:10', 'tu': [0.1, 0.2]}")
-    values = {}
-    for name, value in axes.items():
-        column = axis_name(name, label)
-        if column in values:
-            raise GridSpecError(label, name, "each name once", f"{label}: {_SHORT_OF[column]} is given twice")
-        values[column] = _axis_values(column, value, label)
+    values = _per_column(axes, label, lambda column, value: _axis_values(column, value, label))
     if not values:
         raise GridSpecError(label, axes, "at least one axis", f"{label}: give at least one of tmax, tu, te")
     return values
@@ -365,12 +371,7 @@ def lhs_points(n: int, ranges: Mapping[str, Any], seed: int = 0, fixed: Mapping[
     """
     n = _int(n, "lhs", 1, MAX_SWINGS)
     seed = _int(seed, "seed", 0, 2**63 - 1)
-    bounds = {}
-    for name, value in ranges.items():
-        column = axis_name(name, label)
-        if column in bounds:
-            raise GridSpecError(label, name, "each name once", f"{label}: {_SHORT_OF[column]} is given twice")
-        bounds[column] = _range(value, column, label)
+    bounds = _per_column(ranges, label, lambda column, value: _range(value, column, label))
     if not bounds:
         raise GridSpecError(label, ranges, "at least one range", f"{label}: give at least one range (tmax, tu or te)")
     consts = _fixed_values(fixed, skip=tuple(bounds))

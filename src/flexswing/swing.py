@@ -67,11 +67,15 @@ INTERPRETED_SWING_MAX_S = 5e-3   # a swing of at most this compiled cost may run
 DOP853_STEP_S = 15e-6
 
 
-def estimated_cost(robot: Robot, club: Club, options: SimulationOptions, method: str = "rk4") -> tuple[int, float]:
-    """(steps, seconds) a modal swing will take at most, known before it runs (for a warning)."""
+def estimated_cost(robot: Robot, club: Club, options: SimulationOptions, method: str = "rk4",
+                   dt_s: float | None = None) -> tuple[int, float]:
+    """(steps, seconds) a modal swing will take at most, known before it runs (for a warning).
+
+    ``dt_s``: RK4's step when an integrator object sets it (default ``options.dt_s``).
+    """
     n = options.n_modes
     if method == "rk4":
-        steps = options.end_time_s / options.dt_s
+        steps = options.end_time_s / (options.dt_s if dt_s is None else dt_s)
         return int(steps), steps * (n + 2) * RK4_STEP_S_PER_DOF
     h = largest_stable_step(robot, club, n, options.shaft_model) if n else options.end_time_s / 100.0
     steps = 2.0 * options.end_time_s / h
@@ -229,10 +233,8 @@ class PreparedSwing:
 
     def _compiled_cost_s(self) -> float:
         """The longest a swing of this club takes compiled, estimated before it runs."""
-        opt = self.options
-        if isinstance(self.integrator, RK4):
-            return opt.end_time_s / self.integrator.dt_s * (opt.n_modes + 2) * RK4_STEP_S_PER_DOF
-        return estimated_cost(self.robot, self.club, opt, "adaptive")[1]
+        dt = self.integrator.dt_s if isinstance(self.integrator, RK4) else None
+        return estimated_cost(self.robot, self.club, self.options, self.method, dt_s=dt)[1]
 
     def integrate(self, torque, keep: Keep | str = Keep.STEPS, single_swing: bool = False):
         """Integrate one swing; returns the raw record and the modal system it used.
