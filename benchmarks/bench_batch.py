@@ -28,11 +28,11 @@ import time
 import numpy as np
 
 import flexswing
-from flexswing import kernels as K
-from flexswing.batch import run_batch
-from flexswing.protocol import IMPACT
-from flexswing.swing import PreparedSwing
-from flexswing.torque import TrapezoidTorque
+from flexswing.core import kernels as K
+from flexswing.simulator.batch import run_batch
+from flexswing.simulator.protocol import IMPACT
+from flexswing.simulator.swing import PreparedSwing
+from flexswing.core.torque import TrapezoidTorque
 
 
 def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -43,7 +43,7 @@ def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def scalar_loop(prepared: PreparedSwing, tmax, tu, te):
     """The scalar compiled loop alone, one call per swing (arrays allocated once)."""
-    from flexswing.dynamics import with_torque
+    from flexswing.simulator.dynamics import with_torque
 
     opt, pk, proto, integ = prepared.options, prepared._packed, prepared.protocol, prepared.integrator
     dim = prepared._y0.shape[0]

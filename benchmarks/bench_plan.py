@@ -16,7 +16,7 @@ import sys
 import time
 
 import flexswing as fs
-from flexswing.planner import calibrate, plan
+from flexswing.planning.planner import calibrate, plan
 
 WARM_EXACT_TARGET_MS = 50.0
 

@@ -5,7 +5,7 @@
 Measures the paper's base case (RK4 at 1 ms, two shaft modes, release at the zero
 crossing), all on this machine and in this run, so the ratios are like for like:
 
-(a) warm, compiled: the protocol loop alone (``flexswing.integrators.integrate`` on a
+(a) warm, compiled: the protocol loop alone (``flexswing.simulator.integrators.integrate`` on a
     prebuilt modal system, as ``simulate`` builds it), keeping every step with its
     interpolant and keeping the events only, and the whole ``flexswing.simulate()`` call;
     median of many;
@@ -13,7 +13,7 @@ crossing), all on this machine and in this run, so the ratios are like for like:
     very same kernel code uncompiled; the ratio pure / compiled;
 (c) cold: a fresh interpreter with an empty numba cache (``NUMBA_CACHE_DIR`` a new temp
     dir) timing ``import flexswing`` and the first ``simulate()``, which starts the
-    background compile and runs interpreted (flexswing.compiled), and when that compile
+    background compile and runs interpreted (flexswing.simulator.compiled), and when that compile
     was done; then a second fresh interpreter on the same cache dir (loads the compiled
     code from disk); and a third on another empty cache with
     ``FLEXSWING_BACKGROUND_COMPILE=0``, whose first ``simulate()`` compiles in the process
@@ -60,10 +60,10 @@ def base_case(shaft_model: str = "linear"):
     import numpy as np
 
     import flexswing
-    from flexswing.dynamics import modal_system
-    from flexswing.modes import shaft_modes
-    from flexswing.protocol import swing_protocol
-    from flexswing.swing import initial_state
+    from flexswing.simulator.dynamics import modal_system
+    from flexswing.core.modes import shaft_modes
+    from flexswing.simulator.protocol import swing_protocol
+    from flexswing.simulator.swing import initial_state
 
     club, torque, robot = flexswing.Club(), flexswing.TrapezoidTorque(), flexswing.Robot()
     options, release = flexswing.SimulationOptions(dt_s=1e-3, n_modes=2), flexswing.ReleaseAtZeroCrossing()
@@ -81,9 +81,9 @@ def time_loop(repeats: int, keep_steps: bool = True) -> dict:
     ``keep_steps`` True keeps every step with its interpolant (what ``simulate()`` does);
     False keeps the events only (the planner's and sweeps' path).
     """
-    from flexswing.integrators import integrate
+    from flexswing.simulator.integrators import integrate
 
-    from flexswing.kernels import pack_system
+    from flexswing.core.kernels import pack_system
 
     args = base_case()
     packed = pack_system(args[0])   # part of the prebuilt system (as a PreparedSwing holds it)
@@ -104,7 +104,7 @@ def time_shaft_models(repeats: int, rounds: int = 10) -> dict:
     path, and every step kept); the figure is the median over rounds of the per-round
     ratio stiffened / linear, so that drifts in the machine's speed cancel.
     """
-    from flexswing.integrators import integrate
+    from flexswing.simulator.integrators import integrate
 
     cases = {m: base_case(m) for m in ("linear", "stiffened")}
     steps = {m: int(integrate(*a).steps) for m, a in cases.items()}   # warm-up (compiles or loads)
@@ -143,7 +143,7 @@ def time_simulate(repeats: int) -> dict:
 
 def time_prepared(repeats: int) -> dict | None:
     """The planner's path: PreparedSwing.head_speed_and_theta_im (no SwingResult built)."""
-    from flexswing import swing
+    from flexswing.simulator import swing
 
     if not hasattr(swing, "PreparedSwing"):
         return None
@@ -168,7 +168,7 @@ def worker_import(cache_dir: str) -> dict:
     t0 = time.perf_counter()
     import flexswing  # noqa: F401
     t_import = time.perf_counter() - t0
-    from flexswing import kernels
+    from flexswing.core import kernels
     from numba.core.registry import CPUDispatcher
 
     dispatchers = [v for v in vars(kernels).values() if isinstance(v, CPUDispatcher)]
@@ -181,7 +181,7 @@ def worker_cold(cache_dir: str) -> dict:
     t0 = time.perf_counter()
     import flexswing
     t_import = time.perf_counter() - t0
-    from flexswing import kernels
+    from flexswing.core import kernels
     from numba.core.registry import CPUDispatcher
 
     dispatchers = [v for v in vars(kernels).values() if isinstance(v, CPUDispatcher)]
@@ -198,8 +198,8 @@ def worker_cold(cache_dir: str) -> dict:
            "kernels": len(dispatchers), "signatures_compiled_by_import": compiled_at_import,
            "signatures_compiled_by_first_simulate": compiled_by_first,
            "cache_files_after_import": files_after_import}
-    try:   # the background compile a first single swing starts (flexswing.compiled)
-        from flexswing import compiled
+    try:   # the background compile a first single swing starts (flexswing.simulator.compiled)
+        from flexswing.simulator import compiled
     except ImportError:
         compiled = None
     process = compiled._state["process"] if compiled is not None else None

@@ -18,7 +18,7 @@ import time
 
 import flexswing
 from flexswing import Club, SimulationOptions, TrapezoidTorque
-from flexswing.exact import DEFAULT_DT_S, DEFAULT_N_ELEMENTS, default_axial_stiffness_n, simulate_exact
+from flexswing.simulator.exact import DEFAULT_DT_S, DEFAULT_N_ELEMENTS, default_axial_stiffness_n, simulate_exact
 
 CASES = {
     "base": (Club(), TrapezoidTorque()),

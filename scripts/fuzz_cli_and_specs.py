@@ -5,7 +5,7 @@ multi-line error or an impact without its figures is a defect; the closing notes
 """
 import io, contextlib, random, collections, math, sys, traceback
 import flexswing as fs
-from flexswing.cli import main
+from flexswing.cli.main import main
 rng = random.Random(20261213)
 VALUES = ["-1e-3", "-inf", "inf", "nan", "0", "-0", "1e300", "5e-324", "", "abc", "D2", "zero", "zero-head", "never",
           "0.2", "7", "7.0", "116", "0.116", "1e-7", "-5"]

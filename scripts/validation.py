@@ -1,7 +1,7 @@
 """Validate the linear and stiffened shaft models against the geometrically exact engine.
 
 Swings each case on the three shaft models (the modal ones with flexswing's defaults: 2
-modes, RK4 at 1 ms; the exact one with flexswing.exact's converged defaults: 16 ANCF
+modes, RK4 at 1 ms; the exact one with flexswing.simulator.exact's converged defaults: 16 ANCF
 elements, 50 us), plans the torque for 33, 36, 39 and 42 m/s on two clubs with each model,
 and writes the numbers (validation.json, validation.csv), the tables of
 docs/validation.md (tables.md) and the figures (PNG) to the output folder:
@@ -37,11 +37,11 @@ from pathlib import Path
 import numpy as np
 
 import flexswing as fs
-from flexswing import exact
-from flexswing.numerics import finite_or_none
-from flexswing.planner import POSTURE_ANGLE_RAD, correct_on_exact_engine
-from flexswing.specs import ShaftModel
-from flexswing.validity import VALID_RANGES
+from flexswing.simulator import exact
+from flexswing.common.numerics import finite_or_none
+from flexswing.planning.planner import POSTURE_ANGLE_RAD, correct_on_exact_engine
+from flexswing.core.specs import ShaftModel
+from flexswing.core.validity import VALID_RANGES
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = ROOT / "docs" / "figures" / "validation"
@@ -269,7 +269,7 @@ def tables(data: dict) -> str:
                      f"{on(st)} | {ex['exact_swings_engine_tolerance']} / {ex['exact_swings_solved']} |")
     lines += ["", "### Thresholds", "",
               "| model | largest tip deflection (of L3) with every swing at or below it within the targets | first failing "
-              "| threshold | largest tip slope [rad] likewise | first failing | threshold | flexswing.validity |",
+              "| threshold | largest tip slope [rad] likewise | first failing | threshold | flexswing.core.validity |",
               "|---|---|---|---|---|---|---|---|"]
     for model, t in data["thresholds"].items():
         rng = VALID_RANGES[ShaftModel(model)]

@@ -20,13 +20,13 @@ With them (E1 = 1/2 q^T G q, E2 = 1/2 q^T H q, E1' = q^T G q', E2' = q^T H q'):
     g2  = (C2 - E1) gs cos th2 - gs D1 sin th2,   gq = K q + gs A cos th2 - gs sin th2 G q
 
 ``stiffened=False`` sets G = H = P = 0, which is the paper's model of ``docs/model.md``
-term for term (checked against :func:`flexswing.dynamics.mass_matrix_and_forces`).
+term for term (checked against :func:`flexswing.simulator.dynamics.mass_matrix_and_forces`).
 
-This module is a test oracle for the compiled kernels (``flexswing.kernels`` with
+This module is a test oracle for the compiled kernels (``flexswing.core.kernels`` with
 ``shaft_model="stiffened"``), not a fast path: it imports only numpy, scipy and the
 package's specs and modes, solves the full mass matrix densely, and runs the swing
 protocol on scipy's own DOP853 (:func:`reference_swing`).
-State vector as in :mod:`flexswing.kernels`:
+State vector as in :mod:`flexswing.core.kernels`:
 ``y = [theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]``.
 """
 
@@ -39,8 +39,8 @@ from typing import Callable, Optional
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from flexswing.modes import ShaftModes
-from flexswing.specs import Club, Robot
+from flexswing.core.modes import ShaftModes
+from flexswing.core.specs import Club, Robot
 
 N_NODES = 128  # Gauss-Legendre nodes for the shortening integrals (as modes.py uses)
 

@@ -1,4 +1,4 @@
-"""Correcting a plan from trial swings (flexswing.adapt), against a VirtualRobot whose club and
+"""Correcting a plan from trial swings (flexswing.planning.adapt), against a VirtualRobot whose club and
 motor differ from the model's: never against the model itself.
 
 The corrections are run once per module (each is a few milliseconds of swings once the
@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 import flexswing as fs
-from flexswing.adapt import HV_TOLERANCE, THETA_TOLERANCE_RAD, NextTrial, PlanCorrection, Trial, next_trial
-from flexswing.cli import main
-from flexswing.planner import POSTURE_ANGLE_RAD, PlanBounds, PlanningError
-from flexswing.virtual_robot import VirtualRobot
+from flexswing.planning.adapt import HV_TOLERANCE, THETA_TOLERANCE_RAD, NextTrial, PlanCorrection, Trial, next_trial
+from flexswing.cli.main import main
+from flexswing.planning.planner import POSTURE_ANGLE_RAD, PlanBounds, PlanningError
+from flexswing.lab.virtual_robot import VirtualRobot
 
 # (model club, true club, true torque gain): the issue's target, a 6 % gain and an 8 % EI error each way.
 PAIRS = {
@@ -283,6 +283,6 @@ def test_cli_missing_trials_file_and_series_are_errors(capsys, tmp_path):
 def test_next_trial_without_trials_and_the_package_export():
     step = next_trial(PAIRS["stiffer+hotter"][0], 38.0)
     assert isinstance(step, NextTrial) and step.trials == () and not step.converged
-    import flexswing.adapt
-    assert fs.correct_plan is flexswing.adapt.correct_plan and "correct_plan" in fs.__all__
+    import flexswing.planning.adapt
+    assert fs.correct_plan is flexswing.planning.adapt.correct_plan and "correct_plan" in fs.__all__
     assert PlanCorrection.__dataclass_params__.frozen

@@ -1,4 +1,4 @@
-"""The batched swing loop (flexswing.batch, flexswing.kernels) against the scalar loop.
+"""The batched swing loop (flexswing.simulator.batch, flexswing.core.kernels) against the scalar loop.
 
 Each batched swing must equal ``flexswing.simulate`` of that swing: the same status, the
 same events to 1e-12 (the step arithmetic is the scalar loop's, in the same order; only
@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import flexswing
-from flexswing import kernels as BK
-from flexswing.batch import BATCH_COLUMNS, batchable, run_batch
-from flexswing.specs import ReleaseAtTime, SpecError
-from flexswing.swing import PreparedSwing
+from flexswing.core import kernels as BK
+from flexswing.simulator.batch import BATCH_COLUMNS, batchable, run_batch
+from flexswing.core.specs import ReleaseAtTime, SpecError
+from flexswing.simulator.swing import PreparedSwing
 
 EVENT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s")
 
@@ -105,7 +105,7 @@ def test_results_do_not_depend_on_threads_lanes_or_neighbours():
 
 
 def test_calibration_finds_the_same_roots_as_one_swing_at_a_time(monkeypatch):
-    from flexswing import planner
+    from flexswing.planning import planner
 
     club = flexswing.Club(shaft_ei_nm2=100.0)
     batched = planner.calibrate.__wrapped__(club)

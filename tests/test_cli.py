@@ -13,7 +13,8 @@ import pytest
 
 import flexswing
 from flexswing import Club, ReleaseAtTime, SimulationOptions, TrapezoidTorque
-from flexswing.cli import FLAG_FOR_FIELD, build_parser, club_from_args, main
+from flexswing.cli.common import FLAG_FOR_FIELD, club_from_args
+from flexswing.cli.main import build_parser, main
 
 SUMMARY_KEYS = {"status", "message", "method", "head_speed_mps", "release_time_s", "impact_time_s",
                 "theta_im_rad", "theta_im_time_s", "head_position_m", "natural_frequencies_hz",
@@ -63,7 +64,7 @@ def test_flags_reach_the_specs(capsys):
 def test_release_rules(capsys, text, rule):
     data = run_json(capsys, "--release", text)
     assert data["inputs"]["release"]["rule"] == rule
-    same_as_api(data, flexswing.simulate(release=flexswing.specs.release_from_text(text)))
+    same_as_api(data, flexswing.simulate(release=flexswing.core.specs.release_from_text(text)))
 
 
 def test_rigid_with_a_fixed_release_is_modes_zero(capsys):
@@ -246,5 +247,5 @@ def test_a_run_too_costly_to_finish_is_refused_up_front(capsys):
                  "--release", "never"])
     err = capsys.readouterr().err
     assert code == 2 and "--method adaptive would take about" in err and "--end-time" in err
-    steps, seconds = flexswing.swing.estimated_cost(flexswing.Robot(), Club(), SimulationOptions(), "rk4")
+    steps, seconds = flexswing.simulator.swing.estimated_cost(flexswing.Robot(), Club(), SimulationOptions(), "rk4")
     assert steps == 1500 and seconds < 0.01

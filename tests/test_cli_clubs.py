@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from flexswing.cli import main
+from flexswing.cli.main import main
 
 JSON_KEYS = ("shaft_ei_nm2", "natural_frequencies_hz", "frequency_cpm", "swingweight", "swingweight_gin",
              "moi_butt_kgcm2", "balance_point_in", "total_mass_g")

@@ -6,7 +6,8 @@ import math
 import pytest
 
 import flexswing as fs
-from flexswing.cli import main, parse_speeds
+from flexswing.cli.main import main
+from flexswing.cli.plan import parse_speeds
 
 
 def run(capsys, *argv):
@@ -97,7 +98,7 @@ def test_plan_writes_the_planned_swing(capsys, tmp_path):
     import csv as _csv
     import json as _json
 
-    from flexswing.cli import main
+    from flexswing.cli.main import main
 
     code = main(["plan", "--head-speed", "38", "--ei", "100", "--csv", str(tmp_path / "p.csv"),
                  "--out-json", str(tmp_path / "p.json")])

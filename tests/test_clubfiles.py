@@ -1,4 +1,4 @@
-"""The file formats of real clubs: profile CSVs, club files, presets (flexswing.clubfiles)."""
+"""The file formats of real clubs: profile CSVs, club files, presets (flexswing.clubs.files)."""
 
 from __future__ import annotations
 
@@ -6,14 +6,14 @@ import math
 
 import pytest
 
-from flexswing import units
-from flexswing.clubfiles import (CLUB_KEYS, ClubFileError, ProfileFileError, preset_names, preset_path,
+from flexswing.clubs import units
+from flexswing.clubs.files import (CLUB_KEYS, ClubFileError, ProfileFileError, preset_names, preset_path,
                                  read_club_file, read_preset, read_profile_csv, write_club_file, write_profile_csv)
-from flexswing.fitting import ClubMeasurements, FrequencyMeasurement, club_report, solve_club
-from flexswing.specs import Club, ShaftProfile
+from flexswing.clubs.fitting import ClubMeasurements, FrequencyMeasurement, club_report, solve_club
+from flexswing.core.specs import Club, ShaftProfile
 
 REL = 1e-12
-# Hand values of every accepted unit, from the definitions (not from flexswing.units).
+# Hand values of every accepted unit, from the definitions (not from flexswing.clubs.units).
 LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
 _LBF_IN2 = 4.4482216152605 * 0.0254**2
 EI = {"N m^2": 1.0, "N m2": 1.0, "Nm^2": 1.0, "Nm2": 1.0, "lbf in^2": _LBF_IN2, "lbf in2": _LBF_IN2,

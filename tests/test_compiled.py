@@ -1,4 +1,4 @@
-"""flexswing.compiled: during the first compile, single swings run the kernels' own code interpreted.
+"""flexswing.simulator.compiled: during the first compile, single swings run the kernels' own code interpreted.
 
 The interpreted twin must give the compiled code's numbers (the stored reference swings, to
 1e-12, and the compiled swing itself, bit for bit where the arithmetic is the same), compile
@@ -19,8 +19,8 @@ from pathlib import Path
 import pytest
 
 import flexswing as fs
-from flexswing import compiled
-from flexswing import swing as fs_swing
+from flexswing.simulator import compiled
+from flexswing.simulator import swing as fs_swing
 
 HERE = Path(__file__).parent
 _spec = importlib.util.spec_from_file_location("make_reference_swings", HERE / "make_reference_swings.py")

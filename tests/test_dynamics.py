@@ -20,8 +20,8 @@ import sympy as sp
 
 import flexswing as fs
 from symbolic import lagrange, rel_err, sample_club, unit_along, unit_normal
-from flexswing import dynamics
-from flexswing.modes import uniform_shaft_modes
+from flexswing.simulator import dynamics
+from flexswing.core.modes import uniform_shaft_modes
 
 # The default robot and club, and an "odd" set where every parameter differs from the
 # default (and from each other), so a coefficient that uses the wrong field cannot pass

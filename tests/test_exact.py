@@ -1,4 +1,4 @@
-"""The geometrically exact engine (flexswing.exact, Exudyn): a short check, skipped without Exudyn.
+"""The geometrically exact engine (flexswing.simulator.exact, Exudyn): a short check, skipped without Exudyn.
 
 Coarse settings keep it to a few seconds; docs/exact-engine.md has the converged figures
 (benchmarks/exact_study.py).
@@ -13,7 +13,7 @@ import sys
 import pytest
 
 import flexswing as fs
-from flexswing import exact
+from flexswing.simulator import exact
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def exact_plan(exudyn):
 
 
 def test_plan_on_the_exact_engine_meets_its_tolerances_with_few_exact_swings(exact_plan):
-    from flexswing.planner import ENGINE_SPEED_TOLERANCE, ENGINE_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
+    from flexswing.planning.planner import ENGINE_SPEED_TOLERANCE, ENGINE_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
     p = exact_plan
     assert p.status == "ok" and p.shaft_model == "exact", p.message
     assert 1 <= p.exact_swings <= 3 and len(p.corrections) == p.exact_swings
@@ -140,7 +140,7 @@ def test_exact_plan_summary_says_it_was_made_on_the_exact_engine(exact_plan):
 
 def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn):
     """The linear plan is 0.8 % slow on the exact engine: a real correction, in a few swings."""
-    from flexswing.planner import correct_on_exact_engine
+    from flexswing.planning.planner import correct_on_exact_engine
     linear = fs.plan(PLAN_CLUB, 38.0, options=fs.SimulationOptions(shaft_model="linear"))
     p = correct_on_exact_engine(linear)
     first_hv = p.corrections[0][2]
@@ -150,7 +150,7 @@ def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn)
 
 
 def test_a_correction_that_does_not_converge_raises_a_clear_planning_error(exudyn):
-    from flexswing.planner import correct_on_exact_engine
+    from flexswing.planning.planner import correct_on_exact_engine
     stiffened = fs.plan(PLAN_CLUB, 38.0)
     with pytest.raises(fs.PlanningError, match=r"did not converge for 38 m/s within 1 exact swing .*tolerances"):
         correct_on_exact_engine(stiffened, speed_tolerance=1e-7, theta_tolerance_rad=1e-7, max_swings=1)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flexswing.files import NotARegularFileError, atomic_write
+from flexswing.common.files import NotARegularFileError, atomic_write
 
 KINDS = ("missing", "regular", "symlink_to_regular", "dangling_symlink", "fifo", "directory", "symlink_to_dir")
 

@@ -1,4 +1,4 @@
-"""The club physics of flexswing.fitting against independent solutions.
+"""The club physics of flexswing.clubs.fitting against independent solutions.
 
 Each figure here is fixed by physics, not by the code under test's own formulas:
 
@@ -24,10 +24,11 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import flexswing as fs
-from flexswing import dynamics, fitting, units
-from flexswing.fitting import ClubBuild, ClubMeasurements, FittingError, FrequencyMeasurement
-from flexswing.modes import Head, profile_shaft_shapes, shaft_modes
-from flexswing.specs import GRIP_EDGE_M, Club, Robot, ShaftProfile, sphere_inertia_kgm2
+from flexswing.simulator import dynamics
+from flexswing.clubs import fitting, units
+from flexswing.clubs.fitting import ClubBuild, ClubMeasurements, FittingError, FrequencyMeasurement
+from flexswing.core.modes import Head, profile_shaft_shapes, shaft_modes
+from flexswing.core.specs import GRIP_EDGE_M, Club, Robot, ShaftProfile, sphere_inertia_kgm2
 
 IN = units.INCH_M
 G = units.GRAM_KG
@@ -588,7 +589,7 @@ def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
     release; asserted 1e-8 and 1e-9 s. Coarse settings (4 elements, 0.2 ms): the two runs
     share them, so only the wiring of the clamped part is tested.
     """
-    from flexswing import exact
+    from flexswing.simulator import exact
 
     robot = Robot()
     club = fitting.robot_club(ClubBuild(shaft=ShaftProfile.uniform(1.1, 0.07, 600.0), head_mass_kg=0.2), robot)
@@ -609,7 +610,7 @@ def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
 @pytest.mark.parametrize("n_elements", [4, 16])
 def test_exact_engine_carries_the_profiles_mass(exudyn, n_elements):
     """The exact engine's shaft mass (sum of rho A le) is the flexible profile's."""
-    from flexswing import exact
+    from flexswing.simulator import exact
 
     club = _fitting_club()
     model = exact._Model(exact._import_exudyn(), Robot(), club, fs.SimulationOptions(), n_elements,

@@ -16,12 +16,12 @@ import warnings
 import numpy as np
 import pytest
 
-from flexswing.cli import main
-from flexswing.identify import Status, club_with, identify, residual_whiteness
-from flexswing.specs import Club, ReleaseAtZeroCrossing, ShaftProfile, SimulationOptions, SpecError
-from flexswing.swingfiles import LowSampleRateWarning, SwingFileError, read_measured_csv, write_measured_csv
-from flexswing.torque import TrapezoidTorque
-from flexswing.virtual_robot import MeasuredSwing, VirtualRobot
+from flexswing.cli.main import main
+from flexswing.lab.identify import Status, club_with, identify, residual_whiteness
+from flexswing.core.specs import Club, ReleaseAtZeroCrossing, ShaftProfile, SimulationOptions, SpecError
+from flexswing.lab.swingfiles import LowSampleRateWarning, SwingFileError, read_measured_csv, write_measured_csv
+from flexswing.core.torque import TrapezoidTorque
+from flexswing.lab.virtual_robot import MeasuredSwing, VirtualRobot
 
 KEYS = ("ei_nm2", "head_mass_kg", "torque_gain")
 

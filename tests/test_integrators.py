@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import flexswing as fs
-from flexswing import dynamics, integrators, swing
-from flexswing.modes import shaft_modes, uniform_shaft_modes
-from flexswing.protocol import swing_protocol
+from flexswing.simulator import dynamics, integrators, swing
+from flexswing.core.modes import shaft_modes, uniform_shaft_modes
+from flexswing.simulator.protocol import swing_protocol
 
 NO_TORQUE = fs.TrapezoidTorque(tmax_nm=0.0)
 
@@ -193,9 +193,9 @@ def test_compiled_dop853_matches_scipy_solve_ivp():
 def test_packed_system_rebuilds_every_term(shaft_model, damping):
     """The compiled loop's one-buffer form of the modal terms gives back each field of the ModalSystem."""
     from flexswing import Club, Robot, TrapezoidTorque
-    from flexswing import kernels as K
-    from flexswing.dynamics import modal_system
-    from flexswing.modes import shaft_modes
+    from flexswing.core import kernels as K
+    from flexswing.simulator.dynamics import modal_system
+    from flexswing.core.modes import shaft_modes
 
     club = Club(shaft_ei_nm2=90.0)
     system = modal_system(Robot(), club, shaft_modes(club, 3), TrapezoidTorque(), damping_ratio=damping,

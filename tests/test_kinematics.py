@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import flexswing as fs
-from flexswing import kinematics as K
+from flexswing.core import kinematics as K
 
 
 def _state(theta1: float, theta2: float, q=(0.0, 0.0)) -> np.ndarray:

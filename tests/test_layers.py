@@ -1,8 +1,13 @@
-"""The package's layers: specs and the core never import the study, the plots or the command line.
+"""The package's layers are its folders, and every import points down them.
 
-Data flows specs -> core (modes, kernels, dynamics, swing, result, planner, numerics,
-kinematics) -> plot (generic drawing) -> study (figures, claims, report) -> cli. Every
-import, also the lazy ones inside functions, is read from the source.
+    common < core < simulator < clubs < planning < lab < sweeps < plot < study < cli < flexswing
+
+(``flexswing`` itself, its ``__init__`` and ``__main__``, is the public face on top.) A module
+may import its own folder's modules and those of any folder below, never one above; no two
+modules import each other, directly or round a longer circle; no module imports another's
+private name; and no module is longer than 800 lines, except ``core/kernels.py`` (numba caches
+compiled code per source file, and the scalar and batched loops share its routines). Every
+import is read from the source, the lazy ones inside functions included.
 """
 
 from __future__ import annotations
@@ -14,20 +19,28 @@ import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "src" / "flexswing"
 
+LAYERS = ("common", "core", "simulator", "clubs", "planning", "lab", "sweeps", "plot", "study", "cli")
+LONG_MODULES = {"flexswing.core.kernels"}
+MAX_LINES = 800
+
 
 def _module_name(path: Path) -> str:
     parts = path.relative_to(PKG.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _imports(path: Path) -> set[str]:
-    """Every flexswing module the file imports (``from a import b`` counts as a and a.b)."""
+MODULES = sorted(PKG.rglob("*.py"))
+NAMES = {_module_name(p) for p in MODULES}
+
+
+def _imports(path: Path) -> list[tuple[str, str | None]]:
+    """(module, imported name or None) for every flexswing import in the file; a name that is a module counts as one."""
     name = _module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    found = set()
+    found = []
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names}
+            found += [(a.name, None) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.split(".")
@@ -35,34 +48,105 @@ def _imports(path: Path) -> set[str]:
                 mod = ".".join(base + ([node.module] if node.module else []))
             else:
                 mod = node.module or ""
-            found.add(mod)
-            found |= {f"{mod}.{a.name}" for a in node.names}
-    return {m for m in found if m == "flexswing" or m.startswith("flexswing.")}
+            for a in node.names:
+                full = f"{mod}.{a.name}"
+                found.append((full, None) if full in NAMES else (mod, a.name))
+    return [(m, n) for m, n in found if m == "flexswing" or m.startswith("flexswing.")]
 
 
-def _layer(module: str) -> int:
-    if module in ("flexswing.cli", "flexswing.cli_clubs", "flexswing.cli_identify", "flexswing.cli_sweep",
-                  "flexswing.__main__"):
-        return 3
-    if module == "flexswing.study" or module.startswith("flexswing.study."):
-        return 2
-    if module == "flexswing.plot":
-        return 1
-    return 0
+def layer(module: str) -> int:
+    """The module's layer: its folder's place in LAYERS (plot.py is a layer of its own); the package root is on top."""
+    parts = module.split(".")
+    if len(parts) == 1 or parts[1] == "__main__":
+        return len(LAYERS)
+    return LAYERS.index(parts[1])
 
 
-MODULES = sorted(PKG.rglob("*.py"))
+GRAPH = {_module_name(p): {m for m, _ in _imports(p) if m != _module_name(p)} for p in MODULES}
+
+
+def test_every_module_sits_in_a_layer_folder():
+    loose = sorted(m for m in NAMES if m.count(".") == 1 and m.split(".")[1] not in LAYERS + ("__main__",))
+    assert not loose, f"modules outside the layer folders: {loose}"
 
 
 @pytest.mark.parametrize("path", MODULES, ids=[_module_name(p) for p in MODULES])
 def test_no_module_imports_a_higher_layer(path):
     here = _module_name(path)
-    higher = sorted(m for m in _imports(path) if _layer(m) > _layer(here))
+    unknown = sorted(m for m, _ in _imports(path) if m not in NAMES)
+    assert not unknown, f"{here} imports {unknown}, which is no module of the package (an old path?)"
+    higher = sorted(m for m, _ in _imports(path) if layer(m) > layer(here))
     assert not higher, f"{here} imports {higher}"
 
 
-def test_kinematics_is_pure_numpy_on_the_specs_and_modes():
-    assert _imports(PKG / "kinematics.py") <= {"flexswing", "flexswing.modes", "flexswing.specs",
-                                                "flexswing.modes.ShaftModes", "flexswing.modes.uniform_shaft_modes",
-                                                "flexswing.specs.Club", "flexswing.specs.Robot", "flexswing.specs.ShaftModel"}
-    assert _imports(PKG / "numerics.py") == set()
+@pytest.mark.parametrize("path", MODULES, ids=[_module_name(p) for p in MODULES])
+def test_no_private_name_crosses_modules(path):
+    here = _module_name(path)
+    private = sorted(f"{m}.{n}" for m, n in _imports(path)
+                     if n is not None and n.startswith("_") and m != here and n != "__version__")
+    assert not private, f"{here} imports private names {private}"
+
+
+def _circles() -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index, low, on_stack, stack, out = {}, {}, set(), [], []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in GRAPH.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(GRAPH):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circles():
+    assert _circles() == []
+
+
+def test_the_circle_finder_finds_a_circle():
+    GRAPH["flexswing.core.specs"].add("flexswing.core.torque")
+    GRAPH["flexswing.core.torque"].add("flexswing.core.specs")
+    try:
+        assert ["flexswing.core.specs", "flexswing.core.torque"] in _circles()
+    finally:
+        GRAPH["flexswing.core.specs"].discard("flexswing.core.torque")
+
+
+@pytest.mark.parametrize("path", MODULES, ids=[_module_name(p) for p in MODULES])
+def test_no_module_is_too_long(path):
+    if _module_name(path) not in LONG_MODULES:
+        assert len(path.read_text().splitlines()) <= MAX_LINES
+
+
+def test_the_core_is_numpy_on_specs():
+    """kinematics needs only the specs and the modes; numerics and kernels import nothing of the package."""
+    assert {m for m, _ in _imports(PKG / "core" / "kinematics.py")} <= {"flexswing.core.modes", "flexswing.core.specs"}
+    assert _imports(PKG / "common" / "numerics.py") == []
+    assert _imports(PKG / "core" / "kernels.py") == []
+
+
+def test_old_module_paths_are_the_moved_modules():
+    import importlib
+
+    import flexswing
+    for old, new in flexswing.MOVED_MODULES.items():
+        assert importlib.import_module(f"flexswing.{old}") is importlib.import_module(f"flexswing.{new}")

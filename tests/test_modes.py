@@ -1,6 +1,6 @@
 """Shaft modes: the characteristic equation, boundary conditions, eq. (7) orthonormality.
 
-Every reference figure is computed here independently of flexswing.modes' own
+Every reference figure is computed here independently of flexswing.core.modes' own
 quadrature: closed-form cantilever roots, scipy's adaptive quadrature of the mode
 shapes, finite differences, Rayleigh's estimate.
 """
@@ -16,7 +16,7 @@ from scipy.integrate import quad_vec
 from scipy.optimize import brentq
 
 import flexswing as fs
-from flexswing.modes import characteristic_function, characteristic_roots, uniform_shaft_modes
+from flexswing.core.modes import characteristic_function, characteristic_roots, uniform_shaft_modes
 
 N_MODES = 6
 CLUBS = {
@@ -190,7 +190,7 @@ def test_first_frequency_against_rayleigh(radius_m, max_excess):
 # --- station-table shafts, by finite elements --------------------------------------------
 
 def _uniform_profile(club):
-    from flexswing.modes import club_shaft, uniform_profile
+    from flexswing.core.modes import club_shaft, uniform_profile
     return uniform_profile(club_shaft(club))
 
 
@@ -199,7 +199,7 @@ def test_profile_solver_reproduces_the_closed_form_modes():
     within 1e-8 relative of the characteristic equation's (measured <= 8.9e-9 at 240
     elements), converging at order 4 (16x per halving of the element), and every modal
     integral within 5e-8 of the closed form's."""
-    from flexswing.modes import club_head, modal_integrals, profile_shaft_shapes, uniform_shaft_shapes, club_shaft
+    from flexswing.core.modes import club_head, modal_integrals, profile_shaft_shapes, uniform_shaft_shapes, club_shaft
     club = fs.Club()
     head, prof = club_head(club), _uniform_profile(club)
     exact = uniform_shaft_shapes(club_shaft(club), head, 6)
@@ -220,10 +220,10 @@ def test_profile_solver_reproduces_the_closed_form_modes():
 @pytest.mark.parametrize("model", ["linear", "stiffened"])
 def test_profile_modes_swing_as_the_closed_form(model):
     """The base case swung on the finite-element modes of the uniform table: Hv within 1e-6."""
-    from flexswing import dynamics, integrators
-    from flexswing.modes import club_head, modal_integrals, profile_shaft_shapes
-    from flexswing.protocol import IMPACT, swing_protocol
-    from flexswing.swing import initial_state
+    from flexswing.simulator import dynamics, integrators
+    from flexswing.core.modes import club_head, modal_integrals, profile_shaft_shapes
+    from flexswing.simulator.protocol import IMPACT, swing_protocol
+    from flexswing.simulator.swing import initial_state
     club, robot, torque = fs.Club(), fs.Robot(), fs.TrapezoidTorque()
     options = fs.SimulationOptions(shaft_model=model)
     modes = modal_integrals(profile_shaft_shapes(_uniform_profile(club), club_head(club), 2), club_head(club))
@@ -239,7 +239,7 @@ def test_tapered_profile_converges_and_is_stiffer_than_its_tip():
     """A shaft three times stiffer at the butt than at the tip (as real shafts are): the
     frequencies converge (240 vs 480 elements within 1e-8) and lie between those of uniform
     shafts with the tip's and the butt's EI."""
-    from flexswing.modes import ShaftProfile, club_head, profile_shaft_shapes
+    from flexswing.core.modes import ShaftProfile, club_head, profile_shaft_shapes
     head = club_head(fs.Club())
     taper = ShaftProfile((0.0, 0.5, 1.0), (150.0, 90.0, 50.0), (0.09, 0.075, 0.06))
     f240 = profile_shaft_shapes(taper, head, 3).omega_rad_s
@@ -260,6 +260,6 @@ def test_tapered_profile_converges_and_is_stiffer_than_its_tip():
     ((0.0, 1.0), (80.0,) * 2, (0.075, float("nan")), "mass_per_length_kg_m[1] = nan is out of range: allowed a finite"),
 ])
 def test_bad_profiles_name_the_station(x, ei, mass, needle):
-    from flexswing.modes import ShaftProfile
+    from flexswing.core.modes import ShaftProfile
     with pytest.raises(ValueError, match=re.escape(needle)):
         ShaftProfile(x, ei, mass)

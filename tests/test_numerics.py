@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from flexswing import numerics as N
-from flexswing import planner
+from flexswing.common import numerics as N
+from flexswing.planning import planner
 
 NAN, INF = float("nan"), float("inf")
 

@@ -6,9 +6,9 @@ import re
 import pytest
 
 import flexswing as fs
-from flexswing.planner import (EXACT_MAX_SIMULATIONS, POSTURE_ANGLE_RAD, PlanBounds, PlanningError, _CountingSwing,
+from flexswing.planning.planner import (EXACT_MAX_SIMULATIONS, POSTURE_ANGLE_RAD, PlanBounds, PlanningError, _CountingSwing,
                                calibrate, choose_root, plan, posture_roots)
-from flexswing.swing import PreparedSwing
+from flexswing.simulator.swing import PreparedSwing
 
 PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")  # the paper's method is judged on the paper's model
 

@@ -9,8 +9,8 @@ import pytest
 
 import flexswing
 from flexswing import plot
-from flexswing.fitting import ClubBuild, build_from_club
-from flexswing.specs import ShaftProfile, SpecError
+from flexswing.clubs.fitting import ClubBuild, build_from_club
+from flexswing.core.specs import ShaftProfile, SpecError
 
 
 def _png_ok(path, min_bytes=20_000):

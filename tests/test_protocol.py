@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import flexswing as fs
-from flexswing import kernels as K
-from flexswing import dynamics, integrators, swing
-from flexswing.modes import shaft_modes
-from flexswing.protocol import EventRule, Protocol, swing_protocol
+from flexswing.core import kernels as K
+from flexswing.simulator import dynamics, integrators, swing
+from flexswing.core.modes import shaft_modes
+from flexswing.simulator.protocol import EventRule, Protocol, swing_protocol
 
 
 def test_paper_protocol_rows():

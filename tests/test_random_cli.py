@@ -6,7 +6,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flexswing.cli import main
+from flexswing.cli.main import main
 
 SIMULATE_FLAGS = ("--ei", "--shaft-mass", "--head-mass", "--tmax", "--tu", "--te", "--release", "--modes", "--dt",
                   "--end-time", "--damping-ratio", "--head-radius", "--arm-length", "--grip-part-length")

@@ -563,7 +563,7 @@ def test_stick_picture_of_any_swing():
 
 
 def test_importing_plot_and_study_loads_no_matplotlib():
-    code = ("import sys, flexswing.plot, flexswing.kinematics, flexswing.study.figures, flexswing.study.claims, "
+    code = ("import sys, flexswing.plot, flexswing.core.kinematics, flexswing.study.figures, flexswing.study.claims, "
             "flexswing.study.runner, flexswing.study.report, flexswing.study.cli_reproduce; "
             "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -571,7 +571,7 @@ def test_importing_plot_and_study_loads_no_matplotlib():
 
 def test_the_flexswing_command_line_runs_the_reproduction(quick, capsys):
     """Through the public CLI: a rerun into the same folder reuses every piece."""
-    from flexswing.cli import main
+    from flexswing.cli.main import main
 
     out, _, _ = quick
     assert main(["reproduce", "--quick", "--out", str(out), "--workers", "1"]) == 0

@@ -112,7 +112,7 @@ def _read_csv(path):
 
 
 def test_csv_headers_are_quantities_with_units():
-    from flexswing.result import csv_column
+    from flexswing.simulator.result import csv_column
 
     assert csv_column("time_s", "s") == "time [s]"
     assert csv_column("theta1_rad", "rad") == "theta1 [rad]"
@@ -126,7 +126,7 @@ def test_csv_headers_are_quantities_with_units():
 
 
 def test_csv_numbers_have_no_float_noise():
-    from flexswing.result import csv_cell, csv_number
+    from flexswing.simulator.result import csv_cell, csv_number
 
     assert csv_number(0.1 + 0.2) == "0.3" and csv_number(0.009000000000000001) == "0.009"
     assert csv_number(1.0) == "1.0" and csv_number(-0.0) == "-0.0"
@@ -143,7 +143,7 @@ def test_to_csv_has_a_row_at_the_impact_instant(base_rk4, tmp_path):
     r.to_csv(path)
     header, rows = _read_csv(path)
     names = list(r.histories)
-    from flexswing.result import csv_column
+    from flexswing.simulator.result import csv_column
 
     assert header == [csv_column(n, r.unit_of(n)) for n in names]
     assert header[:3] == ["time [s]", "theta1 [rad]", "theta2 [rad]"] and "head_speed [m/s]" in header

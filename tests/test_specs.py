@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad
 
 import flexswing as fs
-from flexswing.specs import release_from_text
+from flexswing.core.specs import release_from_text
 
 # (constructor, field named in the error, offending value, text of the allowed range)
 BAD_VALUES = [

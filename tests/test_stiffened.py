@@ -32,9 +32,9 @@ from scipy.integrate import solve_ivp
 
 import flexswing as fs
 from symbolic import lagrange, rel_err, sample_club, unit_along, unit_normal
-from flexswing import dynamics
+from flexswing.simulator import dynamics
 import stiffened_reference as sr
-from flexswing.modes import uniform_shaft_modes
+from flexswing.core.modes import uniform_shaft_modes
 
 ROBOTS_CLUBS = {
     "paper": (fs.Robot(), fs.Club()),

@@ -24,8 +24,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import flexswing as fs
-from flexswing import sweeps
-from flexswing.cli import main
+from flexswing.sweeps import sweeps
+from flexswing.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 GRID = {"tmax": "80:120:20", "tu": "0.2:0.3:0.05"}           # 3 x 3 = 9 swings
@@ -299,8 +299,8 @@ def test_catalog_plans_every_club_at_every_speed(catalog_run):
     assert (df["simulations"] > 0).all() and (df["calibration_simulations"] > 1000).all()
     p = fs.plan(fs.Club(shaft_ei_nm2=60.0, head_mass_kg=0.21), 40.0)
     assert df["tmax_nm"].iloc[3] == p.tmax_nm and df["tu_s"].iloc[3] == p.tu_s
-    from flexswing.club_entries import club_from_entries
-    from flexswing.clubfiles import read_preset
+    from flexswing.clubs.entries import club_from_entries
+    from flexswing.clubs.files import read_preset
     fitted = club_from_entries({**read_preset("driver-R"), "cpm": 250.0, "head_g": 205.0}).club
     assert fs.plan(fitted, 38.0).tmax_nm == df["tmax_nm"].iloc[4]
     manifest = json.loads((catalog_run / "out" / "sweep.json").read_text())

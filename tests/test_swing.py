@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import flexswing as fs
-from flexswing import dynamics, integrators, swing
-from flexswing.modes import shaft_modes, uniform_shaft_modes
-from flexswing.protocol import swing_protocol
+from flexswing.simulator import dynamics, integrators, swing
+from flexswing.core.modes import shaft_modes, uniform_shaft_modes
+from flexswing.simulator.protocol import swing_protocol
 
 PAPER = fs.SimulationOptions(shaft_model="linear")  # tests that compare with the paper's-model fixtures
 
@@ -184,10 +184,10 @@ def test_plan_chooses_a_stable_step_when_the_default_is_too_large():
 
 def test_exact_engine_through_simulate_is_a_swing_result():
     """simulate(shaft_model="exact") runs the Exudyn engine (coarse here) and returns a SwingResult
-    with the same figures as flexswing.exact.simulate_exact, validity fields and a JSON round trip."""
+    with the same figures as flexswing.simulator.exact.simulate_exact, validity fields and a JSON round trip."""
     pytest.importorskip("exudyn")
-    from flexswing import exact
-    from flexswing.swing import simulate_exact_result
+    from flexswing.simulator import exact
+    from flexswing.simulator.swing import simulate_exact_result
 
     r = simulate_exact_result(options=fs.SimulationOptions(), n_elements=4, dt_s=2e-4)
     ex = exact.simulate_exact(n_elements=4, dt_s=2e-4)

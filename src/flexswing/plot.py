@@ -5,13 +5,13 @@ matplotlib is imported lazily, inside the functions, and only through
 so importing :mod:`flexswing.plot` costs nothing and plotting works without a display.
 
 :func:`new_figure` and :func:`figure_bytes` make and serialise a figure;
-:func:`draw_stick_frames` draws the frames of :func:`flexswing.kinematics.stick_frames`
+:func:`draw_stick_frames` draws the frames of :func:`flexswing.core.kinematics.stick_frames`
 and :func:`stick_picture` draws any :class:`~flexswing.SwingResult`; :func:`plot_club`
 draws clubs along their length (EI, mass per length, mode shapes in the robot) and
 :func:`plot_compare` the planned swings of several clubs side by side. The reproduction's
 figures (:mod:`flexswing.study.figures`) draw with these. This module reads the core only
-(:mod:`flexswing.kinematics`; :mod:`flexswing.fitting`, :mod:`flexswing.modes` and
-:mod:`flexswing.swing` lazily, for the club and comparison figures), never the study.
+(:mod:`flexswing.core.kinematics`; :mod:`flexswing.clubs.fitting`, :mod:`flexswing.core.modes` and
+:mod:`flexswing.simulator.swing` lazily, for the club and comparison figures), never the study.
 Units are converted here, at the edge.
 """
 
@@ -24,8 +24,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .kinematics import stick_frames
-from .units import GRAM_KG, INCH_M
+from flexswing.core.kinematics import stick_frames
+from flexswing.clubs.units import GRAM_KG, INCH_M
 
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 IMPACT_COLOUR = (0.85, 0.1, 0.1)
@@ -135,7 +135,7 @@ def save_figure(fig, path) -> Path:
     """Write a figure to ``path`` atomically, the format from its suffix (.png, .svg, .pdf), no timestamps."""
     import matplotlib
 
-    from .files import atomic_write
+    from flexswing.common.files import atomic_write
 
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
@@ -162,8 +162,8 @@ def club_figure(builds, robot=None, n_modes: int = 3, labels: Sequence[str] | No
     """The Figure of :func:`plot_club` (not saved): three panels sharing x from the butt [in].
 
     Panel 1 (top): EI(x) [N m^2] of the shaft. Panel 2: mass per length [g/in] of shaft
-    and grip (:meth:`~flexswing.fitting.ClubBuild.distributed`). Panel 3: the first
-    ``n_modes`` mode shapes of the club in the robot (:func:`~flexswing.fitting.robot_club`),
+    and grip (:meth:`~flexswing.clubs.fitting.ClubBuild.distributed`). Panel 3: the first
+    ``n_modes`` mode shapes of the club in the robot (:func:`~flexswing.clubs.fitting.robot_club`),
     drawn from the robot's clamp out to the shaft's tip, the legend giving each mode's
     frequency in Hz and cpm. ``mode_scale`` "peak" scales each mode to a largest
     |phi| of 1 with the tip deflection positive; "tip" to a unit tip deflection (higher modes
@@ -179,9 +179,9 @@ def club_figure(builds, robot=None, n_modes: int = 3, labels: Sequence[str] | No
     """
     from matplotlib.lines import Line2D
 
-    from .fitting import DEFAULT_CLAMP_M, ClubBuild, robot_clamp_m, robot_club
-    from .modes import shaft_modes
-    from .specs import Robot, SpecError
+    from flexswing.clubs.fitting import DEFAULT_CLAMP_M, ClubBuild, robot_clamp_m, robot_club
+    from flexswing.core.modes import shaft_modes
+    from flexswing.core.specs import Robot, SpecError
 
     builds = [builds] if isinstance(builds, ClubBuild) else list(builds)
     if not builds:
@@ -258,7 +258,7 @@ def plot_club(builds, path, robot=None, n_modes: int = 3, labels: Sequence[str] 
 
     Parameters
     ----------
-    builds : a :class:`~flexswing.fitting.ClubBuild` or a list of them.
+    builds : a :class:`~flexswing.clubs.fitting.ClubBuild` or a list of them.
     path : the file to write (.png; .svg and .pdf work too).
     robot : the robot that holds the club (default: the paper's, Table 1).
     n_modes : how many mode shapes to draw.
@@ -270,7 +270,7 @@ def plot_club(builds, path, robot=None, n_modes: int = 3, labels: Sequence[str] 
     Examples
     --------
     >>> import flexswing, tempfile, pathlib
-    >>> from flexswing.fitting import build_from_club
+    >>> from flexswing.clubs.fitting import build_from_club
     >>> out = pathlib.Path(tempfile.mkdtemp()) / "club.png"
     >>> plot_club(build_from_club(flexswing.Club()), out).stat().st_size > 10_000
     True
@@ -290,8 +290,8 @@ def swing_histories(swing) -> dict[str, np.ndarray]:
     """
     h = swing.histories
     if not all(name in h for name in _COMPARE_HISTORIES):
-        from .integrators import ExactEngine
-        from .swing import simulate, simulate_exact_result
+        from flexswing.simulator.integrators import ExactEngine
+        from flexswing.simulator.swing import simulate, simulate_exact_result
 
         if isinstance(swing.integrator, ExactEngine):
             e = swing.integrator
@@ -318,7 +318,7 @@ def compare_figure(plans: Sequence, labels: Sequence[str]):
     """
     from matplotlib.lines import Line2D
 
-    from .specs import SpecError
+    from flexswing.core.specs import SpecError
 
     plans = list(plans)
     labels = list(labels)
@@ -443,7 +443,7 @@ def identification_figure(identification):
 def plot_identification(identification, path) -> Path:
     """Draw a measured swing against the identified model's and save the figure to ``path``.
 
-    ``identification`` is a :class:`~flexswing.identify.Identification`; returns the path
+    ``identification`` is a :class:`~flexswing.lab.identify.Identification`; returns the path
     written. See :func:`identification_figure` for the panels.
     """
     return save_figure(identification_figure(identification), path)

@@ -1,7 +1,7 @@
 """The ``reproduce`` subcommand: ``flexswing reproduce [--out DIR] [--quick] [--workers N] [--no-stiffened]``.
 
 :func:`add_reproduce_parser` registers it on an argparse subparsers object and sets the
-handler :func:`run_reproduce` (as ``func``, the convention of :mod:`flexswing.cli`).
+handler :func:`run_reproduce` (as ``func``, the convention of :mod:`flexswing.cli.main`).
 Exit status: 0 done, 2 bad input (``--workers 0``, an ``--out`` that is a file), 1 when a
 file cannot be written, 130 when interrupted.
 """

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from ..specs import Club
+from flexswing.core.specs import Club
 
 
 def club_by_masses(ei_nm2: float) -> dict:

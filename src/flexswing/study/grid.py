@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from ..planner import PlanBounds
-from ..specs import SimulationOptions
+from flexswing.planning.planner import PlanBounds
+from flexswing.core.specs import SimulationOptions
 from .paper import PAPER_BASE_TU_S, PAPER_RELEASE_OFFSET_S, PAPER_TE_S, PAPER_TMAX_NM
 
 

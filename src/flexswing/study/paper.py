@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..planner import PAPER_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
-from ..specs import TrapezoidTorque
+from flexswing.planning.planner import PAPER_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
+from flexswing.core.torque import TrapezoidTorque
 
 PAPER_TE_S: float = next(f.default for f in dataclasses.fields(TrapezoidTorque) if f.name == "te_s")  # 50 ms plateau
 PAPER_TMAX_NM = 100.0                 # the base case's Tmax (Figs. 4, 5, 9, 10)

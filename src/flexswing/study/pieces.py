@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from ..numerics import first_rising_stretch
-from ..planner import PlanBounds, calibrate
-from ..result import SwingResult, SwingStatus
-from ..specs import Club, DeflectionSignal, ReleaseAtTime, ReleaseAtZeroCrossing, TrapezoidTorque
-from ..swing import PreparedSwing
+from flexswing.common.numerics import first_rising_stretch
+from flexswing.planning.planner import PlanBounds, calibrate
+from flexswing.simulator.result import SwingResult, SwingStatus
+from flexswing.core.specs import Club, DeflectionSignal, ReleaseAtTime, ReleaseAtZeroCrossing
+from flexswing.core.torque import TrapezoidTorque
+from flexswing.simulator.swing import PreparedSwing
 from .base import Piece, PieceSpec, tag
 from .clubs import club_by_ic, club_by_masses, club_info, make_club
 from .grid import Grid

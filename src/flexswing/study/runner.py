@@ -44,10 +44,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from .. import __version__
-from ..files import atomic_write
-from ..numerics import finite_or_none
-from ..result import csv_cell
+from flexswing.common.version import __version__
+from flexswing.common.files import atomic_write
+from flexswing.common.numerics import finite_or_none
+from flexswing.simulator.result import csv_cell
 from .base import FigureData, Piece, PieceSpec
 from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
@@ -152,7 +152,7 @@ def key_of(obj: Any) -> str:
 
 def csv_text(table: Mapping[str, list]) -> str:
     """A table as CSV: the header holds the column names with units ("tu [s]"); floats to 12
-    significant digits, without float noise (:func:`flexswing.result.csv_number`: a time
+    significant digits, without float noise (:func:`flexswing.simulator.result.csv_number`: a time
     0.30000000000000004 is written 0.3). Every digit stays in the cache and in summary.json."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

@@ -22,7 +22,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Iterator, Mapping, Sequence
 
-from ..result import SwingStatus
+from flexswing.simulator.result import SwingStatus
 from .base import FigureData, Piece, Table
 from .claims import CLAIMS, Claim, Figures, evaluate_claims
 from .grid import Grid

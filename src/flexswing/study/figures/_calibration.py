@@ -8,7 +8,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ... import plot
-from ...numerics import fit_line
+from flexswing.common.numerics import fit_line
 from ..base import FigureData, Piece, Table, concat, floats, rows
 from ..paper import PAPER_SPEED_RANGE_MPS
 from ..pieces import line_dict

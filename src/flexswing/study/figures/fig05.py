@@ -13,9 +13,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ...numerics import scan_roots
-from ...specs import ReleaseAtTime, SimulationOptions, TrapezoidTorque
-from ...swing import PreparedSwing
+from flexswing.common.numerics import scan_roots
+from flexswing.core.specs import ReleaseAtTime, SimulationOptions
+from flexswing.core.torque import TrapezoidTorque
+from flexswing.simulator.swing import PreparedSwing
 from ..base import Figure, FigureData, Piece, PieceSpec, floats, num_text, rows
 from ..grid import Grid
 from ..pieces import cases, swing_facts, up_to_impact

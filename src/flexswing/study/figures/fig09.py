@@ -8,7 +8,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ...numerics import crossing
+from flexswing.common.numerics import crossing
 from ..base import Figure, FigureData, Piece, concat, floats, rows
 from ..grid import Grid
 from ..paper import PAPER_BASE_TU_S, PAPER_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD

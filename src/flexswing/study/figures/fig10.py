@@ -7,7 +7,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ...numerics import crossing, fit_line
+from flexswing.common.numerics import crossing, fit_line
 from ..base import Figure, FigureData, Piece, PieceSpec, Table, concat, floats, num_text, rows
 from ..grid import Grid
 from ..paper import PAPER_SPEED_RANGE_MPS, POSTURE_ANGLE_RAD

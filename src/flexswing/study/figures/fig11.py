@@ -11,7 +11,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ...planner import PlanningError, calibrate, plan
+from flexswing.planning.planner import PlanningError, calibrate, plan
 from ..base import Figure, FigureData, Piece, PieceSpec, floats, num_text, rows
 from ..clubs import club_by_masses, club_info, make_club
 from ..grid import Grid

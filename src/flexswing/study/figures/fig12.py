@@ -1,7 +1,7 @@
 """Fig. 12: stick picture of the exact-planned 35 m/s swing (the Fig. 11 club).
 
 Piece ``stick`` (this figure's own): the plan and the stick figure
-(:func:`flexswing.kinematics.stick_frames`) every grid.stick_frame_s, as point coordinates.
+(:func:`flexswing.core.kinematics.stick_frames`) every grid.stick_frame_s, as point coordinates.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ...kinematics import STICK_POINTS, stick_frames
-from ...planner import plan
+from flexswing.core.kinematics import STICK_POINTS, stick_frames
+from flexswing.planning.planner import plan
 from ..base import Figure, FigureData, Piece, PieceSpec, Table, floats
 from ..clubs import club_by_masses, club_info, make_club
 from ..grid import Grid

@@ -1,0 +1,3 @@
+"""The command line: ``flexswing`` and its sub-commands (``main`` is the console script's entry point)."""
+
+from flexswing.cli.main import main  # noqa: F401

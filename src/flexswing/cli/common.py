@@ -1,0 +1,464 @@
+"""What the sub-commands share: the club, robot, torque and option flags and their specs,
+the flag that set each spec field (so a bad value reads ``--ei = -5.0 is out of range: ...``),
+the one-line-error parser, output-path checks and the result's summary table.
+
+Flags are in SI units (s, N m, kg, N m^2), as the specs are; the readable table converts
+times to ms and angles to degrees, at this edge only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+from flexswing.common.numerics import finite_or_none as _finite_or_none
+from flexswing.core.specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel,
+                                  SimulationOptions, SpecError, release_from_text)
+from flexswing.core.torque import TrapezoidTorque
+
+PROG = "flexswing"
+
+# SpecError.field_name -> (flag, argparse dest). Subcommands may add their own entries.
+FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
+    "Club.shaft_ei_nm2": ("--ei", "ei"),
+    "Club.shaft_mass_kg": ("--shaft-mass", "shaft_mass"),
+    "Club.head_mass_kg": ("--head-mass", "head_mass"),
+    "Club.moment_of_inertia_kgm2": ("--ic", "ic"),
+    "TrapezoidTorque.tmax_nm": ("--tmax", "tmax"),
+    "TrapezoidTorque.tu_s": ("--tu", "tu"),
+    "TrapezoidTorque.te_s": ("--te", "te"),
+    "release": ("--release", "release"),
+    "ReleaseAtTime.time_s": ("--release", "release"),
+    "ReleaseAtZeroCrossing.signal": ("--release", "release"),
+    "SimulationOptions.n_modes": ("--modes", "modes"),
+    "SimulationOptions.dt_s": ("--dt", "dt"),
+    "SimulationOptions.end_time_s": ("--end-time", "end_time"),
+    "SimulationOptions.initial_shaft": ("--initial-shaft", "initial_shaft"),
+    "SimulationOptions.shaft_model": ("--shaft-model", "shaft_model"),
+    "SimulationOptions.damping_ratio": ("--damping-ratio", "damping_ratio"),
+    "Club.head_inertia_kgm2": ("--head-inertia", "head_inertia"),
+    "method": ("--method", "method"),
+    "Club.shaft_length_m": ("--shaft-length", "shaft_length"),
+    "Club.head_radius_m": ("--head-radius", "head_radius"),
+    "Robot.arm_length_m": ("--arm-length", "arm_length"),
+    "Robot.arm_mass_kg": ("--arm-mass", "arm_mass"),
+    "Robot.arm_inertia_kgm2": ("--arm-inertia", "arm_inertia"),
+    "Robot.grip_length_m": ("--grip-part-length", "grip_part_length"),
+    "Robot.grip_mass_kg": ("--grip-part-mass", "grip_part_mass"),
+    "Robot.grip_inertia_kgm2": ("--grip-part-inertia", "grip_part_inertia"),
+    **{key: ("--" + key.replace("_", "-"), key) for key in (
+        "length_in", "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in",
+        "tip_weight_g", "swingweight", "moi_kgcm2", "ei", "shaft_mass", "head_mass", "head_inertia", "head_radius",
+        "shaft_length")},
+    "frequency_cpm": ("--cpm", "cpm"),
+    "clamp_m": ("--clamp-in", "clamp_in"),
+    "tip_weight_kg": ("--tip-weight-g", "tip_weight_g"),
+}
+
+
+class CliError(Exception):
+    """A usage error found after parsing (conflicting flags, an unwritable path): exit status 2."""
+
+
+class OneLineErrorParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2."""
+
+    def error(self, message: str):  # noqa: D102 (argparse API)
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def number_or_text(text: str) -> float | str:
+    """argparse type: a float, or the text unchanged so that the spec reports it with its range."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _default(cls, name: str) -> Any:
+    """A spec field's default, for help texts (the specs are the one source of defaults)."""
+    return getattr(cls, name)
+
+
+# --- shared flag groups --------------------------------------------------------------------
+def add_club_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the club flags, the same on every command: a preset or club file, fitting units, SI.
+
+    Any fitting-unit flag makes a club entered in fitting units (solved by
+    :func:`flexswing.clubs.fitting.solve_club`, held by the robot where its grip part ends); SI
+    flags alone keep the paper's convention (docs/clubs.md). A flag given with --club or
+    --club-file replaces the file's entries for the same quantity.
+    """
+    g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI 80 N m^2)")
+    g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R")
+    g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)")
+    g.add_argument("--shaft-profile", metavar="PATH",
+                   help="the shaft's EI and mass per length as a CSV station table, units in the header "
+                        "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)")
+    g.add_argument("--ei", type=number_or_text, metavar="NM2",
+                   help=f"shaft bending stiffness EI [N m^2] (default {_default(Club, 'shaft_ei_nm2'):g})")
+    g.add_argument("--shaft-mass", type=number_or_text, metavar="KG",
+                   help=f"shaft mass M3 [kg] (default {_default(Club, 'shaft_mass_kg'):g})")
+    g.add_argument("--shaft-length", type=number_or_text, metavar="M",
+                   help=f"flexible shaft length L3 [m] (default {_default(Club, 'shaft_length_m'):g})")
+    heads = g.add_mutually_exclusive_group()
+    heads.add_argument("--head-mass", type=number_or_text, metavar="KG",
+                       help=f"head mass Mp [kg] (default {_default(Club, 'head_mass_kg'):g})")
+    heads.add_argument("--ic", type=number_or_text, metavar="KGM2",
+                       help="club moment of inertia Ic about the shaft's grip end [kg m^2]; "
+                            "the (solid-sphere) head mass is solved for. Instead of --head-mass")
+    g.add_argument("--head-inertia", type=number_or_text, metavar="KGM2",
+                   help="the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, "
+                        "2/5 Mp Rp^2)")
+    g.add_argument("--head-radius", type=number_or_text, metavar="M",
+                   help=f"head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default "
+                        f"{_default(Club, 'head_radius_m'):g})")
+    f = parser.add_argument_group("club in fitting units (unset ones: a generic 45 in driver, 200 g head, 65 g "
+                                  "shaft, 50 g grip, 245 cpm)")
+    f.add_argument("--length-in", type=number_or_text, metavar="IN", help="club length, butt to the head's centre [in]")
+    f.add_argument("--shaft-length-in", type=number_or_text, metavar="IN", help="shaft length, butt to tip [in]")
+    f.add_argument("--head-g", type=number_or_text, metavar="G", help="head mass [g]")
+    f.add_argument("--shaft-g", type=number_or_text, metavar="G", help="shaft mass [g]")
+    f.add_argument("--grip-g", type=number_or_text, metavar="G", help="grip mass [g], spread over the grip's length")
+    f.add_argument("--grip-length-in", type=number_or_text, metavar="IN", help="grip length from the butt [in] (default 10.5)")
+    f.add_argument("--cpm", type=number_or_text, metavar="CPM",
+                   help="frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact "
+                        "eigenproblem")
+    f.add_argument("--clamp-in", type=number_or_text, metavar="IN", help="the analyzer's clamp length from the butt [in] "
+                                                                  "(default 5)")
+    f.add_argument("--tip-weight-g", type=number_or_text, metavar="G",
+                   help="the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)")
+    f.add_argument("--swingweight", metavar="SW", help="swingweight on the Lorythmic scale (14 in fulcrum), e.g. D2")
+    f.add_argument("--moi-kgcm2", type=number_or_text, metavar="KGCM2", help="moment of inertia about the butt [kg cm^2]")
+    add_robot_arguments(parser)
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the robot geometry flags (SI): arm length, mass and inertia, grip part length, mass and inertia."""
+    r = parser.add_argument_group("robot (defaults: the paper's robot)")
+    r.add_argument("--arm-length", type=number_or_text, metavar="M",
+                   help=f"arm length L1 [m] (default {_default(Robot, 'arm_length_m'):g})")
+    r.add_argument("--arm-mass", type=number_or_text, metavar="KG",
+                   help=f"arm mass M1 [kg] (default {_default(Robot, 'arm_mass_kg'):g})")
+    r.add_argument("--arm-inertia", type=number_or_text, metavar="KGM2",
+                   help=f"arm inertia about the shoulder [kg m^2] (default {_default(Robot, 'arm_inertia_kgm2'):g})")
+    r.add_argument("--grip-part-length", type=number_or_text, metavar="M",
+                   help=f"the robot's grip part L2, wrist to clamp [m] (default {_default(Robot, 'grip_length_m'):g})")
+    r.add_argument("--grip-part-mass", type=number_or_text, metavar="KG",
+                   help=f"grip part mass M2 [kg] (default {_default(Robot, 'grip_mass_kg'):g})")
+    r.add_argument("--grip-part-inertia", type=number_or_text, metavar="KGM2",
+                   help=f"grip part inertia about the wrist [kg m^2] (default {_default(Robot, 'grip_inertia_kgm2'):g})")
+
+
+ROBOT_FLAGS = (("arm_length_m", "arm_length"), ("arm_mass_kg", "arm_mass"), ("arm_inertia_kgm2", "arm_inertia"),
+               ("grip_length_m", "grip_part_length"), ("grip_mass_kg", "grip_part_mass"),
+               ("grip_inertia_kgm2", "grip_part_inertia"))
+ENTRY_FLAGS = ("ei", "shaft_mass", "shaft_length", "head_mass", "ic", "head_inertia", "head_radius", "length_in",
+               "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in", "tip_weight_g",
+               "swingweight", "moi_kgcm2")
+
+
+def robot_from_args(args: argparse.Namespace) -> Robot:
+    """The Robot the robot flags describe. Raises SpecError."""
+    return Robot(**{name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None})
+
+
+def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
+    """The entries of --club or --club-file (not both)."""
+    if getattr(args, "club", None) is not None and getattr(args, "club_file", None) is not None:
+        raise CliError("--club and --club-file both give the club: give one")
+    if getattr(args, "club", None) is None and getattr(args, "club_file", None) is None:
+        return {}
+    from flexswing.clubs import files as clubfiles
+
+    try:
+        if getattr(args, "club", None) is not None:
+            return clubfiles.read_preset(args.club)
+        if getattr(args, "club_file", None) is not None:
+            return clubfiles.read_club_file(args.club_file)
+    except (OSError, ValueError) as exc:
+        raise CliError(str(exc)) from None
+    return {}
+
+
+def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
+    """The ClubChoice (club in the robot, its build, how it was solved) the club flags describe."""
+    from flexswing.clubs.entries import EntryError, club_from_entries, merge_entries
+    from flexswing.clubs.fitting import FittingError
+
+    entries = _file_entries(args)
+    flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS}
+    if getattr(args, "shaft_profile", None) is not None:
+        from flexswing.clubs import files as clubfiles
+
+        try:
+            profile, warnings = clubfiles.read_profile_csv(args.shaft_profile)
+        except (OSError, ValueError) as exc:
+            raise CliError(str(exc)) from None
+        flags["shaft_profile"] = profile
+        entries.pop("profile_warnings", None)
+        flags["profile_warnings"] = warnings or None
+    merged = merge_entries(entries, flags)
+    try:
+        return club_from_entries(merged, robot if robot is not None else robot_from_args(args))
+    except (EntryError, FittingError) as exc:
+        raise CliError(str(exc)) from None
+
+
+def club_from_args(args: argparse.Namespace) -> Club:
+    """The Club (as the robot holds it) the club flags describe. Raises SpecError or CliError."""
+    return club_choice_from_args(args).club
+
+
+def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the shoulder-torque flags --tmax, --tu, --te."""
+    g = parser.add_argument_group("shoulder torque, a symmetric trapezoid (defaults: the paper's base case)")
+    g.add_argument("--tmax", type=number_or_text, metavar="NM",
+                   help=f"torque height Tmax [N m] (default {_default(TrapezoidTorque, 'tmax_nm'):g})")
+    g.add_argument("--tu", type=number_or_text, metavar="S",
+                   help=f"total duration Tu [s] (default {_default(TrapezoidTorque, 'tu_s'):g})")
+    g.add_argument("--te", type=number_or_text, metavar="S",
+                   help=f"plateau duration Te [s] (default {_default(TrapezoidTorque, 'te_s'):g})")
+
+
+def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
+    """The TrapezoidTorque the torque flags describe. Raises SpecError."""
+    kw = {name: getattr(args, dest) for name, dest in (("tmax_nm", "tmax"), ("tu_s", "tu"), ("te_s", "te"))
+          if getattr(args, dest, None) is not None}
+    return TrapezoidTorque(**kw)
+
+
+SHAFT_MODELS = tuple(m.value for m in ShaftModel)
+
+
+def add_model_arguments(g, *, rigid: bool) -> None:
+    """Add the shaft-model flags both commands share: --shaft-model, --modes (and --rigid), --dt,
+    --initial-shaft, --damping-ratio, to the argument group ``g``."""
+    g.add_argument("--shaft-model", choices=SHAFT_MODELS, default=None,
+                   help="how the shaft bends: 'stiffened' (second order in the deflection: the default), "
+                        "'linear' (the paper's model) or 'exact' (geometrically exact finite elements on "
+                        "Exudyn: pip install -e \".[exact]\"); see docs/validation.md")
+    if rigid:
+        modes = g.add_mutually_exclusive_group()
+        modes.add_argument("--modes", type=number_or_text, metavar="N",
+                           help=f"number of shaft bending modes, 0 to 6 (default {_default(SimulationOptions, 'n_modes')})")
+        modes.add_argument("--rigid", action="store_true",
+                           help="rigid shaft (same as --modes 0); needs --release SECONDS or --release never")
+    else:
+        g.add_argument("--modes", type=number_or_text, metavar="N",
+                       help=f"number of shaft bending modes, 1 to 6 (default {_default(SimulationOptions, 'n_modes')})")
+    g.add_argument("--dt", type=number_or_text, metavar="S",
+                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive "
+                        "and the exact engine")
+    g.add_argument("--initial-shaft", choices=("straight", "static"),
+                   help="shaft at t = 0: straight, or statically bent by gravity (default "
+                        f"{_default(SimulationOptions, 'initial_shaft').value})")
+    g.add_argument("--damping-ratio", type=number_or_text, metavar="ZETA",
+                   help="modal damping ratio of the shaft, 0 to 1 (default 0, as in the paper)")
+
+
+def add_options_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the release and integration flags: --release, --shaft-model, --modes/--rigid, --dt, --end-time, ..."""
+    g = parser.add_argument_group("release, shaft model and integration")
+    g.add_argument("--release", metavar="RULE",
+                   help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
+                        "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
+                        "'never', or a time in seconds")
+    add_model_arguments(g, rigid=True)
+    g.add_argument("--end-time", type=number_or_text, metavar="S",
+                   help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
+    g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
+                   help="fixed-step compiled RK4 (default) or the adaptive DOP853 (tolerance 1e-11) as a cross-check")
+
+
+def options_from_args(args: argparse.Namespace) -> SimulationOptions:
+    """The SimulationOptions the flags describe (--rigid is n_modes = 0). Raises SpecError."""
+    kw: dict[str, Any] = {}
+    if getattr(args, "rigid", False):
+        kw["n_modes"] = 0
+    elif args.modes is not None:
+        kw["n_modes"] = args.modes
+    for name, dest in (("dt_s", "dt"), ("end_time_s", "end_time"), ("initial_shaft", "initial_shaft"),
+                       ("shaft_model", "shaft_model"), ("damping_ratio", "damping_ratio")):
+        if getattr(args, dest, None) is not None:
+            kw[name] = getattr(args, dest)
+    return SimulationOptions(**kw)
+
+
+def release_from_args(args: argparse.Namespace, options: SimulationOptions):
+    """The release rule from --release; a rigid shaft with a zero-crossing release is a CliError."""
+    release = release_from_text(args.release) if args.release is not None else ReleaseAtZeroCrossing()
+    if options.n_modes == 0 and isinstance(release, ReleaseAtZeroCrossing):
+        how = "--rigid" if getattr(args, "rigid", False) else "--modes 0"
+        given = f"--release {args.release}" if args.release is not None else "the default zero-crossing release"
+        raise CliError(f"{how} cannot use {given}: a rigid shaft has no deflection to cross zero; "
+                       "give --release SECONDS (e.g. --release 0.14) or --release never")
+    return release
+
+
+# --- error text ----------------------------------------------------------------------------
+def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> str:
+    """One line naming the flag behind a SpecError, its value and the allowed range."""
+    flag, dest = FLAG_FOR_FIELD.get(err.field_name, (err.field_name, None))
+    allowed = err.allowed
+    prefix = err.field_name.rpartition(".")[0]
+    for field, (other_flag, _) in FLAG_FOR_FIELD.items():  # "at least te_s" -> "at least --te"
+        cls, _, short = field.rpartition(".")
+        if cls and cls == prefix:
+            allowed = re.sub(rf"\b{re.escape(short)}\b", other_flag, allowed)
+    value = err.value
+    note = ""
+    if args is not None and dest is not None and getattr(args, dest, None) is None:
+        note = " (the default)"
+    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method", "--shaft-model"):
+        return f"{flag} = {value!r} is not a number: allowed {allowed}"
+    if isinstance(value, str):
+        return f"{flag} = {value!r} is not valid: allowed {allowed}"
+    return f"{flag} = {value!r}{note} is out of range: allowed {allowed}"
+
+
+# --- output --------------------------------------------------------------------------------
+def summary_json(result) -> str:
+    """The result's summary() as one strict JSON object (NaN becomes null)."""
+    return json.dumps(_finite_or_none(result.summary()), indent=2, allow_nan=False)
+
+
+def describe_release(rule) -> str:
+    if isinstance(rule, ReleaseAtZeroCrossing):
+        return f"first zero crossing of the {rule.signal.value} deflection"
+    if isinstance(rule, ReleaseAtTime):
+        return f"at {rule.time_s * 1e3:g} ms"
+    if isinstance(rule, NeverRelease):
+        return "never (wrist locked throughout)"
+    return repr(rule)
+
+
+def _ms(t_s: float) -> str:
+    return "not reached" if not math.isfinite(t_s) else f"{t_s * 1e3:.2f} ms"
+
+
+def _clean(x: float) -> float:
+    """Round away the -0.000 a position of order 1e-16 would print as."""
+    return 0.0 if abs(x) < 5e-7 else x
+
+
+def format_summary(result) -> str:
+    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
+    club, torque, opts = result.club, result.torque, result.options
+    step = {"rk4": f"dt {opts.dt_s * 1e3:g} ms", "adaptive": "adaptive DOP853"}.get(result.method)
+    if step is None:
+        step = f"{result.integrator.n_elements} ANCF elements, dt {result.integrator.dt_s * 1e3:g} ms"
+    shaft = "rigid shaft" if opts.n_modes == 0 else f"{opts.n_modes} shaft modes"
+    if result.method == "exact":
+        shaft = "exact shaft"
+    damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
+    rows = [
+        ("inputs", f"EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, "
+                   f"head {club.head_mass_kg:.4g} kg; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
+                   f"Te {torque.te_s * 1e3:g} ms"),
+        ("", f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
+             f"{opts.initial_shaft.value} initial shaft{damping}"),
+        ("status", result.status.value),
+        ("message", result.message),
+        ("release time", _ms(result.release_time_s)),
+        ("impact time", _ms(result.impact_time_s)),
+    ]
+    hv = result.head_speed_mps
+    rows.append(("head speed Hv", "not reached" if not math.isfinite(hv) else f"{hv:.3f} m/s"))
+    th = result.theta_im_rad
+    if math.isfinite(th):
+        late = (f"; found {1e3 * (result.theta_im_time_s - result.impact_time_s):.1f} ms after the impact"
+                if result.theta_im_after_impact else "")
+        rows.append(("theta_im", f"{th:.4f} rad = {math.degrees(th):.2f} deg "
+                                 f"(posture target 3pi/2 = {1.5 * math.pi:.4f} rad = 270 deg{late})"))
+    else:
+        rows.append(("theta_im", "not reached (theta1 = theta2 did not occur)"))
+    hx, hy = result.head_position_m
+    rows.append(("head position", "not reached" if not math.isfinite(hx)
+                 else f"X = {_clean(hx):.3f} m, Y = {_clean(hy):.3f} m (at impact)"))
+    freqs = result.natural_frequencies_hz
+    if freqs:
+        rows.append(("natural frequencies", ", ".join(f"{f:.4g}" for f in freqs) + " Hz = "
+                     + ", ".join(f"{60 * f:.5g}" for f in freqs) + " cpm"))
+    else:
+        rows.append(("natural frequencies", "none (rigid shaft)"))
+    rows.append(("club Ic", f"{club.moment_of_inertia_kgm2:.4f} kg m^2 (shaft and head about the shaft's grip end)"))
+    if math.isfinite(result.max_tip_deflection_m):
+        rows.append(("largest deflection", f"tip {result.max_tip_deflection_m:.4f} m "
+                                           f"({100 * result.max_tip_deflection_m / club.shaft_length_m:.1f} % of the "
+                                           f"shaft), slope {result.max_tip_slope_rad:.4f} rad (up to impact)"))
+    for w in result.warnings:
+        rows.append(("warning", w))
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def check_output_path(flag: str, path: str | None) -> None:
+    if path is None:
+        return
+    if path == "":
+        raise CliError(f"{flag} '': give a file name")
+    parent = Path(path).expanduser().resolve().parent
+    if not parent.is_dir():
+        raise CliError(f"{flag} {path}: the directory {str(parent)!r} does not exist")
+    if Path(path).is_dir():
+        raise CliError(f"{flag} {path}: is a directory, not a file")
+
+
+def describes_more(choice) -> bool:
+    """Whether a club needs more than the SI line to say what it is (a name, fitting units, a profile)."""
+    return bool(choice.name) or choice.fitting_units or choice.club.shaft_profile is not None
+
+
+def describe_choice(choice) -> str:
+    """One line: the club as entered (name, fitting quantities) and how the robot holds it."""
+    from flexswing.clubs.fitting import club_report
+
+    rep = club_report(choice.build, n_modes=1, frequency=choice.reading)
+    name = f"{choice.name}: " if choice.name else ""
+    shaft = "uniform shaft" if rep["shaft_uniform"] else (
+        f"profiled shaft, EI {rep['shaft_ei_butt_nm2']:.4g} (butt) to {rep['shaft_ei_tip_nm2']:.4g} N m^2 (tip)")
+    reading = (f"{rep['frequency_cpm']:.1f} cpm ({rep['frequency_clamp_in']:g} in clamp, "
+               + ("head on)" if rep["frequency_tip_weight_g"] is None
+                  else f"raw shaft, {rep['frequency_tip_weight_g']:g} g tip weight)"))
+    held = ("flexible from the butt (the paper's convention)" if rep["robot_clamp_in"] == 0.0
+            else f"held to {rep['robot_clamp_in']:.2f} in from the butt")
+    return (f"{name}{rep['length_in']:.2f} in, head {rep['head_g']:.1f} g, shaft {rep['shaft_g']:.1f} g, grip "
+            f"{rep['grip_g']:.1f} g, {shaft}, {reading}, swingweight {rep['swingweight']}, MOI "
+            f"{rep['moi_butt_kgcm2']:.0f} kg cm^2; {held}")
+
+
+def warn_about_cost(robot, club, options, method: str) -> None:
+    """Refuse an adaptive run that cannot fit its storage; warn on stderr of one that takes long."""
+    from flexswing.core.specs import MAX_STEPS
+    from flexswing.simulator.swing import estimated_cost
+
+    steps, seconds = estimated_cost(robot, club, options, method)
+    if method == "adaptive" and steps > MAX_STEPS:
+        raise CliError(f"--method adaptive would take about {steps:.1e} steps for --end-time {options.end_time_s:g} s "
+                       f"with {options.n_modes} modes of this club (at most {MAX_STEPS:.0e} are kept): shorten "
+                       "--end-time, use fewer --modes, or use RK4")
+    if seconds > 20.0:
+        print(f"flexswing: this swing takes about {steps:.2g} steps, some {seconds:.0f} s; Ctrl-C stops it",
+              file=sys.stderr)
+
+
+def announce_compilation() -> None:
+    """Say once, on a terminal's stderr, that this command compiles kernels (a first use of the installation).
+
+    For many swings (plan, sweep): a single swing runs interpreted meanwhile and says so
+    itself (:mod:`flexswing.simulator.compiled`).
+    """
+    if not sys.stderr.isatty():
+        return
+    from flexswing.simulator import compiled
+
+    if compiled.cached(compiled.SINGLE_SWING_KERNELS + ("_run_batch",)):
+        return
+    print("flexswing: compiling the numerical kernels for this installation (once, some 30 to 90 s) ...",
+          file=sys.stderr, flush=True)

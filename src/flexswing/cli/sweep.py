@@ -1,0 +1,250 @@
+"""The ``flexswing sweep`` subcommand: a grid or a Latin hypercube of torques for one club, or a catalog of
+clubs planned at many head speeds, written to DIR in resumable chunks, here or on a Dask cluster.
+
+A thin layer over :func:`flexswing.sweeps.sweeps.sweep` (docs/sweeps.md); the club, robot and
+shaft-model flags are :mod:`flexswing.cli.main`'s, so they read as on ``simulate`` and ``plan``.
+Exit status: 0 when the sweep is complete (whatever each row's status), 2 for a bad flag,
+value or catalog, or a DIR that holds another sweep, 1 when an output file cannot be written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, CliError, number_or_text, add_club_arguments,
+                                add_model_arguments, add_torque_arguments, announce_compilation,
+                                club_choice_from_args, options_from_args, release_from_args, robot_from_args)
+from flexswing.common.numerics import finite_or_none
+
+FLAG_FOR_FIELD.update({
+    "tmax_nm": ("--tmax", "tmax"),
+    "tu_s": ("--tu", "tu"),
+    "lhs": ("--lhs", "lhs"),
+    "seed": ("--seed", "seed"),
+    "chunk_size": ("--chunk-size", "chunk_size"),
+    "dask_local": ("--dask-local", "dask_local"),
+})
+
+METHODS = ("rk4", "adaptive", "exact", "paper")
+
+
+def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "sweep", help="many swings (a grid or a Latin hypercube of torques) or a catalog of clubs planned at many "
+                      "speeds, into DIR: resumable, on Dask if asked",
+        description="Simulate every combination of a grid of torques (--grid tmax=20:200:10 --grid tu=0.1:0.5:0.01), "
+                    "a seeded Latin hypercube design (--lhs N --range tmax=20:200 --range tu=0.1:0.5), or plan every "
+                    "club of a catalog at every head speed (--catalog clubs.csv --head-speed 35:45:1). Writes "
+                    "DIR/results.parquet, DIR/results.csv (one row per swing or plan) and DIR/sweep.json (the inputs, "
+                    "their digest, the package version, the cost). Work is done in chunks written as they finish: a "
+                    "rerun with the same inputs computes only the missing ones. Units are SI (tmax N m; tu, te s). "
+                    "See docs/sweeps.md.", allow_abbrev=False)
+    w = p.add_argument_group("the work: a grid, a Latin hypercube or a catalog")
+    w.add_argument("--grid", action="append", default=[], metavar="NAME=VALUES",
+                   help="a swept torque parameter, NAME tmax [N m], tu or te [s]; VALUES START:STOP:STEP (STOP "
+                        "included when on the grid), one value or a comma list (tu=0.1,0.12). Repeat for each "
+                        "parameter: every combination is swung")
+    w.add_argument("--lhs", metavar="N", help="a Latin hypercube design of N swings over the --range's")
+    w.add_argument("--range", action="append", default=[], metavar="NAME=LOW:HIGH",
+                   help="a parameter's range for --lhs, e.g. tmax=20:200 or tu=0.1:0.5")
+    w.add_argument("--seed", metavar="S", help="the Latin hypercube's seed, an integer (default 0)")
+    w.add_argument("--catalog", metavar="CSV",
+                   help="a CSV of clubs, one per row; the columns are the club flags' long names (name, ei, "
+                        "shaft-mass, head-mass, ... or club, cpm, head-g, shaft-profile, ...), dashes or "
+                        "underscores alike; an empty cell is not given")
+    w.add_argument("--head-speed", metavar="MPS",
+                   help="with --catalog: the commanded head speeds [m/s], START:STOP:STEP (35:45:1), one or a "
+                        "comma list")
+    add_club_arguments(p)
+    add_torque_arguments(p)
+    m = p.add_argument_group("release, shaft model and integration")
+    m.add_argument("--release", metavar="RULE",
+                   help="torque sweeps: 'zero' (the default), 'zero-head', 'never' or a time in seconds")
+    add_model_arguments(m, rigid=True)
+    m.add_argument("--end-time", type=number_or_text, metavar="S", help="longest simulated time [s] (default 1.5)")
+    m.add_argument("--method", choices=METHODS, default=None,
+                   help="torque sweeps: rk4 (default) or adaptive; catalogs: the planner, exact (default) or paper")
+    g = p.add_argument_group("planner (catalogs)")
+    g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
+    g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
+    g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
+    r = p.add_argument_group("output and execution")
+    r.add_argument("--out", required=True, metavar="DIR",
+                   help="the sweep's folder: results.parquet, results.csv, sweep.json and chunks/ (created if needed)")
+    r.add_argument("--chunk-size", metavar="N",
+                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4)")
+    r.add_argument("--force", action="store_true", help="discard the sweep DIR holds (its chunks and results) "
+                                                        "and start afresh")
+    ex = r.add_mutually_exclusive_group()
+    ex.add_argument("--dask-local", metavar="N", help="run the chunks on a local Dask cluster of N worker processes "
+                                                     "(pip install flexswing[dask])")
+    ex.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run the chunks on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar or lines on stderr")
+    r.add_argument("--json", action="store_true", help="print the sweep's summary (sweep.json without the inputs) "
+                                                       "as JSON")
+    p.set_defaults(func=cmd_sweep)
+    return p
+
+
+def _club_flags_given(args: argparse.Namespace) -> list[str]:
+    names = list(ENTRY_FLAGS) + ["club", "club_file", "shaft_profile"]
+    return ["--" + n.replace("_", "-") for n in names if getattr(args, n, None) is not None]
+
+
+def _int_flag(text, flag: str, low: int, high: int) -> int | None:
+    """An integer flag's value (None when not given), or CliError naming the flag and the range."""
+    if text is None:
+        return None
+    try:
+        x = float(text)
+    except ValueError:
+        raise CliError(f"{flag} {text!r} is not a number: give an integer from {low:,} to {high:,}") from None
+    if not (math.isfinite(x) and x == int(x) and low <= x <= high):
+        raise CliError(f"{flag} {text!r} is out of range: give an integer from {low:,} to {high:,}")
+    return int(x)
+
+
+def _fixed(args: argparse.Namespace, sweeps) -> dict:
+    """--tmax, --tu, --te as numbers, each checked as a grid value is (a Tu of 116 is taken for ms)."""
+    out = {}
+    for column, dest in (("tmax_nm", "tmax"), ("tu_s", "tu"), ("te_s", "te")):
+        value = getattr(args, dest)
+        if value is not None:
+            values = sweeps.parse_values(str(value), column, where=f"--{dest}")
+            if values.size != 1:
+                raise CliError(f"--{dest} {value}: give one value (sweep it with --grid {dest}=...)")
+            out[column] = float(values[0])
+    return out
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from flexswing.sweeps import sweeps
+    from flexswing.clubs.entries import EntryError
+    from flexswing.common.files import LocatedFileError
+    from flexswing.clubs.fitting import FittingError
+
+    try:
+        return _run(args, sweeps)
+    except (sweeps.GridSpecError, sweeps.SweepError, LocatedFileError, EntryError, FittingError) as exc:
+        raise CliError(str(exc).replace(" (force=True)", "")) from None
+    except ImportError as exc:
+        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
+        return 1
+
+
+def _run(args: argparse.Namespace, sweeps) -> int:
+    kinds = [flag for flag, given in (("--grid", bool(args.grid)), ("--lhs", args.lhs is not None),
+                                      ("--catalog", args.catalog is not None)) if given]
+    if len(kinds) != 1:
+        raise CliError("give the work: --grid NAME=VALUES (repeat per parameter), --lhs N with --range NAME=LOW:HIGH, "
+                       "or --catalog CSV with --head-speed" + (f" (not {' and '.join(kinds)})" if kinds else ""))
+    if args.range and args.lhs is None:
+        raise CliError("--range goes with --lhs N (a Latin hypercube design)")
+    if args.seed is not None and args.lhs is None:
+        raise CliError("--seed goes with --lhs N (a Latin hypercube design)")
+    if args.head_speed is not None and args.catalog is None:
+        raise CliError("--head-speed goes with --catalog: a torque sweep sets --tmax, --tu, --te or sweeps them")
+    if args.out == "":
+        raise CliError("--out '': give a folder")
+    robot = robot_from_args(args)
+    options = options_from_args(args)
+    common = dict(out=args.out, chunk_size=_int_flag(args.chunk_size, "--chunk-size", 1, 10_000_000),
+                  force=args.force, dask_local=_int_flag(args.dask_local, "--dask-local", 1, 1024),
+                  scheduler=args.scheduler,
+                  progress="none" if args.no_progress else ("bar" if sys.stderr.isatty() else "lines"))
+    if args.catalog is not None:
+        given = _club_flags_given(args)
+        if given:
+            raise CliError(f"{given[0]}: with --catalog the clubs come from the catalog; put club entries in its "
+                           "columns")
+        for flag, dest in (("--tmax", "tmax"), ("--tu", "tu"), ("--release", "release")):
+            if getattr(args, dest) is not None:
+                raise CliError(f"{flag} applies to torque sweeps: a catalog's plans find Tmax and Tu, and release "
+                               "at the shaft's zero crossing")
+        if args.method in ("rk4", "adaptive"):
+            raise CliError(f"--method {args.method} is for torque sweeps; a catalog plans with --method exact "
+                           "(default) or paper")
+        if args.head_speed is None:
+            raise CliError("--catalog needs --head-speed: the commanded head speeds to plan each club for "
+                           "(e.g. 35:45:1)")
+        if options.n_modes == 0:
+            raise CliError("--modes 0: the planner needs a flexible shaft (its release is the shaft's zero crossing)")
+        from flexswing.planning.planner import PlanBounds
+
+        bounds = PlanBounds(**{name: getattr(args, dest) for name, dest in
+                               (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
+                               if getattr(args, dest) is not None})
+        speeds = sweeps.parse_values(args.head_speed, "head_speed_mps", where="--head-speed")
+        fixed = _fixed(args, sweeps)
+        work = sweeps.prepare_sweep(catalog=args.catalog, head_speeds_mps=speeds, robot=robot, options=options,
+                                    te_s=fixed.get("te_s"), method=args.method, bounds=bounds,
+                                    chunk_size=common["chunk_size"])
+    else:
+        for flag, dest in (("--tmax-max", "tmax_max"), ("--tu-min", "tu_min"), ("--tu-max", "tu_max")):
+            if getattr(args, dest) is not None:
+                raise CliError(f"{flag} bounds the planner: it applies to --catalog")
+        if args.method in ("exact", "paper"):
+            raise CliError(f"--method {args.method} is the planner's: a torque sweep integrates with --method rk4 "
+                           "(default) or adaptive")
+        if options.shaft_model.value == "exact":
+            raise CliError("--shaft-model exact swings one at a time on the exact engine: a torque sweep runs "
+                           "'linear' or 'stiffened' (a catalog can plan on the exact engine)")
+        club = club_choice_from_args(args, robot).club
+        release = release_from_args(args, options)
+        fixed = _fixed(args, sweeps)
+        kw = dict(club=club, robot=robot, release=release, options=options, method=args.method,
+                  chunk_size=common["chunk_size"], **fixed)
+        if args.grid:
+            axes = {}
+            for text in args.grid:
+                column, values = sweeps.parse_grid_spec(text, "--grid")
+                if column in axes:
+                    raise CliError(f"--grid {text}: {column} is swept twice; give each parameter once")
+                if column in fixed:
+                    flag = {"tmax_nm": "--tmax", "tu_s": "--tu", "te_s": "--te"}[column]
+                    raise CliError(f"--grid {text} and {flag} both set {column}: give one")
+                axes[column] = values
+            work = sweeps.prepare_sweep(axes, **kw)
+        else:
+            ranges = {}
+            for text in args.range:
+                column, bounds = sweeps.parse_range_spec(text, "--range")
+                if column in ranges:
+                    raise CliError(f"--range {text}: {column} is given twice")
+                ranges[column] = bounds
+            if not ranges:
+                raise CliError("--lhs N needs a --range NAME=LOW:HIGH for each parameter it draws (e.g. "
+                               "--range tmax=20:200 --range tu=0.1:0.5)")
+            seed = _int_flag(args.seed, "--seed", 0, 2**63 - 1)
+            work = sweeps.prepare_sweep(lhs=_int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
+                                        seed=0 if seed is None else seed, **kw)
+    if common["dask_local"] is None and common["scheduler"] is None:
+        announce_compilation()
+    table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
+                             scheduler=common["scheduler"], progress=common["progress"])
+    summary = table.attrs["sweep"]
+    if args.json:
+        print(json.dumps(finite_or_none(summary), indent=2))
+        return 0
+    run, cost = summary["run"], summary["cost"]
+    print(f"{summary['rows']} {summary['unit']} in {args.out}/results.parquet and {args.out}/results.csv "
+          f"(inputs in {args.out}/{sweeps.MANIFEST})")
+    print(f"chunks: {run['chunks_computed']} computed, {run['chunks_reused']} reused of {summary['chunks']}, "
+          f"in {run['wall_seconds']:.1f} s on {run['executor']}")
+    statuses = ", ".join(f"{k} {v}" for k, v in cost["statuses"].items())
+    print(f"status: {statuses}")
+    if work.kind == "catalog":
+        print(f"cost: {cost['clubs']} clubs x {cost['speeds']} speeds; {cost['calibration_swings_per_club']:.0f} "
+              f"swings per club to calibrate, {cost['swings_per_plan']:.1f} per plan; {cost['compute_seconds']:.1f} s "
+              f"of computation in all")
+    return 0
+
+
+__all__ = ["add_sweep_parser", "cmd_sweep"]

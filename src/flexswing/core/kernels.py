@@ -1,0 +1,1713 @@
+"""Compiled numeric kernels: equations of motion, the swing protocol loop, integrators, events.
+
+Pure numeric code on floats and arrays in SI units. Every function is plain Python
+decorated with numba's ``njit(cache=True)``: nothing compiles at import, the first call
+compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code as pure
+Python (the benchmark's reference path; ``kernel.py_func`` runs one kernel uncompiled).
+All kernels live in this one file so that numba's on-disk cache, which is keyed on the
+file, is never stale across a change. The small kernels are inlined by LLVM
+(``forceinline=True``): a call with many arguments otherwise costs as much as the
+arithmetic it does. (numba's own IR-level inlining, ``inline="always"``, ran as fast but
+re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.) Kernels that
+only other kernels call are compiled without a Python entry (``no_cpython_wrapper``,
+``no_cfunc_wrapper``): numba otherwise builds for each one a wrapper that unboxes every
+argument from Python, the whole ModalSystem included, which cost a fifth of the first
+swing's compile; ``kernel.py_func`` still runs each in Python. The batched loop's own helpers
+(``batch_derivatives`` and the like) stay inlined at numba's IR level: there the mode
+count is a numba literal, which reaches their loops as a constant (unrolled) only so. In an inlined kernel, read the fields of the system (``s.field``) into
+locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
+their (empty) arrays or by branches on those locals: a field read inside a branch defeats
+numba's reference-count pruning (each evaluation then pays dozens of atomic reference
+counts; it made every swing 7x slower once). ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
+as divergence) instead of raising, which removes an exception branch from every division.
+
+The model is one :class:`ModalSystem`, a NamedTuple whose fields are the named terms of
+the equations of motion (each zero when off), so a new term is a new field, not a new
+argument of every kernel. The swing protocol is data: a table of events (what is watched,
+in which direction, in which wrist phase, what happens) run by :func:`run_protocol`, one
+loop for every integrator (``INTEGRATOR_RK4``, ``INTEGRATOR_DOP853``). Many RK4 swings of one
+club run side by side in SIMD lanes in the batched loop at the end of the file
+(``BATCH_LOOPS``, used by :mod:`flexswing.simulator.batch`): the same arithmetic, vectorised.
+
+State vector ``y`` (length 2 m + 1, m = 2 + n_modes):
+``[theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]`` where W is the work
+done by the shoulder torque, integrated with the motion for the energy budget.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numba import njit
+
+
+class ModalSystem(NamedTuple):
+    """The equations of motion of robot + club + torque as named terms (SI units).
+
+    ``J(v) v'' + h(v, v') + g(v) = p u`` with ``v = [theta1, theta2, q]``; see docs/model.md.
+    Every modal term is an array indexed by mode; a term that is off is zero (damping:
+    empty, so that an undamped swing pays nothing for it).
+    """
+
+    # rigid-body coefficients, the paper's notation
+    arm_length_m: float           # L1
+    grip_length_m: float          # L2
+    head_distance_m: float        # LR = L2 + L3 + Rp, wrist to head centre on the straight club
+    c1: float                     # [kg m^2]
+    c2: float                     # [kg m]
+    c3: float                     # [kg m^2]
+    g1: float                     # arm gravity moment [N m]
+    g2: float                     # club gravity moment [N m]
+    gravity_mps2: float           # in-plane gravity; 0 turns every gravity term off
+    # modal terms
+    first_moment: np.ndarray      # A_i [kg]: couples the shaft with the arm's rotation
+    grip_coupling: np.ndarray     # B_i = L2 A_i + axial moment [kg m]
+    modal_mass: np.ndarray        # Mq_ij [kg] (= M3 delta_ij by eq. 7)
+    softening: np.ndarray         # N_ij [kg]: centrifugal softening -N q w2^2 and D2 = q N q
+    stiffness: np.ndarray         # K_ij [N/m]: elastic bending stiffness
+    damping: np.ndarray           # C_ij [N s/m]: modal damping force -C qdot; empty (0 x 0) when off, as in the paper
+    # the stiffened (second-order) model's terms, docs/stiffened-model.md; each empty (0 x 0)
+    # in the paper's linear model, so that a linear swing pays nothing for them
+    stiffened: bool                      # whether the four terms below are on (a flag, read in the hot path)
+    shortening_mass: np.ndarray          # G_ij [kg/m]: the club's first moment lost to shortening, 1/2 q G q
+    grip_shortening_moment: np.ndarray   # H_ij = L2 G + H0 [kg]: its inertia about the wrist lost, q H q
+    inverse_shortening_mass: np.ndarray  # Mq^-1 G [1/m], for the solve
+    head_shortening: np.ndarray          # P_ij [1/m]: the head centre moves inward by 1/2 q P q
+    # read-outs
+    head_deflection: np.ndarray   # psi_i: head-centre deflection per unit q_i
+    tip_deflection: np.ndarray    # phi_i(L)
+    tip_slope: np.ndarray         # phi_i'(L) [1/m]
+    # precomputed for the solve (constant modal block eliminated)
+    modal_mass_inverse: np.ndarray
+    inverse_first_moment: np.ndarray   # Mq^-1 A
+    inverse_grip_coupling: np.ndarray  # Mq^-1 B
+    aa: float                     # A . Mq^-1 A
+    ab: float                     # A . Mq^-1 B
+    bb: float                     # B . Mq^-1 B
+    # the shoulder torque, a piecewise-linear profile (zero outside its first and last knot)
+    torque_times_s: np.ndarray
+    torque_values_nm: np.ndarray
+
+
+# --- one argument for the modal terms ------------------------------------------------------
+# Passing a ModalSystem from Python unboxes each of its 18 arrays on every call (some 7 us,
+# a twentieth of a swing). A prepared swing packs the modal terms once into one buffer with
+# a table of offsets and shapes (:func:`pack_system`); the compiled entry point rebuilds the
+# ModalSystem from views of it (:func:`unpack_system`, free in compiled code), and the torque
+# comes as its own two arrays. A new term is one entry in each of the two lists below.
+SYSTEM_FLOAT_FIELDS = ("arm_length_m", "grip_length_m", "head_distance_m", "c1", "c2", "c3", "g1", "g2",
+                       "gravity_mps2", "aa", "ab", "bb")
+SYSTEM_ARRAY_FIELDS = ("first_moment", "grip_coupling", "modal_mass", "softening", "stiffness", "damping",
+                       "shortening_mass", "grip_shortening_moment", "inverse_shortening_mass", "head_shortening",
+                       "head_deflection", "tip_deflection", "tip_slope", "modal_mass_inverse", "inverse_first_moment",
+                       "inverse_grip_coupling")
+
+
+class PackedSystem(NamedTuple):
+    """A ModalSystem's terms less the torque as four plain arguments (see :func:`pack_system`)."""
+
+    buffer: np.ndarray    # every array field, flattened one after another
+    layout: np.ndarray    # (fields, 3) int64: offset, rows, columns (columns 0 for a vector)
+    floats: np.ndarray    # the scalar fields, in SYSTEM_FLOAT_FIELDS order
+    stiffened: bool
+
+
+def pack_system(s: ModalSystem) -> PackedSystem:
+    """The modal terms of ``s`` (not its torque) packed for :func:`run_protocol`."""
+    arrays = [np.ascontiguousarray(getattr(s, name), dtype=np.float64) for name in SYSTEM_ARRAY_FIELDS]
+    layout = np.zeros((len(arrays), 3), dtype=np.int64)
+    offset = 0
+    for k, a in enumerate(arrays):
+        layout[k] = (offset, a.shape[0], a.shape[1] if a.ndim == 2 else 0)
+        offset += a.size
+    buffer = np.concatenate([a.ravel() for a in arrays]) if offset else np.zeros(0)
+    floats = np.array([float(getattr(s, name)) for name in SYSTEM_FLOAT_FIELDS])
+    return PackedSystem(buffer, layout, floats, bool(s.stiffened))
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
+    """The ModalSystem of a PackedSystem and a torque: views of the buffer, no copies."""
+    b, o, r, c = buffer, layout[:, 0], layout[:, 1], layout[:, 2]   # (slices here, not 16 calls of a helper)
+    return ModalSystem(
+        arm_length_m=floats[0], grip_length_m=floats[1], head_distance_m=floats[2], c1=floats[3], c2=floats[4],
+        c3=floats[5], g1=floats[6], g2=floats[7], gravity_mps2=floats[8], aa=floats[9], ab=floats[10], bb=floats[11],
+        stiffened=stiffened, torque_times_s=torque_times_s, torque_values_nm=torque_values_nm,
+        first_moment=b[o[0]:o[0] + r[0]],
+        grip_coupling=b[o[1]:o[1] + r[1]],
+        modal_mass=b[o[2]:o[2] + r[2] * c[2]].reshape((r[2], c[2])),
+        softening=b[o[3]:o[3] + r[3] * c[3]].reshape((r[3], c[3])),
+        stiffness=b[o[4]:o[4] + r[4] * c[4]].reshape((r[4], c[4])),
+        damping=b[o[5]:o[5] + r[5] * c[5]].reshape((r[5], c[5])),
+        shortening_mass=b[o[6]:o[6] + r[6] * c[6]].reshape((r[6], c[6])),
+        grip_shortening_moment=b[o[7]:o[7] + r[7] * c[7]].reshape((r[7], c[7])),
+        inverse_shortening_mass=b[o[8]:o[8] + r[8] * c[8]].reshape((r[8], c[8])),
+        head_shortening=b[o[9]:o[9] + r[9] * c[9]].reshape((r[9], c[9])),
+        head_deflection=b[o[10]:o[10] + r[10]],
+        tip_deflection=b[o[11]:o[11] + r[11]],
+        tip_slope=b[o[12]:o[12] + r[12]],
+        modal_mass_inverse=b[o[13]:o[13] + r[13] * c[13]].reshape((r[13], c[13])),
+        inverse_first_moment=b[o[14]:o[14] + r[14]],
+        inverse_grip_coupling=b[o[15]:o[15] + r[15]])
+
+
+@njit(cache=True, error_model="numpy")
+def unpack_system_call(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm):
+    """:func:`unpack_system` callable from Python (for tests)."""
+    return unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
+
+
+class IntegratorSettings(NamedTuple):
+    """An integrator's settings as the compiled loop takes them: RK4 uses ``dt_s``, DOP853
+    the tolerances and the step cap."""
+
+    kind: int           # INTEGRATOR_RK4 or INTEGRATOR_DOP853
+    dt_s: float
+    rtol: float
+    atol: float
+    max_step_s: float
+
+
+class DOP853Coefficients(NamedTuple):
+    """Hairer's DOP853 coefficients (as scipy ships them)."""
+
+    a: np.ndarray       # (16, 16) stages, with the three extra dense-output stages
+    b: np.ndarray       # (12,)
+    c: np.ndarray       # (16,)
+    e3: np.ndarray      # (13,)
+    e5: np.ndarray      # (13,)
+    d: np.ndarray       # (4, 16) dense-output coefficients
+
+
+# --- the event table: columns, and the codes in them ------------------------------------
+EV_WATCH, EV_DIRECTION, EV_PHASES, EV_ACTION, EV_GUARD, EV_STOP = range(6)
+N_EVENT_COLUMNS = 6
+WATCH_MODAL, WATCH_ARM_MINUS_CLUB, WATCH_HEAD_X, WATCH_TIME = 0, 1, 2, 3
+PHASE_LOCKED, PHASE_FREE = 1, 2                      # bits of EV_PHASES
+ACTION_RECORD, ACTION_RELEASE, ACTION_IMPACT = 0, 1, 2
+GUARD_NONE, GUARD_HEAD_BELOW_AXIS = 0, 1
+
+# Integrators' dense-output forms.
+INTEGRATOR_RK4, INTEGRATOR_DOP853 = 0, 1
+DENSE_ROWS = (4, 8)                                  # rows of one step's interpolant, per integrator
+
+# Loop outcome flags.
+OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL, OUTCOME_STEP_TOO_SMALL = 0, 1, 2, 3
+
+DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
+
+
+# --- shoulder torque -------------------------------------------------------------------
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def torque_at(t, times, values):
+    """The piecewise-linear torque profile at t [N m]: zero outside (times[0], times[-1]).
+
+    Linear between knots; at a repeated knot time (a jump) the later value holds
+    (right-continuous), as the paper's rectangle (Tu = Te) always had it: the step that ends
+    on a jump sees the later value at its end, which costs that step its order. Ramp a
+    jump over a short time for accurate work (``TorqueProfile.two_step`` does). Plain float code: ``torque_at.py_func`` is the same formula in Python.
+    Not inlined at numba's IR level: inlined there, its search loop made every derivative
+    evaluation four times slower; LLVM inlines the call itself.
+    """
+    n = times.shape[0]
+    if n == 0 or t <= times[0] or t >= times[n - 1]:
+        return 0.0
+    k = 0
+    while k + 2 < n and times[k + 1] <= t:
+        k += 1
+    t0, t1 = times[k], times[k + 1]
+    v0, v1 = values[k], values[k + 1]
+    if t1 <= t0:
+        return v1
+    return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+
+
+# --- equations of motion -----------------------------------------------------------------
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def generalized_forces(q1, y, s, f):
+    """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2, E1, E2).
+
+    Derived from the kinetic and potential energies of docs/model.md (checked by a
+    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero. Sines and
+    cosines by the inlined :func:`sincos` (no library call in the hot path). With the
+    stiffened model's terms (docs/stiffened-model.md, tests/test_stiffened.py) it also
+    fills f[m:m + n] with G q and returns E1 = 1/2 q G q, E2 = 1/2 q H q (both 0 when off).
+    """
+    A, N, Kq, C = s.first_moment, s.softening, s.stiffness, s.damping
+    G, H = s.shortening_mass, s.grip_shortening_moment
+    stiffened = s.stiffened
+    g1, g2 = s.g1, s.g2
+    n = A.shape[0]
+    m = 2 + n
+    th1, th2 = y[0], y[1]
+    w1, w2 = y[m], y[m + 1]
+    L1 = s.arm_length_m
+    d = th1 - th2
+    sin_d, cos_d = sincos(d)
+    lc = L1 * cos_d
+    ls = L1 * sin_d
+    d1 = 0.0
+    d1dot = 0.0
+    d2 = 0.0
+    d2dot = 0.0
+    for i in range(n):
+        d1 += A[i] * y[2 + i]
+        d1dot += A[i] * y[m + 2 + i]
+    c2, gs = s.c2, s.gravity_mps2
+    sin2, cos2 = sincos(th2)
+    cos1 = sincos(th1)[1]
+    for i in range(n):
+        nq = 0.0
+        kq = 0.0
+        for j in range(n):
+            nq += N[i, j] * y[2 + j]
+            kq += Kq[i, j] * y[2 + j]
+        d2 += y[2 + i] * nq
+        d2dot += 2.0 * y[m + 2 + i] * nq
+        f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * cos2
+    if C.shape[0] != 0:  # damping is on (an empty matrix when off)
+        for i in range(n):
+            cq = 0.0
+            for j in range(n):
+                cq += C[i, j] * y[m + 2 + j]
+            f[2 + i] -= cq
+    # The stiffened model's terms: G and H are empty (0 x 0) in the linear model, so these
+    # loops run zero times and every term stays an exact zero (adding or subtracting one
+    # changes no bit: the paper's arithmetic exactly). No branch: a branch around array
+    # code defeats numba's reference-count pruning and slowed every swing several times.
+    e1 = 0.0
+    e2 = 0.0
+    e1dot = 0.0
+    e2dot = 0.0
+    qdgqd = 0.0
+    axial_pull = lc * w1 * w1 - gs * sin2
+    spin2 = w2 * w2
+    for i in range(G.shape[0]):
+        gq = 0.0
+        hq = 0.0
+        gqd = 0.0
+        for j in range(n):
+            gq += G[i, j] * y[2 + j]
+            hq += H[i, j] * y[2 + j]
+            gqd += G[i, j] * y[m + 2 + j]
+        f[m + i] = gq
+        e1 += 0.5 * y[2 + i] * gq
+        e2 += 0.5 * y[2 + i] * hq
+        e1dot += y[m + 2 + i] * gq
+        e2dot += y[m + 2 + i] * hq
+        qdgqd += y[m + 2 + i] * gqd
+        # tension: the wrist's centripetal pull, gravity along the shaft, the club's own rotation
+        f[2 + i] -= axial_pull * gq + spin2 * hq
+    if stiffened:  # a branch on scalars bound above (reading s inside a branch defeats the pruning)
+        k = (c2 - e1) * ls - d1 * lc
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
+        f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
+    else:
+        k = c2 * ls - d1 * lc
+        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - g1 * cos1
+        f[1] = -(-k * w1 * w1 + d2dot * w2) - (g2 * cos2 - gs * d1 * sin2)
+    return lc, ls, d1, d2, e1, e2
+
+
+@njit(cache=True, error_model="numpy")
+def mass_matrix_and_forces(t, y, s, J, f):
+    """Fill J (m x m) and f[:m] = p u - h - g of  J v'' + h + g = p u  with the wrist free.
+
+    ``f`` has room for :func:`force_scratch_size` values (the stiffened terms use the rest).
+    """
+    A, B, Mq = s.first_moment, s.grip_coupling, s.modal_mass
+    n = A.shape[0]
+    m = 2 + n
+    stiff = s.stiffened
+    lc, ls, d1, d2, e1, e2 = generalized_forces(torque_at(t, s.torque_times_s, s.torque_values_nm), y, s, f)
+    J[0, 0] = s.c1
+    J[0, 1] = (s.c2 - e1) * lc + d1 * ls
+    J[1, 0] = J[0, 1]
+    J[1, 1] = s.c3 + d2 - 2.0 * e2
+    for i in range(n):
+        J[0, 2 + i] = lc * A[i] + (ls * f[m + i] if stiff else 0.0)
+        J[2 + i, 0] = J[0, 2 + i]
+        J[1, 2 + i] = B[i]
+        J[2 + i, 1] = B[i]
+        for j in range(n):
+            J[2 + i, 2 + j] = Mq[i, j]
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def derivatives(t, y, locked, s, dy, f):
+    """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
+
+    Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
+    MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
+    (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [a, B]
+    with a = Lc A (+ Ls G q in the stiffened model, whose Minv a = Lc MA + Ls (Minv G) q).
+    ``f`` is scratch of :func:`force_scratch_size` values.
+    """
+    A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
+        s.inverse_first_moment, s.inverse_grip_coupling
+    MG = s.inverse_shortening_mass   # empty in the linear model: its loops below run zero times
+    stiffened = s.stiffened
+    n = A.shape[0]
+    m = 2 + n
+    q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
+    lc, ls, d1, d2, e1, e2 = generalized_forces(q1, y, s, f)
+    for i in range(m):
+        dy[i] = y[m + i]
+    # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
+    au = 0.0
+    bu = 0.0
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += Minv[i, j] * f[2 + j]
+        dy[m + 2 + i] = acc
+        au += A[i] * acc
+        bu += B[i] * acc
+    j01 = s.c2 * lc + d1 * ls
+    s00 = s.c1 - lc * lc * s.aa
+    s01 = j01 - lc * s.ab
+    s11 = s.c3 + d2 - s.bb
+    r0 = f[0] - lc * au
+    r1 = f[1] - bu
+    # The stiffened model's parts (exact zeros in the linear model; no branch around array
+    # code, see generalized_forces): Gq is in f[m:m + n], Minv G q goes to f[m + n:].
+    gu = 0.0
+    magq = 0.0
+    mbgq = 0.0
+    gqmg = 0.0
+    for i in range(MG.shape[0]):
+        mg = 0.0
+        for j in range(n):
+            mg += MG[i, j] * y[2 + j]
+        f[m + n + i] = mg
+        gq = f[m + i]
+        gu += gq * dy[m + 2 + i]
+        magq += MA[i] * gq
+        mbgq += MB[i] * gq
+        gqmg += gq * mg
+    if stiffened:
+        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+        s01 -= e1 * lc + ls * mbgq
+        s11 -= 2.0 * e2
+        r0 -= ls * gu
+    if locked:
+        # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
+        a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
+        a2 = a1
+    else:
+        det = s00 * s11 - s01 * s01
+        a1 = (s11 * r0 - s01 * r1) / det
+        a2 = (s00 * r1 - s01 * r0) / det
+    if stiffened:
+        # The truncated (second-order) kinetic energy is positive definite only for moderate
+        # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
+        if (s00 + 2.0 * s01 + s11 <= 0.0) if locked else (s00 <= 0.0 or s00 * s11 - s01 * s01 <= 0.0):
+            a1 = np.nan
+            a2 = np.nan
+    dy[m] = a1
+    dy[m + 1] = a2
+    for i in range(n):
+        dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
+    for i in range(MG.shape[0]):
+        dy[m + 2 + i] -= ls * f[m + n + i] * a1
+    dy[2 * m] = q1 * y[m]
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def force_scratch_size(n):
+    """Length of the scratch ``f`` that the force and derivative kernels take (n modes)."""
+    return 2 * (2 + n) + n
+
+
+@njit(cache=True, error_model="numpy")
+def derivatives_call(t, y, locked, s, dy, f):
+    """:func:`derivatives` as a called (not inlined) kernel, for the many-stage integrator."""
+    derivatives(t, y, locked, s, dy, f)
+
+
+@njit(cache=True, error_model="numpy")
+def energies(y, s):
+    """(kinetic, gravitational potential, strain energy) [J] of the state y."""
+    A, Kq = s.first_moment, s.stiffness
+    n = A.shape[0]
+    m = 2 + n
+    J = np.empty((m, m))
+    f = np.empty(force_scratch_size(n))
+    mass_matrix_and_forces(0.0, y, s, J, f)
+    kinetic = 0.0
+    for i in range(m):
+        for j in range(m):
+            kinetic += 0.5 * y[m + i] * J[i, j] * y[m + j]
+    d1 = 0.0
+    strain = 0.0
+    for i in range(n):
+        d1 += A[i] * y[2 + i]
+        for j in range(n):
+            strain += 0.5 * y[2 + i] * Kq[i, j] * y[2 + j]
+    gravity = s.g1 * math.sin(y[0]) + s.g2 * math.sin(y[1]) + s.gravity_mps2 * d1 * math.cos(y[1])
+    G = s.shortening_mass
+    if G.shape[0] != 0:  # the club's first moment along the shaft shrinks by E1 = 1/2 q G q
+        e1 = 0.0
+        for i in range(n):
+            for j in range(n):
+                e1 += 0.5 * y[2 + i] * G[i, j] * y[2 + j]
+        gravity -= s.gravity_mps2 * e1 * math.sin(y[1])
+    return kinetic, gravity, strain
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def head_kinematics(y, s):
+    """Head-centre position and velocity in the fixed frame: (X, Y, vX, vY)."""
+    psi = s.head_deflection
+    n = psi.shape[0]
+    m = 2 + n
+    th1, th2, w1, w2 = y[0], y[1], y[m], y[m + 1]
+    yp = 0.0
+    ypdot = 0.0
+    for i in range(n):
+        yp += psi[i] * y[2 + i]
+        ypdot += psi[i] * y[m + 2 + i]
+    L1, LR = s.arm_length_m, s.head_distance_m
+    c1, s1, c2, s2 = math.cos(th1), math.sin(th1), math.cos(th2), math.sin(th2)
+    P = s.head_shortening
+    if P.shape[0] != 0:
+        # stiffened: the head centre sits 1/2 q P q nearer the wrist along e2
+        ps = 0.0
+        psdot = 0.0
+        for i in range(n):
+            for j in range(n):
+                ps += 0.5 * y[2 + i] * P[i, j] * y[2 + j]
+                psdot += y[2 + i] * P[i, j] * y[m + 2 + j]
+        LR = LR - ps
+        b = -psdot - yp * w2
+        a = LR * w2 + ypdot
+        x = L1 * c1 + LR * c2 - yp * s2
+        yy = L1 * s1 + LR * s2 + yp * c2
+        return x, yy, -L1 * w1 * s1 - a * s2 + b * c2, L1 * w1 * c1 + a * c2 + b * s2
+    x = L1 * c1 + LR * c2 - yp * s2
+    yy = L1 * s1 + LR * s2 + yp * c2
+    # v = L1 w1 n1 + (LR w2 + ypdot) n2 - yp w2 e2, with n = (-sin, cos), e = (cos, sin)
+    a = LR * w2 + ypdot
+    vx = -L1 * w1 * s1 - a * s2 - yp * w2 * c2
+    vy = L1 * w1 * c1 + a * c2 - yp * w2 * s2
+    return x, yy, vx, vy
+
+
+@njit(cache=True, error_model="numpy")
+def head_kinematics_call(y, s):
+    """:func:`head_kinematics` as a called kernel (for Python callers)."""
+    return head_kinematics(y, s)
+
+
+# --- events ------------------------------------------------------------------------------
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
+                 out):
+    """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
+    the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
+    watches need: a call with the whole system, once a step, costs more than the values."""
+    n = head_deflection.shape[0]
+    c1 = sincos(y[0])[1]
+    s2, c2 = sincos(y[1])
+    for e in range(table.shape[0]):
+        watch = table[e, EV_WATCH]
+        if watch == WATCH_MODAL:
+            v = 0.0
+            for i in range(n):
+                v += weights[e, i] * y[2 + i]
+        elif watch == WATCH_ARM_MINUS_CLUB:
+            v = y[0] - y[1]
+        elif watch == WATCH_TIME:
+            v = t - params[e]
+        else:
+            yp = 0.0
+            for i in range(n):
+                yp += head_deflection[i] * y[2 + i]
+            lr = head_distance_m
+            for i in range(head_shortening.shape[0]):  # stiffened only (empty otherwise: no branch)
+                for j in range(n):
+                    lr -= 0.5 * y[2 + i] * head_shortening[i, j] * y[2 + j]
+            v = arm_length_m * c1 + lr * c2 - yp * s2
+        out[e] = v
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def crossed(direction, g0, g1):
+    """A crossing in the watched direction over a step: +1 from g < 0 to g >= 0, -1 from g > 0 to g <= 0."""
+    return direction * g0 < 0.0 and direction * g1 >= 0.0
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def interpolate(kind, dense, h, s, out):
+    """The step's own interpolant at fraction s in [0, 1] of the step (length h).
+
+    RK4: cubic Hermite from rows (y0, f0, y1, f1), 4th-order accurate. DOP853: its
+    7th-order dense output, rows F0..F6 and y0 in row 7 (scipy's Dop853DenseOutput form).
+    """
+    dim = out.shape[0]
+    if kind == INTEGRATOR_RK4:
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = s3 - 2.0 * s2 + s
+        h01 = -2.0 * s3 + 3.0 * s2
+        h11 = s3 - s2
+        for i in range(dim):
+            out[i] = h00 * dense[0, i] + h10 * h * dense[1, i] + h01 * dense[2, i] + h11 * h * dense[3, i]
+    else:
+        for i in range(dim):
+            acc = 0.0
+            for r in range(7):
+                acc += dense[6 - r, i]
+                if r % 2 == 0:
+                    acc *= s
+                else:
+                    acc *= 1.0 - s
+            out[i] = acc + dense[7, i]
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def locate_event(e, kind, dense, h, t0, s_hi, y_end, s, table, params, weights, out):
+    """Fraction in (0, s_hi] of the step where row e's value crosses zero (Illinois method).
+
+    The value must have opposite signs (or be zero at the end) at 0 and s_hi. A time
+    event is located exactly. ``out`` receives the interpolated state there.
+    """
+    if table[e, EV_WATCH] == WATCH_TIME:
+        frac = (params[e] - t0) / h
+        if frac >= 1.0:
+            for i in range(out.shape[0]):
+                out[i] = y_end[i]
+            return 1.0
+        interpolate(kind, dense, h, frac, out)
+        return frac
+    values = np.empty(table.shape[0])
+    # Iterations -2 and -1 evaluate the ends; then Illinois steps (one evaluation site, so
+    # the inlined interpolant and event value are compiled once).
+    a, b = 0.0, s_hi
+    ga, gb = 0.0, 0.0
+    side = 0
+    it = -2
+    while it < 100:
+        if it == -2:
+            x = a
+        elif it == -1:
+            x = b
+        else:
+            if gb == ga:
+                x = 0.5 * (a + b)
+            else:
+                x = (a * gb - b * ga) / (gb - ga)
+            if x <= a or x >= b:
+                x = 0.5 * (a + b)
+        interpolate(kind, dense, h, x, out)
+        event_values(t0 + x * h, out, table, params, weights, s.arm_length_m, s.head_distance_m,
+                     s.head_deflection, s.head_shortening, values)
+        gx = values[e]
+        if it == -2:
+            ga = gx
+        elif it == -1:
+            gb = gx
+        else:
+            if gx == 0.0:
+                return x
+            if (b - a) < 1e-15:
+                break
+            if (gx > 0.0) == (gb > 0.0):
+                b, gb = x, gx
+                if side == -1:
+                    ga *= 0.5
+                side = -1
+            else:
+                a, ga = x, gx
+                if side == 1:
+                    gb *= 0.5
+                side = 1
+            if b - a < 1e-14:
+                break
+        it += 1
+    x = b  # the end where the crossing has happened
+    interpolate(kind, dense, h, x, out)
+    return x
+
+
+# --- integrators: one step each, with the step's dense output -----------------------------
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def dop853_stages(first, last, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f):
+    """Stages first..last-1 of the DOP853 tableau: stages[st] = f(t + c_st h, y + h sum_r a_st,r stages[r])."""
+    dim = y.shape[0]
+    for st in range(first, last):
+        for i in range(dim):
+            acc = 0.0
+            for r in range(st):
+                acc += stages[r, i] * tab_a[st, r]
+            tmp[i] = y[i] + acc * h
+        derivatives_call(t + tab_c[st] * h, tmp, locked, s, stages[st], f)
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def dop853_step(t, y, f0, h, locked, s, tab_a, tab_b, tab_c, stages, y_new, tmp, f):
+    """One DOP853 step (Hairer's coefficients, as scipy ships them): y_new, and the stages.
+
+    Fills stages[0..12] (stage 12 is f(t + h, y_new), the next step's f0); the caller
+    computes the error norm from them (:func:`dop853_error_norm`).
+    """
+    dim = y.shape[0]
+    n_st = tab_b.shape[0]
+    for i in range(dim):
+        stages[0, i] = f0[i]
+    dop853_stages(1, n_st, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f)
+    for i in range(dim):
+        acc = 0.0
+        for r in range(n_st):
+            acc += stages[r, i] * tab_b[r]
+        y_new[i] = y[i] + h * acc
+    derivatives_call(t + h, y_new, locked, s, stages[n_st], f)
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def dop853_error_norm(y, y_new, h, stages, e3, e5, rtol, atol):
+    """scipy's DOP853 error norm of the step (below 1: accept)."""
+    dim = y.shape[0]
+    n5 = 0.0
+    n3 = 0.0
+    for i in range(dim):
+        scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(e5.shape[0]):
+            a5 += stages[r, i] * e5[r]
+            a3 += stages[r, i] * e3[r]
+        n5 += (a5 / scale) ** 2
+        n3 += (a3 / scale) ** 2
+    if n5 == 0.0 and n3 == 0.0:
+        return 0.0
+    return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * dim)
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def dop853_dense(t, y, y_new, f_new, h, locked, s, tab_a, tab_c, dmat, stages, dense, tmp, f):
+    """Fill ``dense`` (8 x dim) with DOP853's 7th-order interpolant of the step just taken."""
+    dim = y.shape[0]
+    dop853_stages(13, 16, t, y, h, locked, s, tab_a, tab_c, stages, tmp, f)
+    for i in range(dim):
+        dy = y_new[i] - y[i]
+        dense[0, i] = dy
+        dense[1, i] = h * stages[0, i] - dy
+        dense[2, i] = 2.0 * dy - h * (f_new[i] + stages[0, i])
+        for r in range(4):
+            acc = 0.0
+            for c in range(16):
+                acc += dmat[r, c] * stages[c, i]
+            dense[3 + r, i] = h * acc
+        dense[7, i] = y[i]
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _record(k, t, y, dy, locked, out_t, out_y, out_rate, out_locked):
+    out_t[k] = t
+    out_locked[k] = locked
+    for i in range(y.shape[0]):
+        out_y[k, i] = y[i]
+        out_rate[k, i] = dy[i]
+
+
+# --- one step of an integrator, chosen when the loop compiles ------------------------------
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, k2, k3, k4, tmp, f):
+    """RK4's step: one classical RK4 step of fixed dt, landing on the next break; fills y1 and
+    f1 = y'(t_next) (the interpolant: :func:`_rk4_dense`, written only when a result keeps it
+    or an event is located).
+
+    Four inlined evaluations of the equations of motion (three stages and the end point):
+    sharing one call site in a loop compiles faster but ran the loop 40 % slower. The stages
+    k2, k3, k4 and ``tmp`` are rows the caller takes once, before its loop: a view taken in
+    every step costs two atomic reference counts (3 % of a swing).
+
+    Returns (t_next, h = t_next - t, next trial step, ok), as every integrator's step does.
+    """
+    dim = y.shape[0]
+    t_next = t + settings.dt_s
+    if t_break < t_next + 1e-12:
+        t_next = t_break
+    if t_next > t_stop:
+        t_next = t_stop
+    h = t_next - t
+    for i in range(dim):
+        tmp[i] = y[i] + 0.5 * h * f0[i]
+    derivatives(t + 0.5 * h, tmp, locked, s, k2, f)
+    for i in range(dim):
+        tmp[i] = y[i] + 0.5 * h * k2[i]
+    derivatives(t + 0.5 * h, tmp, locked, s, k3, f)
+    for i in range(dim):
+        tmp[i] = y[i] + h * k3[i]
+    derivatives(t + h, tmp, locked, s, k4, f)
+    for i in range(dim):
+        y1[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    derivatives(t_next, y1, locked, s, f1, f)
+    return t_next, h, h_try, True
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _rk4_dense(y, f0, y1, f1, dense):
+    """RK4's step interpolant (cubic Hermite) as rows y0, f0, y1, f1: filled only when needed."""
+    for i in range(y.shape[0]):
+        dense[0, i] = y[i]
+        dense[1, i] = f0[i]
+        dense[2, i] = y1[i]
+        dense[3, i] = f1[i]
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _dop853_advance(settings, co, t, y, f0, h_try, t_break, t_stop, locked, s, y1, f1, dense, stages, work, f):
+    """DOP853's step: retried with a smaller h until its error norm is below 1 (as :func:`_rk4_advance`)."""
+    dim = y.shape[0]
+    h = h_try
+    while True:
+        h = min(h, settings.max_step_s)
+        if h < 1e-14:
+            return t, h, h, False
+        t_next = t + h
+        if t_break < t_next + 1e-12:
+            t_next = t_break
+        if t_next > t_stop:
+            t_next = t_stop
+        h = t_next - t
+        dop853_step(t, y, f0, h, locked, s, co.a, co.b, co.c, stages, y1, work[0], f)
+        err = dop853_error_norm(y, y1, h, stages, co.e3, co.e5, settings.rtol, settings.atol)
+        if not math.isfinite(err):
+            err = 1.0e10
+        if err < 1.0:
+            factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+            for i in range(dim):
+                f1[i] = stages[12, i]
+            dop853_dense(t, y, y1, f1, h, locked, s, co.a, co.c, co.d, stages, dense, work[0], f)
+            return t_next, h, h * factor, True
+        h = h * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+
+
+# --- the swing protocol -------------------------------------------------------------------
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def any_crossing(phase, table, g_prev, g_end, ev_found):
+    """Whether a row not yet found and watched in this phase crossed zero over the step."""
+    for e in range(table.shape[0]):
+        if not ev_found[e] and (table[e, EV_PHASES] & phase) != 0 and crossed(table[e, EV_DIRECTION],
+                                                                               g_prev[e], g_end[e]):
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, params, weights, t_end, t_stop,
+                     post_impact, ev_t, ev_y, ev_found, ys, ye):
+    """Apply the event table to a step in which some watched value crossed zero.
+
+    A release row truncates the step at its crossing (it frees the wrist: the caller
+    switches the phase); every other row active in this phase is located inside the
+    (truncated) step and recorded if its guard holds; an impact row sets the stop time.
+    Fills ``ye`` (the state where the step ends) and returns (s_end, released row or -1,
+    stop time, whether every row needed to stop is now found).
+    """
+    dim = y1.shape[0]
+    n_ev = table.shape[0]
+    s_end = 1.0
+    released = -1
+    for e in range(n_ev):
+        if (table[e, EV_ACTION] == ACTION_RELEASE and not ev_found[e] and (table[e, EV_PHASES] & phase) != 0
+                and released < 0 and crossed(table[e, EV_DIRECTION], g_prev[e], g_end[e])):
+            s_end = locate_event(e, dense_kind, dense, h, t, 1.0, y1, s, table, params, weights, ys)
+            released = e
+    if released >= 0 and s_end < 1.0:
+        for i in range(dim):
+            ye[i] = ys[i]
+        event_values(t + s_end * h, ye, table, params, weights, s.arm_length_m, s.head_distance_m,
+                     s.head_deflection, s.head_shortening, g_end)
+    else:
+        for i in range(dim):
+            ye[i] = y1[i]
+    for e in range(n_ev):
+        if e == released or ev_found[e] or (table[e, EV_PHASES] & phase) == 0:
+            continue
+        if table[e, EV_ACTION] == ACTION_RELEASE:
+            continue
+        if crossed(table[e, EV_DIRECTION], g_prev[e], g_end[e]):
+            x = locate_event(e, dense_kind, dense, h, t, s_end, y1, s, table, params, weights, ys)
+            # the row's guard: the impact counts only with the head below the X0 axis
+            if table[e, EV_GUARD] != GUARD_HEAD_BELOW_AXIS or head_kinematics(ys, s)[1] < 0.0:
+                ev_found[e] = True
+                ev_t[e] = t + x * h
+                for i in range(dim):
+                    ev_y[e, i] = ys[i]
+                if table[e, EV_ACTION] == ACTION_IMPACT:
+                    t_stop = min(t_end, ev_t[e] + post_impact)
+    done = False
+    for e in range(n_ev):
+        if table[e, EV_STOP] != 0:
+            done = True
+    for e in range(n_ev):
+        if table[e, EV_STOP] != 0 and not ev_found[e]:
+            done = False
+    return s_end, released, t_stop, done
+
+
+@njit(cache=True, error_model="numpy")
+def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, buffer, layout,
+                 floats, stiffened, torque_times_s, torque_values_nm, table, ev_params, ev_weights, post_impact,
+                 keep_steps, out_t, out_y, out_rate, out_locked, out_dense, out_h, ev_t, ev_y, ev_found, out_extremes):
+    """Integrate one swing, run by its event table; one loop for every integrator.
+
+    ``settings`` is an :class:`IntegratorSettings` and ``coefficients`` None for RK4 (fixed
+    step) or :class:`DOP853Coefficients` for DOP853 (adaptive: ``h_first`` is its first
+    trial step); each gets a loop of its own when compiled. ``dense_kind`` names the form
+    of the step interpolant. Steps land on every time in
+    ``breaks`` exactly. Each step checks every event row active in the wrist phase at its
+    start: a release row truncates the step at its crossing and frees the wrist; the other
+    rows are located inside the (truncated) step on the step's own interpolant. An impact
+    row also sets the stop time ``post_impact`` later. The run stops when every row marked
+    EV_STOP has been found, at the stop time, or at ``t_end``.
+
+    Kept steps: the samples ``out_t``, ``out_y``, the derivative there ``out_rate`` (the
+    phase's own: after a release, the free one), the wrist phase, each step's length
+    ``out_h``, and the interpolants: DOP853's in ``out_dense[j]``; RK4's follow from the
+    samples and rates (cubic Hermite), except the release step's (its end was cut at the
+    release, its end rate is the locked one), which goes to ``out_dense[0]``.
+
+    ``out_extremes`` receives the largest |tip deflection| [m] and |tip slope| [rad] up to
+    the impact (at the step ends and the impact itself; to the end when there is none).
+
+    Returns (number of recorded points, outcome flag, number of steps, RK4 release step or -1).
+    """
+    s = unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_values_nm)
+    dim = y0.shape[0]
+    n = s.first_moment.shape[0]
+    m = 2 + n
+    n_ev = table.shape[0]
+    L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
+    y = y0.copy()
+    y1 = np.empty(dim)
+    f0 = np.empty(dim)
+    f1 = np.empty(dim)
+    work = np.empty((4, dim))
+    ys = np.empty(dim)
+    ye = np.empty(dim)
+    f = np.empty(force_scratch_size(n))
+    g_prev = np.empty(n_ev)
+    g_end = np.empty(n_ev)
+    scratch_dense = np.empty((out_dense.shape[1], dim))
+    stages = np.empty((16, dim))
+    impact_row = -1
+    for e in range(n_ev):
+        ev_found[e] = False
+        ev_t[e] = np.nan
+        if table[e, EV_ACTION] == ACTION_IMPACT:
+            impact_row = e
+    tip, slope = s.tip_deflection, s.tip_slope
+    largest_tip = 0.0
+    largest_slope = 0.0
+    for i in range(n):
+        largest_tip += tip[i] * y0[2 + i]
+        largest_slope += slope[i] * y0[2 + i]
+    largest_tip = abs(largest_tip)
+    largest_slope = abs(largest_slope)
+    tracking = True
+    t = 0.0
+    locked = start_locked
+    # A time event at or before the start fires at once (a release at t <= 0 frees the wrist).
+    for e in range(n_ev):
+        if table[e, EV_WATCH] == WATCH_TIME and ev_params[e] <= 0.0 and (table[e, EV_PHASES] & PHASE_LOCKED) != 0:
+            ev_found[e] = True
+            ev_t[e] = 0.0
+            for i in range(dim):
+                ev_y[e, i] = y[i]
+            if table[e, EV_ACTION] == ACTION_RELEASE:
+                locked = False
+    derivatives(t, y, locked, s, f0, f)
+    out_t[0] = t
+    out_locked[0] = locked
+    for i in range(dim):
+        out_y[0, i] = y[i]
+        out_rate[0, i] = f0[i]
+    k = 1
+    release_step = -1
+    n_steps = 0
+    t_stop = t_end
+    kb = 0
+    nb = breaks.shape[0]
+    capacity = out_t.shape[0]
+    outcome = OUTCOME_OK
+    h_try = h_first
+    k2, k3, k4, tmp = stages[1], stages[2], stages[3], work[0]   # views made once, not every step
+    dense = scratch_dense
+    event_values(t, y, table, ev_params, ev_weights, L1, LR, psi, P, g_prev)
+    while t < t_stop - 1e-13:
+        while kb < nb and breaks[kb] <= t + 1e-12:
+            kb += 1
+        t_break = breaks[kb] if kb < nb else np.inf
+        # One step of the integrator. ``coefficients is None`` is known when the loop compiles
+        # (numba prunes the other branch): RK4 swings compile only RK4's step, inlined (the
+        # hot path); DOP853 swings only DOP853's, called (15 evaluations a step).
+        if coefficients is None:
+            t_next, h, h_try, ok = _rk4_advance(settings, t, y, f0, h_try, t_break, t_stop, locked, s,
+                                                y1, f1, k2, k3, k4, tmp, f)
+        else:
+            # DOP853's interpolant goes straight into the kept record (no copy), or into scratch.
+            dense = out_dense[k - 1] if keep_steps else scratch_dense
+            t_next, h, h_try, ok = _dop853_advance(settings, coefficients, t, y, f0, h_try, t_break, t_stop,
+                                                   locked, s, y1, f1, dense, stages, work, f)
+        if not ok:
+            outcome = OUTCOME_STEP_TOO_SMALL
+            break
+        n_steps += 1
+        bad = False
+        for i in range(dim - 1):
+            if not math.isfinite(y1[i]) or abs(y1[i]) > DIVERGENCE_LIMIT:
+                bad = True
+        if bad:
+            outcome = OUTCOME_DIVERGED
+            break
+        phase = PHASE_LOCKED if locked else PHASE_FREE
+        event_values(t_next, y1, table, ev_params, ev_weights, L1, LR, psi, P, g_end)
+        s_end = 1.0
+        released = -1
+        done = False
+        crossing = any_crossing(phase, table, g_prev, g_end, ev_found)
+        if coefficients is None and crossing:
+            _rk4_dense(y, f0, y1, f1, dense)
+        # Most steps cross nothing: only then is the table's full logic run.
+        if crossing:
+            s_end, released, t_stop, done = handle_crossings(
+                phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table, ev_params, ev_weights, t_end, t_stop,
+                post_impact, ev_t, ev_y, ev_found, ys, ye)
+        else:
+            for i in range(dim):
+                ye[i] = y1[i]
+        if keep_steps:
+            out_h[k - 1] = h
+            if released >= 0 and coefficients is None:
+                release_step = k - 1
+                for r in range(4):
+                    for i in range(dim):
+                        out_dense[0, r, i] = dense[r, i]
+        t = t + s_end * h
+        for e in range(n_ev):
+            g_prev[e] = g_end[e]
+        for i in range(dim):
+            y[i] = ye[i]
+        if released >= 0:
+            locked = False
+            ev_found[released] = True
+            ev_t[released] = t
+            for i in range(dim):
+                ev_y[released, i] = y[i]
+            derivatives(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
+        else:
+            for i in range(dim):
+                f0[i] = f1[i]
+        # The validity read-outs at the step ends before the impact (the impact state itself is
+        # added after the loop). Scalar weights, not a branch around the array code.
+        tracking = tracking and not (impact_row >= 0 and ev_found[impact_row])
+        weight = 1.0 if tracking else 0.0
+        tip_now = 0.0
+        slope_now = 0.0
+        for i in range(n):
+            tip_now += tip[i] * y[2 + i]
+            slope_now += slope[i] * y[2 + i]
+        largest_tip = max(largest_tip, weight * abs(tip_now))
+        largest_slope = max(largest_slope, weight * abs(slope_now))
+        if keep_steps:
+            if k >= capacity:
+                outcome = OUTCOME_FULL
+                break
+            _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
+            k += 1
+        if done:
+            break
+    if not keep_steps:
+        _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
+        k += 1
+    if impact_row >= 0 and ev_found[impact_row]:
+        tip_now = 0.0
+        slope_now = 0.0
+        for i in range(n):
+            tip_now += tip[i] * ev_y[impact_row, 2 + i]
+            slope_now += slope[i] * ev_y[impact_row, 2 + i]
+        largest_tip = max(largest_tip, abs(tip_now))
+        largest_slope = max(largest_slope, abs(slope_now))
+    out_extremes[0] = largest_tip
+    out_extremes[1] = largest_slope
+    return k, outcome, n_steps, release_step
+
+
+@njit(cache=True, error_model="numpy")
+def history_columns(ts, ys, s):
+    """Derived histories of a state history, shape (k, 8): head X, Y, vX, vY, torque, and the
+    kinetic, gravitational and strain energies."""
+    out = np.empty((ys.shape[0], 8))
+    for r in range(ys.shape[0]):
+        x, yy, vx, vy = head_kinematics(ys[r], s)
+        ke, pg, ps = energies(ys[r], s)
+        out[r, 0] = x
+        out[r, 1] = yy
+        out[r, 2] = vx
+        out[r, 3] = vy
+        out[r, 4] = torque_at(ts[r], s.torque_times_s, s.torque_values_nm)
+        out[r, 5] = ke
+        out[r, 6] = pg
+        out[r, 7] = ps
+    return out
+
+
+# --- many swings at once: the batched loop (flexswing.simulator.batch) -----------------------------
+# --- sine and cosine by polynomial --------------------------------------------------------
+# numba has no vector math library, and a call to libm's sin stops LLVM's loop vectoriser:
+# the batched loop evaluates sin and cos by Cody-Waite reduction to [-pi/4, pi/4] and
+# fdlibm's minimax kernels (within 2 ulp of libm; tests/test_batch.py). The scalar loop's
+# equations of motion and event values use it too: some 18 libm calls a step were most of
+# a swing's time, and one inlined sincos costs less than one call (the swing 12 % faster;
+# results move by some 1e-15 relative). Angles stay below DIVERGENCE_LIMIT, well inside
+# the reduction's exact range.
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_PIO2_HI = 1.57079632673412561417e+00     # the first 33 bits of pi/2: k * _PIO2_HI is exact for |k| < 2^20
+_PIO2_LO = 6.07710050650619224932e-11     # pi/2 - _PIO2_HI
+_ROUNDER = 6755399441055744.0             # 1.5 * 2^52: (x + _ROUNDER) - _ROUNDER rounds x to an integer
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def sincos(x):
+    """(sin x, cos x) for |x| < 1e5 without a library call (vectorisable)."""
+    k = (x * _TWO_OVER_PI + _ROUNDER) - _ROUNDER
+    r = (x - k * _PIO2_HI) - k * _PIO2_LO
+    z = r * r
+    sp = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cp = w + (((1.0 - w) - hz) + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
+    q = k - 4.0 * ((k * 0.25 + _ROUNDER) - _ROUNDER)   # k mod 4 in {-2, -1, 0, 1, 2}
+    q = q + 4.0 if q < 0.0 else q
+    # the quadrant by selects, not branches (a switch stops the vectoriser)
+    odd = q == 1.0 or q == 3.0
+    s = cp if odd else sp
+    c = sp if odd else cp
+    s = -s if q >= 2.0 else s
+    c = -c if (q == 1.0 or q == 2.0) else c
+    return s, c
+
+
+@njit(cache=True, error_model="numpy")
+def sincos_array(x, s_out, c_out):
+    """:func:`sincos` over an array (for tests and the assembly check)."""
+    for i in range(x.shape[0]):
+        s_out[i], c_out[i] = sincos(x[i])
+
+
+LANES = 64   # swings side by side in the batched loop: a compile-time constant (see batch_derivatives)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _torque(t, tmax, ramp, fall, tu):
+    """The trapezoid (0, ramp, fall = ramp + te, tu) -> (0, tmax, tmax, 0) at t, as torque_at computes it."""
+    v = 0.0
+    if t > 0.0 and t < tu:
+        if t < ramp:
+            v = 0.0 + (tmax - 0.0) * (t - 0.0) / (ramp - 0.0)
+        elif t < fall or fall >= tu:
+            v = tmax
+        else:
+            v = tmax + (0.0 - tmax) * (t - fall) / (tu - fall)
+    return v
+
+
+# Offsets of the modal coefficients in the flat array the batched derivative reads (one
+# array, so that LLVM needs a single overlap check against the output to vectorise).
+@njit(cache=True, inline="always", error_model="numpy")
+def _coefficient_offsets(nm):
+    """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size) offsets for nm modes."""
+    q = nm * nm
+    return 0, nm, 2 * nm, 3 * nm, 4 * nm, 4 * nm + q, 4 * nm + 2 * q, 4 * nm + 3 * q, 4 * nm + 4 * q, \
+        4 * nm + 5 * q, 4 * nm + 6 * q, 4 * nm + 7 * q
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def batch_coefficients(s, nm, stiff, damped):
+    """The modal terms of ``s`` in one flat array (zeros for the terms that are off)."""
+    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, size = _coefficient_offsets(nm)
+    cf = np.zeros(max(size, 1))
+    for i in range(nm):
+        cf[oA + i] = s.first_moment[i]
+        cf[oB + i] = s.grip_coupling[i]
+        cf[oMA + i] = s.inverse_first_moment[i]
+        cf[oMB + i] = s.inverse_grip_coupling[i]
+        for j in range(nm):
+            cf[oN + i * nm + j] = s.softening[i, j]
+            cf[oK + i * nm + j] = s.stiffness[i, j]
+            cf[oMi + i * nm + j] = s.modal_mass_inverse[i, j]
+            if damped:
+                cf[oC + i * nm + j] = s.damping[i, j]
+            if stiff:
+                cf[oG + i * nm + j] = s.shortening_mass[i, j]
+                cf[oH + i * nm + j] = s.grip_shortening_moment[i, j]
+                cf[oMG + i * nm + j] = s.inverse_shortening_mass[i, j]
+    return cf
+
+
+# rows of the lanes' parameters (one 2D array LP)
+LP_TIME, LP_TMAX, LP_RAMP, LP_FALL, LP_TU, LP_LOCKED = range(6)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, st, nm, stiff, damped):
+    """dy/dt of every lane (Y: dim rows of LANES) into KS's block st; the lanes' derivatives.
+
+    The same arithmetic in the same order as :func:`flexswing.core.kernels.derivatives` (with
+    :func:`sincos` for the library's sin and cos) in one loop over the lanes, which LLVM
+    vectorises: ``nm`` (modes) is a compile-time constant (a numba literal), so the modal
+    loops unroll; the stiffened terms and damping are always computed (zeros when off:
+    exact zeros in the linear model's arithmetic), and the wrist phase is a mask. The arrays are flat, rows of LANES
+    (a compile-time constant) values: with constant offsets LLVM proves the rows apart, and
+    the loop reads three arrays (the state, the lanes' parameters LP, the coefficients cf)
+    and writes one (KS), few enough overlap checks for its vectoriser. The modal forces wait in
+    KS[st, 2:2 + nm] (overwritten last by the rates), and G q and Mq^-1 G q are computed
+    again where needed (the same arithmetic, so the same values) rather than stored.
+    """
+    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, _ = _coefficient_offsets(nm)
+    m = 2 + nm
+    dim = 2 * m + 1
+    for l in range(LANES):
+        q1 = _torque(LP[LP_TIME * LANES + l], LP[LP_TMAX * LANES + l], LP[LP_RAMP * LANES + l], LP[LP_FALL * LANES + l], LP[LP_TU * LANES + l])
+        th1 = Y[(0) * LANES + l]
+        th2 = Y[(1) * LANES + l]
+        w1 = Y[(m) * LANES + l]
+        w2 = Y[(m + 1) * LANES + l]
+        sin1, cos1 = sincos(th1)
+        sin2, cos2 = sincos(th2)
+        # sin and cos of th1 - th2 by the difference formulas: two polynomial evaluations, not
+        # three (within a few ulps of libm's sin(th1 - th2), absolute)
+        lc = L1 * (cos1 * cos2 + sin1 * sin2)
+        ls = L1 * (sin1 * cos2 - cos1 * sin2)
+        d1 = 0.0
+        d1dot = 0.0
+        d2 = 0.0
+        d2dot = 0.0
+        for i in range(nm):
+            d1 += cf[oA + i] * Y[(2 + i) * LANES + l]
+            d1dot += cf[oA + i] * Y[(m + 2 + i) * LANES + l]
+        for i in range(nm):
+            nq = 0.0
+            kq = 0.0
+            for j in range(nm):
+                nq += cf[oN + i * nm + j] * Y[(2 + j) * LANES + l]
+                kq += cf[oK + i * nm + j] * Y[(2 + j) * LANES + l]
+            d2 += Y[(2 + i) * LANES + l] * nq
+            d2dot += 2.0 * Y[(m + 2 + i) * LANES + l] * nq
+            fq = cf[oA + i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * cf[oA + i] * cos2
+            cq = 0.0      # damping (zero when off: fq - 0.0 is fq)
+            for j in range(nm):
+                cq += cf[oC + i * nm + j] * Y[(m + 2 + j) * LANES + l]
+            fq -= cq
+            KS[(st * dim + 2 + i) * LANES + l] = fq
+        e1 = 0.0
+        e2 = 0.0
+        e1dot = 0.0
+        e2dot = 0.0
+        qdgqd = 0.0
+        axial_pull = lc * w1 * w1 - gs * sin2
+        spin2 = w2 * w2
+        for i in range(nm):
+            gq = 0.0
+            hq = 0.0
+            gqd = 0.0
+            for j in range(nm):
+                gq += cf[oG + i * nm + j] * Y[(2 + j) * LANES + l]
+                hq += cf[oH + i * nm + j] * Y[(2 + j) * LANES + l]
+                gqd += cf[oG + i * nm + j] * Y[(m + 2 + j) * LANES + l]
+            e1 += 0.5 * Y[(2 + i) * LANES + l] * gq
+            e2 += 0.5 * Y[(2 + i) * LANES + l] * hq
+            e1dot += Y[(m + 2 + i) * LANES + l] * gq
+            e2dot += Y[(m + 2 + i) * LANES + l] * hq
+            qdgqd += Y[(m + 2 + i) * LANES + l] * gqd
+            KS[(st * dim + 2 + i) * LANES + l] -= axial_pull * gq + spin2 * hq
+        # (the stiffened model's form; with its terms zero, as in the linear model, every extra
+        # term is an exact zero and the values are the linear model's)
+        k = (c2 - e1) * ls - d1 * lc
+        f0 = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
+        f1 = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
+        au = 0.0
+        bu = 0.0
+        for i in range(nm):
+            acc = 0.0
+            for j in range(nm):
+                acc += cf[oMi + i * nm + j] * KS[(st * dim + 2 + j) * LANES + l]
+            KS[(st * dim + m + 2 + i) * LANES + l] = acc
+            au += cf[oA + i] * acc
+            bu += cf[oB + i] * acc
+        j01 = c2 * lc + d1 * ls
+        s00 = c1m - lc * lc * aa
+        s01 = j01 - lc * ab
+        s11 = c3m + d2 - bb
+        r0 = f0 - lc * au
+        r1 = f1 - bu
+        gu = 0.0
+        magq = 0.0
+        mbgq = 0.0
+        gqmg = 0.0
+        for i in range(nm):
+            gq = 0.0
+            mg = 0.0
+            for j in range(nm):
+                gq += cf[oG + i * nm + j] * Y[(2 + j) * LANES + l]
+                mg += cf[oMG + i * nm + j] * Y[(2 + j) * LANES + l]
+            gu += gq * KS[(st * dim + m + 2 + i) * LANES + l]
+            magq += cf[oMA + i] * gq
+            mbgq += cf[oMB + i] * gq
+            gqmg += gq * mg
+        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+        s01 -= e1 * lc + ls * mbgq
+        s11 -= 2.0 * e2
+        r0 -= ls * gu
+        lk = LP[LP_LOCKED * LANES + l] != 0.0
+        den_l = s00 + 2.0 * s01 + s11
+        det = s00 * s11 - s01 * s01
+        al = (r0 + r1) / den_l
+        af1 = (s11 * r0 - s01 * r1) / det
+        af2 = (s00 * r1 - s01 * r0) / det
+        a1 = al if lk else af1
+        a2 = al if lk else af2
+        bad = stiff and ((den_l <= 0.0) if lk else (s00 <= 0.0 or det <= 0.0))
+        a1 = np.nan if bad else a1
+        a2 = np.nan if bad else a2
+        KS[(st * dim + m) * LANES + l] = a1
+        KS[(st * dim + m + 1) * LANES + l] = a2
+        for i in range(nm):
+            KS[(st * dim + m + 2 + i) * LANES + l] -= cf[oMA + i] * lc * a1 + cf[oMB + i] * a2
+        if stiff:   # (a uniform condition: the term is absent, not zero times a1, in the linear model)
+            for i in range(nm):
+                mg = 0.0
+                for j in range(nm):
+                    mg += cf[oMG + i * nm + j] * Y[(2 + j) * LANES + l]
+                KS[(st * dim + m + 2 + i) * LANES + l] -= ls * mg * a1
+        KS[(st * dim + 2 * m) * LANES + l] = q1 * w1
+        for i in range(m):
+            KS[(st * dim + i) * LANES + l] = Y[(m + i) * LANES + l]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                       head_shortening, GV, lanes, nm):
+    """Every event row's value for every lane, into GV (rows, lanes); as event_values computes it."""
+    for e in range(table.shape[0]):
+        watch = table[e, EV_WATCH]
+        if watch == WATCH_MODAL:
+            for l in range(lanes):
+                v = 0.0
+                for i in range(nm):
+                    v += weights[e, i] * Y[2 + i, l]
+                GV[e, l] = v
+        elif watch == WATCH_ARM_MINUS_CLUB:
+            for l in range(lanes):
+                GV[e, l] = Y[0, l] - Y[1, l]
+        elif watch == WATCH_TIME:
+            for l in range(lanes):
+                GV[e, l] = tt[l] - params[e]
+        else:
+            for l in range(lanes):
+                yp = 0.0
+                for i in range(nm):
+                    yp += head_deflection[i] * Y[2 + i, l]
+                lr = head_distance_m
+                for i in range(nm):   # (zeros in the linear model: lr - 0.0 is lr)
+                    for j in range(nm):
+                        lr -= 0.5 * Y[2 + i, l] * head_shortening[i, j] * Y[2 + j, l]
+                _, c1 = sincos(Y[0, l])
+                s2, c2 = sincos(Y[1, l])
+                GV[e, l] = arm_length_m * c1 + lr * c2 - yp * s2
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _lane_breaks(ramp, fall, tu, t_end, out):
+    """The trapezoid's corner times after 0 and before t_end, sorted and distinct, inf-padded
+    (as PreparedSwing.integrate builds a swing's breaks)."""
+    c = np.array((ramp, fall, tu))
+    c.sort()
+    k = 0
+    for b in c:
+        if b > 0.0 and b < t_end and (k == 0 or b != out[k - 1]):
+            out[k] = b
+            k += 1
+    for j in range(k, out.shape[0]):
+        out[j] = np.inf
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+               ev_weights, impact_row, theta_row, energy_check, damped,
+               out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, nm):
+    """Every swing k with the trapezoid (tmax[k], tu_s[k], te_s[k]): RK4 at dt, the protocol's events.
+
+    Swings run in ``lanes`` SIMD lanes; a lane whose swing has ended takes the next swing.
+    Each step is taken for all lanes at once (vectorised); a lane whose step crossed an event
+    row is handled alone by the scalar loop's own routine (:func:`handle_crossings`), so
+    events are located exactly as :func:`flexswing.core.kernels.run_protocol` locates them.
+    Outputs per swing: event times (NaN: not found), whether it diverged, Hv, theta_im and
+    the energy balance at the impact (or the end).
+    """
+    n_sw = tmax.shape[0]
+    dim = y0.shape[0]
+    n_ev = table.shape[0]
+    empty = np.zeros(4)
+    s = unpack_system(buffer, layout, floats, stiffened, empty, empty)
+    n = s.first_moment.shape[0]
+    m = 2 + n
+    L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
+    g1, g2, c2, gs, c1m, c3m, aa, ab, bb = s.g1, s.g2, s.c2, s.gravity_mps2, s.c1, s.c3, s.aa, s.ab, s.bb
+    cf = batch_coefficients(s, nm, stiffened, damped)
+    Pz = np.zeros((nm, nm))           # the head's shortening, zero in the linear model
+    for i in range(P.shape[0]):
+        for j in range(nm):
+            Pz[i, j] = P[i, j]
+    numba.literally(nm)      # one compiled loop per number of modes (see batch_derivatives)
+    stiff = stiffened
+    lanes = LANES
+    Yf = np.empty(dim * lanes)      # flat, rows of LANES (what batch_derivatives indexes), and 2-D views
+    Y = Yf.reshape((dim, lanes))
+    F0 = np.empty((dim, lanes))
+    Y1 = np.empty((dim, lanes))
+    F1 = np.empty((dim, lanes))
+    TMPf = np.empty(dim * lanes)
+    TMP = TMPf.reshape((dim, lanes))
+    KSf = np.empty(4 * dim * lanes)
+    KS = KSf.reshape((4, dim, lanes))
+    GP = np.empty((n_ev, lanes))
+    GE = np.empty((n_ev, lanes))
+    t = np.zeros(lanes)
+    tn = np.zeros(lanes)
+    h = np.zeros(lanes)
+    LPf = np.zeros(6 * lanes)
+    LP = LPf.reshape((6, lanes))   # the lanes' parameters, rows LP_*
+    LP[LP_TU] = 1.0
+    tt, T, ramp, fall, tu, locked = LP[LP_TIME], LP[LP_TMAX], LP[LP_RAMP], LP[LP_FALL], LP[LP_TU], LP[LP_LOCKED]
+    tstop = np.zeros(lanes)
+    tbreak = np.zeros(lanes)
+    handled = np.zeros(lanes)
+    flag = np.zeros(lanes)
+    watch = np.zeros((n_ev, lanes))     # 1.0: row e is not found yet and watched in the lane's phase
+    direction = np.empty(n_ev)
+    for e in range(n_ev):
+        direction[e] = table[e, EV_DIRECTION]
+    brk = np.empty((lanes, 3))
+    kb = np.zeros(lanes, dtype=np.int64)
+    swing = np.full(lanes, -1, dtype=np.int64)
+    steps = np.zeros(lanes, dtype=np.int64)
+    ev_t = np.empty((lanes, n_ev))
+    ev_y = np.empty((lanes, n_ev, dim))
+    ev_found = np.zeros((lanes, n_ev), dtype=np.bool_)
+    # per-lane scalar work vectors (the rare path)
+    yv = np.empty(dim)
+    f0v = np.empty(dim)
+    y1v = np.empty(dim)
+    f1v = np.empty(dim)
+    ys = np.empty(dim)
+    ye = np.empty(dim)
+    gpv = np.empty(n_ev)
+    gev = np.empty(n_ev)
+    dense = np.empty((4, dim))
+    fs = np.empty(force_scratch_size(n))
+    times = np.empty(4)
+    values = np.empty(4)
+    ke0, pg0, ps0 = energies(y0, s)
+    e0 = ke0 + pg0 + ps0
+    next_swing = 0
+    active = 0
+
+    for l in range(lanes):       # idle lanes hold the start state (finite arithmetic, no effect)
+        swing[l] = -1
+        for i in range(dim):
+            Y[i, l] = y0[i]
+            F0[i, l] = 0.0
+            Y1[i, l] = y0[i]
+            F1[i, l] = 0.0
+            TMP[i, l] = y0[i]
+    while True:
+        # hand free lanes the next swings
+        for l in range(lanes):
+            if swing[l] >= 0 or next_swing >= n_sw:
+                continue
+            k = next_swing
+            next_swing += 1
+            swing[l] = k
+            active += 1
+            T[l] = tmax[k]
+            r = 0.5 * (tu_s[k] - te_s[k])
+            ramp[l] = r
+            fall[l] = r + te_s[k]
+            tu[l] = tu_s[k]
+            _lane_breaks(ramp[l], fall[l], tu[l], t_end, brk[l])
+            kb[l] = 0
+            while kb[l] < 3 and brk[l, kb[l]] <= 0.0 + 1e-12:
+                kb[l] += 1
+            tbreak[l] = brk[l, kb[l]] if kb[l] < 3 else np.inf
+            for e in range(n_ev):
+                watch[e, l] = 1.0 if (table[e, EV_PHASES] & PHASE_LOCKED) != 0 else 0.0
+            t[l] = 0.0
+            locked[l] = 1.0
+            tstop[l] = t_end
+            steps[l] = 0
+            for e in range(n_ev):
+                ev_found[l, e] = False
+                ev_t[l, e] = np.nan
+            times[0], times[1], times[2], times[3] = 0.0, r, fall[l], tu[l]
+            values[0], values[1], values[2], values[3] = 0.0, T[l], T[l], 0.0
+            sl = unpack_system(buffer, layout, floats, stiffened, times, values)
+            derivatives_call(0.0, y0, locked[l] != 0.0, sl, f0v, fs)   # (a bool, not a literal: one specialisation)
+            for i in range(dim):
+                Y[i, l] = y0[i]
+                F0[i, l] = f0v[i]
+            event_values(0.0, y0, table, ev_params, ev_weights, L1, LR, psi, P, gpv)
+            for e in range(n_ev):
+                GP[e, l] = gpv[e]
+        if active == 0:
+            break
+        # the step of each lane: dt, landing on its next torque corner, not past its stop time
+        for l in range(lanes):
+            tl = t[l]
+            tnl = tl + dt
+            if tbreak[l] < tnl + 1e-12:
+                tnl = tbreak[l]
+            if tnl > tstop[l]:
+                tnl = tstop[l]
+            if swing[l] < 0:
+                tnl = tl
+            tn[l] = tnl
+            h[l] = tnl - tl
+        # RK4, every lane at once (as _rk4_advance): stages k2, k3, k4 and the end's rate (KS[0..3])
+        # from one (inlined) evaluation site
+        for st in range(4):
+            if st == 0:
+                for i in range(dim):
+                    for l in range(lanes):
+                        TMP[i, l] = Y[i, l] + 0.5 * h[l] * F0[i, l]
+                for l in range(lanes):
+                    tt[l] = t[l] + 0.5 * h[l]
+            elif st == 1:
+                for i in range(dim):
+                    for l in range(lanes):
+                        TMP[i, l] = Y[i, l] + 0.5 * h[l] * KS[0, i, l]
+            elif st == 2:
+                for i in range(dim):
+                    for l in range(lanes):
+                        TMP[i, l] = Y[i, l] + h[l] * KS[1, i, l]
+                for l in range(lanes):
+                    tt[l] = t[l] + h[l]
+            else:
+                for i in range(dim):
+                    for l in range(lanes):
+                        TMP[i, l] = Y[i, l] + h[l] / 6.0 * (F0[i, l] + 2.0 * KS[0, i, l] + 2.0 * KS[1, i, l]
+                                                            + KS[2, i, l])
+                        Y1[i, l] = TMP[i, l]
+                for l in range(lanes):
+                    tt[l] = tn[l]
+            batch_derivatives(TMPf, LPf, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KSf, st, nm, stiff, damped)
+        for i in range(dim):
+            for l in range(lanes):
+                F1[i, l] = KS[3, i, l]
+        batch_event_values(tn, Y1, table, ev_params, ev_weights, L1, LR, psi, Pz, GE, lanes, nm)
+        # Flag the lanes whose step needs more than moving on (vectorised): a blown-up state,
+        # a crossing of a watched row, the stop time, a torque corner next.
+        for l in range(lanes):
+            flag[l] = 0.0
+        for i in range(dim - 1):
+            for l in range(lanes):
+                flag[l] = flag[l] if abs(Y1[i, l]) <= DIVERGENCE_LIMIT else 1.0   # (NaN fails the test)
+        for e in range(n_ev):
+            d = direction[e]
+            for l in range(lanes):
+                before = d * GP[e, l]
+                after = d * GE[e, l]
+                flag[l] = 1.0 if (watch[e, l] != 0.0 and before < 0.0 and after >= 0.0) else flag[l]
+        for l in range(lanes):
+            tnew = t[l] + h[l]
+            flag[l] = 1.0 if (not (tnew < tstop[l] - 1e-13) or tbreak[l] <= tnew + 1e-12) else flag[l]
+            handled[l] = 0.0
+            steps[l] += 1
+        # the flagged lanes, one by one: divergence, crossings (the scalar loop's routine), the end
+        for l in range(lanes):
+            k = swing[l]
+            if flag[l] == 0.0 or k < 0:
+                continue
+            bad = False
+            for i in range(dim - 1):
+                v = Y1[i, l]
+                if not math.isfinite(v) or abs(v) > DIVERGENCE_LIMIT:
+                    bad = True
+            finished = False
+            diverged = False
+            if bad:
+                finished = True
+                diverged = True
+            else:
+                phase = PHASE_LOCKED if locked[l] != 0.0 else PHASE_FREE
+                crossing = False
+                for e in range(n_ev):
+                    if (not ev_found[l, e] and (table[e, EV_PHASES] & phase) != 0
+                            and crossed(table[e, EV_DIRECTION], GP[e, l], GE[e, l])):
+                        crossing = True
+                if crossing:
+                    handled[l] = 1.0
+                    for i in range(dim):
+                        yv[i] = Y[i, l]
+                        f0v[i] = F0[i, l]
+                        y1v[i] = Y1[i, l]
+                        f1v[i] = F1[i, l]
+                        dense[0, i] = yv[i]
+                        dense[1, i] = f0v[i]
+                        dense[2, i] = y1v[i]
+                        dense[3, i] = f1v[i]
+                    for e in range(n_ev):
+                        gpv[e] = GP[e, l]
+                        gev[e] = GE[e, l]
+                    times[0], times[1], times[2], times[3] = 0.0, ramp[l], fall[l], tu[l]
+                    values[0], values[1], values[2], values[3] = 0.0, T[l], T[l], 0.0
+                    sl = unpack_system(buffer, layout, floats, stiffened, times, values)
+                    s_end, released, t_stop_new, done = handle_crossings(
+                        phase, t[l], h[l], y1v, INTEGRATOR_RK4, dense, gpv, gev, sl, table, ev_params, ev_weights,
+                        t_end, tstop[l], post_impact, ev_t[l], ev_y[l], ev_found[l], ys, ye)
+                    tstop[l] = t_stop_new
+                    tl = t[l] + s_end * h[l]
+                    t[l] = tl
+                    for e in range(n_ev):
+                        GP[e, l] = gev[e]
+                    for i in range(dim):
+                        Y[i, l] = ye[i]
+                    if released >= 0:
+                        locked[l] = 0.0
+                        ev_found[l, released] = True
+                        ev_t[l, released] = tl
+                        for i in range(dim):
+                            ev_y[l, released, i] = ye[i]
+                        derivatives_call(tl, ye, locked[l] != 0.0, sl, f0v, fs)   # (free now; a bool, not a literal)
+                        for i in range(dim):
+                            F0[i, l] = f0v[i]
+                    else:
+                        for i in range(dim):
+                            F0[i, l] = f1v[i]
+                    phase = PHASE_LOCKED if locked[l] != 0.0 else PHASE_FREE
+                    for e in range(n_ev):
+                        watch[e, l] = 1.0 if (not ev_found[l, e] and (table[e, EV_PHASES] & phase) != 0) else 0.0
+                    if done:
+                        finished = True
+                else:
+                    t[l] = t[l] + h[l]     # t + 1.0 * h, as the scalar loop advances
+                    handled[l] = 1.0
+                    for i in range(dim):
+                        Y[i, l] = Y1[i, l]
+                        F0[i, l] = F1[i, l]
+                    for e in range(n_ev):
+                        GP[e, l] = GE[e, l]
+                while kb[l] < 3 and brk[l, kb[l]] <= t[l] + 1e-12:
+                    kb[l] += 1
+                tbreak[l] = brk[l, kb[l]] if kb[l] < 3 else np.inf
+                if not finished and not (t[l] < tstop[l] - 1e-13):
+                    finished = True
+            if finished:
+                out_diverged[k] = diverged
+                out_steps[k] = steps[l]
+                for e in range(n_ev):
+                    out_ev_t[k, e] = ev_t[l, e] if ev_found[l, e] else np.nan
+                out_hv[k] = np.nan
+                out_theta_im[k] = np.nan
+                out_energy[k] = np.nan
+                found_impact = impact_row >= 0 and ev_found[l, impact_row]
+                if found_impact:   # (a swing that blew up after its impact keeps it, as the scalar path)
+                    for i in range(dim):
+                        yv[i] = ev_y[l, impact_row, i]
+                    _, _, vx, vy = head_kinematics(yv, s)
+                    out_hv[k] = math.hypot(vx, vy)
+                else:
+                    for i in range(dim):
+                        yv[i] = Y[i, l]
+                if theta_row >= 0 and ev_found[l, theta_row]:
+                    out_theta_im[k] = ev_y[l, theta_row, 0]
+                if energy_check and (found_impact or not diverged):
+                    ke, pg, ps = energies(yv, s)
+                    work = yv[dim - 1]
+                    out_energy[k] = (ke + pg + ps - e0 - work) / max(abs(work), ke, 1e-3)
+                swing[l] = -1
+                handled[l] = 1.0    # its columns are not advanced below
+                active -= 1
+        # every other lane: the step's end becomes its state
+        for l in range(lanes):
+            t[l] = t[l] if handled[l] != 0.0 else t[l] + h[l]
+        for i in range(dim):
+            for l in range(lanes):
+                keep = handled[l] != 0.0
+                Y[i, l] = Y[i, l] if keep else Y1[i, l]
+                F0[i, l] = F0[i, l] if keep else F1[i, l]
+        for e in range(n_ev):
+            for l in range(lanes):
+                GP[e, l] = GP[e, l] if handled[l] != 0.0 else GE[e, l]
+
+
+# One entry point per number of modes: each passes its count on as a compile-time constant,
+# and only the one a club needs is compiled (literal dispatch from Python costs milliseconds
+# a call; from compiled code, nothing).
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_1(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 1)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_2(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 2)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_3(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 3)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_4(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 4)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_5(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 5)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_6(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
+              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
+              out_steps):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
+                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, 6)
+
+
+BATCH_LOOPS = {1: _batch_1, 2: _batch_2, 3: _batch_3, 4: _batch_4, 5: _batch_5, 6: _batch_6}

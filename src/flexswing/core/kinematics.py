@@ -1,0 +1,105 @@
+"""Where the robot and the club are: the points of a stick figure for one state (pure numpy).
+
+The state is the integrator's (theta1, theta2, q_1..q_n, ...): the arm at angle theta1 from
+the shoulder (the origin), the grip part and the shaft along theta2, the shaft deflected
+by y(x) = sum_i q_i phi_i(x) normal to it. Nothing here draws; :mod:`flexswing.plot` does.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from flexswing.core.modes import ShaftModes, uniform_shaft_modes
+from flexswing.core.specs import Club, Robot, ShaftModel
+
+STICK_POINTS = ("shoulder", "wrist", "shaft_root", "shaft", "head_centre")
+
+
+_SLOPE_NODES, _SLOPE_WEIGHTS = np.polynomial.legendre.leggauss(48)
+
+
+def shortening_m(modes: ShaftModes, q: np.ndarray, x_points: np.ndarray) -> np.ndarray:
+    """How far each shaft point x moves inward along the shaft: 1/2 int_0^x y'(s)^2 ds [m]
+    (the inextensible shaft's foreshortening, docs/stiffened-model.md)."""
+    out = np.zeros(len(x_points))
+    if modes.n_modes == 0:
+        return out
+    for k, xk in enumerate(x_points):
+        s = 0.5 * xk * (_SLOPE_NODES + 1.0)
+        slope = q @ modes.shape(s, derivative=1)
+        out[k] = 0.25 * xk * float(_SLOPE_WEIGHTS @ slope**2)
+    return out
+
+
+def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarray,
+                   x_points: np.ndarray, foreshortened: bool = False) -> dict[str, np.ndarray]:
+    """Shoulder, wrist, shaft root, deflected shaft polyline and head centre for one state [m].
+
+    ``x_points`` are distances along the undeflected shaft from its root (0 to the shaft
+    length); ``modes`` are the club's shaft modes (``uniform_shaft_modes(club, n_modes)``),
+    as many as the state carries. The shoulder is at the origin, the wrist at
+    ``arm_length_m`` along theta1, the shaft root ``grip_length_m`` further along theta2; a
+    shaft point sits at x along theta2 plus y(x) along the normal (theta2 + pi/2); the head
+    centre at (shaft length + head radius) along theta2 plus the head-centre deflection
+    ``q @ modes.head_deflection``. ``foreshortened`` (the stiffened model) also moves each
+    point inward along the shaft by :func:`shortening_m`, and the head centre by
+    1/2 q P q. Returns 2-vectors, and an (len(x_points), 2) array for ``"shaft"``.
+    """
+    n = modes.n_modes
+    th1, th2 = float(state[0]), float(state[1])
+    q = np.asarray(state[2:2 + n], float)
+    e1 = np.array([math.cos(th1), math.sin(th1)])
+    e2 = np.array([math.cos(th2), math.sin(th2)])
+    n2 = np.array([-math.sin(th2), math.cos(th2)])
+    wrist = robot.arm_length_m * e1
+    root = wrist + robot.grip_length_m * e2
+    x_points = np.asarray(x_points, float)
+    y = q @ modes.shape(x_points) if n else np.zeros_like(x_points)
+    along = x_points - (shortening_m(modes, q, x_points) if foreshortened else 0.0)
+    shaft = root[None, :] + along[:, None] * e2[None, :] + y[:, None] * n2[None, :]
+    yp = float(q @ modes.head_deflection) if n else 0.0
+    head_along = club.shaft_length_m + club.head_radius_m
+    if foreshortened and n:
+        head_along -= 0.5 * float(q @ modes.head_shortening_per_m @ q)
+    head = root + head_along * e2 + yp * n2
+    return {"shoulder": np.zeros(2), "wrist": wrist, "shaft_root": root, "shaft": shaft, "head_centre": head}
+
+
+def sampled_states(result, every_s: float, events: Sequence[str] = ("release", "impact")) -> list[tuple[str, float, np.ndarray]]:
+    """(kind, time [s], state) every ``every_s`` from the start to impact, then the named events.
+
+    A sampled frame is the stored step nearest to each multiple of ``every_s`` before impact
+    (the end of the run without an impact), kind ``"swing"``; an event is added, with its
+    own name as the kind, when it happened by then.
+    """
+    t = result.time_s
+    t_end = result.impact_time_s if math.isfinite(result.impact_time_s) else float(t[-1])
+    out: list[tuple[str, float, np.ndarray]] = []
+    for tf in np.arange(0.0, t_end, every_s):
+        i = int(np.argmin(np.abs(t - tf)))
+        out.append(("swing", float(t[i]), np.asarray(result.states[i])))
+    for name in events:
+        ev = result.events.get(name)
+        if ev is not None and ev.time_s <= t_end + 1e-12:
+            out.append((name, ev.time_s, np.asarray(ev.state)))
+    return out
+
+
+def stick_frames(result, every_s: float = 0.010, n_points: int = 31,
+                 events: Sequence[str] = ("release", "impact")) -> list[dict]:
+    """The stick figure of a swing every ``every_s`` (see :func:`sampled_states`), on ``n_points`` shaft points.
+
+    Each frame is ``{"kind", "time_s"}`` and the points of :func:`stick_geometry`.
+    """
+    club = result.club
+    modes = uniform_shaft_modes(club, result.options.n_modes)
+    x = np.linspace(0.0, club.shaft_length_m, n_points)
+    foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
+    return [{"kind": kind, "time_s": t, **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
+            for kind, t, state in sampled_states(result, every_s, events)]
+
+
+__all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames"]

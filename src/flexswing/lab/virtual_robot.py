@@ -1,0 +1,161 @@
+"""A virtual robot for testing identification and plan correction: a hidden true club and motor.
+
+In a lab the model is never exact: the motor's torque constant is off by a few percent,
+the club's EI and head mass are known roughly, and the robot repeats to about 0.5 %. A
+:class:`VirtualRobot` swings a *true* club (``club``) with a true torque gain (the torque
+it applies is ``torque_gain`` times the one commanded) on the stiffened model or the
+geometrically exact engine, and reports what a lab would measure: Hv from a launch
+monitor and theta_im from the encoders with noise (:meth:`swing`), or a whole swing
+sampled at ``sample_hz`` (:meth:`measure`, a :class:`MeasuredSwing`) with the torque the
+controller *believes* it applied (the commanded one: the gain error is what an
+identification has to find). The tests identify and correct against it with the model's
+parameters wrong, never against the same model with the same parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexswing.common.errors import check_number as _check
+from flexswing.core.specs import Club, ReleaseAtZeroCrossing, Robot, SimulationOptions, SpecError
+from flexswing.core.torque import TorqueProfile, TrapezoidTorque
+
+
+@dataclass(frozen=True)
+class MeasuredSwing:
+    """One measured swing: histories at the sample times (SI), and the release time if known.
+
+    ``torque_nm`` is the shoulder torque as logged (the input of an identification);
+    ``tip_deflection_m`` is optional (NaN-free when given). Histories run from t = 0 to
+    at most the impact.
+    """
+
+    time_s: np.ndarray
+    theta1_rad: np.ndarray
+    theta2_rad: np.ndarray
+    torque_nm: np.ndarray
+    tip_deflection_m: np.ndarray | None = None
+    release_time_s: float | None = None
+
+    def __post_init__(self):
+        t = np.asarray(self.time_s, dtype=float)
+        if t.ndim != 1 or t.size < 10:
+            raise SpecError("MeasuredSwing.time_s", f"{t.size} samples", "at least 10 samples")
+        if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
+            raise SpecError("MeasuredSwing.time_s", "a time column", "finite, strictly increasing times")
+        for name in ("theta1_rad", "theta2_rad", "torque_nm", "tip_deflection_m"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            a = np.asarray(value, dtype=float)
+            if a.shape != t.shape or not np.all(np.isfinite(a)):
+                raise SpecError(f"MeasuredSwing.{name}", f"{a.size} values", f"{t.size} finite values, one per time")
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "time_s", t)
+        if self.release_time_s is not None:
+            object.__setattr__(self, "release_time_s",
+                               _check("MeasuredSwing.release_time_s", self.release_time_s, 0.0, float(t[-1]), unit="s"))
+
+    @property
+    def sample_hz(self) -> float:
+        return 1.0 / float(np.median(np.diff(self.time_s)))
+
+    def torque_profile(self, gain: float = 1.0) -> TorqueProfile:
+        """The logged torque, times ``gain``, as a piecewise-linear profile (zero after the record)."""
+        times = np.concatenate([self.time_s, [self.time_s[-1] + 1e-6]])
+        values = np.concatenate([gain * self.torque_nm, [0.0]])
+        return TorqueProfile.from_table(times, values)
+
+
+@dataclass(frozen=True)
+class VirtualRobot:
+    """A robot with a true club, a true torque gain and measurement noise (see the module docstring).
+
+    ``engine`` is "stiffened" (the default) or "exact". Noise: ``hv_noise`` relative (1
+    sigma) on Hv, ``theta_noise_rad`` on theta_im, ``angle_noise_rad`` on each sampled
+    joint angle, ``deflection_noise_m`` on each sampled tip deflection. ``seed`` makes the
+    noise repeatable; each call draws new noise.
+    """
+
+    club: Club = field(default_factory=Club)
+    robot: Robot = field(default_factory=Robot)
+    torque_gain: float = 1.0
+    hv_noise: float = 0.0
+    theta_noise_rad: float = 0.0
+    angle_noise_rad: float = 0.0
+    deflection_noise_m: float = 0.0
+    sample_hz: float = 1000.0
+    engine: str = "stiffened"
+    seed: int = 0
+    _rng: np.random.Generator = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "torque_gain", _check("VirtualRobot.torque_gain", self.torque_gain, 0.1, 10.0))
+        for name in ("hv_noise", "theta_noise_rad", "angle_noise_rad", "deflection_noise_m"):
+            object.__setattr__(self, name, _check(f"VirtualRobot.{name}", getattr(self, name), 0.0, 1.0))
+        object.__setattr__(self, "sample_hz", _check("VirtualRobot.sample_hz", self.sample_hz, 50.0, 1e6, unit="Hz"))
+        if self.engine not in ("stiffened", "exact"):
+            raise SpecError("VirtualRobot.engine", self.engine, "'stiffened' or 'exact'")
+        object.__setattr__(self, "_rng", np.random.default_rng(self.seed))
+
+    def _options(self) -> SimulationOptions:
+        return SimulationOptions(shaft_model=self.engine)
+
+    def true_swing(self, torque):
+        """The swing the robot really makes for a commanded torque (no measurement noise).
+
+        The modal engine runs at a stable step for the true club (the planner's choice); the
+        exact engine takes the trapezoid, scaled by the gain.
+        """
+        from flexswing.simulator.swing import simulate, simulate_exact_result, stable_options
+
+        if self.engine == "exact":
+            if not isinstance(torque, TrapezoidTorque):
+                raise SpecError("torque", torque, "a TrapezoidTorque (the exact engine takes the trapezoid only)")
+            applied = TrapezoidTorque(self.torque_gain * torque.tmax_nm, torque.tu_s, torque.te_s)
+            return simulate_exact_result(self.club, applied, self.robot, ReleaseAtZeroCrossing(), self._options())
+        profile = torque.profile()
+        applied = TorqueProfile(profile.times_s, tuple(self.torque_gain * v for v in profile.values_nm))
+        options, _ = stable_options(self.robot, self.club, self._options())
+        return simulate(club=self.club, torque=applied, robot=self.robot, release=ReleaseAtZeroCrossing(),
+                        options=options)
+
+    def swing(self, tmax_nm: float, tu_s: float, te_s: float = 0.050) -> tuple[float, float]:
+        """One trial: (Hv [m/s] from a launch monitor, theta_im [rad] from the encoders), with noise."""
+        r = self.true_swing(TrapezoidTorque(tmax_nm, tu_s, te_s))
+        hv, th = r.head_speed_mps, r.theta_im_rad
+        return (hv * (1.0 + self.hv_noise * self._rng.standard_normal()),
+                th + self.theta_noise_rad * self._rng.standard_normal())
+
+    def measure(self, torque, *, deflection: bool = True) -> MeasuredSwing:
+        """One swing sampled at ``sample_hz`` up to the impact, with the commanded torque as logged."""
+        r = self.true_swing(torque)
+        end = r.impact_time_s if math.isfinite(r.impact_time_s) else float(r.history("time_s")[-1])
+        t = np.arange(0.0, end, 1.0 / self.sample_hz)
+        h = r.histories
+        th1 = np.interp(t, h["time_s"], h["theta1_rad"])
+        th2 = np.interp(t, h["time_s"], h["theta2_rad"])
+        tip = np.interp(t, h["time_s"], h["tip_deflection_m"]) if "tip_deflection_m" in h else None
+        if r.dense is not None:   # the step's own interpolant, not a chord, where the swing has one
+            from flexswing.core.modes import shaft_modes
+
+            states = r.at(t)
+            th1, th2 = states[:, 0], states[:, 1]
+            n = r.options.n_modes
+            tip = states[:, 2:2 + n] @ shaft_modes(r.club, n).tip_deflection
+        noise = self._rng.standard_normal
+        th1 = th1 + self.angle_noise_rad * noise(t.size)
+        th2 = th2 + self.angle_noise_rad * noise(t.size)
+        if tip is not None and deflection:
+            tip = tip + self.deflection_noise_m * noise(t.size)
+        else:
+            tip = None
+        logged = np.array([torque.profile()(float(x)) for x in t])
+        release = r.release_time_s if math.isfinite(r.release_time_s) else None
+        return MeasuredSwing(t, th1, th2, logged, tip, release)
+
+
+__all__ = ["MeasuredSwing", "VirtualRobot"]

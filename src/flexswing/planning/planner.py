@@ -1,0 +1,627 @@
+"""Plan the shoulder torque for a club and a commanded head speed.
+
+Two methods, both returning a :class:`SwingPlan`:
+
+``"paper"``  Suzuki & Inooka, section 4.2.3: from the club's calibration (swings that meet
+             the posture condition theta_im = 3 pi / 2), fitted lines Tmax(Hv) and Tu(Hv)
+             give Tmax and a provisional Tu; five swings at 1 ms steps of Tu around it;
+             the Tu whose theta_im error is within 0.04 rad is taken.
+``"exact"``  solves Hv = commanded and theta_im = 3 pi / 2 together for (Tmax, Tu) by a
+             damped Newton iteration from the calibration curve, to |e_hv| <= 0.05 % and
+             |theta_im - 3 pi / 2| <= 1e-4 rad.
+
+With ``options.shaft_model = "exact"`` either method plans on the stiffened model first;
+the plan is then corrected with a few swings of the geometrically exact engine
+(``simulate(shaft_model="exact")``, Exudyn, imported only then) by quasi-Newton steps whose Jacobian is the
+stiffened model's (finite differences, updated by Broyden from the exact swings), until
+|e_hv| <= 0.1 % and |theta_im - 3 pi / 2| <= 1e-3 rad on the exact engine.
+
+The calibration of a club (its *posture curve*: for each Tmax on a grid, the Tu that meets
+the posture condition and the Hv it gives) is cached per club, robot and settings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexswing.common.numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
+from flexswing.simulator.result import SwingResult
+from flexswing.common.errors import check_number as _check
+from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
+                                  SpecError)
+from flexswing.core.torque import TrapezoidTorque
+from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
+from flexswing.core.torque import TrapezoidFamily
+
+POSTURE_ANGLE_RAD = 1.5 * math.pi
+PAPER_THETA_TOLERANCE_RAD = 0.04
+PAPER_TU_STEP_S = 1.0e-3
+PAPER_TRIALS = 5
+EXACT_SPEED_TOLERANCE = 5.0e-4      # |e_hv| <= 0.05 %
+EXACT_THETA_TOLERANCE_RAD = 1.0e-4
+EXACT_MAX_SIMULATIONS = 40
+# Planning on the geometrically exact engine (shaft_model "exact"): the stiffened plan,
+# corrected by exact swings to these tolerances, with at most this many exact swings.
+ENGINE_SPEED_TOLERANCE = 1.0e-3     # |e_hv| <= 0.1 %
+ENGINE_THETA_TOLERANCE_RAD = 1.0e-3
+ENGINE_MAX_SWINGS = 8
+METHODS = ("paper", "exact")
+
+
+class PlanningError(ValueError):
+    """A plan cannot be made: the speed is out of reach, or the posture cannot be met."""
+
+
+@dataclass(frozen=True)
+class PlanBounds:
+    """Search limits for the torque: Tmax in [tmax_min_nm, tmax_max_nm], Tu in [tu_min_s, tu_max_s]."""
+
+    tmax_max_nm: float = 500.0
+    tu_min_s: float = 0.040
+    tu_max_s: float = 0.600
+    tmax_min_nm: float = 20.0
+    tmax_step_nm: float = 10.0   # calibration grid spacing
+    tu_scan_points: int = 28     # Tu samples per Tmax when looking for every posture root
+
+    def __post_init__(self):
+        object.__setattr__(self, "tmax_min_nm", _check("PlanBounds.tmax_min_nm", self.tmax_min_nm, 0.0, 5000.0,
+                                                       low_open=True, unit="N m"))
+        # Checked against the smallest Tmax searched, so that the error names the bound a user sets.
+        object.__setattr__(self, "tmax_max_nm", _check("PlanBounds.tmax_max_nm", self.tmax_max_nm, self.tmax_min_nm,
+                                                       5000.0,
+                                                       unit=f"N m (at least the smallest Tmax searched, "
+                                                            f"{self.tmax_min_nm:g} N m)"))
+        object.__setattr__(self, "tu_max_s", _check("PlanBounds.tu_max_s", self.tu_max_s, 0.0, 5.0, low_open=True, unit="s"))
+        object.__setattr__(self, "tu_min_s", _check("PlanBounds.tu_min_s", self.tu_min_s, 0.0, self.tu_max_s,
+                                                    high_open=True, unit="s (below tu_max_s)"))
+        object.__setattr__(self, "tmax_step_nm", _check("PlanBounds.tmax_step_nm", self.tmax_step_nm, 0.1, 500.0, unit="N m"))
+        if isinstance(self.tu_scan_points, bool) or not isinstance(self.tu_scan_points, int) or not 4 <= self.tu_scan_points <= 1000:
+            raise SpecError("PlanBounds.tu_scan_points", self.tu_scan_points, "an integer in [4, 1000]")
+
+    def family(self, te_s: float) -> TrapezoidFamily:
+        """The torque family searched: trapezoids with plateau ``te_s``, Tmax and Tu within these bounds."""
+        return TrapezoidFamily(te_s, (self.tmax_min_nm, self.tmax_max_nm), (self.tu_min_s, self.tu_max_s))
+
+
+@dataclass(frozen=True)
+class PosturePoint:
+    """A swing that meets the posture condition: (Tmax, Tu) and the Hv it gives."""
+
+    tmax_nm: float
+    tu_s: float
+    head_speed_mps: float
+    theta_im_rad: float
+    rising: bool  # theta_im increases with Tu through the root (the regular branch of Fig. 9)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A club's posture curve and the paper's two fitted lines over ``fit_speed_range_mps``.
+
+    ``curve`` holds, for each Tmax on the grid, the posture solution the planner uses (the
+    smallest Tu on the rising branch); ``all_roots`` every posture root that was found.
+    ``tmax_line`` is Tmax [N m] against Hv [m/s]; ``tu_line`` is Tu [s] against Hv [m/s].
+    """
+
+    club: Club
+    robot: Robot
+    te_s: float
+    bounds: PlanBounds
+    fit_speed_range_mps: tuple[float, float]
+    curve: tuple[PosturePoint, ...]
+    all_roots: tuple[PosturePoint, ...]
+    tmax_line: FittedLine | None
+    tu_line: FittedLine | None
+    fit_points: tuple[PosturePoint, ...]
+    simulations: int
+
+    @property
+    def reachable_speed_mps(self) -> tuple[float, float]:
+        """Lowest and highest Hv met with the posture condition on the calibration grid."""
+        speeds = [p.head_speed_mps for p in self.curve]
+        return (min(speeds), max(speeds))
+
+    def summary(self) -> dict:
+        """The fitted lines with their quality, the reachable speeds and the cost, JSON-ready."""
+        def line(fit: FittedLine | None, unit: str) -> dict | None:
+            if fit is None:
+                return None
+            return {"slope": fit.slope, "intercept": fit.intercept, "r_squared": fit.r_squared,
+                    "residuals": list(fit.residuals), "n_points": fit.n_points, "unit": unit}
+        return {
+            "tmax_line": line(self.tmax_line, "Tmax [N m] = slope * Hv [m/s] + intercept"),
+            "tu_line": line(self.tu_line, "Tu [s] = slope * Hv [m/s] + intercept"),
+            "fit_speed_range_mps": list(self.fit_speed_range_mps),
+            "reachable_speed_mps": list(self.reachable_speed_mps) if self.curve else None,
+            "posture_points": len(self.curve),
+            "simulations": self.simulations,
+        }
+
+
+@dataclass(frozen=True)
+class SwingPlan:
+    """A planned torque for a commanded head speed, with what the model predicts for it."""
+
+    method: str
+    status: str                 # "ok", or "posture_not_met" (paper's method, no trial within 0.04 rad)
+    message: str
+    commanded_speed_mps: float
+    torque: TrapezoidTorque
+    head_speed_mps: float
+    theta_im_rad: float
+    simulations: int            # swings simulated for this plan (calibration not included)
+    calibration_simulations: int
+    swing: SwingResult = field(repr=False)
+    calibration: Calibration = field(repr=False)
+    trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
+    # Planned on the exact engine only (shaft_model "exact"): the modal (stiffened) plan it
+    # started from (its torque is ``start_torque``) and the exact swings it took, each as
+    # (Tmax, Tu, Hv, theta_im). ``swing`` is then the final exact swing (a SwingResult of
+    # the exact engine), whose figures Hv and theta_im are.
+    exact_swings: int = 0
+    start_torque: TrapezoidTorque | None = None
+    start_plan: "SwingPlan | None" = field(default=None, repr=False)
+    corrections: tuple[tuple[float, float, float, float], ...] = ()
+
+    @property
+    def shaft_model(self) -> str:
+        """The shaft model of the plan's swing: 'linear', 'stiffened' or 'exact'."""
+        return self.swing.shaft_model
+
+    @property
+    def tmax_nm(self) -> float:
+        return self.torque.tmax_nm
+
+    @property
+    def tu_s(self) -> float:
+        return self.torque.tu_s
+
+    @property
+    def te_s(self) -> float:
+        return self.torque.te_s
+
+    @property
+    def e_hv_percent(self) -> float:
+        """e_hv = 100 (Hv - Hvs) / Hvs, the paper's eq. (8) (the second one)."""
+        return 100.0 * (self.head_speed_mps - self.commanded_speed_mps) / self.commanded_speed_mps
+
+    @property
+    def theta_im_error_rad(self) -> float:
+        return self.theta_im_rad - POSTURE_ANGLE_RAD
+
+    def summary(self) -> dict:
+        """JSON-ready figures of the plan.
+
+        On the exact engine the swing's figures (release, impact, deflection, warnings) are
+        the final exact swing's, and ``exact`` holds the number of exact swings, the
+        stiffened plan it started from and each correction.
+        """
+        num = finite_float
+        out = {
+            "status": self.status, "message": self.message, "method": self.method,
+            "commanded_speed_mps": self.commanded_speed_mps,
+            "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
+            "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
+            "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
+            "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
+            "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
+            "club_moment_of_inertia_kgm2": self.swing.club.moment_of_inertia_kgm2,
+            "shaft_model": self.swing.shaft_model, "dt_s": self.swing.options.dt_s,
+            "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
+            "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
+            "warnings": list(self.swing.warnings),
+            "calibration": self.calibration.summary(),
+        }
+        if self.start_plan is not None:
+            start = self.start_plan
+            out["exact"] = {
+                "exact_swings": self.exact_swings,
+                "start_plan": {"shaft_model": start.shaft_model, "status": start.status,
+                               "tmax_nm": start.tmax_nm, "tu_s": start.tu_s,
+                               "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
+                "corrections": [{"tmax_nm": a, "tu_s": b, "head_speed_mps": num(c), "theta_im_rad": num(d)}
+                                for a, b, c, d in self.corrections],
+            }
+        return out
+
+
+class _CountingSwing:
+    """Hv and theta_im of swings of one club with torques of one family, counting the simulations."""
+
+    def __init__(self, prepared: PreparedSwing, family: TrapezoidFamily):
+        self.prepared = prepared
+        self.family = family
+        self.count = 0
+
+    @property
+    def te_s(self) -> float:
+        return self.family.te_s
+
+    def __call__(self, tmax_nm: float, tu_s: float) -> tuple[float, float]:
+        self.count += 1
+        return self.prepared.head_speed_and_theta_im(self.family.build(tmax_nm, tu_s))
+
+    def theta_error(self, tmax_nm: float, tu_s: float) -> float:
+        return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
+
+
+def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
+                  scan_errors: np.ndarray | None = None) -> list[PosturePoint]:
+    """Every Tu in the bounds where theta_im = 3 pi / 2 for this Tmax.
+
+    theta_im is not monotonic in Tu and jumps where the release or the catch-up event
+    appears or vanishes: the Tu range is scanned, each sign change refined by Brent's
+    method, and a sign change that does not converge to a zero (a jump) is dropped.
+    ``scan_errors``: theta_im - 3 pi / 2 on the scan (:func:`scan_tu`), computed beforehand.
+    """
+    tus = scan_tu(swing, bounds)
+    roots = []
+    for r in scan_roots(lambda tu: swing.theta_error(tmax_nm, tu), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True,
+                        values=scan_errors):
+        hv, theta = swing(tmax_nm, r.x)
+        if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
+            roots.append(PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising))
+    return roots
+
+
+def scan_tu(swing: _CountingSwing, bounds: PlanBounds) -> np.ndarray:
+    """The Tu values at which the posture condition is scanned for every Tmax."""
+    return np.linspace(max(bounds.tu_min_s, swing.te_s), bounds.tu_max_s, bounds.tu_scan_points)
+
+
+def scan_errors_batched(swing: _CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
+    """theta_im - 3 pi / 2 on the whole (Tmax, Tu) scan in one batched run (None: the club's
+    swings are not batchable). The same values as one swing at a time (tests/test_batch.py);
+    the roots are then refined one swing at a time, as before."""
+    from flexswing.simulator.batch import batchable, run_batch
+
+    if not batchable(swing.prepared):
+        return None
+    tus = scan_tu(swing, bounds)
+    tmax, tu = np.meshgrid(grid_nm, tus, indexing="ij")
+    out = run_batch(swing.prepared, tmax.ravel(), tu.ravel(), swing.te_s, engine="batched")
+    swing.count += tmax.size
+    theta = np.where(out["diverged"], np.nan, out["theta_im_rad"])   # as head_speed_and_theta_im
+    return (theta - POSTURE_ANGLE_RAD).reshape(tmax.shape)
+
+
+def choose_root(roots: list[PosturePoint]) -> PosturePoint | None:
+    """The posture solution the planner uses: the smallest Tu on the rising branch.
+
+    On the rising branch theta_im grows with Tu, as in the paper's Fig. 9; the smallest
+    such Tu is the shortest acceleration, so the least work for the shoulder. A falling
+    root is used only when no rising one exists.
+    """
+    if not roots:
+        return None
+    rising = [r for r in roots if r.rising]
+    return min(rising or roots, key=lambda r: r.tu_s)
+
+
+def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) -> list[PosturePoint]:
+    """Curve points with Hv in [lo, hi] on the first stretch where Hv grows with Tmax.
+
+    The paper's lines assume Hv rises with Tmax; where the curve turns over, a second
+    stretch would give a second Tmax for the same speed, so only one stretch is fitted.
+    """
+    hv = [p.head_speed_mps for p in curve]
+    return [curve[i] for i in first_rising_stretch(hv, keep=[lo <= v <= hi for v in hv])]
+
+
+@functools.lru_cache(maxsize=64)
+def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = 0.050,
+              bounds: PlanBounds | None = None, fit_speed_range_mps: tuple[float, float] = (32.0, 43.0),
+              release: ReleaseRule | None = None, options: SimulationOptions | None = None) -> Calibration:
+    """The club's posture curve on a Tmax grid and the paper's fitted lines (cached).
+
+    For each Tmax from ``bounds.tmax_min_nm`` to ``bounds.tmax_max_nm`` every posture root in
+    Tu is found; :func:`choose_root` picks one. The lines Tmax(Hv) and Tu(Hv) are fitted to
+    the curve's points with Hv in ``fit_speed_range_mps`` on its first rising stretch.
+    """
+    club = club or Club()
+    robot = robot or Robot()
+    bounds = bounds or PlanBounds()
+    te = _check("te_s", te_s, 0.0, bounds.tu_max_s, high_open=True, unit="s (below the largest Tu)")
+    lo, hi = (float(v) for v in fit_speed_range_mps)
+    if not (0.0 < lo < hi):
+        raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
+    swing = _CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
+                                         options or SimulationOptions()), bounds.family(te))
+    grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
+    curve, every = [], []
+    scan = scan_errors_batched(swing, grid, bounds)
+    for k, tmax in enumerate(grid):
+        roots = posture_roots(swing, float(tmax), bounds, None if scan is None else scan[k])
+        every.extend(roots)
+        chosen = choose_root(roots)
+        if chosen is not None:
+            curve.append(chosen)
+    fit = _monotone_fit_points(tuple(curve), lo, hi)
+    tmax_line = tu_line = None
+    if len(fit) >= 3:
+        hv = np.array([p.head_speed_mps for p in fit])
+        tmax_line = FittedLine.fit(hv, np.array([p.tmax_nm for p in fit]))
+        tu_line = FittedLine.fit(hv, np.array([p.tu_s for p in fit]))
+    return Calibration(club, robot, te, bounds, (lo, hi), tuple(curve), tuple(every), tmax_line, tu_line,
+                       tuple(fit), swing.count)
+
+
+def _initial_guess(cal: Calibration, speed: float) -> tuple[float, float]:
+    """(Tmax, Tu) interpolated on the posture curve where it first reaches the speed."""
+    curve = cal.curve
+    for a, b in zip(curve[:-1], curve[1:]):
+        lo, hi = sorted((a.head_speed_mps, b.head_speed_mps))
+        if lo <= speed <= hi and b.tmax_nm - a.tmax_nm <= 1.5 * cal.bounds.tmax_step_nm:
+            w = 0.0 if hi == lo else (speed - a.head_speed_mps) / (b.head_speed_mps - a.head_speed_mps)
+            return a.tmax_nm + w * (b.tmax_nm - a.tmax_nm), a.tu_s + w * (b.tu_s - a.tu_s)
+    nearest = min(curve, key=lambda p: abs(p.head_speed_mps - speed))
+    return nearest.tmax_nm, nearest.tu_s
+
+
+def _tu_low(cal: Calibration) -> float:
+    """The shortest Tu searched: the bound, or the plateau Te where that is longer."""
+    return cal.bounds.family(cal.te_s).parameters[1].low
+
+
+def _check_reachable(cal: Calibration, speed: float) -> None:
+    if not cal.curve:
+        raise PlanningError(
+            f"the posture condition theta_im = 3 pi/2 cannot be met for this club (EI {cal.club.shaft_ei_nm2:g} N m^2, "
+            f"Ic {cal.club.moment_of_inertia_kgm2:.4g} kg m^2) with Tmax {cal.bounds.tmax_min_nm:g}-"
+            f"{cal.bounds.tmax_max_nm:g} N m and Tu {_tu_low(cal) * 1e3:g}-{cal.bounds.tu_max_s * 1e3:g} ms")
+    lo, hi = cal.reachable_speed_mps
+    if not lo <= speed <= hi:
+        raise PlanningError(
+            f"head speed {speed:g} m/s is out of reach for this club: with the posture condition met, "
+            f"Tmax {cal.bounds.tmax_min_nm:g}-{cal.bounds.tmax_max_nm:g} N m and Tu {_tu_low(cal) * 1e3:g}-"
+            f"{cal.bounds.tu_max_s * 1e3:g} ms it reaches Hv {lo:.2f}-{hi:.2f} m/s")
+
+
+def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+    if cal.tmax_line is None or cal.tu_line is None:
+        raise PlanningError(
+            f"the paper's method needs at least 3 posture points with Hv in {cal.fit_speed_range_mps} m/s "
+            f"to fit its lines; this club's calibration has {len(cal.fit_points)}")
+    tmax = cal.tmax_line(speed)
+    tu0 = cal.tu_line(speed)
+    if not (cal.bounds.tmax_min_nm <= tmax <= cal.bounds.tmax_max_nm):
+        raise PlanningError(f"the paper's line gives Tmax {tmax:.1f} N m for {speed:g} m/s, outside the bounds")
+    half = PAPER_TRIALS // 2
+    trials = []
+    for k in range(-half, half + 1):
+        tu = tu0 + k * PAPER_TU_STEP_S
+        if tu < _tu_low(cal) or tu > cal.bounds.tu_max_s:
+            continue
+        hv, theta = swing(tmax, tu)
+        trials.append((tu, hv, theta))
+    valid = [t for t in trials if math.isfinite(t[2]) and math.isfinite(t[1])]
+    if not valid:
+        raise PlanningError(f"none of the paper's {len(trials)} trial swings around Tu {tu0 * 1e3:.1f} ms "
+                            f"reached theta1 = theta2 with an impact")
+    best = min(valid, key=lambda t: abs(t[2] - POSTURE_ANGLE_RAD))
+    err = best[2] - POSTURE_ANGLE_RAD
+    if abs(err) <= PAPER_THETA_TOLERANCE_RAD:
+        status, msg = "ok", f"trial Tu {best[0] * 1e3:.1f} ms meets the posture condition (error {err:+.2e} rad)"
+    else:
+        status = "posture_not_met"
+        msg = (f"no trial within +/-{PAPER_THETA_TOLERANCE_RAD} rad of 3 pi/2: the best, Tu {best[0] * 1e3:.1f} ms, "
+               f"is off by {err:+.2e} rad")
+    return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
+
+
+def _forward_jacobian(residual, x: np.ndarray, F: np.ndarray, steps, hi_x: np.ndarray) -> np.ndarray | None:
+    """Forward-difference Jacobian of ``residual`` at x (F = residual(x)), each step taken
+    backward where it would pass ``hi_x``; None when a probe gives a non-finite residual."""
+    Jm = np.empty((F.shape[0], x.shape[0]))
+    for j, dx in enumerate(steps):
+        xp = x.copy()
+        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
+        Fp = residual(xp)
+        if not np.all(np.isfinite(Fp)):
+            return None
+        Jm[:, j] = (Fp - F) / (xp[j] - x[j])
+    return Jm
+
+
+def _broyden_update(Jm: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
+    """Broyden's good update of the Jacobian after a step dx that changed the residual by dF."""
+    return Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx) if dx @ dx > 0 else Jm
+
+
+def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
+    b = cal.bounds
+    lo_x = np.array([b.tmax_min_nm, _tu_low(cal)])
+    hi_x = np.array([b.tmax_max_nm, b.tu_max_s])
+    scale = np.array([1.0, 1.0e-3])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+
+    def residual(x):
+        hv, theta = swing(x[0], x[1])
+        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
+
+    def norm(F):
+        return math.hypot(F[0] / EXACT_SPEED_TOLERANCE, F[1] / EXACT_THETA_TOLERANCE_RAD)
+
+    def converged(F):
+        return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
+
+    def jacobian(x, F):
+        Jm = _forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
+        return None if Jm is None else Jm * scale
+
+    x = np.array(_initial_guess(cal, speed))
+    F = residual(x)
+    if not np.all(np.isfinite(F)):
+        raise PlanningError(f"the calibration's starting point for {speed:g} m/s gave no impact or no catch-up")
+    Jm = jacobian(x, F)
+    while not converged(F):
+        if swing.count >= EXACT_MAX_SIMULATIONS or Jm is None:
+            break
+        step = -np.linalg.solve(Jm, F) * scale
+        accepted = False
+        for _ in range(5):
+            x_new = np.clip(x + step, lo_x, hi_x)
+            F_new = residual(x_new)
+            if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
+                accepted = True
+                break
+            step *= 0.5
+            if swing.count >= EXACT_MAX_SIMULATIONS:
+                break
+        if not accepted:
+            Jm = jacobian(x, F)  # the model went stale: refresh it by finite differences
+            continue
+        Jm = _broyden_update(Jm, (x_new - x) / scale, F_new - F)
+        x, F = x_new, F_new
+    if not converged(F):
+        raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
+                            f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")
+    msg = (f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2")
+    return TrapezoidTorque(float(x[0]), float(x[1]), cal.te_s), "ok", msg, ()
+
+
+def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
+         method: str = "exact", *, te_s: float = 0.050, bounds: PlanBounds | None = None,
+         fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
+         options: SimulationOptions | None = None) -> SwingPlan:
+    """Plan the trapezoid torque that swings ``club`` at ``head_speed_mps`` with theta_im = 3 pi / 2.
+
+    Raises :class:`PlanningError` when the speed is out of reach (the message names the
+    reachable range) or the posture condition cannot be met, and ``SpecError`` for a bad value.
+
+    Examples
+    --------
+    >>> import flexswing
+    >>> p = flexswing.plan(flexswing.Club(shaft_ei_nm2=100.0), 38.0)
+    >>> abs(p.e_hv_percent) <= 0.05
+    True
+    """
+    if method not in METHODS:
+        raise SpecError("method", method, "'paper' or 'exact'")
+    speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
+    club = club or Club()
+    robot = robot or Robot()
+    bounds = bounds or PlanBounds()
+    release = release or ReleaseAtZeroCrossing()
+    options = options or SimulationOptions()
+    if options.shaft_model is ShaftModel.EXACT:
+        start = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
+                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED))
+        return correct_on_exact_engine(start, options=options)
+    options, step_note = stable_options(robot, club, options)
+    cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
+                    release=release, options=options)
+    _check_reachable(cal, speed)
+    prepared = PreparedSwing(club, robot, release, options)
+    swing = _CountingSwing(prepared, cal.bounds.family(cal.te_s))
+    if method == "paper":
+        torque, status, msg, trials = _plan_paper(cal, swing, speed)
+    else:
+        torque, status, msg, trials = _plan_exact(cal, swing, speed)
+    result = prepared.simulate(torque)
+    msg = f"{msg}; {step_note}" if step_note else msg
+    return SwingPlan(method=method, status=status, message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
+                     simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
+                     calibration=cal, trials=trials)
+
+
+def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | None = None,
+                            speed_tolerance: float = ENGINE_SPEED_TOLERANCE,
+                            theta_tolerance_rad: float = ENGINE_THETA_TOLERANCE_RAD,
+                            max_swings: int = ENGINE_MAX_SWINGS) -> SwingPlan:
+    """Correct a modal plan with exact swings until |e_hv| <= speed_tolerance and |theta_im - 3 pi/2| <= theta_tolerance_rad.
+
+    ``start`` is a plan made on a modal model (``plan`` with shaft_model "exact" passes the
+    stiffened plan); the robot, release rule and club are its own, ``options`` the exact
+    engine's (default: the start's with shaft_model "exact"). Quasi-Newton on
+    F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax [N m], Tu [ms]): the Jacobian is the
+    start model's at the start (forward differences, two cheap modal swings), updated by
+    Broyden's good update after every exact swing; a step that does not reduce the
+    residual (or loses the impact or the catch-up) is halved. The first exact swing is the
+    start torque's; at most ``max_swings`` exact swings, else PlanningError. Needs Exudyn.
+    """
+    if not isinstance(start, SwingPlan) or start.shaft_model == ShaftModel.EXACT.value:
+        raise SpecError("start", start, "a SwingPlan made on a modal shaft model")
+    speed_tolerance = _check("speed_tolerance", speed_tolerance, 0.0, 0.5, low_open=True, unit="(fraction of Hv)")
+    theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
+    if isinstance(max_swings, bool) or not isinstance(max_swings, int) or not 1 <= max_swings <= 100:
+        raise SpecError("max_swings", max_swings, "an integer in [1, 100]")
+    robot, release = start.calibration.robot, start.swing.release
+    options = options or dataclasses.replace(start.swing.options, shaft_model=ShaftModel.EXACT)
+    cal = start.calibration
+    club, speed = start.swing.club, start.commanded_speed_mps
+    family = cal.bounds.family(cal.te_s)
+    prepared = PreparedSwing(club, robot, release, start.swing.options)  # the start's modal model
+    modal = _CountingSwing(prepared, family)
+    lo_x = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
+    hi_x = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
+
+    def torque_of(x):
+        return family.build(float(x[0]), float(x[1]) * 1e-3)
+
+    def modal_residual(x):
+        hv, theta = modal(float(x[0]), float(x[1]) * 1e-3)
+        return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
+
+    corrections: list[tuple[float, float, float, float]] = []
+
+    def exact_swing(x):
+        r = simulate_exact_result(club, torque_of(x), robot, release, options)  # imports Exudyn (optional)
+        corrections.append((float(x[0]), float(x[1]) * 1e-3, r.head_speed_mps, r.theta_im_rad))
+        F = np.array([r.head_speed_mps / speed - 1.0, r.theta_im_rad - POSTURE_ANGLE_RAD])
+        return r, F
+
+    def norm(F):
+        return math.hypot(F[0] / speed_tolerance, F[1] / theta_tolerance_rad)
+
+    def converged(F):
+        return abs(F[0]) <= speed_tolerance and abs(F[1]) <= theta_tolerance_rad
+
+    x = np.array([start.tmax_nm, start.tu_s * 1e3])
+    F0 = modal_residual(x)
+    Jm = _forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
+    if Jm is None or not np.all(np.isfinite(Jm)):
+        raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
+    best, F = exact_swing(x)
+    if not np.all(np.isfinite(F)):
+        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s (Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms) gave no "
+                            f"impact or no catch-up on the exact engine: {best.message}")
+    step = None
+    while not converged(F) and len(corrections) < max_swings:
+        if step is None:
+            step = -np.linalg.solve(Jm, F)
+        x_new = np.clip(x + step, lo_x, hi_x)
+        r, F_new = exact_swing(x_new)
+        if np.all(np.isfinite(F_new)):
+            Jm = _broyden_update(Jm, x_new - x, F_new - F)
+        if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
+            x, F, best, step = x_new, F_new, r, None
+        else:
+            step = 0.5 * step   # the step did not help: halve it from the same point
+    if not converged(F):
+        raise PlanningError(
+            f"the exact-engine correction did not converge for {speed:g} m/s within {len(corrections)} exact "
+            f"swing{'s' if len(corrections) != 1 else ''} "
+            f"(best: Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
+            f"tolerances {100 * speed_tolerance:g} % and {theta_tolerance_rad:g} rad; "
+            f"the {start.shaft_model} plan was Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+    torque = torque_of(x)
+    msg = (f"on the exact engine after {len(corrections)} exact swing{'s' if len(corrections) != 1 else ''}: "
+           f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2 "
+           f"({start.shaft_model} plan: Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+    return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
+                     simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
+                     swing=best, calibration=cal, trials=start.trials, exact_swings=len(corrections),
+                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections))
+
+
+__all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
+           "PlanningError", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
+           "ENGINE_THETA_TOLERANCE_RAD", "ENGINE_MAX_SWINGS"]
