@@ -23,10 +23,10 @@ mkdir -p "$HOME"
 "$work/venv/bin/flexswing" simulate --json > swing.json
 "$work/venv/bin/python" -c 'import json; d = json.load(open("swing.json")); assert d["status"] == "impact", d'
 # That first swing ran interpreted while a background process compiled the kernels into the
-# user cache (flexswing.compiled): wait for it, then the kernels must be there.
+# user cache (flexswing.simulator.compiled): wait for it, then the kernels must be there.
 "$work/venv/bin/python" - <<'PY'
 import time
-from flexswing import compiled
+from flexswing.simulator import compiled
 t0 = time.time()
 while compiled.compiling_in_background() and time.time() - t0 < 900:
     time.sleep(1)

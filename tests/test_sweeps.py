@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import flexswing as fs
-from flexswing.sweeps import sweeps
+import flexswing.sweeps as sweeps
 from flexswing.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -70,7 +70,7 @@ from flexswing.simulator.swing import PreparedSwing, largest_stable_step, simula
 from flexswing.planning.planner import Calibration, PlanBounds, PlanningError, SwingPlan, calibrate, plan
 from flexswing.planning.adapt import correct_plan
 from flexswing.simulator.batch import simulate_many
-from flexswing.sweeps.sweeps import sweep
+from flexswing.sweeps import sweep
 
 from flexswing.common.version import __version__  # noqa: E402
 

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.cli.common import (CliError, check_output_path, number_or_text, add_club_arguments, add_model_arguments,
                                 add_robot_arguments, club_choice_from_args, options_from_args, robot_from_args)
 from flexswing.common.numerics import finite_or_none
@@ -170,7 +171,7 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--club-file", action="append", default=[], metavar="PATH",
                    help="a TOML club file (repeat for each club)")
     p.add_argument("--head-speed", required=True, type=number_or_text, metavar="MPS", help="commanded head speed [m/s]")
-    p.add_argument("--te", type=number_or_text, metavar="S", help="torque plateau Te [s] (default 0.05)")
+    p.add_argument("--te", type=number_or_text, metavar="S", help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g})")
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
     add_robot_arguments(p)
     out = p.add_argument_group("output")
@@ -218,7 +219,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise CliError(f"--out {args.out}: exists and is not a directory")
     robot = robot_from_args(args)
     options = options_from_args(args)
-    te = args.te if args.te is not None else 0.050
+    te = args.te if args.te is not None else DEFAULT_TE_S
     choices = [club_choice_from_args(_club_args(kind, value), robot) for kind, value in clubs]
     labels = [c.name or Path(v).stem for c, (_, v) in zip(choices, clubs)]
     rows, plans, failures = [], [], []

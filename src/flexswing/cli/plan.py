@@ -8,6 +8,7 @@ import math
 import sys
 
 from flexswing.common.numerics import finite_or_none as _finite_or_none
+from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
 from flexswing.cli.common import (CliError, describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
@@ -44,7 +45,7 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g = p.add_argument_group("planner")
     g.add_argument("--method", choices=("paper", "exact"), default="exact",
                    help="the paper's lines-and-five-trials method, or the exact solver (default)")
-    g.add_argument("--te", type=number_or_text, metavar="S", help="torque plateau Te [s] (default 0.05)")
+    g.add_argument("--te", type=number_or_text, metavar="S", help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g})")
     g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
     g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
@@ -96,7 +97,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                  (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
                  if getattr(args, dest) is not None}
     bounds = PlanBounds(**bounds_kw)
-    te = args.te if args.te is not None else 0.050
+    te = args.te if args.te is not None else DEFAULT_TE_S
     announce_compilation()
     if args.trials is not None:   # correct the plan from trial swings on the robot (flexswing.planning.adapt)
         from flexswing.planning.adapt import Trial, next_trial

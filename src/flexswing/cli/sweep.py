@@ -1,7 +1,7 @@
 """The ``flexswing sweep`` subcommand: a grid or a Latin hypercube of torques for one club, or a catalog of
 clubs planned at many head speeds, written to DIR in resumable chunks, here or on a Dask cluster.
 
-A thin layer over :func:`flexswing.sweeps.sweeps.sweep` (docs/sweeps.md); the club, robot and
+A thin layer over :func:`flexswing.sweep` (docs/sweeps.md); the club, robot and
 shaft-model flags are :mod:`flexswing.cli.main`'s, so they read as on ``simulate`` and ``plan``.
 Exit status: 0 when the sweep is complete (whatever each row's status), 2 for a bad flag,
 value or catalog, or a DIR that holds another sweep, 1 when an output file cannot be written.
@@ -122,7 +122,7 @@ def _fixed(args: argparse.Namespace, sweeps) -> dict:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from flexswing.sweeps import sweeps
+    import flexswing.sweeps as sweeps
     from flexswing.clubs.entries import EntryError
     from flexswing.common.files import LocatedFileError
     from flexswing.clubs.fitting import FittingError

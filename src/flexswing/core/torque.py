@@ -109,6 +109,12 @@ def _milliseconds_hint():
         raise
 
 
+# The paper's trapezoid: Tmax 100 N m, Tu 116 ms, Te 50 ms. Every default Te in the package is DEFAULT_TE_S.
+DEFAULT_TMAX_NM = 100.0
+DEFAULT_TU_S = 0.116
+DEFAULT_TE_S = 0.050
+
+
 @dataclass(frozen=True)
 class TrapezoidTorque:
     """Shoulder torque: a symmetric trapezoid of height ``tmax_nm``, base ``tu_s``, plateau ``te_s``.
@@ -118,9 +124,9 @@ class TrapezoidTorque:
     its :meth:`profile`.
     """
 
-    tmax_nm: float = 100.0
-    tu_s: float = 0.116
-    te_s: float = 0.050
+    tmax_nm: float = DEFAULT_TMAX_NM
+    tu_s: float = DEFAULT_TU_S
+    te_s: float = DEFAULT_TE_S
 
     def __post_init__(self):
         object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
@@ -196,7 +202,7 @@ class TrapezoidFamily:
     family (a two-step torque, say) is another class with the same three members.
     """
 
-    te_s: float = 0.050
+    te_s: float = DEFAULT_TE_S
     tmax_bounds_nm: tuple[float, float] = (20.0, 500.0)
     tu_bounds_s: tuple[float, float] = (0.040, 0.600)
 
@@ -209,5 +215,6 @@ class TrapezoidFamily:
         return TrapezoidTorque(tmax_nm, tu_s, self.te_s)
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TrapezoidFamily", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TrapezoidFamily", "Parameter", "DEFAULT_TMAX_NM", "DEFAULT_TU_S",
+           "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]

@@ -1,0 +1,379 @@
+"""What a sweep swings: the torque parameters, value lists (START:STOP:STEP), grids, Latin hypercubes and point lists; the sweep's columns and errors."""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from flexswing.core.specs import SpecError
+from flexswing.core.torque import DEFAULT_TE_S, DEFAULT_TMAX_NM, DEFAULT_TU_S
+
+
+# --- the torque parameters -------------------------------------------------------------------
+AXES = ("tmax_nm", "tu_s", "te_s")                  # the order of a grid's product (te varies fastest)
+SHORT_NAMES = {"tmax": "tmax_nm", "tu": "tu_s", "te": "te_s"}
+_SHORT_OF = {v: k for k, v in SHORT_NAMES.items()}
+DEFAULT_TORQUE = {"tmax_nm": DEFAULT_TMAX_NM, "tu_s": DEFAULT_TU_S, "te_s": DEFAULT_TE_S}
+# column -> (low, high, low_open, unit, what)
+_RULES = {
+    "tmax_nm": (0.0, 5000.0, False, "N m", "Tmax"),
+    "tu_s": (0.0, 5.0, True, "s", "Tu"),
+    "te_s": (0.0, 5.0, False, "s", "Te"),
+    "head_speed_mps": (0.0, 150.0, True, "m/s", "the head speed"),
+}
+MAX_AXIS_VALUES = 100_000
+MAX_SWINGS = 20_000_000
+GRID_CHUNK_SWINGS = 5000      # swings per chunk of a torque sweep (default)
+CATALOG_CHUNK_CLUBS = 4       # clubs per chunk of a catalog sweep (default)
+
+# Output columns: the issue's contract first, then the extras.
+GRID_COLUMNS = ("tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s",
+                "status", "theta_im_time_s", "energy_error", "swing")
+CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad",
+                   "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
+                   "simulations", "calibration_simulations", "catalog_row", "message")
+STRING_COLUMNS = ("status", "name", "message")
+INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row")
+
+MANIFEST = "sweep.json"
+FORMAT = "flexswing-sweep/1"
+META_KEY = b"flexswing.sweep"
+
+
+class GridSpecError(SpecError):
+    """A grid, range or value list that cannot be read: the message says what is wrong and how to write it."""
+
+    def __init__(self, field_name: str, value: Any, allowed: str, message: str | None = None):
+        super().__init__(field_name, value, allowed)
+        self.message = message or f"{field_name} = {value!r}: {allowed}"
+        self.args = (self.message,)
+
+    def __str__(self) -> str:
+        return self.message
+
+    def __reduce__(self):
+        return type(self), (self.field_name, self.value, self.allowed, self.message)
+
+
+class SweepError(ValueError):
+    """A sweep that cannot run as asked: a DIR holding another sweep, Dask missing, a scheduler out of reach."""
+
+
+# --- value lists: START:STOP:STEP, a value, a comma list ------------------------------------------
+def axis_name(text: str, label: str = "grid") -> str:
+    """The column a grid name stands for: tmax -> tmax_nm, tu -> tu_s, te -> te_s (column names too)."""
+    key = str(text).strip().lower().replace("-", "_")
+    if key in SHORT_NAMES:
+        return SHORT_NAMES[key]
+    if key in AXES:
+        return key
+    raise GridSpecError(label, text, "tmax, tu or te",
+                        f"{label}: unknown name {str(text).strip()!r}: use tmax (N m), tu (s) or te (s)")
+
+
+def _float(text: str, where: str, spec: str) -> float:
+    try:
+        x = float(text)
+    except (TypeError, ValueError):
+        raise GridSpecError(where, spec, "numbers",
+                            f"{where} {spec!r}: {str(text).strip()!r} is not a number") from None
+    if not math.isfinite(x):
+        raise GridSpecError(where, spec, "finite numbers", f"{where} {spec!r}: {str(text).strip()!r} is not finite")
+    return x
+
+
+def _ms_hint(spec: str, short: str) -> str:
+    """``tu=116`` -> ``tu=0.116``: the same spec with every number divided by 1000."""
+    def div(m):
+        return f"{float(m.group(0)) / 1000:g}"
+    return f"{short}=" + re.sub(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?", div, spec)
+
+
+def check_values(column: str, values: np.ndarray, where: str, spec: str) -> None:
+    """Every value within the column's range; a Tu or Te beyond 5 s is taken for milliseconds."""
+    lo, hi, lo_open, unit, what = _RULES[column]
+    short = _SHORT_OF.get(column, column)
+    for v in np.atleast_1d(values):
+        v = float(v)
+        if (lo_open and v <= lo) or v < lo:
+            above = "above" if lo_open else "at least"
+            raise GridSpecError(where, spec, f"{above} {lo:g} {unit}",
+                                f"{where} {spec!r}: {what} {v:g} {unit} is out of range: it must be {above} "
+                                f"{lo:g} {unit} and at most {hi:g} {unit}")
+        if v > hi:
+            if unit == "s" and v <= 5000.0:
+                raise GridSpecError(where, spec, f"at most {hi:g} s",
+                                    f"{where} {spec!r}: {short} is in seconds, and {v:g} s is beyond {hi:g} s; "
+                                    f"for milliseconds give {_ms_hint(spec, short)}")
+            raise GridSpecError(where, spec, f"at most {hi:g} {unit}",
+                                f"{where} {spec!r}: {what} {v:g} {unit} is out of range: at most {hi:g} {unit}")
+
+
+def parse_values(text: str, column: str, *, label: str = "grid", where: str | None = None) -> np.ndarray:
+    """The values a text gives: ``START:STOP:STEP`` (STOP included when it lands on the grid,
+    to 1e-9 of a step), one value (``0.05``) or a comma list (``0.1,0.12``), in the column's
+    unit (tmax_nm: N m; tu_s, te_s: s; head_speed_mps: m/s).
+
+    A range gives sorted values within [START, STOP], rounded to 12 significant digits (so
+    ``0.1:0.3:0.1`` is 0.1, 0.2, 0.3); a list keeps its order. Raises :class:`GridSpecError`
+    (a SpecError, so a ValueError) whose message begins with ``where`` (default: the label
+    and the name) and says what is wrong.
+
+    >>> parse_values("20:60:20", "tmax_nm").tolist()
+    [20.0, 40.0, 60.0]
+    >>> parse_values("0.1,0.12", "tu_s").tolist()
+    [0.1, 0.12]
+    """
+    if column not in _RULES:
+        raise GridSpecError(label, column, ", ".join(_RULES), f"{label}: unknown column {column!r}")
+    spec = str(text).strip()
+    short = _SHORT_OF.get(column, column)
+    if where is None:
+        where = f"{label} {short}" if column in AXES else label
+    form = "START:STOP:STEP, one value or a comma list"
+    if not spec:
+        raise GridSpecError(where, spec, form, f"{where}: no values: give {form}")
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise GridSpecError(where, spec, form, f"{where} {spec!r}: a range is START:STOP:STEP "
+                                                   f"(e.g. 20:200:10), not {len(parts)} parts")
+        start, stop, step = (_float(p, where, spec) for p in parts)
+        check_values(column, np.array([start, stop]), where, spec)
+        if not step > 0.0:
+            raise GridSpecError(where, spec, "STEP > 0", f"{where} {spec!r}: STEP must be above 0")
+        if stop < start:
+            raise GridSpecError(where, spec, "STOP >= START", f"{where} {spec!r}: STOP is below START")
+        n_steps = (stop - start) / step
+        if not n_steps < MAX_AXIS_VALUES:
+            raise GridSpecError(where, spec, f"at most {MAX_AXIS_VALUES} values",
+                                f"{where} {spec!r}: more than {MAX_AXIS_VALUES:,} values; take a larger STEP")
+        count = int(math.floor(n_steps + 1e-9)) + 1
+        raw = start + np.arange(count) * step
+        values = np.array([float(f"{v:.12g}") for v in raw])
+        values = np.unique(np.clip(values, start, stop))
+    else:
+        pieces = spec.split(",")
+        if len(pieces) > MAX_AXIS_VALUES:
+            raise GridSpecError(where, spec, f"at most {MAX_AXIS_VALUES} values",
+                                f"{where}: more than {MAX_AXIS_VALUES:,} values")
+        values = np.array([_float(p, where, spec) for p in pieces])
+    check_values(column, values, where, spec)
+    return values
+
+
+def parse_grid_spec(text: str, label: str = "--grid") -> tuple[str, np.ndarray]:
+    """``NAME=VALUES`` (``tmax=20:200:10``, ``tu=0.1,0.12``, ``te=0.05``) -> (column, values).
+
+    >>> name, values = parse_grid_spec("tu=0.1:0.12:0.01")
+    >>> name, values.tolist()
+    ('tu_s', [0.1, 0.11, 0.12])
+    """
+    name, eq, values = str(text).partition("=")
+    if not eq:
+        raise GridSpecError(label, text, "NAME=VALUES",
+                            f"{label} {str(text)!r}: give NAME=VALUES, e.g. tmax=20:200:10 or tu=0.1,0.12")
+    column = axis_name(name, label)
+    return column, parse_values(values, column, label=label)
+
+
+def parse_range_spec(text: str, label: str = "--range") -> tuple[str, tuple[float, float]]:
+    """``NAME=LOW:HIGH`` (``tmax=20:200``) -> (column, (low, high)) with low < high."""
+    name, eq, rng = str(text).partition("=")
+    if not eq:
+        raise GridSpecError(label, text, "NAME=LOW:HIGH", f"{label} {str(text)!r}: give NAME=LOW:HIGH, e.g. tmax=20:200")
+    column = axis_name(name, label)
+    return column, range_pair(rng, column, label)
+
+
+def range_pair(value, column: str, label: str) -> tuple[float, float]:
+    short = _SHORT_OF[column]
+    where = f"{label} {short}"
+    if isinstance(value, str):
+        spec = value.strip()
+        parts = spec.split(":")
+        if len(parts) != 2:
+            raise GridSpecError(where, spec, "LOW:HIGH", f"{where} {spec!r}: a range is LOW:HIGH (e.g. 20:200)")
+        lo, hi = (_float(p, where, spec) for p in parts)
+    else:
+        try:
+            lo, hi = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise GridSpecError(where, value, "(low, high)", f"{where} {value!r}: give (low, high)") from None
+        spec = f"{lo!r}:{hi!r}"
+        for v in (lo, hi):
+            if not math.isfinite(v):
+                raise GridSpecError(where, value, "finite numbers", f"{where} {value!r}: not finite")
+    check_values(column, np.array([lo, hi]), where, spec)
+    if not lo < hi:
+        raise GridSpecError(where, spec, "LOW < HIGH", f"{where} {spec!r}: LOW must be below HIGH")
+    return lo, hi
+
+
+def axis_values(column: str, value, label: str, where: str | None = None) -> np.ndarray:
+    """A grid axis given as a spec string, a number or numbers (checked the same way)."""
+    where = where or f"{label} {_SHORT_OF[column]}"
+    if isinstance(value, str):
+        return parse_values(value, column, label=label, where=where)
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise GridSpecError(where, value, "numbers", f"{where}: {value!r} are not numbers") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise GridSpecError(where, value, "a list of numbers", f"{where}: give one or more numbers")
+    if not np.all(np.isfinite(arr)):
+        raise GridSpecError(where, value, "finite numbers", f"{where}: not every value is finite")
+    check_values(column, arr, where, ",".join(f"{v:g}" for v in arr[:6]))
+    return arr
+
+
+def _fixed_values(fixed: Mapping[str, Any] | None, skip: Sequence[str]) -> dict[str, float]:
+    """The torque parameters not swept: given, or TrapezoidTorque's defaults (Te 0.05 s)."""
+    out = {}
+    for column in AXES:
+        if column in skip:
+            continue
+        value = (fixed or {}).get(column)
+        value = DEFAULT_TORQUE[column] if value is None else value
+        if isinstance(value, str):
+            arr = parse_values(value, column, where=column)
+        else:
+            arr = axis_values(column, [value], "", where=column)
+        if arr.size != 1:
+            raise GridSpecError(column, value, "one value", f"{column} {value!r}: give one value")
+        out[column] = float(arr[0])
+    return out
+
+
+def _check_pairs(points: Mapping[str, np.ndarray]) -> None:
+    """Every swing's Tu at least its Te (the trapezoid's plateau fits in it)."""
+    tu, te = points["tu_s"], points["te_s"]
+    bad = np.flatnonzero(~(tu >= te))
+    if bad.size:
+        k = int(bad[0])
+        raise GridSpecError("tu_s", float(tu[k]), "at least te_s",
+                            f"swing {k}: Tu {tu[k]:g} s is shorter than the plateau Te {te[k]:g} s: every Tu must "
+                            f"be at least Te (set te, or sweep tu from {te.max():g} s)")
+
+
+def _per_column(entries: Mapping[str, Any], label: str, parse) -> dict[str, Any]:
+    """{column: parse(column, value)} for each (name, value) of ``entries``; each column once."""
+    out = {}
+    for name, value in entries.items():
+        column = axis_name(name, label)
+        if column in out:
+            raise GridSpecError(label, name, "each name once", f"{label}: {_SHORT_OF[column]} is given twice")
+        out[column] = parse(column, value)
+    return out
+
+
+def grid_axes(axes: Mapping[str, Any], label: str = "grid") -> dict[str, np.ndarray]:
+    """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns)."""
+    if not isinstance(axes, Mapping):
+        raise GridSpecError(label, axes, "a mapping", f"{label}: give a mapping of names to values, e.g. "
+                                                      "{'tmax': '20:200:10', 'tu': [0.1, 0.2]}")
+    values = _per_column(axes, label, lambda column, value: axis_values(column, value, label))
+    if not values:
+        raise GridSpecError(label, axes, "at least one axis", f"{label}: give at least one of tmax, tu, te")
+    return values
+
+
+def grid_points(axes: Mapping[str, Any], fixed: Mapping[str, Any] | None = None,
+                label: str = "grid") -> dict[str, np.ndarray]:
+    """Every combination of the axes' values (tmax-major, te fastest), the other parameters ``fixed``.
+
+    ``axes`` maps names (tmax/tu/te or the columns) to spec strings or numbers.
+
+    >>> pts = grid_points({"tmax": "80:100:20", "tu": [0.2, 0.3]})
+    >>> pts["tmax_nm"].tolist(), pts["tu_s"].tolist(), pts["te_s"].tolist()
+    ([80.0, 80.0, 100.0, 100.0], [0.2, 0.3, 0.2, 0.3], [0.05, 0.05, 0.05, 0.05])
+    """
+    values = grid_axes(axes, label)
+    consts = _fixed_values(fixed, skip=tuple(values))
+    for column in AXES:
+        if column in values and fixed is not None and fixed.get(column) is not None:
+            raise GridSpecError(label, column, "a grid or a fixed value",
+                                f"{label}: {_SHORT_OF[column]} is both swept and given a fixed value")
+    n = math.prod(len(v) for v in values.values())
+    if n > MAX_SWINGS:
+        raise GridSpecError(label, n, f"at most {MAX_SWINGS} swings",
+                            f"{label}: {n:,} combinations, more than {MAX_SWINGS:,}: split the sweep or take larger steps")
+    axes_in_order = [values.get(c, np.array([consts.get(c, math.nan)])) for c in AXES]
+    mesh = np.meshgrid(*axes_in_order, indexing="ij")
+    points = {c: np.ascontiguousarray(m.ravel()) for c, m in zip(AXES, mesh)}
+    _check_pairs(points)
+    return points
+
+
+def _lhs_unit(n: int, d: int, seed: int) -> np.ndarray:
+    from scipy.stats import qmc
+
+    try:
+        engine = qmc.LatinHypercube(d, seed=seed)
+    except TypeError:   # a SciPy that took ``seed`` away: ``rng`` is the same generator
+        engine = qmc.LatinHypercube(d, rng=np.random.default_rng(seed))
+    return engine.random(n)
+
+
+def checked_int(value, name: str, low: int, high: int) -> int:
+    if isinstance(value, bool):
+        raise SpecError(name, value, f"an integer in [{low}, {high}]")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise SpecError(name, value, f"an integer in [{low}, {high}]") from None
+    if not (math.isfinite(x) and x == int(x) and low <= x <= high):
+        raise SpecError(name, value, f"an integer in [{low}, {high}]")
+    return int(x)
+
+
+def lhs_points(n: int, ranges: Mapping[str, Any], seed: int = 0, fixed: Mapping[str, Any] | None = None,
+               label: str = "range") -> dict[str, np.ndarray]:
+    """A Latin hypercube design of ``n`` swings over ``ranges`` (name -> (low, high) or "LOW:HIGH"),
+    drawn by ``scipy.stats.qmc.LatinHypercube(d, seed=seed)``; dimensions in the order tmax, tu, te.
+    """
+    n = checked_int(n, "lhs", 1, MAX_SWINGS)
+    seed = checked_int(seed, "seed", 0, 2**63 - 1)
+    bounds = _per_column(ranges, label, lambda column, value: range_pair(value, column, label))
+    if not bounds:
+        raise GridSpecError(label, ranges, "at least one range", f"{label}: give at least one range (tmax, tu or te)")
+    consts = _fixed_values(fixed, skip=tuple(bounds))
+    columns = [c for c in AXES if c in bounds]
+    unit = _lhs_unit(n, len(columns), seed)
+    points = {}
+    for c in AXES:
+        if c in bounds:
+            lo, hi = bounds[c]
+            points[c] = np.ascontiguousarray(lo + unit[:, columns.index(c)] * (hi - lo))
+        else:
+            points[c] = np.full(n, consts[c])
+    if "tu_s" in bounds and "te_s" in bounds and bounds["tu_s"][0] < bounds["te_s"][1]:
+        raise GridSpecError(label, bounds["tu_s"], "Tu's range above Te's",
+                            f"{label}: the lowest Tu {bounds['tu_s'][0]:g} s is below the highest Te "
+                            f"{bounds['te_s'][1]:g} s: every Tu must be at least its Te")
+    _check_pairs(points)
+    return points
+
+
+def points_from(points) -> dict[str, np.ndarray]:
+    """Swings given one by one: a mapping or DataFrame with tmax_nm, tu_s and te_s (or some, others default)."""
+    cols = {axis_name(k, "points"): v for k, v in dict(points).items()}
+    arrays = {c: np.atleast_1d(np.asarray(v, dtype=float)) for c, v in cols.items()}
+    lengths = {len(a) for a in arrays.values()}
+    if len(lengths) != 1 or not arrays:
+        raise GridSpecError("points", sorted(arrays), "columns of one length", "points: give columns of one length")
+    n = lengths.pop()
+    if n > MAX_SWINGS:
+        raise GridSpecError("points", n, f"at most {MAX_SWINGS}", f"points: more than {MAX_SWINGS:,} swings")
+    out = {}
+    for c in AXES:
+        a = arrays.get(c, np.full(n, DEFAULT_TORQUE[c]))
+        if not np.all(np.isfinite(a)):
+            raise GridSpecError(f"points {c}", a, "finite numbers", f"points {c}: not every value is finite")
+        check_values(c, a, f"points {_SHORT_OF[c]}", "values")
+        out[c] = np.ascontiguousarray(a)
+    _check_pairs(out)
+    return out

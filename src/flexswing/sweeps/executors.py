@@ -1,0 +1,205 @@
+"""Running a sweep's chunks: progress, the serial and Dask executors, and :func:`run_sweep` (resume, assemble, results files)."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+
+from flexswing.common.files import atomic_write
+from flexswing.core.specs import SpecError
+from flexswing.sweeps.designs import SweepError, checked_int
+from flexswing.sweeps.chunks import compute_chunk, normalized_frame
+from flexswing.sweeps.work import SweepWork
+from flexswing.sweeps.store import (manifest_data, open_store, parquet_bytes, read_chunk, write_chunk,
+                                    write_manifest)
+
+
+# --- progress ---------------------------------------------------------------------------------------
+class _Progress:
+    """A tqdm bar over chunks ("bar"), a line per finished chunk on stderr ("lines"), or nothing ("none")."""
+
+    def __init__(self, mode: str, work: SweepWork, done: int, label: str):
+        self.mode, self.work, self.done, self.total = mode, work, done, len(work.chunks)
+        self.bar = None
+        if mode == "bar":
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.total, initial=done, unit="chunk", desc=label, file=sys.stderr)
+        elif mode == "lines":
+            reused = f"; {done} already done" if done else ""
+            print(f"{label}: {self.total} chunk{'s' if self.total != 1 else ''}, {work.rows} {work.unit}{reused}",
+                  file=sys.stderr, flush=True)
+
+    def chunk_done(self, stats: Mapping[str, Any]) -> None:
+        self.done += 1
+        if self.bar is not None:
+            self.bar.update(1)
+        elif self.mode == "lines":
+            print(f"chunk {self.done}/{self.total} done: {self.work.describe_chunk(stats)} in {stats['seconds']:.1f} s",
+                  file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _progress_mode(progress) -> str:
+    if progress in (None, False, "none"):
+        return "none"
+    if progress == "auto":
+        return "bar" if sys.stderr.isatty() else "none"
+    if progress is True:
+        return "bar" if sys.stderr.isatty() else "lines"
+    if progress in ("bar", "lines"):
+        return progress
+    raise SpecError("progress", progress, "'auto', 'bar', 'lines', 'none', True or False")
+
+
+# --- executors --------------------------------------------------------------------------------------
+def _require_dask() -> None:
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError:
+        raise SweepError("Dask is not installed: pip install flexswing[dask] "
+                         "(or pip install \"dask[distributed]\")") from None
+
+
+class _DaskExecutor:
+    """Chunks as tasks on a Dask cluster: a LocalCluster of N worker processes, or a scheduler's address or Client."""
+
+    def __init__(self, dask_local: int | None, scheduler):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise SweepError("Dask is not installed: pip install flexswing[dask] "
+                             "(or pip install \"dask[distributed]\")") from None
+        self.cluster, self.own_client = None, True
+        if dask_local is not None:
+            n = checked_int(dask_local, "dask_local", 1, 1024)
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            self.client = Client(self.cluster)
+            self.name = f"a local Dask cluster of {n} worker{'s' if n != 1 else ''}"
+        elif isinstance(scheduler, Client):
+            self.client, self.own_client = scheduler, False
+            self.name = f"the Dask scheduler at {getattr(scheduler.scheduler, 'address', scheduler)}"
+        else:
+            try:
+                self.client = Client(str(scheduler))
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+            self.name = f"the Dask scheduler at {scheduler}"
+
+    def run(self, work: SweepWork, chunks: list, done: Callable) -> None:
+        from dask.distributed import as_completed
+
+        futures = [self.client.submit(compute_chunk, c, 1, key=f"flexswing-sweep-{work.digest[:16]}-{c.index:06d}",
+                                      pure=False) for c in chunks]
+        try:
+            for future in as_completed(futures):
+                frame, stats = future.result()
+                done(frame, stats)
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+    def close(self) -> None:
+        if self.own_client:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+class _SerialExecutor:
+    name = "this process"
+
+    def run(self, work: SweepWork, chunks: list, done: Callable) -> None:
+        for c in chunks:
+            frame, stats = compute_chunk(c)
+            done(frame, stats)
+
+    def close(self) -> None:
+        pass
+
+
+def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: bool = False,
+              dask_local: int | None = None, scheduler=None, progress="auto"):
+    """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order."""
+    import pandas as pd
+
+    if dask_local is not None and scheduler is not None:
+        raise SweepError("give dask_local=N (a local cluster) or scheduler=ADDRESS, not both")
+    mode = _progress_mode(progress)
+    if dask_local is not None or scheduler is not None:
+        _require_dask()
+    started = time.perf_counter()
+    out_dir = Path(out) if out is not None else None
+    frames: list = [None] * len(work.chunks)
+    stats: list = [None] * len(work.chunks)
+    if out_dir is not None:
+        open_store(out_dir, work, force)
+        for k in range(len(work.chunks)):
+            found = read_chunk(out_dir, work, k)
+            if found is not None:
+                frames[k], stats[k] = found
+    todo = [c for c in work.chunks if frames[c.index] is None]
+    reused = len(work.chunks) - len(todo)
+    use_dask = (dask_local is not None or scheduler is not None) and bool(todo)   # no cluster for nothing to do
+    executor = _DaskExecutor(dask_local, scheduler) if use_dask else _SerialExecutor()
+    try:
+        if out_dir is not None:
+            run_info = {"executor": executor.name, "chunks_computed": 0, "chunks_reused": reused}
+            write_manifest(out_dir, manifest_data(work, status="running", run=run_info))
+        bar = _Progress(mode, work, reused, f"sweep {out_dir}" if out_dir is not None else "sweep")
+
+        def done(frame, st):
+            if out_dir is not None:
+                write_chunk(out_dir, work, frame, st)
+            frames[st["index"]], stats[st["index"]] = frame, st
+            bar.chunk_done(st)
+
+        try:
+            executor.run(work, todo, done)
+        finally:
+            bar.close()
+    finally:
+        executor.close()
+    table = (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(work.columns)))
+    table = normalized_frame(table, work.columns)
+    cost = {"swings": int(sum(s["swings"] for s in stats)), "compute_seconds": float(sum(s["seconds"] for s in stats))}
+    if work.kind == "catalog":
+        n_plans = work.rows
+        plan_swings = int(table["simulations"].sum())
+        cal = int(table.drop_duplicates("catalog_row")["calibration_simulations"].sum())
+        cost.update(clubs=len(work.inputs["clubs"]), speeds=len(work.inputs["head_speeds_mps"]), plans=n_plans,
+                    plan_swings=plan_swings, calibration_swings=cal,
+                    swings_per_plan=plan_swings / n_plans if n_plans else math.nan,
+                    calibration_swings_per_club=cal / len(work.inputs["clubs"]) if work.inputs["clubs"] else math.nan,
+                    statuses={str(k): int(v) for k, v in table["status"].value_counts().sort_index().items()})
+    else:
+        cost["statuses"] = {str(k): int(v) for k, v in table["status"].value_counts().sort_index().items()}
+    run_info = {"executor": executor.name, "chunks_computed": len(todo), "chunks_reused": reused,
+                "wall_seconds": time.perf_counter() - started}
+    summary = manifest_data(work, status="complete", run=run_info, cost=cost)
+    if out_dir is not None:
+        atomic_write(out_dir / "results.parquet", parquet_bytes(table))
+        atomic_write(out_dir / "results.csv", table.to_csv(index=False, lineterminator="\n"))
+        summary["results"] = ["results.parquet", "results.csv"]
+        write_manifest(out_dir, _clean_json(summary))
+    table.attrs["sweep"] = {k: v for k, v in summary.items() if k != "inputs"}
+    return table
+
+
+def _clean_json(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, Mapping):
+        return {k: _clean_json(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean_json(v) for v in x]
+    return x

@@ -1,0 +1,117 @@
+"""The chunk store: ``DIR/chunks/chunk-NNNNNN.parquet`` written atomically, ``DIR/sweep.json`` (inputs, digest, version), resume, and the refusal of other inputs."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any, Mapping
+
+
+from flexswing.common.files import atomic_write
+from flexswing.sweeps.designs import FORMAT, MANIFEST, META_KEY, SweepError
+from flexswing.sweeps.chunks import normalized_frame
+from flexswing.sweeps.work import SweepWork
+
+
+# --- the chunk store ------------------------------------------------------------------------------------
+def chunk_path(out: str | os.PathLike, index: int) -> Path:
+    """``DIR/chunks/chunk-000123.parquet``."""
+    return Path(out) / "chunks" / f"chunk-{index:06d}.parquet"
+
+
+def parquet_bytes(frame, meta: Mapping[str, Any] | None = None) -> bytes:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    if meta is not None:
+        table = table.replace_schema_metadata({**(table.schema.metadata or {}),
+                                               META_KEY: json.dumps(dict(meta)).encode()})
+    buf = io.BytesIO()
+    pq.write_table(table, buf)
+    return buf.getvalue()
+
+
+def write_chunk(out: Path, work: SweepWork, frame, stats: Mapping[str, Any]) -> None:
+    meta = {"digest": work.digest, **{k: stats[k] for k in ("index", "rows", "swings", "seconds")}}
+    atomic_write(chunk_path(out, stats["index"]), parquet_bytes(frame, meta))
+
+
+def read_chunk(out: Path, work: SweepWork, index: int):
+    """(frame, stats) of a stored chunk of this sweep, or None when it is missing, damaged or another sweep's."""
+    import pyarrow.parquet as pq
+
+    path = chunk_path(out, index)
+    if not path.is_file():
+        return None
+    try:
+        table = pq.read_table(path)
+        meta = json.loads((table.schema.metadata or {})[META_KEY])
+        if (meta.get("digest") != work.digest or meta.get("index") != index
+                or meta.get("rows") != work.chunks[index].rows or table.num_rows != work.chunks[index].rows
+                or table.column_names != list(work.columns)):
+            return None
+        frame = normalized_frame(table.to_pandas(), work.columns)
+    except Exception:   # noqa: BLE001 - any file pandas/pyarrow cannot read is recomputed
+        return None
+    return frame, meta
+
+
+def _clear(out: Path) -> None:
+    """Remove what a sweep wrote in DIR (chunks, temporaries, results, manifest); nothing else."""
+    chunks = out / "chunks"
+    if chunks.is_dir():
+        for p in chunks.iterdir():
+            if re.fullmatch(r"chunk-\d{6}\.parquet|\.chunk-\d{6}\.parquet\..*\.partial", p.name) and p.is_file():
+                p.unlink()
+    for name in ("results.parquet", "results.csv", MANIFEST):
+        for p in [out / name, *out.glob(f".{name}.*.partial")]:
+            if p.is_file():
+                p.unlink()
+
+
+def _differences(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
+    return sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+
+
+def open_store(out: Path, work: SweepWork, force: bool) -> None:
+    """Make DIR ready for this sweep: refuse another sweep's DIR unless ``force`` (which clears it)."""
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"{out}: exists and is not a directory")
+    manifest = out / MANIFEST
+    if force:
+        _clear(out)
+    elif manifest.exists():
+        try:
+            old = json.loads(manifest.read_text(encoding="utf-8"))
+            old_digest, old_inputs = old["digest"], old["inputs"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise SweepError(f"{manifest}: cannot read the sweep's manifest ({exc}); give --force (force=True) to "
+                             f"start the sweep afresh in {out}") from None
+        if old_digest != work.digest:
+            diff = _differences(old_inputs, work.inputs) if isinstance(old_inputs, dict) else []
+            what = f" (they differ in: {', '.join(diff)})" if diff else ""
+            raise SweepError(f"{out} holds another sweep: its inputs are not these{what}; rerun with the same "
+                             f"inputs to resume it, choose another --out, or give --force (force=True) to discard it")
+    elif (out / "chunks").is_dir() and any((out / "chunks").glob("chunk-*.parquet")):
+        raise SweepError(f"{out}/chunks holds chunk files but {out} has no {MANIFEST}: give --force (force=True) "
+                         f"to discard them, or choose another --out")
+    (out / "chunks").mkdir(parents=True, exist_ok=True)
+    leftovers = list((out / "chunks").glob(".chunk-*.partial")) + [
+        p for name in ("results.parquet", "results.csv", MANIFEST) for p in out.glob(f".{name}.*.partial")]
+    for p in leftovers:   # left by a run killed while writing
+        if p.is_file():
+            p.unlink()
+
+
+def manifest_data(work: SweepWork, **extra) -> dict:
+    return {"format": FORMAT, "flexswing_version": work.inputs["flexswing_version"], "digest": work.digest,
+            "kind": work.kind, "rows": work.rows, "unit": work.unit, "chunks": len(work.chunks),
+            "columns": list(work.columns), **work.about, **extra, "inputs": work.inputs}
+
+
+def write_manifest(out: Path, data: Mapping[str, Any]) -> None:
+    atomic_write(out / MANIFEST, json.dumps(data, indent=2, allow_nan=False) + "\n")

@@ -1,0 +1,215 @@
+"""A sweep's inputs made ready: their canonical form and digest, and the chunks they cut into (:func:`prepare_sweep`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
+                                  SpecError)
+from flexswing.sweeps.designs import (AXES, CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
+                                      GRID_CHUNK_SWINGS, GRID_COLUMNS, SweepError, axis_name, axis_values,
+                                      check_values, checked_int, grid_axes, grid_points, lhs_points, parse_values,
+                                      points_from, range_pair)
+from flexswing.sweeps.catalogs import read_catalog
+from flexswing.sweeps.chunks import CatalogChunk, TorqueChunk
+
+
+# --- inputs, digest, manifest ------------------------------------------------------------------------
+def _canon(x) -> Any:
+    """A JSON-ready description of specs and values (floats exact), for the manifest and the digest."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {"type": type(x).__name__, **{f.name: _canon(getattr(x, f.name)) for f in dataclasses.fields(x)}}
+    if isinstance(x, enum.Enum):
+        return x.value
+    if x is None or isinstance(x, (bool, str)):
+        return x
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        f = float(x)
+        return f if math.isfinite(f) else repr(f)
+    if isinstance(x, Mapping):
+        return {str(k): _canon(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_canon(v) for v in x]
+    if isinstance(x, os.PathLike):
+        return os.fspath(x)
+    return repr(x)
+
+
+def _digest(inputs: Mapping[str, Any]) -> str:
+    text = json.dumps(inputs, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _array_digest(points: Mapping[str, np.ndarray]) -> str:
+    h = hashlib.sha256()
+    for c in AXES:
+        h.update(c.encode())
+        h.update(np.ascontiguousarray(points[c], dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+def _version() -> str:
+    from flexswing.common.version import __version__
+
+    return __version__
+
+
+@dataclass
+class SweepWork:
+    """A sweep made ready: its kind, its inputs (what the digest covers), its chunks and their columns."""
+
+    kind: str                       # "torques" or "catalog"
+    inputs: dict
+    digest: str
+    chunks: list
+    columns: tuple[str, ...]
+    rows: int
+    unit: str                       # what a row is: "swings" or "plans"
+    about: dict = dataclasses.field(default_factory=dict)   # shown in the manifest, not digested
+
+    def describe_chunk(self, stats: Mapping[str, Any]) -> str:
+        if self.kind == "catalog":
+            clubs = len(self.chunks[stats["index"]].clubs)
+            return f"{clubs} club{'s' if clubs != 1 else ''}, {stats['rows']} plans ({stats['swings']} swings)"
+        return f"{stats['rows']} swings"
+
+
+def _chunk_size(value, default: int, what: str) -> int:
+    if value is None:
+        return default
+    return checked_int(value, "chunk_size", 1, 10_000_000 if what == "swings" else 100_000)
+
+
+def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None,
+                  ranges: Mapping[str, Any] | None = None, seed: int = 0, points=None, catalog=None,
+                  head_speeds_mps=None, club: Club | None = None, robot: Robot | None = None,
+                  release: ReleaseRule | None = None, options: SimulationOptions | None = None,
+                  tmax_nm: float | None = None, tu_s: float | None = None, te_s: float | None = None,
+                  method: str | None = None, bounds=None, chunk_size: int | None = None) -> SweepWork:
+    """The work of a sweep, checked, described and cut into chunks (see :func:`sweep` for the arguments)."""
+    kinds = [k for k, v in (("grid", grid), ("lhs", lhs), ("points", points), ("catalog", catalog)) if v is not None]
+    if len(kinds) != 1:
+        raise SweepError("give one kind of work: grid=, lhs= (with ranges=), points= or catalog="
+                         + (f" (not {' and '.join(kinds)})" if kinds else ""))
+    robot = robot if robot is not None else Robot()
+    options = options if options is not None else SimulationOptions()
+    for name, value, kind in (("robot", robot, Robot), ("options", options, SimulationOptions)):
+        if not isinstance(value, kind):
+            raise SpecError(name, value, f"a {kind.__name__}")
+    version = _version()
+    if kinds[0] == "catalog":
+        return _prepare_catalog(catalog, head_speeds_mps, club=club, robot=robot, release=release, options=options,
+                                tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds,
+                                chunk_size=chunk_size, version=version, ranges=ranges)
+    if head_speeds_mps is not None:
+        raise SweepError("head_speeds_mps is for a catalog: a torque sweep sets tmax, tu and te")
+    if ranges is not None and lhs is None:
+        raise SweepError("ranges= go with lhs=N (a Latin hypercube design of N swings)")
+    club = club if club is not None else Club()
+    release = release if release is not None else ReleaseAtZeroCrossing()
+    method = "rk4" if method is None else method
+    if method not in ("rk4", "adaptive"):
+        raise SpecError("method", method, "'rk4' or 'adaptive' for a torque sweep ('exact' or 'paper' plan a catalog)")
+    if options.shaft_model is ShaftModel.EXACT:
+        raise SpecError("SimulationOptions.shaft_model", "exact",
+                        "'linear' or 'stiffened' for a torque sweep (the exact engine swings one at a time: "
+                        "flexswing simulate --shaft-model exact)")
+    from flexswing.simulator.swing import PreparedSwing
+
+    PreparedSwing(club, robot, release, options, method)    # the club, options and step checked here, once
+    fixed = {"tmax_nm": tmax_nm, "tu_s": tu_s, "te_s": te_s}
+    if grid is not None:
+        pts = grid_points(grid, fixed)
+        axes = grid_axes(grid)
+        design = {"grid": {c: _canon(axes[c]) for c in AXES if c in axes},
+                  "fixed": {c: float(pts[c][0]) for c in AXES if c not in axes}}
+    elif lhs is not None:
+        pts = lhs_points(lhs, ranges or {}, seed, fixed)
+        import scipy
+
+        bounds_of = {axis_name(k, "range"): range_pair(v, axis_name(k, "range"), "range") for k, v in (ranges or {}).items()}
+        design = {"lhs": {"n": int(lhs), "seed": int(seed), "ranges": {c: list(bounds_of[c]) for c in AXES
+                                                                          if c in bounds_of},
+                          "sampler": "scipy.stats.qmc.LatinHypercube", "scipy_version": scipy.__version__},
+                  "fixed": {c: float(pts[c][0]) for c in AXES if c not in bounds_of}}
+    else:
+        pts = points_from(points)
+        design = {"points": {"n": len(pts["tmax_nm"])}}
+    from flexswing.simulator.batch import trapezoid_arrays
+
+    trapezoid_arrays(pts["tmax_nm"], pts["tu_s"], pts["te_s"])     # the trapezoids' own checks, all at once
+    n = len(pts["tmax_nm"])
+    size = _chunk_size(chunk_size, GRID_CHUNK_SWINGS, "swings")
+    inputs = {"kind": "torques", "flexswing_version": version, "design": design,
+              "points_sha256": _array_digest(pts), "swings": n,
+              "club": _canon(club), "robot": _canon(robot), "release": _canon(release), "options": _canon(options),
+              "method": method, "chunk_size": size}
+    chunks = [TorqueChunk(index=k, first=lo, club=club, robot=robot, release=release, options=options, method=method,
+                          tmax_nm=pts["tmax_nm"][lo:lo + size].copy(), tu_s=pts["tu_s"][lo:lo + size].copy(),
+                          te_s=pts["te_s"][lo:lo + size].copy())
+              for k, lo in enumerate(range(0, n, size))]
+    return SweepWork("torques", inputs, _digest(inputs), chunks, GRID_COLUMNS, n, "swings")
+
+
+def _prepare_catalog(catalog, head_speeds_mps, *, club, robot, release, options, tmax_nm, tu_s, te_s, method,
+                     bounds, chunk_size, version, ranges) -> SweepWork:
+    from flexswing.planning.planner import PlanBounds
+
+    if club is not None:
+        raise SweepError("a catalog gives its clubs: club= is for a torque sweep")
+    if ranges is not None:
+        raise SweepError("ranges= go with lhs=N, not with a catalog")
+    if release is not None and release != ReleaseAtZeroCrossing():
+        raise SweepError("the planner releases at the shaft's zero crossing: release= is for a torque sweep")
+    if tmax_nm is not None or tu_s is not None:
+        raise SweepError("a catalog's plans find Tmax and Tu: give te_s only")
+    if head_speeds_mps is None:
+        raise SweepError("a catalog needs head_speeds_mps: the commanded head speeds to plan each club for")
+    method = "exact" if method is None else method
+    if method not in ("exact", "paper"):
+        raise SpecError("method", method, "'exact' or 'paper' for a catalog ('rk4' or 'adaptive' sweep torques)")
+    if options.n_modes == 0:
+        raise SpecError("SimulationOptions.n_modes", 0, "1 to 6 for a catalog: the planner needs a flexible shaft "
+                                                        "(its release is the shaft's zero crossing)")
+    bounds = bounds if bounds is not None else PlanBounds()
+    if not isinstance(bounds, PlanBounds):
+        raise SpecError("bounds", bounds, "a PlanBounds")
+    te = DEFAULT_TORQUE["te_s"] if te_s is None else te_s
+    te = float(axis_values("te_s", [te] if not isinstance(te, str) else te, "", where="te_s")[0])
+    if not te < bounds.tu_max_s:
+        raise SpecError("te_s", te, f"[0, {bounds.tu_max_s:g}) s (below the largest Tu)")
+    if isinstance(head_speeds_mps, str):
+        speeds = parse_values(head_speeds_mps, "head_speed_mps", label="head_speeds_mps")
+    else:
+        try:
+            speeds = np.atleast_1d(np.asarray(head_speeds_mps, dtype=float))
+        except (TypeError, ValueError):
+            raise SpecError("head_speed_mps", head_speeds_mps, "numbers in (0, 150] m/s") from None
+        if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds)):
+            raise SpecError("head_speed_mps", head_speeds_mps, "one or more finite numbers in (0, 150] m/s")
+        check_values("head_speed_mps", speeds, "head_speeds_mps", ",".join(f"{v:g}" for v in speeds[:6]))
+    speeds = tuple(float(v) for v in speeds)
+    clubs = read_catalog(catalog, robot)
+    size = _chunk_size(chunk_size, CATALOG_CHUNK_CLUBS, "clubs")
+    inputs = {"kind": "catalog", "flexswing_version": version,
+              "clubs": [{"row": c.row, "name": c.name, "entries": {k: _canon(v) for k, v in c.entries},
+                         "club": _canon(c.club)} for c in clubs],
+              "head_speeds_mps": list(speeds), "te_s": te, "method": method, "bounds": _canon(bounds),
+              "robot": _canon(robot), "options": _canon(options), "chunk_size": size}
+    chunks = [CatalogChunk(index=k, clubs=tuple(clubs[lo:lo + size]), speeds_mps=speeds, robot=robot,
+                           options=options, te_s=te, method=method, bounds=bounds)
+              for k, lo in enumerate(range(0, len(clubs), size))]
+    about = {"catalog": str(catalog) if not hasattr(catalog, "columns") else "a DataFrame"}
+    return SweepWork("catalog", inputs, _digest(inputs), chunks, CATALOG_COLUMNS, len(clubs) * len(speeds), "plans",
+                     about=about)
