@@ -53,3 +53,56 @@ def test_a_new_event_is_one_row(integrator):
     rtol = 1e-6
     for name in ("release", "theta_im", "impact"):
         assert raw.event_time(name) == pytest.approx(raw_base.event_time(name), rel=rtol)
+
+
+def test_a_new_release_rule_is_one_class(tmp_path):
+    """A rule defined here, and nowhere else, gets its event row, its description and its
+    JSON form through the same doors as the paper's rules: the protocol, the CLI's text and
+    the result's round trip ask the rule. Released on the tip's falling zero crossing, the
+    swing frees the wrist where that deflection crosses zero going down."""
+    from dataclasses import dataclass
+
+    from flexswing.cli import describe_release
+    from flexswing.specs import RELEASE_RULES, ReleaseRule, ReleaseWatch
+
+    @dataclass(frozen=True)
+    class ReleaseOnFallingCrossing(ReleaseRule):
+        def release_watch(self, modes):
+            return ReleaseWatch("modal", -1, weights=modes.tip_deflection)
+
+        def describe(self):
+            return "first falling zero crossing of the tip deflection"
+
+    try:
+        rule = ReleaseOnFallingCrossing()
+        modes = shaft_modes(fs.Club(), 2)
+        p = swing_protocol(rule, modes)
+        assert p.names[0] == "release" and p.table[0, K.EV_DIRECTION] == -1
+        assert p.table[0, K.EV_WATCH] == K.WATCH_MODAL and p.table[0, K.EV_ACTION] == K.ACTION_RELEASE
+        assert describe_release(rule) == "first falling zero crossing of the tip deflection"
+        r = fs.simulate(release=rule)
+        path = tmp_path / "swing.json"
+        r.to_json(path)
+        assert fs.SwingResult.from_json(path).release == rule
+        # At the release the tip deflection is zero, and it was positive just before.
+        t_rel = r.release_time_s
+        tip = lambda t: float(r.at(t)[2:4] @ modes.tip_deflection)   # noqa: E731
+        assert abs(tip(t_rel)) < 1e-9 and tip(t_rel - 1e-4) > 0.0
+    finally:
+        RELEASE_RULES.pop("ReleaseOnFallingCrossing", None)
+
+
+def test_release_rows_are_the_rules_own():
+    """The paper's rules give the rows they always gave: the watch, the direction, the time."""
+    from flexswing.protocol import release_event
+
+    modes = shaft_modes(fs.Club(), 3)
+    head = release_event(fs.ReleaseAtZeroCrossing("head"), modes)
+    assert (head.watch, head.direction, head.phases, head.action) == (K.WATCH_MODAL, 1, K.PHASE_LOCKED,
+                                                                      K.ACTION_RELEASE)
+    np.testing.assert_array_equal(head.weights, modes.head_deflection)
+    timed = release_event(fs.ReleaseAtTime(0.1), modes)
+    assert (timed.watch, timed.time_s, timed.weights) == (K.WATCH_TIME, 0.1, None)
+    assert release_event(fs.NeverRelease(), modes) is None
+    with pytest.raises(fs.SpecError, match="release"):
+        release_event("zero", modes)

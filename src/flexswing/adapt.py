@@ -48,9 +48,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .planner import (POSTURE_ANGLE_RAD, PlanBounds, PlanningError, SwingPlan, _broyden_update, _CountingSwing,
-                      _forward_jacobian, _tu_low, plan)
-from .numerics import finite_float
+from .numerics import broyden_update, finite_float, forward_jacobian
+from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError, SwingPlan, _tu_low, plan
 from .specs import Club, Robot, SimulationOptions, SpecError, _check
 from .swing import PreparedSwing
 from .torque import TrapezoidTorque
@@ -229,7 +228,7 @@ class _Corrector:
         self.lo = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
         self.hi = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
         modal = model_plan.start_plan or model_plan   # on the exact engine: its stiffened start's model
-        model = _CountingSwing(PreparedSwing(modal.swing.club, cal.robot, modal.swing.release, modal.swing.options),
+        model = CountingSwing(PreparedSwing(modal.swing.club, cal.robot, modal.swing.release, modal.swing.options),
                                cal.bounds.family(cal.te_s))
 
         def residual(x):
@@ -237,7 +236,7 @@ class _Corrector:
             return np.array([hv / self.speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
         self.x0 = np.array([model_plan.tmax_nm, model_plan.tu_s * 1e3])
-        jac = _forward_jacobian(residual, self.x0, residual(self.x0), JACOBIAN_STEPS, self.hi)
+        jac = forward_jacobian(residual, self.x0, residual(self.x0), JACOBIAN_STEPS, self.hi)
         if jac is None or not np.all(np.isfinite(jac)) or abs(np.linalg.det(jac)) < 1e-300:
             raise PlanningError(f"the model's Jacobian at its plan for {self.speed:g} m/s is not usable "
                                 f"(a probe swing gave no impact or no catch-up)")
@@ -263,7 +262,7 @@ class _Corrector:
         if not np.any(rows):
             return jac
         new = jac.copy()
-        new[rows] = _broyden_update(jac, dx, dF)[rows]
+        new[rows] = broyden_update(jac, dx, dF)[rows]
         return new if np.linalg.det(new) / np.linalg.det(jac) > 0.2 else jac
 
     def _step(self, jac: np.ndarray, xb: np.ndarray, Fb: np.ndarray, halvings: int) -> tuple[np.ndarray, bool]:

@@ -28,7 +28,7 @@ from typing import Any, Callable, Sequence
 
 from . import __version__
 from .numerics import finite_or_none as _finite_or_none
-from .specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
+from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                     SpecError, TrapezoidTorque, release_from_text)
 
 PROG = "flexswing"
@@ -339,13 +339,8 @@ def summary_json(result) -> str:
 
 
 def describe_release(rule) -> str:
-    if isinstance(rule, ReleaseAtZeroCrossing):
-        return f"first zero crossing of the {rule.signal.value} deflection"
-    if isinstance(rule, ReleaseAtTime):
-        return f"at {rule.time_s * 1e3:g} ms"
-    if isinstance(rule, NeverRelease):
-        return "never (wrist locked throughout)"
-    return repr(rule)
+    """The release rule in words (its own :meth:`~flexswing.specs.ReleaseRule.describe`)."""
+    return rule.describe() if isinstance(rule, ReleaseRule) else repr(rule)
 
 
 def _ms(t_s: float) -> str:

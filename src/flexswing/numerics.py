@@ -5,6 +5,7 @@
 ``crossing``                           the same on tabulated data: a linearly interpolated level crossing.
 ``FittedLine`` / ``fit_line``          least-squares lines with R^2.
 ``rising_runs`` / ``first_rising_stretch``  the stretches where a sequence grows.
+``forward_jacobian`` / ``broyden_update``   the quasi-Newton pieces of the planner and of plan correction.
 """
 
 from __future__ import annotations
@@ -205,5 +206,35 @@ def first_rising_stretch(y: Sequence[float], keep: Sequence[bool] | None = None,
     return max(runs, key=len, default=[])
 
 
+# --- quasi-Newton pieces (the planner, its exact-engine correction, plan correction) ----------
+def forward_jacobian(residual: Callable[[np.ndarray], np.ndarray], x: np.ndarray, F: np.ndarray,
+                     steps: Sequence[float], hi_x: np.ndarray) -> np.ndarray | None:
+    """Forward-difference Jacobian of ``residual`` at x (F = residual(x)).
+
+    Each step ``steps[j]`` is taken backward where it would pass ``hi_x[j]``, so that no
+    probe leaves the bounds; None when a probe gives a non-finite residual (a swing
+    without an impact or a catch-up has no slope to take).
+    """
+    Jm = np.empty((F.shape[0], x.shape[0]))
+    for j, dx in enumerate(steps):
+        xp = x.copy()
+        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
+        Fp = residual(xp)
+        if not np.all(np.isfinite(Fp)):
+            return None
+        Jm[:, j] = (Fp - F) / (xp[j] - x[j])
+    return Jm
+
+
+def broyden_update(Jm: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
+    """Broyden's good update of the Jacobian ``Jm`` after a step dx that changed the residual by dF.
+
+    The least change of ``Jm`` (Frobenius norm) that fits the secant ``J dx = dF``; a zero
+    step leaves it as it is.
+    """
+    return Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx) if dx @ dx > 0 else Jm
+
+
 __all__ = ["finite_float", "finite_or_none", "sign_changes", "BracketedRoot", "scan_roots", "crossing",
-           "FittedLine", "fit_line", "rising_runs", "first_rising_stretch"]
+           "FittedLine", "fit_line", "rising_runs", "first_rising_stretch",
+           "forward_jacobian", "broyden_update"]

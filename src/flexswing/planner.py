@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
+from .numerics import FittedLine, broyden_update, finite_float, first_rising_stretch, forward_jacobian, scan_roots
 from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
@@ -228,8 +228,13 @@ class SwingPlan:
         return out
 
 
-class _CountingSwing:
-    """Hv and theta_im of swings of one club with torques of one family, counting the simulations."""
+class CountingSwing:
+    """Hv and theta_im of swings of one club with torques of one family, counting the simulations.
+
+    ``swing(*values)`` builds the family's torque from its parameter values (in the order
+    of ``family.parameters``) and swings it on the prepared club; ``count`` is the number
+    of swings so far (the planners' and the corrections' cost).
+    """
 
     def __init__(self, prepared: PreparedSwing, family: TrapezoidFamily):
         self.prepared = prepared
@@ -248,7 +253,10 @@ class _CountingSwing:
         return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
 
 
-def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
+_CountingSwing = CountingSwing   # the old, private name (tests and older callers); use CountingSwing
+
+
+def posture_roots(swing: CountingSwing, tmax_nm: float, bounds: PlanBounds,
                   scan_errors: np.ndarray | None = None) -> list[PosturePoint]:
     """Every Tu in the bounds where theta_im = 3 pi / 2 for this Tmax.
 
@@ -267,12 +275,12 @@ def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
     return roots
 
 
-def scan_tu(swing: _CountingSwing, bounds: PlanBounds) -> np.ndarray:
+def scan_tu(swing: CountingSwing, bounds: PlanBounds) -> np.ndarray:
     """The Tu values at which the posture condition is scanned for every Tmax."""
     return np.linspace(max(bounds.tu_min_s, swing.te_s), bounds.tu_max_s, bounds.tu_scan_points)
 
 
-def scan_errors_batched(swing: _CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
+def scan_errors_batched(swing: CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
     """theta_im - 3 pi / 2 on the whole (Tmax, Tu) scan in one batched run (None: the club's
     swings are not batchable). The same values as one swing at a time (tests/test_batch.py);
     the roots are then refined one swing at a time, as before."""
@@ -328,7 +336,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     lo, hi = (float(v) for v in fit_speed_range_mps)
     if not (0.0 < lo < hi):
         raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
-    swing = _CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
+    swing = CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
@@ -380,7 +388,7 @@ def _check_reachable(cal: Calibration, speed: float) -> None:
             f"{cal.bounds.tu_max_s * 1e3:g} ms it reaches Hv {lo:.2f}-{hi:.2f} m/s")
 
 
-def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+def _plan_paper(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
     if cal.tmax_line is None or cal.tu_line is None:
         raise PlanningError(
             f"the paper's method needs at least 3 posture points with Hv in {cal.fit_speed_range_mps} m/s "
@@ -412,26 +420,7 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
     return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
 
 
-def _forward_jacobian(residual, x: np.ndarray, F: np.ndarray, steps, hi_x: np.ndarray) -> np.ndarray | None:
-    """Forward-difference Jacobian of ``residual`` at x (F = residual(x)), each step taken
-    backward where it would pass ``hi_x``; None when a probe gives a non-finite residual."""
-    Jm = np.empty((F.shape[0], x.shape[0]))
-    for j, dx in enumerate(steps):
-        xp = x.copy()
-        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
-        Fp = residual(xp)
-        if not np.all(np.isfinite(Fp)):
-            return None
-        Jm[:, j] = (Fp - F) / (xp[j] - x[j])
-    return Jm
-
-
-def _broyden_update(Jm: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
-    """Broyden's good update of the Jacobian after a step dx that changed the residual by dF."""
-    return Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx) if dx @ dx > 0 else Jm
-
-
-def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
     """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
     b = cal.bounds
     lo_x = np.array([b.tmax_min_nm, _tu_low(cal)])
@@ -449,7 +438,7 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
 
     def jacobian(x, F):
-        Jm = _forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
+        Jm = forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
         return None if Jm is None else Jm * scale
 
     x = np.array(_initial_guess(cal, speed))
@@ -474,7 +463,7 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         if not accepted:
             Jm = jacobian(x, F)  # the model went stale: refresh it by finite differences
             continue
-        Jm = _broyden_update(Jm, (x_new - x) / scale, F_new - F)
+        Jm = broyden_update(Jm, (x_new - x) / scale, F_new - F)
         x, F = x_new, F_new
     if not converged(F):
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
@@ -516,7 +505,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
                     release=release, options=options)
     _check_reachable(cal, speed)
     prepared = PreparedSwing(club, robot, release, options)
-    swing = _CountingSwing(prepared, cal.bounds.family(cal.te_s))
+    swing = CountingSwing(prepared, cal.bounds.family(cal.te_s))
     if method == "paper":
         torque, status, msg, trials = _plan_paper(cal, swing, speed)
     else:
@@ -556,7 +545,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     club, speed = start.swing.club, start.commanded_speed_mps
     family = cal.bounds.family(cal.te_s)
     prepared = PreparedSwing(club, robot, release, start.swing.options)  # the start's modal model
-    modal = _CountingSwing(prepared, family)
+    modal = CountingSwing(prepared, family)
     lo_x = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
     hi_x = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
 
@@ -583,7 +572,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
 
     x = np.array([start.tmax_nm, start.tu_s * 1e3])
     F0 = modal_residual(x)
-    Jm = _forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
+    Jm = forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
     if Jm is None or not np.all(np.isfinite(Jm)):
         raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
     best, F = exact_swing(x)
@@ -597,7 +586,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
         x_new = np.clip(x + step, lo_x, hi_x)
         r, F_new = exact_swing(x_new)
         if np.all(np.isfinite(F_new)):
-            Jm = _broyden_update(Jm, x_new - x, F_new - F)
+            Jm = broyden_update(Jm, x_new - x, F_new - F)
         if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
             x, F, best, step = x_new, F_new, r, None
         else:
@@ -621,5 +610,5 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
-           "PlanningError", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
+           "PlanningError", "CountingSwing", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
            "ENGINE_THETA_TOLERANCE_RAD", "ENGINE_MAX_SWINGS"]

@@ -6,8 +6,9 @@ a crossing counts, in which wrist phases it is watched, what it does (free the w
 record, or mark the impact, after which the run goes on ``post_impact_s``), whether it
 needs the head below the X0 axis, and whether the run may stop once it is found. The
 paper's protocol is :func:`swing_protocol`: the release by its rule, theta_im
-(theta1 = theta2 after the release) and the impact. A new release rule is a new branch of
-:func:`release_event`; the loop (:func:`flexswing.kernels.run_protocol`) does not change.
+(theta1 = theta2 after the release) and the impact. A release rule says what it watches
+(``ReleaseRule.release_watch``) and :func:`release_event` makes that its row, so a new
+rule is a new class in specs.py; the loop (:func:`flexswing.kernels.run_protocol`) does not change.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from . import kernels as K
 from .modes import ShaftModes
-from .specs import DeflectionSignal, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ReleaseRule, SpecError
+from .specs import RELEASE_RULES, ReleaseRule, SpecError
 
 RELEASE, THETA_IM, IMPACT = "release", "theta_im", "impact"
 
@@ -63,20 +64,23 @@ class Protocol:
         return cls(tuple(rule.name for rule in rules), table, params, np.ascontiguousarray(weights), breaks)
 
 
+# The kernels' code of each watch a release rule may name (specs.RELEASE_WATCHES).
+_RELEASE_WATCH_CODES = {"modal": K.WATCH_MODAL, "time": K.WATCH_TIME}
+
+
 def release_event(release: ReleaseRule, modes: ShaftModes) -> EventRule | None:
-    """The event that frees the wrist under a release rule (None: never)."""
-    if isinstance(release, ReleaseAtZeroCrossing):
-        if modes.n_modes == 0:
-            raise SpecError("release", "zero crossing",
-                            "a fixed release time or never for a rigid shaft (n_modes = 0): it has no deflection")
-        weights = modes.tip_deflection if release.signal is DeflectionSignal.TIP else modes.head_deflection
-        return EventRule(RELEASE, K.WATCH_MODAL, +1, K.PHASE_LOCKED, K.ACTION_RELEASE,
-                         weights=np.ascontiguousarray(weights, dtype=float))
-    if isinstance(release, ReleaseAtTime):
-        return EventRule(RELEASE, K.WATCH_TIME, +1, K.PHASE_LOCKED, K.ACTION_RELEASE, time_s=release.time_s)
-    if isinstance(release, NeverRelease):
+    """The event that frees the wrist under a release rule (None: never).
+
+    The rule says what it watches (:meth:`~flexswing.specs.ReleaseRule.release_watch`);
+    the row frees the wrist on that crossing while the wrist is locked.
+    """
+    if not isinstance(release, ReleaseRule):
+        raise SpecError("release", release, ", ".join(RELEASE_RULES))
+    watch = release.release_watch(modes)
+    if watch is None:
         return None
-    raise SpecError("release", release, "ReleaseAtZeroCrossing, ReleaseAtTime or NeverRelease")
+    return EventRule(RELEASE, _RELEASE_WATCH_CODES[watch.watch], watch.direction, K.PHASE_LOCKED, K.ACTION_RELEASE,
+                     time_s=watch.time_s, weights=watch.weights)
 
 
 def swing_protocol(release: ReleaseRule, modes: ShaftModes) -> Protocol:

@@ -25,7 +25,7 @@ from . import kernels as K
 from .files import atomic_write
 from .integrators import RK4, ExactEngine, Integrator, integrator_from_dict
 from .numerics import finite_float
-from .specs import (Club, DeflectionSignal, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, ReleaseRule, Robot,
+from .specs import (Club, ReleaseRule, Robot,
                     SimulationOptions, SpecError)
 from .torque import Torque, torque_from_dict, torque_to_dict
 
@@ -459,20 +459,13 @@ def _torque_summary(torque: Torque) -> dict[str, Any]:
 
 
 def release_dict(rule: ReleaseRule) -> dict[str, Any]:
-    return {"rule": type(rule).__name__, **spec_dict(rule)}
+    """The rule's JSON form (:meth:`~flexswing.specs.ReleaseRule.to_dict`)."""
+    return rule.to_dict()
 
 
 def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
-    """Inverse of :func:`release_dict`."""
-    kinds = {"ReleaseAtZeroCrossing": ReleaseAtZeroCrossing, "ReleaseAtTime": ReleaseAtTime,
-             "NeverRelease": NeverRelease}
-    rule = data.get("rule")
-    if rule not in kinds:
-        raise SpecError("release.rule", rule, ", ".join(kinds))
-    kw = {k: v for k, v in data.items() if k != "rule"}
-    if "signal" in kw:
-        kw["signal"] = DeflectionSignal(kw["signal"])
-    return kinds[rule](**kw)
+    """Inverse of :func:`release_dict`: the rule named by ``data["rule"]`` (:meth:`~flexswing.specs.ReleaseRule.from_dict`)."""
+    return ReleaseRule.from_dict(data)
 
 
 __all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",

@@ -11,7 +11,7 @@ import dataclasses
 import enum
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Union
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -387,7 +387,65 @@ class DeflectionSignal(str, enum.Enum):
 
 
 @dataclass(frozen=True)
-class ReleaseAtZeroCrossing:
+class ReleaseWatch:
+    """What a release rule watches: the protocol turns it into the release row of its event table.
+
+    ``watch`` is one of :data:`RELEASE_WATCHES`: ``"modal"`` (the value ``weights . q`` of
+    the modal coordinates q) or ``"time"`` (the clock reaching ``time_s``). ``direction``
+    +1 counts a crossing from below to zero or above, -1 one from above. The release's
+    action (free the wrist) and phase (while it is locked) are the protocol's, the same
+    for every rule.
+    """
+
+    watch: str
+    direction: int = +1
+    time_s: float = 0.0
+    weights: Any = None   # for "modal": a 1-D array, one weight per mode
+
+
+RELEASE_WATCHES = ("modal", "time")
+RELEASE_RULES: dict[str, type] = {}   # rule name (its class name, the JSON "rule") -> class, in definition order
+
+
+class ReleaseRule:
+    """A release rule: when the wrist is freed. Each rule is one frozen dataclass deriving from this.
+
+    A rule owns what it watches (:meth:`release_watch`, which
+    :func:`flexswing.protocol.release_event` makes its event row), the text the command
+    line prints (:meth:`describe`) and its JSON form (:meth:`to_dict`, and
+    :meth:`ReleaseRule.from_dict` which finds the rule by its name); a subclass registers
+    itself under its class name. A new rule is one class: these three methods.
+    """
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        RELEASE_RULES[cls.__name__] = cls
+
+    def release_watch(self, modes) -> ReleaseWatch | None:
+        """What frees the wrist for a shaft with these ``modes`` (a ShaftModes); None: nothing does."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """The rule in words, as the command line prints it."""
+        raise NotImplementedError
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``{"rule": <class name>, <field>: <value>, ...}``, enums by value."""
+        return {"rule": type(self).__name__,
+                **{f.name: (v.value if isinstance(v, enum.Enum) else v)
+                   for f in dataclasses.fields(self) for v in (getattr(self, f.name),)}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ReleaseRule":
+        """Inverse of :meth:`to_dict`: the rule named by ``data["rule"]``, its fields from the rest."""
+        name = data.get("rule")
+        if name not in RELEASE_RULES:
+            raise SpecError("release.rule", name, ", ".join(RELEASE_RULES))
+        return RELEASE_RULES[name](**{k: v for k, v in data.items() if k != "rule"})
+
+
+@dataclass(frozen=True)
+class ReleaseAtZeroCrossing(ReleaseRule):
     """Free the wrist at the first negative-to-positive zero crossing of the shaft deflection."""
 
     signal: DeflectionSignal = DeflectionSignal.TIP
@@ -398,9 +456,20 @@ class ReleaseAtZeroCrossing:
         except ValueError:
             raise SpecError("ReleaseAtZeroCrossing.signal", self.signal, "'tip' or 'head'") from None
 
+    def release_watch(self, modes) -> ReleaseWatch:
+        """The tip's (or the head centre's) modal deflection, rising through zero; a rigid shaft has none."""
+        if modes.n_modes == 0:
+            raise SpecError("release", "zero crossing",
+                            "a fixed release time or never for a rigid shaft (n_modes = 0): it has no deflection")
+        weights = modes.tip_deflection if self.signal is DeflectionSignal.TIP else modes.head_deflection
+        return ReleaseWatch("modal", +1, weights=np.ascontiguousarray(weights, dtype=float))
+
+    def describe(self) -> str:
+        return f"first zero crossing of the {self.signal.value} deflection"
+
 
 @dataclass(frozen=True)
-class ReleaseAtTime:
+class ReleaseAtTime(ReleaseRule):
     """Free the wrist at a fixed time after the start."""
 
     time_s: float
@@ -408,13 +477,24 @@ class ReleaseAtTime:
     def __post_init__(self):
         object.__setattr__(self, "time_s", _check("ReleaseAtTime.time_s", self.time_s, 0.0, 10.0, unit="s"))
 
+    def release_watch(self, modes) -> ReleaseWatch:
+        """The clock reaching ``time_s``."""
+        return ReleaseWatch("time", +1, time_s=self.time_s)
+
+    def describe(self) -> str:
+        return f"at {self.time_s * 1e3:g} ms"
+
 
 @dataclass(frozen=True)
-class NeverRelease:
+class NeverRelease(ReleaseRule):
     """Keep the wrist locked for the whole swing."""
 
+    def release_watch(self, modes) -> None:
+        """Nothing: the protocol has no release row."""
+        return None
 
-ReleaseRule = Union[ReleaseAtZeroCrossing, ReleaseAtTime, NeverRelease]
+    def describe(self) -> str:
+        return "never (wrist locked throughout)"
 
 
 class InitialShaft(str, enum.Enum):
@@ -521,6 +601,6 @@ from .torque import TorqueProfile, TrapezoidTorque  # noqa: E402  (the torque sp
 
 __all__ = [
     "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "TrapezoidTorque", "TorqueProfile", "DeflectionSignal", "ReleaseAtZeroCrossing",
-    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
+    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "ReleaseWatch", "RELEASE_RULES", "RELEASE_WATCHES", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]
