@@ -136,3 +136,16 @@ def test_plan_summary_has_the_documented_keys(exact_plans):
         assert key in s
     fit = s["calibration"]["tmax_line"]
     assert 0.9 <= fit["r_squared"] <= 1.0 and len(fit["residuals"]) == fit["n_points"]
+
+
+def test_a_plan_names_its_family_and_its_parameters(exact_plans):
+    """The plan says which torque family it searched (the calibration's trapezoids, their bounds)
+    and its torque's parameters by name; the family's JSON form rebuilds the family."""
+    p = exact_plans[38]
+    fam = p.torque_family
+    assert fam == PlanBounds().family(0.05) and fam.build(p.tmax_nm, p.tu_s) == p.torque
+    assert p.parameters == {"tmax_nm": p.tmax_nm, "tu_s": p.tu_s}
+    s = p.summary()["family"]
+    assert s["name"] == "trapezoid" and s["parameters"] == p.parameters and s["te_s"] == 0.05
+    assert s["bounds"]["tu_s"] == {"unit": "s", "low": 0.05, "high": 0.6}
+    assert fs.TorqueFamily.from_dict(s) == fam

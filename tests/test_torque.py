@@ -72,3 +72,38 @@ def test_family_names_its_parameters():
     names = [p.name for p in fam.parameters]
     assert names == ["tmax_nm", "tu_s"] and fam.parameters[1].low == 0.05
     assert fam.build(80.0, 0.3) == fs.TrapezoidTorque(80.0, 0.3, 0.05)
+
+
+def test_trapezoid_family_round_trips_its_torque_and_its_json():
+    fam = fs.TrapezoidFamily(te_s=0.05, tmax_bounds_nm=(30.0, 300.0))
+    tq = fam.build(80.0, 0.3)
+    assert fam.values_of(tq) == (80.0, 0.3) and fam.named((80.0, 0.3)) == {"tmax_nm": 80.0, "tu_s": 0.3}
+    # The planners work in N m and ms; the trapezoid's working vector is (Tmax, Tu * 1000) exactly.
+    x = fam.working((80.0, 0.3))
+    assert list(x) == [80.0, 0.3 * 1e3] and fam.values_at(x) == (80.0, x[1] * 1e-3)
+    lo, hi = fam.working_bounds()
+    assert list(lo) == [30.0, 0.05 * 1e3] and list(hi) == [300.0, 0.6 * 1e3]
+    assert fam.working_steps() == (0.25, 0.25)
+    assert fs.TorqueFamily.from_dict(fam.to_dict()) == fam
+    with pytest.raises(fs.SpecError, match="te_s = 0.05"):
+        fam.values_of(fs.TrapezoidTorque(80.0, 0.3, 0.06))
+
+
+def test_two_step_family_names_bounds_and_fixes_its_parameters():
+    fam = fs.TwoStepFamily(t2_bounds_nm=(40.0, 40.0), switch_bounds_s=(0.08, 0.08))
+    assert [p.name for p in fam.parameters] == ["t1_nm", "t2_nm", "switch_s", "tu_s", "ramp_s"]
+    assert [p.name for p in fam.free] == ["t1_nm", "tu_s"]          # the ramp is fixed by default
+    tq = fam.build(120.0, 40.0, 0.08, 0.2, 1e-3)
+    assert tq == fs.TorqueProfile.two_step(120.0, 40.0, 0.08, 0.2)
+    assert tq(0.05) == 120.0 and tq(0.15) == 40.0 and tq(0.25) == 0.0
+    assert fam.values_of(tq) == (120.0, 40.0, 0.08, 0.2, 1e-3)
+    x = fam.working(fam.values_of(tq))
+    assert list(x) == [120.0, 0.2 * 1e3]
+    assert fam.values_at(x) == (120.0, 40.0, 0.08, x[1] * 1e-3, 1e-3)   # fixed ones at their bound
+    assert fs.TorqueFamily.from_dict(fam.to_dict()) == fam
+    with pytest.raises(fs.SpecError, match="two-step"):
+        fam.values_of(fs.TrapezoidTorque())
+    with pytest.raises(fs.SpecError, match="TwoStepFamily.tu_bounds_s"):
+        fs.TwoStepFamily(tu_bounds_s=(0.3, 0.2))
+    with pytest.raises(fs.SpecError, match="family.name"):
+        fs.TorqueFamily.from_dict({"name": "sine"})

@@ -3,6 +3,7 @@
 from .specs import (Club, DeflectionSignal, InitialShaft, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing,
                     Robot, ShaftModel, SimulationOptions, SpecError)
 from .torque import TorqueProfile, TrapezoidFamily, TrapezoidTorque
+from .torque import TorqueFamily, TwoStepFamily
 from .modes import ShaftModes, UniformShaft, shaft_modes, uniform_shaft_modes
 from .integrators import DOP853, RK4, ExactEngine
 from .protocol import EventRule, Protocol, swing_protocol
@@ -23,4 +24,5 @@ __all__ = [
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
     "simulate_many", "sweep",
+    "TorqueFamily", "TwoStepFamily",
 ]

@@ -42,6 +42,7 @@ is the next step from the mean of the near trials, the best estimate there is.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -49,19 +50,19 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .numerics import broyden_update, finite_float, forward_jacobian
-from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError, SwingPlan, _tu_low, plan
-from .specs import Club, Robot, SimulationOptions, SpecError, _check
-from .swing import PreparedSwing
-from .torque import TrapezoidTorque
+from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError, SwingPlan, plan
+from .specs import Club, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions, SpecError, _check
+from .swing import PreparedSwing, stable_options
+from .torque import TorqueFamily, TrapezoidFamily, TrapezoidTorque
 
 HV_TOLERANCE = 2.5e-3               # |Hv / Hvs - 1| of the measured trial
 THETA_TOLERANCE_RAD = 5.0e-3        # |theta_im - 3 pi/2| of the measured trial
 MAX_STEP_FRACTION = 0.1             # a step changes Tmax and Tu by at most 10 %
 NOISE_TOLERANCES = 4.0              # misses and steps within 4 tolerances are in the noise (see above)
 SECANT_TOLERANCES = 8.0             # a Jacobian row is updated only from a secant at least this long
-JACOBIAN_STEPS = (0.25, 0.25)       # model finite-difference steps: 0.25 N m, 0.25 ms
+# The model's finite-difference steps are the family's (Parameter.step: 0.25 N m, 0.25 ms).
 
-Measure = Callable[[float, float], tuple[float, float]]
+Measure = Callable[..., tuple[float, float]]   # measure(*the family's values) -> (Hv, theta_im)
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,9 @@ class Trial:
     """One torque swung on the robot and what was measured (averaged over ``swings`` swings).
 
     Hv or theta_im may be NaN (no impact or no catch-up on the robot): such a trial counts
-    as a failed step.
+    as a failed step. A trial of a trapezoid is (tmax_nm, tu_s); one of another family
+    holds the family's parameter ``values`` (in its order; tmax_nm and tu_s are then NaN):
+    make it with :meth:`at`.
     """
 
     tmax_nm: float
@@ -77,11 +80,17 @@ class Trial:
     head_speed_mps: float
     theta_im_rad: float
     swings: int = 1
+    values: tuple[float, ...] = ()
 
     def __post_init__(self):
-        object.__setattr__(self, "tmax_nm",
-                           _check("Trial.tmax_nm", self.tmax_nm, 0.0, 5000.0, low_open=True, unit="N m"))
-        object.__setattr__(self, "tu_s", _check("Trial.tu_s", self.tu_s, 0.0, 5.0, low_open=True, unit="s"))
+        if self.values:
+            object.__setattr__(self, "values", tuple(_check(f"Trial.values[{k}]", v) for k, v in enumerate(self.values)))
+            object.__setattr__(self, "tmax_nm", math.nan)
+            object.__setattr__(self, "tu_s", math.nan)
+        else:
+            object.__setattr__(self, "tmax_nm",
+                               _check("Trial.tmax_nm", self.tmax_nm, 0.0, 5000.0, low_open=True, unit="N m"))
+            object.__setattr__(self, "tu_s", _check("Trial.tu_s", self.tu_s, 0.0, 5.0, low_open=True, unit="s"))
         for name in ("head_speed_mps", "theta_im_rad"):
             value = getattr(self, name)
             try:
@@ -95,27 +104,57 @@ class Trial:
             raise SpecError("Trial.swings", self.swings, "an integer >= 1")
 
     @classmethod
-    def of(cls, trial) -> "Trial":
-        """A Trial from a Trial or a (tmax_nm, tu_s, head_speed_mps, theta_im_rad) sequence."""
+    def at(cls, family: TorqueFamily, values: Sequence[float], head_speed_mps: float, theta_im_rad: float,
+           swings: int = 1) -> "Trial":
+        """A trial of the family's torque at ``values`` (a trapezoid's as (tmax_nm, tu_s))."""
+        if isinstance(family, TrapezoidFamily):
+            return cls(*values, head_speed_mps, theta_im_rad, swings)
+        return cls(math.nan, math.nan, head_speed_mps, theta_im_rad, swings, tuple(float(v) for v in values))
+
+    @classmethod
+    def of(cls, trial, family: TorqueFamily | None = None) -> "Trial":
+        """A Trial from a Trial or a (*the family's values, head_speed_mps, theta_im_rad) sequence
+        (the trapezoid's: (tmax_nm, tu_s, head_speed_mps, theta_im_rad))."""
         if isinstance(trial, Trial):
             return trial
         values = tuple(trial)
-        if len(values) != 4:
-            raise SpecError("trial", trial, "(tmax_nm, tu_s, head_speed_mps, theta_im_rad)")
-        return cls(*values)
+        names = [p.name for p in family.parameters] if family is not None else ["tmax_nm", "tu_s"]
+        if len(values) != len(names) + 2:
+            raise SpecError("trial", trial, f"({', '.join(names)}, head_speed_mps, theta_im_rad)")
+        if family is None:
+            return cls(*values)
+        return cls.at(family, values[:-2], values[-2], values[-1])
+
+    @property
+    def parameter_values(self) -> tuple[float, ...]:
+        """The torque's parameter values in its family's order ((tmax_nm, tu_s) for a trapezoid)."""
+        return self.values or (self.tmax_nm, self.tu_s)
 
     def errors(self, commanded_speed_mps: float) -> tuple[float, float]:
         """(Hv / Hvs - 1, theta_im - 3 pi/2): the residual the correction drives to zero."""
         return self.head_speed_mps / commanded_speed_mps - 1.0, self.theta_im_rad - POSTURE_ANGLE_RAD
 
-    def summary(self, commanded_speed_mps: float) -> dict:
+    def summary(self, commanded_speed_mps: float, family: TorqueFamily | None = None) -> dict:
+        """JSON-ready; with a family other than the trapezoid, also its ``parameters`` by name."""
         e_hv, e_th = self.errors(commanded_speed_mps)
-        return {"tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "head_speed_mps": finite_float(self.head_speed_mps),
-                "theta_im_rad": finite_float(self.theta_im_rad), "swings": self.swings,
-                "e_hv_percent": finite_float(100.0 * e_hv), "theta_im_error_rad": finite_float(e_th)}
+        out = {"tmax_nm": finite_float(self.tmax_nm) if self.values else self.tmax_nm,
+               "tu_s": finite_float(self.tu_s) if self.values else self.tu_s,
+               "head_speed_mps": finite_float(self.head_speed_mps),
+               "theta_im_rad": finite_float(self.theta_im_rad), "swings": self.swings,
+               "e_hv_percent": finite_float(100.0 * e_hv), "theta_im_error_rad": finite_float(e_th)}
+        if self.values and family is not None:
+            out["parameters"] = family.named(self.values)
+        return out
 
 
-def _plan_figures(p: SwingPlan) -> dict:
+def _torque_figures(family: TorqueFamily, torque) -> dict:
+    """The torque's family and its parameters by name (JSON-ready)."""
+    return {"family": family.name, "parameters": family.named(family.values_of(torque))}
+
+
+def _plan_figures(p: SwingPlan | None) -> dict | None:
+    if p is None:
+        return None
     return {"tmax_nm": p.tmax_nm, "tu_s": p.tu_s, "te_s": p.te_s, "head_speed_mps": finite_float(p.head_speed_mps),
             "theta_im_rad": finite_float(p.theta_im_rad), "shaft_model": p.shaft_model}
 
@@ -139,19 +178,29 @@ class NextTrial:
     theta_tolerance_rad: float
     limited: bool = False
     model_plan: SwingPlan = field(default=None, repr=False)
+    family: TorqueFamily | None = None   # None: the model plan's trapezoids
 
     @property
     def converged(self) -> bool:
         return self.status == "converged"
 
+    @property
+    def torque_family(self) -> TorqueFamily:
+        return self.family if self.family is not None else self.model_plan.torque_family
+
     def summary(self) -> dict:
-        """JSON-ready: status, the next (or kept) torque, each trial with its errors, the model plan."""
+        """JSON-ready: status, the next (or kept) torque (``next_parameters`` by name, its
+        ``family``), each trial with its errors, the model plan (None without one)."""
+        fam, tq = self.torque_family, self.torque
+        figures = _torque_figures(fam, tq)
         return {"status": self.status, "message": self.message, "commanded_speed_mps": self.commanded_speed_mps,
-                "next_tmax_nm": self.torque.tmax_nm, "next_tu_s": self.torque.tu_s, "te_s": self.torque.te_s,
+                "next_tmax_nm": getattr(tq, "tmax_nm", None), "next_tu_s": getattr(tq, "tu_s", None),
+                "te_s": getattr(tq, "te_s", None),
                 "limited": self.limited, "hv_tolerance": self.hv_tolerance,
                 "theta_tolerance_rad": self.theta_tolerance_rad,
-                "trials": [t.summary(self.commanded_speed_mps) for t in self.trials],
-                "model_plan": _plan_figures(self.model_plan)}
+                "trials": [t.summary(self.commanded_speed_mps, fam) for t in self.trials],
+                "model_plan": _plan_figures(self.model_plan),
+                "family": figures["family"], "next_parameters": figures["parameters"]}
 
 
 @dataclass(frozen=True)
@@ -170,6 +219,11 @@ class PlanCorrection:
     hv_tolerance: float
     theta_tolerance_rad: float
     model_plan: SwingPlan = field(repr=False)
+    family: TorqueFamily | None = None   # None: the model plan's trapezoids
+
+    @property
+    def torque_family(self) -> TorqueFamily:
+        return self.family if self.family is not None else self.model_plan.torque_family
 
     @property
     def swings(self) -> int:
@@ -188,12 +242,20 @@ class PlanCorrection:
         return self.torque.te_s
 
     def summary(self) -> dict:
-        """JSON-ready figures: converged, the final torque, each trial with its errors, the model plan."""
+        """JSON-ready figures: converged, the final torque (``parameters`` by name, its ``family``),
+        each trial with its errors, the model plan (None without one)."""
+        fam, tq = self.torque_family, self.torque
         return {"converged": self.converged, "message": self.message, "commanded_speed_mps": self.commanded_speed_mps,
-                "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s, "swings": self.swings,
+                "tmax_nm": getattr(tq, "tmax_nm", None), "tu_s": getattr(tq, "tu_s", None),
+                "te_s": getattr(tq, "te_s", None), "swings": self.swings,
                 "hv_tolerance": self.hv_tolerance, "theta_tolerance_rad": self.theta_tolerance_rad,
-                "trials": [t.summary(self.commanded_speed_mps) for t in self.trials],
-                "model_plan": _plan_figures(self.model_plan)}
+                "trials": [t.summary(self.commanded_speed_mps, fam) for t in self.trials],
+                "model_plan": _plan_figures(self.model_plan), **_torque_figures(fam, tq)}
+
+
+def _same_torque(a: Sequence[float], b: Sequence[float]) -> bool:
+    """The same parameter values, to 1e-9 relative (a repeat, or a step clipped back onto the last trial)."""
+    return len(a) == len(b) and all(math.isclose(u, v, rel_tol=1e-9) for u, v in zip(a, b))
 
 
 def _merge_repeats(trials: Sequence[Trial]) -> tuple[Trial, ...]:
@@ -201,46 +263,56 @@ def _merge_repeats(trials: Sequence[Trial]) -> tuple[Trial, ...]:
     out: list[Trial] = []
     for t in trials:
         prev = out[-1] if out else None
-        if prev is not None and math.isclose(prev.tmax_nm, t.tmax_nm, rel_tol=1e-9) and \
-                math.isclose(prev.tu_s, t.tu_s, rel_tol=1e-9):
+        if prev is not None and _same_torque(prev.parameter_values, t.parameter_values):
             n = prev.swings + t.swings
             hv = (prev.head_speed_mps * prev.swings + t.head_speed_mps * t.swings) / n
             theta = (prev.theta_im_rad * prev.swings + t.theta_im_rad * t.swings) / n
-            out[-1] = Trial(prev.tmax_nm, prev.tu_s, hv, theta, n)
+            out[-1] = dataclasses.replace(prev, head_speed_mps=hv, theta_im_rad=theta, swings=n)
         else:
             out.append(t)
     return tuple(out)
 
 
 class _Corrector:
-    """The model side of a correction: its plan, its Jacobian there, the bounds and tolerances.
+    """The model side of a correction: its start, its Jacobian there, the bounds and tolerances.
 
-    :meth:`advise` folds a list of trials into the next torque; it is a pure function of
-    the trials, so a replay gives what the live loop gave.
+    The torque is the family's, varied in its two free parameters (working units: N m,
+    ms). :meth:`advise` folds a list of trials into the next torque; it is a pure function
+    of the trials, so a replay gives what the live loop gave.
     """
 
-    def __init__(self, model_plan: SwingPlan, hv_tolerance: float, theta_tolerance_rad: float):
+    def __init__(self, model: CountingSwing, start_torque, speed: float, hv_tolerance: float,
+                 theta_tolerance_rad: float, model_plan: SwingPlan | None = None):
         self.plan = model_plan
-        self.speed = model_plan.commanded_speed_mps
+        self.family = family = model.family
+        if len(family.free) != 2:
+            raise SpecError("family", family, "a torque family with two free parameters (fix the others with "
+                                              "equal bounds): the correction solves for Hv and theta_im")
+        self.start_torque = start_torque
+        self.speed = speed
         self.tol = np.array([hv_tolerance, theta_tolerance_rad])
-        cal = model_plan.calibration
-        self.te_s = cal.te_s
-        self.lo = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
-        self.hi = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
-        modal = model_plan.start_plan or model_plan   # on the exact engine: its stiffened start's model
-        model = CountingSwing(PreparedSwing(modal.swing.club, cal.robot, modal.swing.release, modal.swing.options),
-                               cal.bounds.family(cal.te_s))
+        self.lo, self.hi = family.working_bounds()
 
         def residual(x):
-            hv, theta = model(float(x[0]), float(x[1]) * 1e-3)
+            hv, theta = model(*family.values_at(x))
             return np.array([hv / self.speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
-        self.x0 = np.array([model_plan.tmax_nm, model_plan.tu_s * 1e3])
-        jac = forward_jacobian(residual, self.x0, residual(self.x0), JACOBIAN_STEPS, self.hi)
+        self.x0 = family.working(family.values_of(start_torque))
+        jac = forward_jacobian(residual, self.x0, residual(self.x0), family.working_steps(), self.hi)
         if jac is None or not np.all(np.isfinite(jac)) or abs(np.linalg.det(jac)) < 1e-300:
             raise PlanningError(f"the model's Jacobian at its plan for {self.speed:g} m/s is not usable "
                                 f"(a probe swing gave no impact or no catch-up)")
         self.jacobian = jac
+
+    @classmethod
+    def of_plan(cls, model_plan: SwingPlan, hv_tolerance: float, theta_tolerance_rad: float) -> "_Corrector":
+        """A correction that starts from a model plan, on its model (on the exact engine: its stiffened start's)."""
+        modal = model_plan.start_plan or model_plan
+        cal = model_plan.calibration
+        model = CountingSwing(PreparedSwing(modal.swing.club, cal.robot, modal.swing.release, modal.swing.options),
+                              model_plan.torque_family)
+        return cls(model, model_plan.torque, model_plan.commanded_speed_mps, hv_tolerance, theta_tolerance_rad,
+                   model_plan)
 
     def _norm(self, F: np.ndarray) -> float:
         return float(np.hypot(*(F / self.tol)))
@@ -248,8 +320,8 @@ class _Corrector:
     def _met(self, F: np.ndarray) -> bool:
         return bool(np.all(np.isfinite(F)) and np.all(np.abs(F) <= self.tol))
 
-    def _torque(self, x: np.ndarray) -> TrapezoidTorque:
-        return TrapezoidTorque(float(x[0]), float(x[1]) * 1e-3, self.te_s)
+    def _torque(self, x: np.ndarray):
+        return self.family.build(*self.family.values_at(x))
 
     def _update(self, jac: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
         """Broyden's update, row by row: only the rows whose predicted change is beyond the noise.
@@ -281,12 +353,14 @@ class _Corrector:
 
     def advise(self, trials: Sequence) -> NextTrial:
         """The next torque after ``trials`` (in the order swung), or "converged"; see the module docstring."""
-        trials = _merge_repeats([Trial.of(t) for t in trials])
+        fam = self.family
+        trials = _merge_repeats([Trial.of(t, None if isinstance(fam, TrapezoidFamily) else fam) for t in trials])
         common = dict(commanded_speed_mps=self.speed, trials=trials, hv_tolerance=float(self.tol[0]),
-                      theta_tolerance_rad=float(self.tol[1]), model_plan=self.plan)
+                      theta_tolerance_rad=float(self.tol[1]), model_plan=self.plan, family=fam)
         if not trials:
-            return NextTrial("next", self.plan.torque, message="no trials yet: swing the model plan", **common)
-        points = [(np.array([t.tmax_nm, t.tu_s * 1e3]), np.array(t.errors(self.speed)), t.swings) for t in trials]
+            what = "the model plan" if self.plan is not None else "the start torque"
+            return NextTrial("next", self.start_torque, message=f"no trials yet: swing {what}", **common)
+        points = [(fam.working(t.parameter_values), np.array(t.errors(self.speed)), t.swings) for t in trials]
         jac = self.jacobian.copy()
         base = None            # (x, F) of the trial the next step starts from
         halvings = 0           # worse trials since the base: the step from it is halved as often
@@ -308,7 +382,7 @@ class _Corrector:
         F_last = points[-1][1]
         if self._met(F_last) and not (long_step and len(trials) > 1):
             last = trials[-1]
-            return NextTrial("converged", TrapezoidTorque(last.tmax_nm, last.tu_s, self.te_s),
+            return NextTrial("converged", fam.build(*last.parameter_values),
                              message=f"trial {len(trials)} met the command: e_hv {100 * F_last[0]:+.3f} %, "
                                      f"theta_im error {F_last[1]:+.4f} rad", **common)
         if base is None:
@@ -323,26 +397,49 @@ class _Corrector:
             Fb = w @ np.array([F for _, F, _ in near]) / w.sum()
             what = f"the mean of the {len(near)} trials near the command,"
         x, limited = self._step(jac, xb, Fb, halvings)
-        msg = f"step from {what} Tmax {xb[0]:.3f} N m, Tu {xb[1]:.3f} ms (e_hv {100 * Fb[0]:+.3f} %, " \
+        msg = f"step from {what} {fam.describe(fam.values_at(xb), digits=3)} (e_hv {100 * Fb[0]:+.3f} %, " \
               f"theta_im error {Fb[1]:+.4f} rad)"
         if limited:
             msg += "; the step was shortened (halved after a worse trial, capped or clipped to the bounds)"
         return NextTrial("next", self._torque(x), message=msg, limited=limited, **common)
 
 
-def _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance, theta_tolerance_rad) -> _Corrector:
+def _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance, theta_tolerance_rad,
+               family=None, start=None) -> _Corrector:
+    """From the model's exact plan (no family given), or from ``start``, a torque of ``family``."""
     hv_tolerance = _check("hv_tolerance", hv_tolerance, 0.0, 0.5, low_open=True, unit="(fraction of Hv)")
     theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
-    model_plan = plan(club, head_speed_mps, robot, "exact", te_s=te_s, bounds=bounds, options=options)
-    return _Corrector(model_plan, hv_tolerance, theta_tolerance_rad)
+    if family is None:
+        if start is not None:
+            raise SpecError("start", start, "None without a family (the start is then the model's plan)")
+        model_plan = plan(club, head_speed_mps, robot, "exact", te_s=te_s, bounds=bounds, options=options)
+        return _Corrector.of_plan(model_plan, hv_tolerance, theta_tolerance_rad)
+    if not isinstance(family, TorqueFamily):
+        raise SpecError("family", family, "a TorqueFamily")
+    if start is None:
+        raise SpecError("start", None, f"a torque of the {family.name} family (or its parameter values) to start from")
+    start = start if hasattr(start, "profile") else family.build(*start)
+    family.values_of(start)   # a torque of this family, or SpecError
+    speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
+    club, robot = club or Club(), robot or Robot()
+    options = options or SimulationOptions()
+    if options.shaft_model is ShaftModel.EXACT:   # the model side is the stiffened one, as for a plan
+        options = dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED)
+    options, _ = stable_options(robot, club, options)
+    model = CountingSwing(PreparedSwing(club, robot, ReleaseAtZeroCrossing(), options), family)
+    return _Corrector(model, start, speed, hv_tolerance, theta_tolerance_rad)
 
 
 def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), *, robot: Robot | None = None,
                options: SimulationOptions | None = None, te_s: float = 0.050,
                hv_tolerance: float = HV_TOLERANCE, theta_tolerance_rad: float = THETA_TOLERANCE_RAD,
-               bounds: PlanBounds | None = None) -> NextTrial:
+               bounds: PlanBounds | None = None, family: TorqueFamily | None = None, start=None) -> NextTrial:
     """The next torque to try after the recorded ``trials`` (each a :class:`Trial` or
     (tmax_nm, tu_s, head_speed_mps, theta_im_rad)), in the order they were swung.
+
+    With a ``family`` (two free parameters) the correction starts from ``start`` (a torque
+    of the family, or its parameter values) instead of the model's trapezoid plan, and a
+    trial is (*the family's values, head_speed_mps, theta_im_rad).
 
     With no trials: the model's exact plan. Otherwise the model Jacobian is Broyden-updated
     through the trials and a damped Newton step taken; status "converged" when the last
@@ -358,15 +455,20 @@ def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), 
     ('next', True)
     """
     return _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance,
-                      theta_tolerance_rad).advise(trials)
+                      theta_tolerance_rad, family, start).advise(trials)
 
 
 def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max_trials: int = 6, *,
                  robot: Robot | None = None, options: SimulationOptions | None = None, te_s: float = 0.050,
                  hv_tolerance: float = HV_TOLERANCE, theta_tolerance_rad: float = THETA_TOLERANCE_RAD,
-                 repeats: int = 1, bounds: PlanBounds | None = None) -> PlanCorrection:
+                 repeats: int = 1, bounds: PlanBounds | None = None, family: TorqueFamily | None = None,
+                 start=None) -> PlanCorrection:
     """Swing trials on the robot through ``measure(tmax_nm, tu_s) -> (Hv [m/s], theta_im [rad])``
     until one meets the command, starting from the model's plan of ``club`` (see the module docstring).
+
+    With a ``family`` (two free parameters; the others fixed by equal bounds) the trials
+    are the family's torques, ``measure(*values)`` takes its parameter values in its order,
+    and the correction starts from ``start`` (a torque of the family, or its values).
 
     Each torque is measured ``repeats`` times and averaged. Stops when the measured trial is
     within ``hv_tolerance`` (fraction) and ``theta_tolerance_rad``, after ``max_trials``
@@ -387,18 +489,19 @@ def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max
     for name, value in (("max_trials", max_trials), ("repeats", repeats)):
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100:
             raise SpecError(name, value, "an integer in [1, 100]")
-    corrector = _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance, theta_tolerance_rad)
+    corrector = _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance, theta_tolerance_rad,
+                           family, start)
+    fam = corrector.family
     trials: list[Trial] = []
     advice = corrector.advise(trials)
     stuck = False
     while not advice.converged and len(trials) < max_trials:
-        tq = advice.torque
-        if trials and math.isclose(tq.tmax_nm, trials[-1].tmax_nm, rel_tol=1e-9) and \
-                math.isclose(tq.tu_s, trials[-1].tu_s, rel_tol=1e-9):
+        values = fam.values_of(advice.torque)
+        if trials and _same_torque(values, trials[-1].parameter_values):
             stuck = True   # clipped back onto the last torque: the bounds leave no step
             break
-        measured = np.array([measure(tq.tmax_nm, tq.tu_s) for _ in range(repeats)], dtype=float)
-        trials.append(Trial(tq.tmax_nm, tq.tu_s, float(measured[:, 0].mean()), float(measured[:, 1].mean()), repeats))
+        measured = np.array([measure(*values) for _ in range(repeats)], dtype=float)
+        trials.append(Trial.at(fam, values, float(measured[:, 0].mean()), float(measured[:, 1].mean()), repeats))
         advice = corrector.advise(trials)
     n = len(trials)
     if advice.converged:
@@ -409,7 +512,7 @@ def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max
         msg = f"not converged in {n} trials; next: {advice.message}"
     return PlanCorrection(commanded_speed_mps=corrector.speed, converged=advice.converged, torque=advice.torque,
                           trials=tuple(trials), message=msg, hv_tolerance=float(corrector.tol[0]),
-                          theta_tolerance_rad=float(corrector.tol[1]), model_plan=corrector.plan)
+                          theta_tolerance_rad=float(corrector.tol[1]), model_plan=corrector.plan, family=fam)
 
 
 __all__ = ["correct_plan", "next_trial", "Trial", "NextTrial", "PlanCorrection", "HV_TOLERANCE",

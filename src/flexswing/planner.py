@@ -34,7 +34,7 @@ from .result import SwingResult
 from .specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError,
                     TrapezoidTorque, _check)
 from .swing import PreparedSwing, simulate_exact_result, stable_options
-from .torque import TrapezoidFamily
+from .torque import TorqueFamily, TrapezoidFamily
 
 POSTURE_ANGLE_RAD = 1.5 * math.pi
 PAPER_THETA_TOLERANCE_RAD = 0.04
@@ -164,7 +164,19 @@ class SwingPlan:
     exact_swings: int = 0
     start_torque: TrapezoidTorque | None = None
     start_plan: "SwingPlan | None" = field(default=None, repr=False)
-    corrections: tuple[tuple[float, float, float, float], ...] = ()
+    corrections: tuple[tuple[float, ...], ...] = ()   # each (*the family's values, Hv, theta_im)
+    family: TorqueFamily | None = None   # the torque's family; None: the calibration's trapezoids
+
+    @property
+    def torque_family(self) -> TorqueFamily:
+        """The family the torque was planned in (the calibration's trapezoids unless given)."""
+        return self.family if self.family is not None else self.calibration.bounds.family(self.calibration.te_s)
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The torque's parameter values by name (``tmax_nm``, ``tu_s`` for a trapezoid)."""
+        fam = self.torque_family
+        return fam.named(fam.values_of(self.torque))
 
     @property
     def shaft_model(self) -> str:
@@ -197,7 +209,8 @@ class SwingPlan:
 
         On the exact engine the swing's figures (release, impact, deflection, warnings) are
         the final exact swing's, and ``exact`` holds the number of exact swings, the
-        stiffened plan it started from and each correction.
+        stiffened plan it started from and each correction. ``family`` names the torque's
+        family, its settings and bounds, and the torque's ``parameters`` by name.
         """
         num = finite_float
         out = {
@@ -214,6 +227,7 @@ class SwingPlan:
             "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
             "warnings": list(self.swing.warnings),
             "calibration": self.calibration.summary(),
+            "family": {**self.torque_family.to_dict(), "parameters": self.parameters},
         }
         if self.start_plan is not None:
             start = self.start_plan
@@ -222,8 +236,8 @@ class SwingPlan:
                 "start_plan": {"shaft_model": start.shaft_model, "status": start.status,
                                "tmax_nm": start.tmax_nm, "tu_s": start.tu_s,
                                "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
-                "corrections": [{"tmax_nm": a, "tu_s": b, "head_speed_mps": num(c), "theta_im_rad": num(d)}
-                                for a, b, c, d in self.corrections],
+                "corrections": [{**self.torque_family.named(c[:-2]), "head_speed_mps": num(c[-2]),
+                                 "theta_im_rad": num(c[-1])} for c in self.corrections],
             }
         return out
 
@@ -236,21 +250,22 @@ class CountingSwing:
     of swings so far (the planners' and the corrections' cost).
     """
 
-    def __init__(self, prepared: PreparedSwing, family: TrapezoidFamily):
+    def __init__(self, prepared: PreparedSwing, family: TorqueFamily):
         self.prepared = prepared
         self.family = family
         self.count = 0
 
     @property
     def te_s(self) -> float:
+        """The plateau of the trapezoid family (the calibration's scan)."""
         return self.family.te_s
 
-    def __call__(self, tmax_nm: float, tu_s: float) -> tuple[float, float]:
+    def __call__(self, *values: float) -> tuple[float, float]:
         self.count += 1
-        return self.prepared.head_speed_and_theta_im(self.family.build(tmax_nm, tu_s))
+        return self.prepared.head_speed_and_theta_im(self.family.build(*values))
 
-    def theta_error(self, tmax_nm: float, tu_s: float) -> float:
-        return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
+    def theta_error(self, *values: float) -> float:
+        return self(*values)[1] - POSTURE_ANGLE_RAD
 
 
 _CountingSwing = CountingSwing   # the old, private name (tests and older callers); use CountingSwing
@@ -417,7 +432,7 @@ def _plan_paper(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[T
         status = "posture_not_met"
         msg = (f"no trial within +/-{PAPER_THETA_TOLERANCE_RAD} rad of 3 pi/2: the best, Tu {best[0] * 1e3:.1f} ms, "
                f"is off by {err:+.2e} rad")
-    return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
+    return swing.family.build(tmax, best[0]), status, msg, tuple(trials)
 
 
 def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
@@ -469,7 +484,7 @@ def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[T
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
                             f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")
     msg = (f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2")
-    return TrapezoidTorque(float(x[0]), float(x[1]), cal.te_s), "ok", msg, ()
+    return swing.family.build(float(x[0]), float(x[1])), "ok", msg, ()
 
 
 def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
@@ -543,24 +558,23 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     options = options or dataclasses.replace(start.swing.options, shaft_model=ShaftModel.EXACT)
     cal = start.calibration
     club, speed = start.swing.club, start.commanded_speed_mps
-    family = cal.bounds.family(cal.te_s)
+    family = start.torque_family
     prepared = PreparedSwing(club, robot, release, start.swing.options)  # the start's modal model
     modal = CountingSwing(prepared, family)
-    lo_x = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
-    hi_x = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
+    lo_x, hi_x = family.working_bounds()
 
     def torque_of(x):
-        return family.build(float(x[0]), float(x[1]) * 1e-3)
+        return family.build(*family.values_at(x))
 
     def modal_residual(x):
-        hv, theta = modal(float(x[0]), float(x[1]) * 1e-3)
+        hv, theta = modal(*family.values_at(x))
         return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
-    corrections: list[tuple[float, float, float, float]] = []
+    corrections: list[tuple[float, ...]] = []
 
     def exact_swing(x):
         r = simulate_exact_result(club, torque_of(x), robot, release, options)  # imports Exudyn (optional)
-        corrections.append((float(x[0]), float(x[1]) * 1e-3, r.head_speed_mps, r.theta_im_rad))
+        corrections.append((*family.values_at(x), r.head_speed_mps, r.theta_im_rad))
         F = np.array([r.head_speed_mps / speed - 1.0, r.theta_im_rad - POSTURE_ANGLE_RAD])
         return r, F
 
@@ -570,14 +584,14 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     def converged(F):
         return abs(F[0]) <= speed_tolerance and abs(F[1]) <= theta_tolerance_rad
 
-    x = np.array([start.tmax_nm, start.tu_s * 1e3])
+    x = family.working(family.values_of(start.torque))
     F0 = modal_residual(x)
-    Jm = forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
+    Jm = forward_jacobian(modal_residual, x, F0, family.working_steps(), hi_x)   # 0.25 N m, 0.25 ms
     if Jm is None or not np.all(np.isfinite(Jm)):
         raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
     best, F = exact_swing(x)
     if not np.all(np.isfinite(F)):
-        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s (Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms) gave no "
+        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s ({family.describe(family.values_at(x))}) gave no "
                             f"impact or no catch-up on the exact engine: {best.message}")
     step = None
     while not converged(F) and len(corrections) < max_swings:
@@ -595,18 +609,18 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
         raise PlanningError(
             f"the exact-engine correction did not converge for {speed:g} m/s within {len(corrections)} exact "
             f"swing{'s' if len(corrections) != 1 else ''} "
-            f"(best: Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
+            f"(best: {family.describe(family.values_at(x))}, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
             f"tolerances {100 * speed_tolerance:g} % and {theta_tolerance_rad:g} rad; "
-            f"the {start.shaft_model} plan was Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+            f"the {start.shaft_model} plan was {family.describe(family.values_of(start.torque))})")
     torque = torque_of(x)
     msg = (f"on the exact engine after {len(corrections)} exact swing{'s' if len(corrections) != 1 else ''}: "
            f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2 "
-           f"({start.shaft_model} plan: Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+           f"({start.shaft_model} plan: {family.describe(family.values_of(start.torque))})")
     return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
                      simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
                      swing=best, calibration=cal, trials=start.trials, exact_swings=len(corrections),
-                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections))
+                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections), family=start.family)
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",

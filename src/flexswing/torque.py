@@ -5,13 +5,14 @@ shape is a constructor of one: the paper's trapezoid (:class:`TrapezoidTorque`, 
 its own because the planner and the command line speak in Tmax, Tu, Te), a two-step
 modulated torque, or a measured table. The formula is :func:`flexswing.kernels.torque_at`,
 shared by the compiled loop and Python. A :class:`TorqueFamily` names the parameters a
-planner varies (with their bounds) and builds a torque from them.
+planner varies (with their bounds) and builds a torque from them: :class:`TrapezoidFamily`
+(the planner's default) and :class:`TwoStepFamily`.
 """
 
 from __future__ import annotations
 
 import contextlib
-
+import dataclasses
 import functools
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
@@ -22,6 +23,7 @@ from . import kernels as K
 from .specs import SpecError, _check, _from_mapping
 
 MAX_KNOTS = 100_000
+TWO_STEP_RAMP_S = 1.0e-3   # a two-step torque's default ramp: a motor cannot jump
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,7 @@ class TorqueProfile:
 
     @classmethod
     def two_step(cls, first_nm: float, second_nm: float, switch_s: float, end_s: float,
-                 ramp_s: float = 1.0e-3) -> "TorqueProfile":
+                 ramp_s: float = TWO_STEP_RAMP_S) -> "TorqueProfile":
         """A two-step modulated torque: ``first_nm`` until ``switch_s``, then ``second_nm`` until ``end_s``.
 
         Each change takes ``ramp_s`` (a motor cannot jump; and a jump costs the fixed-step
@@ -179,22 +181,124 @@ def torque_from_dict(data: Mapping[str, Any]) -> Torque:
 
 @dataclass(frozen=True)
 class Parameter:
-    """A named, bounded parameter of a torque family."""
+    """A named, bounded parameter of a torque family (SI value in [low, high]; low == high: fixed).
+
+    The planners and the corrections work in ``value * scale`` (seconds as milliseconds)
+    so that every unknown is O(1)-O(100), and take finite differences of ``step`` in those
+    working units (0.25 N m, 0.25 ms).
+    """
 
     name: str
     unit: str
     low: float
     high: float
+    scale: float = 1.0
+    step: float = 0.25
+
+    @property
+    def fixed(self) -> bool:
+        """The bounds leave one value: the parameter is not varied."""
+        return self.low == self.high
+
+
+MS = 1.0e3   # seconds -> the working unit of a time parameter, milliseconds
+TORQUE_FAMILIES: dict[str, type] = {}   # family name -> class, in definition order
+
+
+class TorqueFamily:
+    """A torque family: named, bounded parameters and :meth:`build` (their values -> a torque).
+
+    A subclass sets ``name``, gives ``parameters`` (:class:`Parameter`, in the order
+    ``build`` takes them) and :meth:`values_of` (a torque of the family -> its values), and
+    registers itself under its name. The planners and the corrections vary the free
+    parameters (those whose bounds differ) in working units (:meth:`working`,
+    :meth:`values_at`); a fixed parameter stays at its bound.
+    """
+
+    name = ""
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        TORQUE_FAMILIES[cls.name] = cls
+
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        raise NotImplementedError
+
+    def build(self, *values: float) -> "TorqueProfile | TrapezoidTorque":
+        """The torque at these parameter values (SI, in the order of :attr:`parameters`)."""
+        raise NotImplementedError
+
+    def values_of(self, torque) -> tuple[float, ...]:
+        """The parameter values of a torque of this family (SpecError for another torque)."""
+        raise NotImplementedError
+
+    def named(self, values: Sequence[float]) -> dict[str, float]:
+        """The values by parameter name."""
+        return {p.name: float(v) for p, v in zip(self.parameters, values)}
+
+    @property
+    def free(self) -> tuple[Parameter, ...]:
+        """The parameters a planner varies: those whose bounds differ."""
+        return tuple(p for p in self.parameters if not p.fixed)
+
+    def working(self, values: Sequence[float]) -> np.ndarray:
+        """The free parameters' values in working units (value * scale)."""
+        return np.array([v * p.scale for p, v in zip(self.parameters, values) if not p.fixed])
+
+    def values_at(self, x: Sequence[float]) -> tuple[float, ...]:
+        """All parameter values (SI) at the working vector x of the free ones; a fixed one at its bound."""
+        it = iter(x)
+        return tuple(p.low if p.fixed else float(next(it)) * (1.0 / p.scale) for p in self.parameters)
+
+    def working_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The free parameters' bounds in working units."""
+        return (np.array([p.low * p.scale for p in self.free]), np.array([p.high * p.scale for p in self.free]))
+
+    def working_steps(self) -> tuple[float, ...]:
+        """The free parameters' finite-difference steps in working units."""
+        return tuple(p.step for p in self.free)
+
+    def describe(self, values: Sequence[float], digits: int = 2) -> str:
+        """The values in words, each in its working unit (times in ms), for messages."""
+        return ", ".join(f"{p.name} {v * p.scale:.{digits}f} {'ms' if p.scale == MS else p.unit}"
+                         for p, v in zip(self.parameters, values))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the family's name, its settings (its fields) and each parameter's unit and bounds."""
+        settings = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {"name": self.name, **{k: list(v) if isinstance(v, tuple) else v for k, v in settings.items()},
+                "bounds": {p.name: {"unit": p.unit, "low": p.low, "high": p.high} for p in self.parameters}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TorqueFamily":
+        """Inverse of :meth:`to_dict` (the family by its name; ``bounds`` and ``parameters`` are derived, not read)."""
+        name = data.get("name")
+        if name not in TORQUE_FAMILIES:
+            raise SpecError("family.name", name, ", ".join(TORQUE_FAMILIES))
+        kind = TORQUE_FAMILIES[name]
+        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items() if k not in ("name", "bounds", "parameters")}
+        return _from_mapping(kind, kw)
+
+
+def _bounds(name: str, bounds, low: float, high: float, unit: str) -> tuple[float, float]:
+    """A (low, high) pair within [low, high], low <= high, as floats."""
+    if isinstance(bounds, (str, bytes)) or not hasattr(bounds, "__len__") or len(bounds) != 2:
+        raise SpecError(name, bounds, f"(low, high) within [{low:g}, {high:g}] {unit}")
+    lo = _check(f"{name}[0]", bounds[0], low, high, unit=unit)
+    hi = _check(f"{name}[1]", bounds[1], lo, high, unit=f"{unit} (at least the low bound)")
+    return (lo, hi)
 
 
 @dataclass(frozen=True)
-class TrapezoidFamily:
+class TrapezoidFamily(TorqueFamily):
     """The planner's torque family: trapezoids with a fixed plateau, varied in (tmax_nm, tu_s).
 
-    ``parameters`` names them with their bounds; :meth:`build` makes the torque. Another
-    family (a two-step torque, say) is another class with the same three members.
+    ``parameters`` names them with their bounds; :meth:`build` makes the torque. The
+    default family of :func:`flexswing.plan`, :func:`flexswing.correct_plan` and the sweeps.
     """
 
+    name = "trapezoid"
     te_s: float = 0.050
     tmax_bounds_nm: tuple[float, float] = (20.0, 500.0)
     tu_bounds_s: tuple[float, float] = (0.040, 0.600)
@@ -202,11 +306,67 @@ class TrapezoidFamily:
     @property
     def parameters(self) -> tuple[Parameter, Parameter]:
         return (Parameter("tmax_nm", "N m", *self.tmax_bounds_nm),
-                Parameter("tu_s", "s", max(self.tu_bounds_s[0], self.te_s), self.tu_bounds_s[1]))
+                Parameter("tu_s", "s", max(self.tu_bounds_s[0], self.te_s), self.tu_bounds_s[1], scale=MS))
 
     def build(self, tmax_nm: float, tu_s: float) -> TrapezoidTorque:
         return TrapezoidTorque(tmax_nm, tu_s, self.te_s)
 
+    def describe(self, values: Sequence[float], digits: int = 2) -> str:
+        return f"Tmax {values[0]:.{digits}f} N m, Tu {values[1] * MS:.{digits}f} ms"
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TrapezoidFamily", "Parameter",
+    def values_of(self, torque) -> tuple[float, float]:
+        """(Tmax, Tu) of a trapezoid with this family's plateau."""
+        if not isinstance(torque, TrapezoidTorque) or torque.te_s != self.te_s:
+            raise SpecError("torque", torque, f"a TrapezoidTorque with te_s = {self.te_s:g} s")
+        return (torque.tmax_nm, torque.tu_s)
+
+
+@dataclass(frozen=True)
+class TwoStepFamily(TorqueFamily):
+    """Two-step torques (:meth:`TorqueProfile.two_step`): ``t1_nm`` until ``switch_s``, then ``t2_nm`` until ``tu_s``.
+
+    Each change takes ``ramp_s``. Every parameter has its bounds; equal bounds fix it (by
+    default the ramp, at the two-step's own default). A correction varies exactly two
+    free parameters (a plan of more would need an objective for the others).
+    """
+
+    name = "two_step"
+    t1_bounds_nm: tuple[float, float] = (0.0, 500.0)
+    t2_bounds_nm: tuple[float, float] = (0.0, 500.0)
+    switch_bounds_s: tuple[float, float] = (0.005, 0.5)
+    tu_bounds_s: tuple[float, float] = (0.010, 0.600)
+    ramp_bounds_s: tuple[float, float] = (TWO_STEP_RAMP_S, TWO_STEP_RAMP_S)
+
+    def __post_init__(self):
+        for name, low, high, unit in (("t1_bounds_nm", -5000.0, 5000.0, "N m"), ("t2_bounds_nm", -5000.0, 5000.0, "N m"),
+                                      ("switch_bounds_s", 0.0, 20.0, "s"), ("tu_bounds_s", 0.0, 20.0, "s"),
+                                      ("ramp_bounds_s", 1.0e-6, 0.1, "s")):
+            object.__setattr__(self, name, _bounds(f"TwoStepFamily.{name}", getattr(self, name), low, high, unit))
+
+    @property
+    def parameters(self) -> tuple[Parameter, ...]:
+        return (Parameter("t1_nm", "N m", *self.t1_bounds_nm), Parameter("t2_nm", "N m", *self.t2_bounds_nm),
+                Parameter("switch_s", "s", *self.switch_bounds_s, scale=MS),
+                Parameter("tu_s", "s", *self.tu_bounds_s, scale=MS),
+                Parameter("ramp_s", "s", *self.ramp_bounds_s, scale=MS))
+
+    def build(self, t1_nm: float, t2_nm: float, switch_s: float, tu_s: float, ramp_s: float) -> TorqueProfile:
+        return TorqueProfile.two_step(t1_nm, t2_nm, switch_s, tu_s, ramp_s)
+
+    def values_of(self, torque) -> tuple[float, ...]:
+        """(t1, t2, switch, Tu, ramp) read from a two-step profile's knots."""
+        p = torque.profile() if hasattr(torque, "profile") else torque
+        t, v = p.times_s, p.values_nm
+        if len(t) == 6:
+            values = (v[1], v[3], t[2], t[4], t[1])
+            try:
+                if self.build(*values) == p:
+                    return values
+            except SpecError:
+                pass
+        raise SpecError("torque", torque, "a two-step TorqueProfile (TorqueProfile.two_step)")
+
+
+__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
+           "TORQUE_FAMILIES",
            "torque_to_dict", "torque_from_dict"]

@@ -103,31 +103,46 @@ class VirtualRobot:
     def _options(self) -> SimulationOptions:
         return SimulationOptions(shaft_model=self.engine)
 
-    def true_swing(self, torque):
-        """The swing the robot really makes for a commanded torque (no measurement noise).
+    def applied(self, torque):
+        """The torque the motor really applies for a commanded one: ``torque_gain`` times it.
 
-        The modal engine runs at a stable step for the true club (the planner's choice); the
-        exact engine takes the trapezoid, scaled by the gain.
+        A trapezoid stays a trapezoid (Tmax scaled), any other torque is its profile scaled.
+        """
+        if isinstance(torque, TrapezoidTorque):
+            return TrapezoidTorque(self.torque_gain * torque.tmax_nm, torque.tu_s, torque.te_s)
+        profile = torque.profile()
+        return TorqueProfile(profile.times_s, tuple(self.torque_gain * v for v in profile.values_nm))
+
+    def true_swing(self, torque):
+        """The swing the robot really makes for a commanded torque of any shape (no measurement noise).
+
+        The modal engine runs at a stable step for the true club (the planner's choice) and
+        integrates the applied torque's profile; the exact engine takes the applied torque
+        as it is (a trapezoid, or a profile where the engine takes one).
         """
         from .swing import simulate, simulate_exact_result, stable_options
 
+        applied = self.applied(torque)
         if self.engine == "exact":
-            if not isinstance(torque, TrapezoidTorque):
-                raise SpecError("torque", torque, "a TrapezoidTorque (the exact engine takes the trapezoid only)")
-            applied = TrapezoidTorque(self.torque_gain * torque.tmax_nm, torque.tu_s, torque.te_s)
             return simulate_exact_result(self.club, applied, self.robot, ReleaseAtZeroCrossing(), self._options())
-        profile = torque.profile()
-        applied = TorqueProfile(profile.times_s, tuple(self.torque_gain * v for v in profile.values_nm))
         options, _ = stable_options(self.robot, self.club, self._options())
-        return simulate(club=self.club, torque=applied, robot=self.robot, release=ReleaseAtZeroCrossing(),
+        return simulate(club=self.club, torque=applied.profile(), robot=self.robot, release=ReleaseAtZeroCrossing(),
                         options=options)
 
-    def swing(self, tmax_nm: float, tu_s: float, te_s: float = 0.050) -> tuple[float, float]:
-        """One trial: (Hv [m/s] from a launch monitor, theta_im [rad] from the encoders), with noise."""
-        r = self.true_swing(TrapezoidTorque(tmax_nm, tu_s, te_s))
+    def trial(self, torque) -> tuple[float, float]:
+        """One trial of any torque: (Hv [m/s] from a launch monitor, theta_im [rad] from the encoders), with noise."""
+        r = self.true_swing(torque)
         hv, th = r.head_speed_mps, r.theta_im_rad
         return (hv * (1.0 + self.hv_noise * self._rng.standard_normal()),
                 th + self.theta_noise_rad * self._rng.standard_normal())
+
+    def swing(self, tmax_nm: float, tu_s: float, te_s: float = 0.050) -> tuple[float, float]:
+        """One trial of a trapezoid (the ``measure`` of :func:`flexswing.correct_plan`)."""
+        return self.trial(TrapezoidTorque(tmax_nm, tu_s, te_s))
+
+    def measure_of(self, family):
+        """``measure(*values)`` for :func:`flexswing.correct_plan` with ``family``: a trial of its torque."""
+        return lambda *values: self.trial(family.build(*values))
 
     def measure(self, torque, *, deflection: bool = True) -> MeasuredSwing:
         """One swing sampled at ``sample_hz`` up to the impact, with the commanded torque as logged."""
