@@ -294,58 +294,58 @@ def test_next_trial_without_trials_and_the_package_export():
 TWO_STEP = fs.TwoStepFamily(t2_bounds_nm=(20.0, 20.0), tu_bounds_s=(0.4, 0.4))
 
 
+ROUGH_START = (75.0, 20.0, 0.2, 0.4, 1e-3)   # (t1_nm, t2_nm, switch_s, tu_s, ramp_s): Hv 40 m/s on the model
+
+
 @pytest.fixture(scope="module")
 def two_step_runs():
-    """The model's own two-step solution (a correction against a robot equal to the model,
-    from a rough start), then the correction of it on the stiffer, hotter lab robot."""
+    """The model's two-step plan (from a rough start) and its correction on the stiffer, hotter lab robot."""
     model_club, true_club, gain = PAIRS["stiffer+hotter"]
-    model = VirtualRobot(club=model_club)
-    on_model = fs.correct_plan(model_club, 38.0, model.measure_of(TWO_STEP), family=TWO_STEP,
-                               start=(75.0, 20.0, 0.2, 0.4, 1e-3), max_trials=10,
-                               hv_tolerance=1e-4, theta_tolerance_rad=1e-4)
+    on_model = fs.plan(model_club, 38.0, family=TWO_STEP, start=ROUGH_START)
     robot = VirtualRobot(club=true_club, torque_gain=gain, hv_noise=0.002, theta_noise_rad=0.002, seed=1)
-    on_lab = fs.correct_plan(model_club, 38.0, robot.measure_of(TWO_STEP), family=TWO_STEP,
-                             start=on_model.torque, max_trials=8)
+    on_lab = fs.correct_plan(model_club, 38.0, robot.measure_of(TWO_STEP), family=TWO_STEP, start=ROUGH_START,
+                             max_trials=8)
     return on_model, on_lab, robot
 
 
 def test_a_two_step_torque_is_corrected_on_the_robot(two_step_runs):
-    """The correction works on any family with two free parameters: the two-step torque that
-    meets the command on the model misses it on the lab robot (6 % more torque, 8 % stiffer
-    shaft: Hv some 4 % high), and a few trials bring the robot's true swing within the
-    tolerances; the robot then needs a lower first level than the model."""
+    """The correction works on any family with two free parameters: the model's two-step plan
+    misses the command on the lab robot (6 % more torque, 8 % stiffer shaft: Hv some 4 %
+    high), and a few trials bring the robot's true swing within the tolerances; the robot
+    then needs a lower first level than the model."""
     on_model, on_lab, robot = two_step_runs
-    assert on_model.converged and on_lab.converged and len(on_lab.trials) <= 5
-    assert on_model.model_plan is None and on_lab.torque_family is TWO_STEP
+    assert on_lab.converged and len(on_lab.trials) <= 5
+    assert on_lab.model_plan.torque == on_model.torque and on_lab.torque_family is TWO_STEP
     first = on_lab.trials[0]
     assert first.values == TWO_STEP.values_of(on_model.torque) and first.head_speed_mps > 38.0 * 1.02
     e_hv, e_th = true_errors(robot, on_lab.torque, 38.0)
     assert abs(e_hv) <= 2 * HV_TOLERANCE and abs(e_th) <= 2 * THETA_TOLERANCE_RAD
-    t1_model, _, switch_model, tu, ramp = TWO_STEP.values_of(on_model.torque)
-    t1_lab, t2, switch_lab, tu_lab, ramp_lab = TWO_STEP.values_of(on_lab.torque)
+    t1_model = TWO_STEP.values_of(on_model.torque)[0]
+    t1_lab, t2, _, tu_lab, ramp_lab = TWO_STEP.values_of(on_lab.torque)
     assert t1_lab < t1_model and (t2, tu_lab, ramp_lab) == (20.0, 0.4, 1e-3)   # the fixed ones stay put
     s = json.loads(json.dumps(on_lab.summary()))
     assert s["family"] == "two_step" and s["parameters"]["t1_nm"] == t1_lab and s["tmax_nm"] is None
-    assert s["model_plan"] is None and s["trials"][0]["parameters"]["switch_s"] == first.values[2]
+    assert s["model_plan"]["parameters"] == on_model.parameters
+    assert s["trials"][0]["parameters"]["switch_s"] == first.values[2]
 
 
 def test_next_trial_replays_a_two_step_correction(two_step_runs):
     """next_trial folds the recorded two-step trials (*values, Hv, theta_im) to the same torque."""
-    _, on_lab, _ = two_step_runs
+    on_model, on_lab, _ = two_step_runs
     model_club = PAIRS["stiffer+hotter"][0]
-    start = on_lab.trials[0].values
     rows = [(*t.values, t.head_speed_mps, t.theta_im_rad) for t in on_lab.trials]
-    replay = next_trial(model_club, 38.0, rows, family=TWO_STEP, start=start)
+    replay = next_trial(model_club, 38.0, rows, family=TWO_STEP, start=ROUGH_START)
     assert replay.converged and replay.torque == on_lab.torque
-    assert next_trial(model_club, 38.0, rows[:1], family=TWO_STEP, start=start).torque == \
+    assert next_trial(model_club, 38.0, rows[:1], family=TWO_STEP, start=ROUGH_START).torque == \
         TWO_STEP.build(*on_lab.trials[1].values)
-    assert next_trial(model_club, 38.0, (), family=TWO_STEP, start=start).torque == TWO_STEP.build(*start)
+    first = next_trial(model_club, 38.0, (), family=TWO_STEP, start=ROUGH_START)
+    assert first.torque == on_model.torque and first.summary()["next_parameters"] == on_model.parameters
 
 
 def test_a_family_needs_two_free_parameters_and_a_start():
     club = PAIRS["stiffer+hotter"][0]
     with pytest.raises(fs.SpecError, match="two free parameters"):
-        next_trial(club, 38.0, family=fs.TwoStepFamily(), start=(75.0, 20.0, 0.2, 0.4, 1e-3))
+        next_trial(club, 38.0, family=fs.TwoStepFamily(), start=ROUGH_START)
     with pytest.raises(fs.SpecError, match="start"):
         next_trial(club, 38.0, family=TWO_STEP)
     with pytest.raises(fs.SpecError, match="two-step"):

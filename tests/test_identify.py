@@ -312,3 +312,22 @@ def test_cli_identify_bad_files_are_one_line_errors(tmp_path, capsys):
     assert code == 2 and "line 7, column 'theta2 [rad]'" in err and err.count("\n") == 1
     code, _, err = _run(capsys, "identify", "--measured", str(bad), "--plot", str(tmp_path / "no" / "fit.png"))
     assert code == 2 and "does not exist" in err
+
+
+def test_a_two_step_swing_identifies_the_club_as_a_trapezoid_does():
+    """Identification takes any logged torque: a swing of a family's two-step torque (on the
+    virtual robot, which swings any torque shape) gives the hidden EI, head mass and gain
+    within three standard uncertainties, as the trapezoid swings do."""
+    from flexswing.torque import TwoStepFamily
+
+    truth, gain = Club(shaft_ei_nm2=86.4, head_mass_kg=0.21), 1.06
+    torque = TwoStepFamily().build(90.0, 30.0, 0.12, 0.30, 1e-3)
+    robot = VirtualRobot(club=truth, torque_gain=gain, angle_noise_rad=ANGLE_NOISE_RAD,
+                         deflection_noise_m=TIP_NOISE_M, seed=4)
+    m = robot.measure(torque)
+    assert m.torque_nm[np.searchsorted(m.time_s, 0.05)] == 90.0    # logged as commanded, not as applied
+    rep = identify(m, Club()).summary()
+    values = {"ei_nm2": truth.shaft_ei_nm2, "head_mass_kg": truth.head_mass_kg, "torque_gain": gain}
+    for key in KEYS:
+        assert rep["status"][key] == Status.OK, rep["message"]
+        assert abs(rep[key] - values[key]) <= 3.0 * rep["uncertainty"][key], (key, rep[key], values[key])

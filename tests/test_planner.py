@@ -149,3 +149,26 @@ def test_a_plan_names_its_family_and_its_parameters(exact_plans):
     assert s["name"] == "trapezoid" and s["parameters"] == p.parameters and s["te_s"] == 0.05
     assert s["bounds"]["tu_s"] == {"unit": "s", "low": 0.05, "high": 0.6}
     assert fs.TorqueFamily.from_dict(s) == fam
+
+
+def test_a_two_step_family_is_planned_from_a_start():
+    """Any family with two free parameters is planned by the exact method's Newton iteration
+    from a start torque: a two-step torque (t1 and the switch varied; the second level, the
+    end and the ramp fixed) meets the exact method's tolerances; from a start that swings
+    too fast (40.3 m/s) the plan shortens the first step and raises its level."""
+    fam = fs.TwoStepFamily(t2_bounds_nm=(20.0, 20.0), tu_bounds_s=(0.4, 0.4))
+    start = (75.0, 20.0, 0.2, 0.4, 1e-3)
+    p = plan(EVALUATION_CLUB, 38.0, family=fam, start=start)
+    assert p.status == "ok" and p.calibration is None and p.torque_family is fam
+    assert abs(p.e_hv_percent) <= 0.05 and abs(p.theta_im_error_rad) <= 1e-4
+    t1, t2, switch, tu, ramp = fam.values_of(p.torque)
+    assert (t2, tu, ramp) == (20.0, 0.4, 1e-3) and switch < 0.2 and t1 > 75.0
+    assert fs.simulate(club=EVALUATION_CLUB, torque=p.torque, options=p.swing.options).head_speed_mps == \
+        pytest.approx(p.head_speed_mps, rel=1e-12)
+    s = p.summary()
+    assert s["family"]["name"] == "two_step" and s["family"]["parameters"]["switch_s"] == switch
+    assert s["tmax_nm"] is None and s["calibration"] is None and s["calibration_simulations"] == 0
+    with pytest.raises(fs.SpecError, match="method"):
+        plan(EVALUATION_CLUB, 38.0, method="paper", family=fam, start=start)
+    with pytest.raises(fs.SpecError, match="start"):
+        plan(EVALUATION_CLUB, 38.0, start=start)

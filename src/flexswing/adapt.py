@@ -51,8 +51,8 @@ import numpy as np
 
 from .numerics import broyden_update, finite_float, forward_jacobian
 from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError, SwingPlan, plan
-from .specs import Club, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions, SpecError, _check
-from .swing import PreparedSwing, stable_options
+from .specs import Club, Robot, SimulationOptions, SpecError, _check
+from .swing import PreparedSwing
 from .torque import TorqueFamily, TrapezoidFamily, TrapezoidTorque
 
 HV_TOLERANCE = 2.5e-3               # |Hv / Hvs - 1| of the measured trial
@@ -152,11 +152,11 @@ def _torque_figures(family: TorqueFamily, torque) -> dict:
     return {"family": family.name, "parameters": family.named(family.values_of(torque))}
 
 
-def _plan_figures(p: SwingPlan | None) -> dict | None:
-    if p is None:
-        return None
-    return {"tmax_nm": p.tmax_nm, "tu_s": p.tu_s, "te_s": p.te_s, "head_speed_mps": finite_float(p.head_speed_mps),
-            "theta_im_rad": finite_float(p.theta_im_rad), "shaft_model": p.shaft_model}
+def _plan_figures(p: SwingPlan) -> dict:
+    tq = p.torque
+    return {"tmax_nm": getattr(tq, "tmax_nm", None), "tu_s": getattr(tq, "tu_s", None), "te_s": getattr(tq, "te_s", None),
+            "head_speed_mps": finite_float(p.head_speed_mps), "theta_im_rad": finite_float(p.theta_im_rad),
+            "shaft_model": p.shaft_model, **_torque_figures(p.torque_family, tq)}
 
 
 @dataclass(frozen=True)
@@ -308,9 +308,8 @@ class _Corrector:
     def of_plan(cls, model_plan: SwingPlan, hv_tolerance: float, theta_tolerance_rad: float) -> "_Corrector":
         """A correction that starts from a model plan, on its model (on the exact engine: its stiffened start's)."""
         modal = model_plan.start_plan or model_plan
-        cal = model_plan.calibration
-        model = CountingSwing(PreparedSwing(modal.swing.club, cal.robot, modal.swing.release, modal.swing.options),
-                              model_plan.torque_family)
+        model = CountingSwing(PreparedSwing(modal.swing.club, modal.swing.robot, modal.swing.release,
+                                            modal.swing.options), model_plan.torque_family)
         return cls(model, model_plan.torque, model_plan.commanded_speed_mps, hv_tolerance, theta_tolerance_rad,
                    model_plan)
 
@@ -358,8 +357,7 @@ class _Corrector:
         common = dict(commanded_speed_mps=self.speed, trials=trials, hv_tolerance=float(self.tol[0]),
                       theta_tolerance_rad=float(self.tol[1]), model_plan=self.plan, family=fam)
         if not trials:
-            what = "the model plan" if self.plan is not None else "the start torque"
-            return NextTrial("next", self.start_torque, message=f"no trials yet: swing {what}", **common)
+            return NextTrial("next", self.start_torque, message="no trials yet: swing the model plan", **common)
         points = [(fam.working(t.parameter_values), np.array(t.errors(self.speed)), t.swings) for t in trials]
         jac = self.jacobian.copy()
         base = None            # (x, F) of the trial the next step starts from
@@ -406,28 +404,12 @@ class _Corrector:
 
 def _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance, theta_tolerance_rad,
                family=None, start=None) -> _Corrector:
-    """From the model's exact plan (no family given), or from ``start``, a torque of ``family``."""
+    """From the model's exact plan: of a trapezoid (no family given), or of ``family`` from ``start``."""
     hv_tolerance = _check("hv_tolerance", hv_tolerance, 0.0, 0.5, low_open=True, unit="(fraction of Hv)")
     theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
-    if family is None:
-        if start is not None:
-            raise SpecError("start", start, "None without a family (the start is then the model's plan)")
-        model_plan = plan(club, head_speed_mps, robot, "exact", te_s=te_s, bounds=bounds, options=options)
-        return _Corrector.of_plan(model_plan, hv_tolerance, theta_tolerance_rad)
-    if not isinstance(family, TorqueFamily):
-        raise SpecError("family", family, "a TorqueFamily")
-    if start is None:
-        raise SpecError("start", None, f"a torque of the {family.name} family (or its parameter values) to start from")
-    start = start if hasattr(start, "profile") else family.build(*start)
-    family.values_of(start)   # a torque of this family, or SpecError
-    speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
-    club, robot = club or Club(), robot or Robot()
-    options = options or SimulationOptions()
-    if options.shaft_model is ShaftModel.EXACT:   # the model side is the stiffened one, as for a plan
-        options = dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED)
-    options, _ = stable_options(robot, club, options)
-    model = CountingSwing(PreparedSwing(club, robot, ReleaseAtZeroCrossing(), options), family)
-    return _Corrector(model, start, speed, hv_tolerance, theta_tolerance_rad)
+    model_plan = plan(club, head_speed_mps, robot, "exact", te_s=te_s, bounds=bounds, options=options,
+                      family=family, start=start)
+    return _Corrector.of_plan(model_plan, hv_tolerance, theta_tolerance_rad)
 
 
 def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), *, robot: Robot | None = None,
@@ -437,9 +419,9 @@ def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), 
     """The next torque to try after the recorded ``trials`` (each a :class:`Trial` or
     (tmax_nm, tu_s, head_speed_mps, theta_im_rad)), in the order they were swung.
 
-    With a ``family`` (two free parameters) the correction starts from ``start`` (a torque
-    of the family, or its parameter values) instead of the model's trapezoid plan, and a
-    trial is (*the family's values, head_speed_mps, theta_im_rad).
+    With a ``family`` (two free parameters) the model's plan is the family's, planned from
+    ``start`` (a torque of the family, or its parameter values; :func:`flexswing.plan`),
+    and a trial is (*the family's values, head_speed_mps, theta_im_rad).
 
     With no trials: the model's exact plan. Otherwise the model Jacobian is Broyden-updated
     through the trials and a damped Newton step taken; status "converged" when the last
@@ -468,7 +450,8 @@ def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max
 
     With a ``family`` (two free parameters; the others fixed by equal bounds) the trials
     are the family's torques, ``measure(*values)`` takes its parameter values in its order,
-    and the correction starts from ``start`` (a torque of the family, or its values).
+    and the model's plan is the family's, planned from ``start`` (a torque of the family,
+    or its values; :func:`flexswing.plan`).
 
     Each torque is measured ``repeats`` times and averaged. Stops when the measured trial is
     within ``hv_tolerance`` (fraction) and ``theta_tolerance_rad``, after ``max_trials``

@@ -155,7 +155,7 @@ class SwingPlan:
     simulations: int            # swings simulated for this plan (calibration not included)
     calibration_simulations: int
     swing: SwingResult = field(repr=False)
-    calibration: Calibration = field(repr=False)
+    calibration: Calibration | None = field(repr=False)   # None: a family planned from a start torque
     trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
     # Planned on the exact engine only (shaft_model "exact"): the modal (stiffened) plan it
     # started from (its torque is ``start_torque``) and the exact swings it took, each as
@@ -216,7 +216,8 @@ class SwingPlan:
         out = {
             "status": self.status, "message": self.message, "method": self.method,
             "commanded_speed_mps": self.commanded_speed_mps,
-            "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
+            "tmax_nm": getattr(self.torque, "tmax_nm", None), "tu_s": getattr(self.torque, "tu_s", None),
+            "te_s": getattr(self.torque, "te_s", None),
             "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
@@ -226,7 +227,7 @@ class SwingPlan:
             "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
             "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
             "warnings": list(self.swing.warnings),
-            "calibration": self.calibration.summary(),
+            "calibration": self.calibration.summary() if self.calibration is not None else None,
             "family": {**self.torque_family.to_dict(), "parameters": self.parameters},
         }
         if self.start_plan is not None:
@@ -234,7 +235,8 @@ class SwingPlan:
             out["exact"] = {
                 "exact_swings": self.exact_swings,
                 "start_plan": {"shaft_model": start.shaft_model, "status": start.status,
-                               "tmax_nm": start.tmax_nm, "tu_s": start.tu_s,
+                               "tmax_nm": getattr(start.torque, "tmax_nm", None),
+                               "tu_s": getattr(start.torque, "tu_s", None), "parameters": start.parameters,
                                "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
                 "corrections": [{**self.torque_family.named(c[:-2]), "head_speed_mps": num(c[-2]),
                                  "theta_im_rad": num(c[-1])} for c in self.corrections],
@@ -436,14 +438,22 @@ def _plan_paper(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[T
 
 
 def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
-    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
-    b = cal.bounds
-    lo_x = np.array([b.tmax_min_nm, _tu_low(cal)])
-    hi_x = np.array([b.tmax_max_nm, b.tu_max_s])
-    scale = np.array([1.0, 1.0e-3])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+    """The exact method from the calibration curve's (Tmax, Tu) for the speed (:func:`_newton`)."""
+    return _newton(swing, speed, np.array(_initial_guess(cal, speed)), "the calibration's starting point")
+
+
+def _newton(swing: CountingSwing, speed: float, x: np.ndarray, start_text: str) -> tuple:
+    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over the family's two free parameters
+    x (SI, from ``x``), with Broyden updates; the steps and the Jacobian in working units (N m, ms)."""
+    family = swing.family
+    free = family.free
+    lo_x = np.array([p.low for p in free])
+    hi_x = np.array([p.high for p in free])
+    scale = np.array([1.0 / p.scale for p in free])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+    steps = tuple(p.step / p.scale for p in free)
 
     def residual(x):
-        hv, theta = swing(x[0], x[1])
+        hv, theta = swing(*family.with_free(x))
         return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
     def norm(F):
@@ -453,13 +463,12 @@ def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[T
         return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
 
     def jacobian(x, F):
-        Jm = forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
+        Jm = forward_jacobian(residual, x, F, steps, hi_x)
         return None if Jm is None else Jm * scale
 
-    x = np.array(_initial_guess(cal, speed))
     F = residual(x)
     if not np.all(np.isfinite(F)):
-        raise PlanningError(f"the calibration's starting point for {speed:g} m/s gave no impact or no catch-up")
+        raise PlanningError(f"{start_text} for {speed:g} m/s gave no impact or no catch-up")
     Jm = jacobian(x, F)
     while not converged(F):
         if swing.count >= EXACT_MAX_SIMULATIONS or Jm is None:
@@ -484,17 +493,24 @@ def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[T
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
                             f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")
     msg = (f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2")
-    return swing.family.build(float(x[0]), float(x[1])), "ok", msg, ()
+    return family.build(*family.with_free(x)), "ok", msg, ()
 
 
 def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
          method: str = "exact", *, te_s: float = 0.050, bounds: PlanBounds | None = None,
          fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
-         options: SimulationOptions | None = None) -> SwingPlan:
+         options: SimulationOptions | None = None, family: TorqueFamily | None = None, start=None) -> SwingPlan:
     """Plan the trapezoid torque that swings ``club`` at ``head_speed_mps`` with theta_im = 3 pi / 2.
 
     Raises :class:`PlanningError` when the speed is out of reach (the message names the
     reachable range) or the posture condition cannot be met, and ``SpecError`` for a bad value.
+
+    With a ``family`` (a :class:`~flexswing.torque.TorqueFamily` with two free parameters,
+    the others fixed by equal bounds) the torque is the family's: the exact method's
+    Newton iteration runs from ``start`` (a torque of the family, or its parameter values)
+    instead of a calibration curve, which only the trapezoid has (the plan's
+    ``calibration`` is then None, and ``te_s``, ``bounds`` and ``fit_speed_range_mps`` do
+    not apply).
 
     Examples
     --------
@@ -511,11 +527,18 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     bounds = bounds or PlanBounds()
     release = release or ReleaseAtZeroCrossing()
     options = options or SimulationOptions()
+    if family is not None:
+        family, start = _family_start(family, start, method)
+    elif start is not None:
+        raise SpecError("start", start, "None without a family (the trapezoid starts from its calibration)")
     if options.shaft_model is ShaftModel.EXACT:
-        start = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
-                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED))
-        return correct_on_exact_engine(start, options=options)
+        modal = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
+                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED),
+                     family=family, start=start)
+        return correct_on_exact_engine(modal, options=options)
     options, step_note = stable_options(robot, club, options)
+    if family is not None:
+        return _plan_family(club, speed, robot, release, options, step_note, family, start)
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
                     release=release, options=options)
     _check_reachable(cal, speed)
@@ -531,6 +554,38 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
                      calibration=cal, trials=trials)
+
+
+def _family_start(family, start, method: str):
+    """The family and its start torque, checked: two free parameters, a torque of the family."""
+    if not isinstance(family, TorqueFamily):
+        raise SpecError("family", family, "a TorqueFamily")
+    if method != "exact":
+        raise SpecError("method", method, "'exact' for a torque family (the paper's method needs a trapezoid "
+                                          "calibration)")
+    if len(family.free) != 2:
+        raise SpecError("family", family, "a torque family with two free parameters (fix the others with equal "
+                                          "bounds): the planner solves for Hv and theta_im")
+    if start is None:
+        raise SpecError("start", None, f"a torque of the {family.name} family (or its parameter values) to start from")
+    start = start if hasattr(start, "profile") else family.build(*start)
+    family.values_of(start)   # a torque of this family, or SpecError
+    return family, start
+
+
+def _plan_family(club: Club, speed: float, robot: Robot, release: ReleaseRule, options: SimulationOptions,
+                 step_note: str, family: TorqueFamily, start) -> SwingPlan:
+    """The exact method on any family with two free parameters, from a start torque (no calibration)."""
+    prepared = PreparedSwing(club, robot, release, options)
+    swing = CountingSwing(prepared, family)
+    x0 = np.array([v for p, v in zip(family.parameters, family.values_of(start)) if not p.fixed])
+    torque, status, msg, trials = _newton(swing, speed, x0, f"the start torque ({family.describe(family.values_of(start))})")
+    result = prepared.simulate(torque)
+    msg = f"{msg}; {step_note}" if step_note else msg
+    return SwingPlan(method="exact", status=status, message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
+                     simulations=swing.count, calibration_simulations=0, swing=result, calibration=None,
+                     trials=trials, family=family)
 
 
 def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | None = None,
@@ -554,7 +609,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
     if isinstance(max_swings, bool) or not isinstance(max_swings, int) or not 1 <= max_swings <= 100:
         raise SpecError("max_swings", max_swings, "an integer in [1, 100]")
-    robot, release = start.calibration.robot, start.swing.release
+    robot, release = start.swing.robot, start.swing.release
     options = options or dataclasses.replace(start.swing.options, shaft_model=ShaftModel.EXACT)
     cal = start.calibration
     club, speed = start.swing.club, start.commanded_speed_mps
@@ -618,7 +673,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
            f"({start.shaft_model} plan: {family.describe(family.values_of(start.torque))})")
     return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
-                     simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
+                     simulations=start.simulations + modal.count, calibration_simulations=start.calibration_simulations,
                      swing=best, calibration=cal, trials=start.trials, exact_swings=len(corrections),
                      start_torque=start.torque, start_plan=start, corrections=tuple(corrections), family=start.family)
 

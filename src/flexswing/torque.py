@@ -251,6 +251,11 @@ class TorqueFamily:
         it = iter(x)
         return tuple(p.low if p.fixed else float(next(it)) * (1.0 / p.scale) for p in self.parameters)
 
+    def with_free(self, x: Sequence[float]) -> tuple[float, ...]:
+        """All parameter values (SI) with the free ones from x (SI, in order); a fixed one at its bound."""
+        it = iter(x)
+        return tuple(p.low if p.fixed else float(next(it)) for p in self.parameters)
+
     def working_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """The free parameters' bounds in working units."""
         return (np.array([p.low * p.scale for p in self.free]), np.array([p.high * p.scale for p in self.free]))
