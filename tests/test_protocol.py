@@ -56,14 +56,14 @@ def test_a_new_event_is_one_row(integrator):
 
 
 def test_a_new_release_rule_is_one_class(tmp_path):
-    """A rule defined here, and nowhere else, gets its event row, its description and its
-    JSON form through the same doors as the paper's rules: the protocol, the CLI's text and
-    the result's round trip ask the rule. Released on the tip's falling zero crossing, the
+    """A rule defined here, and nowhere else, gets its event row, its description, its
+    --release text and its JSON form through the same doors as the paper's rules: the
+    protocol, the CLI's text and parser and the result's round trip ask the rule. Released on the tip's falling zero crossing, the
     swing frees the wrist where that deflection crosses zero going down."""
     from dataclasses import dataclass
 
     from flexswing.cli import describe_release
-    from flexswing.specs import RELEASE_RULES, ReleaseRule, ReleaseWatch
+    from flexswing.specs import RELEASE_RULES, ReleaseRule, ReleaseWatch, release_from_text
 
     @dataclass(frozen=True)
     class ReleaseOnFallingCrossing(ReleaseRule):
@@ -73,6 +73,12 @@ def test_a_new_release_rule_is_one_class(tmp_path):
         def describe(self):
             return "first falling zero crossing of the tip deflection"
 
+        text_forms = "'falling'"
+
+        @classmethod
+        def from_text(cls, text):
+            return cls() if text == "falling" else None
+
     try:
         rule = ReleaseOnFallingCrossing()
         modes = shaft_modes(fs.Club(), 2)
@@ -80,6 +86,9 @@ def test_a_new_release_rule_is_one_class(tmp_path):
         assert p.names[0] == "release" and p.table[0, K.EV_DIRECTION] == -1
         assert p.table[0, K.EV_WATCH] == K.WATCH_MODAL and p.table[0, K.EV_ACTION] == K.ACTION_RELEASE
         assert describe_release(rule) == "first falling zero crossing of the tip deflection"
+        assert release_from_text(" Falling") == rule and release_from_text("never") == fs.NeverRelease()
+        with pytest.raises(fs.SpecError, match="'never', a time in \\[0, 10\\] s or 'falling'"):
+            release_from_text("soon")
         r = fs.simulate(release=rule)
         path = tmp_path / "swing.json"
         r.to_json(path)

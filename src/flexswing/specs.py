@@ -412,9 +412,10 @@ class ReleaseRule:
 
     A rule owns what it watches (:meth:`release_watch`, which
     :func:`flexswing.protocol.release_event` makes its event row), the text the command
-    line prints (:meth:`describe`) and its JSON form (:meth:`to_dict`, and
-    :meth:`ReleaseRule.from_dict` which finds the rule by its name); a subclass registers
-    itself under its class name. A new rule is one class: these three methods.
+    line prints (:meth:`describe`), its JSON form (:meth:`to_dict`, and
+    :meth:`ReleaseRule.from_dict` which finds the rule by its name) and its ``--release``
+    text (:meth:`from_text`, listed in the command line's error as ``text_forms``); a
+    subclass registers itself under its class name. A new rule is one class.
     """
 
     def __init_subclass__(cls, **kwargs):
@@ -428,6 +429,14 @@ class ReleaseRule:
     def describe(self) -> str:
         """The rule in words, as the command line prints it."""
         raise NotImplementedError
+
+    # The --release text: the forms a rule lists in the command line's error, and its parser.
+    text_forms = ""
+
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseRule | None":
+        """The rule a --release text (stripped, lower case) names, or None: not one of this rule's forms."""
+        return None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: ``{"rule": <class name>, <field>: <value>, ...}``, enums by value."""
@@ -467,6 +476,31 @@ class ReleaseAtZeroCrossing(ReleaseRule):
     def describe(self) -> str:
         return f"first zero crossing of the {self.signal.value} deflection"
 
+    text_forms = "'zero', 'zero-head'"
+
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseAtZeroCrossing | None":
+        signal = {"zero": DeflectionSignal.TIP, "zero-tip": DeflectionSignal.TIP, "zero-head": DeflectionSignal.HEAD}
+        return cls(signal[text]) if text in signal else None
+
+
+@dataclass(frozen=True)
+class NeverRelease(ReleaseRule):
+    """Keep the wrist locked for the whole swing."""
+
+    def release_watch(self, modes) -> None:
+        """Nothing: the protocol has no release row."""
+        return None
+
+    def describe(self) -> str:
+        return "never (wrist locked throughout)"
+
+    text_forms = "'never'"
+
+    @classmethod
+    def from_text(cls, text: str) -> "NeverRelease | None":
+        return cls() if text == "never" else None
+
 
 @dataclass(frozen=True)
 class ReleaseAtTime(ReleaseRule):
@@ -484,17 +518,15 @@ class ReleaseAtTime(ReleaseRule):
     def describe(self) -> str:
         return f"at {self.time_s * 1e3:g} ms"
 
+    text_forms = "a time in [0, 10] s"
 
-@dataclass(frozen=True)
-class NeverRelease(ReleaseRule):
-    """Keep the wrist locked for the whole swing."""
-
-    def release_watch(self, modes) -> None:
-        """Nothing: the protocol has no release row."""
-        return None
-
-    def describe(self) -> str:
-        return "never (wrist locked throughout)"
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseAtTime | None":
+        try:
+            value = float(text)
+        except ValueError:
+            return None
+        return cls(value)
 
 
 class InitialShaft(str, enum.Enum):
@@ -582,19 +614,14 @@ def shaft_model_from(value, field: str = "shaft_model") -> ShaftModel:
 
 
 def release_from_text(text: str) -> ReleaseRule:
-    """Parse 'zero', 'zero-head', 'never' or a time in seconds into a release rule."""
+    """Parse 'zero', 'zero-head', 'never' or a time in seconds into a release rule (each rule parses its own forms)."""
     t = str(text).strip().lower()
-    if t in ("zero", "zero-tip"):
-        return ReleaseAtZeroCrossing(DeflectionSignal.TIP)
-    if t == "zero-head":
-        return ReleaseAtZeroCrossing(DeflectionSignal.HEAD)
-    if t == "never":
-        return NeverRelease()
-    try:
-        value = float(t)
-    except ValueError:
-        raise SpecError("release", text, "'zero', 'zero-head', 'never' or a time in [0, 10] s") from None
-    return ReleaseAtTime(value)
+    for rule in RELEASE_RULES.values():
+        found = rule.from_text(t)
+        if found is not None:
+            return found
+    forms = [rule.text_forms for rule in RELEASE_RULES.values() if rule.text_forms]
+    raise SpecError("release", text, ", ".join(forms[:-1]) + " or " + forms[-1] if len(forms) > 1 else "".join(forms))
 
 
 from .torque import TorqueProfile, TrapezoidTorque  # noqa: E402  (the torque specs live in torque.py)
