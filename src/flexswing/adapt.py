@@ -7,6 +7,12 @@ step on the measured residual F = (Hv / Hvs - 1, theta_im - 3 pi/2). The Jacobia
 the model's at its plan (forward differences, two model swings) and is updated by
 Broyden's good update from the trials. The first trial is the model's exact plan.
 
+The torque is a family's (:class:`~flexswing.torque.TorqueFamily`): the model plan's
+trapezoids by default, or (``family=``, ``start=``) any family with two free parameters,
+whose model plan :func:`flexswing.plan` makes from the start torque; x is then the two free
+parameters in the family's working units (N m, ms), and ``measure`` takes all the family's
+values in its order.
+
 The same fold of the trials serves both entries: :func:`next_trial` replays recorded trials
 (from a lab notebook or a CSV) and says what to swing next; :func:`correct_plan` asks a
 ``measure(tmax_nm, tu_s)`` callable for each trial and is a loop over :func:`next_trial`'s

@@ -18,6 +18,14 @@ stiffened model's (finite differences, updated by Broyden from the exact swings)
 
 The calibration of a club (its *posture curve*: for each Tmax on a grid, the Tu that meets
 the posture condition and the Hv it gives) is cached per club, robot and settings.
+
+The torque is a family's (:class:`~flexswing.torque.TorqueFamily`): by default the
+trapezoids of plateau ``te_s`` within the bounds (:meth:`PlanBounds.family`), which both
+methods calibrate. ``plan(..., family=, start=)`` plans any family with two free
+parameters (the others fixed by equal bounds) by the exact method's iteration from a start
+torque instead (no calibration: only the trapezoid has a posture curve). A plan names its
+family and its torque's parameters (``SwingPlan.torque_family``, ``.parameters``, and
+``family`` in its summary).
 """
 
 from __future__ import annotations
