@@ -359,7 +359,7 @@ class _Corrector:
     def advise(self, trials: Sequence) -> NextTrial:
         """The next torque after ``trials`` (in the order swung), or "converged"; see the module docstring."""
         fam = self.family
-        trials = _merge_repeats([Trial.of(t, None if isinstance(fam, TrapezoidFamily) else fam) for t in trials])
+        trials = _merge_repeats([Trial.of(t, fam) for t in trials])
         common = dict(commanded_speed_mps=self.speed, trials=trials, hv_tolerance=float(self.tol[0]),
                       theta_tolerance_rad=float(self.tol[1]), model_plan=self.plan, family=fam)
         if not trials:
