@@ -61,7 +61,7 @@ if not any(isinstance(f, _MovedModuleFinder) for f in _sys.meta_path):
 
 from flexswing.core.specs import (Club, DeflectionSignal, InitialShaft, NeverRelease, ReleaseAtTime,
                                   ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions, SpecError)
-from flexswing.core.torque import TorqueProfile, TrapezoidFamily, TrapezoidTorque
+from flexswing.core.torque import TorqueFamily, TorqueProfile, TrapezoidFamily, TrapezoidTorque, TwoStepFamily
 from flexswing.core.modes import ShaftModes, UniformShaft, shaft_modes, uniform_shaft_modes
 from flexswing.simulator.integrators import DOP853, RK4, ExactEngine
 from flexswing.simulator.protocol import EventRule, Protocol, swing_protocol
@@ -82,4 +82,5 @@ __all__ = [
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
     "simulate_many", "sweep",
+    "TorqueFamily", "TwoStepFamily",
 ]

@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from flexswing.common.numerics import finite_or_none as _finite_or_none
-from flexswing.core.specs import (Club, NeverRelease, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel,
-                                  SimulationOptions, SpecError, release_from_text)
+from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
+                                  SpecError, release_from_text)
 from flexswing.core.torque import TrapezoidTorque
 
 PROG = "flexswing"
@@ -329,13 +329,8 @@ def summary_json(result) -> str:
 
 
 def describe_release(rule) -> str:
-    if isinstance(rule, ReleaseAtZeroCrossing):
-        return f"first zero crossing of the {rule.signal.value} deflection"
-    if isinstance(rule, ReleaseAtTime):
-        return f"at {rule.time_s * 1e3:g} ms"
-    if isinstance(rule, NeverRelease):
-        return "never (wrist locked throughout)"
-    return repr(rule)
+    """The release rule in words (its own :meth:`~flexswing.core.specs.ReleaseRule.describe`)."""
+    return rule.describe() if isinstance(rule, ReleaseRule) else repr(rule)
 
 
 def _ms(t_s: float) -> str:

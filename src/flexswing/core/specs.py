@@ -11,7 +11,7 @@ import dataclasses
 import enum
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Union
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -347,7 +347,74 @@ class DeflectionSignal(str, enum.Enum):
 
 
 @dataclass(frozen=True)
-class ReleaseAtZeroCrossing:
+class ReleaseWatch:
+    """What a release rule watches: the protocol turns it into the release row of its event table.
+
+    ``watch`` is one of :data:`RELEASE_WATCHES`: ``"modal"`` (the value ``weights . q`` of
+    the modal coordinates q) or ``"time"`` (the clock reaching ``time_s``). ``direction``
+    +1 counts a crossing from below to zero or above, -1 one from above. The release's
+    action (free the wrist) and phase (while it is locked) are the protocol's, the same
+    for every rule.
+    """
+
+    watch: str
+    direction: int = +1
+    time_s: float = 0.0
+    weights: Any = None   # for "modal": a 1-D array, one weight per mode
+
+
+RELEASE_WATCHES = ("modal", "time")
+RELEASE_RULES: dict[str, type] = {}   # rule name (its class name, the JSON "rule") -> class, in definition order
+
+
+class ReleaseRule:
+    """A release rule: when the wrist is freed. Each rule is one frozen dataclass deriving from this.
+
+    A rule owns what it watches (:meth:`release_watch`, which
+    :func:`flexswing.protocol.release_event` makes its event row), the text the command
+    line prints (:meth:`describe`), its JSON form (:meth:`to_dict`, and
+    :meth:`ReleaseRule.from_dict` which finds the rule by its name) and its ``--release``
+    text (:meth:`from_text`, listed in the command line's error as ``text_forms``); a
+    subclass registers itself under its class name. A new rule is one class.
+    """
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        RELEASE_RULES[cls.__name__] = cls
+
+    def release_watch(self, modes) -> ReleaseWatch | None:
+        """What frees the wrist for a shaft with these ``modes`` (a ShaftModes); None: nothing does."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """The rule in words, as the command line prints it."""
+        raise NotImplementedError
+
+    # The --release text: the forms a rule lists in the command line's error, and its parser.
+    text_forms = ""
+
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseRule | None":
+        """The rule a --release text (stripped, lower case) names, or None: not one of this rule's forms."""
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``{"rule": <class name>, <field>: <value>, ...}``, enums by value."""
+        return {"rule": type(self).__name__,
+                **{f.name: (v.value if isinstance(v, enum.Enum) else v)
+                   for f in dataclasses.fields(self) for v in (getattr(self, f.name),)}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ReleaseRule":
+        """Inverse of :meth:`to_dict`: the rule named by ``data["rule"]``, its fields from the rest."""
+        name = data.get("rule")
+        if name not in RELEASE_RULES:
+            raise SpecError("release.rule", name, ", ".join(RELEASE_RULES))
+        return RELEASE_RULES[name](**{k: v for k, v in data.items() if k != "rule"})
+
+
+@dataclass(frozen=True)
+class ReleaseAtZeroCrossing(ReleaseRule):
     """Free the wrist at the first negative-to-positive zero crossing of the shaft deflection."""
 
     signal: DeflectionSignal = DeflectionSignal.TIP
@@ -358,9 +425,45 @@ class ReleaseAtZeroCrossing:
         except ValueError:
             raise SpecError("ReleaseAtZeroCrossing.signal", self.signal, "'tip' or 'head'") from None
 
+    def release_watch(self, modes) -> ReleaseWatch:
+        """The tip's (or the head centre's) modal deflection, rising through zero; a rigid shaft has none."""
+        if modes.n_modes == 0:
+            raise SpecError("release", "zero crossing",
+                            "a fixed release time or never for a rigid shaft (n_modes = 0): it has no deflection")
+        weights = modes.tip_deflection if self.signal is DeflectionSignal.TIP else modes.head_deflection
+        return ReleaseWatch("modal", +1, weights=np.ascontiguousarray(weights, dtype=float))
+
+    def describe(self) -> str:
+        return f"first zero crossing of the {self.signal.value} deflection"
+
+    text_forms = "'zero', 'zero-head'"
+
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseAtZeroCrossing | None":
+        signal = {"zero": DeflectionSignal.TIP, "zero-tip": DeflectionSignal.TIP, "zero-head": DeflectionSignal.HEAD}
+        return cls(signal[text]) if text in signal else None
+
 
 @dataclass(frozen=True)
-class ReleaseAtTime:
+class NeverRelease(ReleaseRule):
+    """Keep the wrist locked for the whole swing."""
+
+    def release_watch(self, modes) -> None:
+        """Nothing: the protocol has no release row."""
+        return None
+
+    def describe(self) -> str:
+        return "never (wrist locked throughout)"
+
+    text_forms = "'never'"
+
+    @classmethod
+    def from_text(cls, text: str) -> "NeverRelease | None":
+        return cls() if text == "never" else None
+
+
+@dataclass(frozen=True)
+class ReleaseAtTime(ReleaseRule):
     """Free the wrist at a fixed time after the start."""
 
     time_s: float
@@ -368,13 +471,22 @@ class ReleaseAtTime:
     def __post_init__(self):
         object.__setattr__(self, "time_s", _check("ReleaseAtTime.time_s", self.time_s, 0.0, 10.0, unit="s"))
 
+    def release_watch(self, modes) -> ReleaseWatch:
+        """The clock reaching ``time_s``."""
+        return ReleaseWatch("time", +1, time_s=self.time_s)
 
-@dataclass(frozen=True)
-class NeverRelease:
-    """Keep the wrist locked for the whole swing."""
+    def describe(self) -> str:
+        return f"at {self.time_s * 1e3:g} ms"
 
+    text_forms = "a time in [0, 10] s"
 
-ReleaseRule = Union[ReleaseAtZeroCrossing, ReleaseAtTime, NeverRelease]
+    @classmethod
+    def from_text(cls, text: str) -> "ReleaseAtTime | None":
+        try:
+            value = float(text)
+        except ValueError:
+            return None
+        return cls(value)
 
 
 class InitialShaft(str, enum.Enum):
@@ -462,23 +574,18 @@ def shaft_model_from(value, field: str = "shaft_model") -> ShaftModel:
 
 
 def release_from_text(text: str) -> ReleaseRule:
-    """Parse 'zero', 'zero-head', 'never' or a time in seconds into a release rule."""
+    """Parse 'zero', 'zero-head', 'never' or a time in seconds into a release rule (each rule parses its own forms)."""
     t = str(text).strip().lower()
-    if t in ("zero", "zero-tip"):
-        return ReleaseAtZeroCrossing(DeflectionSignal.TIP)
-    if t == "zero-head":
-        return ReleaseAtZeroCrossing(DeflectionSignal.HEAD)
-    if t == "never":
-        return NeverRelease()
-    try:
-        value = float(t)
-    except ValueError:
-        raise SpecError("release", text, "'zero', 'zero-head', 'never' or a time in [0, 10] s") from None
-    return ReleaseAtTime(value)
+    for rule in RELEASE_RULES.values():
+        found = rule.from_text(t)
+        if found is not None:
+            return found
+    forms = [rule.text_forms for rule in RELEASE_RULES.values() if rule.text_forms]
+    raise SpecError("release", text, ", ".join(forms[:-1]) + " or " + forms[-1] if len(forms) > 1 else "".join(forms))
 
 
 __all__ = [
     "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "DeflectionSignal", "ReleaseAtZeroCrossing",
-    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
+    "ReleaseAtTime", "NeverRelease", "ReleaseRule", "ReleaseWatch", "RELEASE_RULES", "RELEASE_WATCHES", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]

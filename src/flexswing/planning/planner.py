@@ -18,6 +18,14 @@ stiffened model's (finite differences, updated by Broyden from the exact swings)
 
 The calibration of a club (its *posture curve*: for each Tmax on a grid, the Tu that meets
 the posture condition and the Hv it gives) is cached per club, robot and settings.
+
+The torque is a family's (:class:`~flexswing.torque.TorqueFamily`): by default the
+trapezoids of plateau ``te_s`` within the bounds (:meth:`PlanBounds.family`), which both
+methods calibrate. ``plan(..., family=, start=)`` plans any family with two free
+parameters (the others fixed by equal bounds) by the exact method's iteration from a start
+torque instead (no calibration: only the trapezoid has a posture curve). A plan names its
+family and its torque's parameters (``SwingPlan.torque_family``, ``.parameters``, and
+``family`` in its summary).
 """
 
 from __future__ import annotations
@@ -29,14 +37,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flexswing.common.numerics import FittedLine, finite_float, first_rising_stretch, scan_roots
+from flexswing.common.numerics import (FittedLine, broyden_update, finite_float, first_rising_stretch,
+                                       forward_jacobian, scan_roots)
 from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
 from flexswing.core.torque import TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
-from flexswing.core.torque import TrapezoidFamily
+from flexswing.core.torque import TorqueFamily, TrapezoidFamily
 
 POSTURE_ANGLE_RAD = 1.5 * math.pi
 PAPER_THETA_TOLERANCE_RAD = 0.04
@@ -157,7 +166,7 @@ class SwingPlan:
     simulations: int            # swings simulated for this plan (calibration not included)
     calibration_simulations: int
     swing: SwingResult = field(repr=False)
-    calibration: Calibration = field(repr=False)
+    calibration: Calibration | None = field(repr=False)   # None: a family planned from a start torque
     trials: tuple[tuple[float, float, float], ...] = ()  # paper's method: (Tu, Hv, theta_im) per trial
     # Planned on the exact engine only (shaft_model "exact"): the modal (stiffened) plan it
     # started from (its torque is ``start_torque``) and the exact swings it took, each as
@@ -166,7 +175,19 @@ class SwingPlan:
     exact_swings: int = 0
     start_torque: TrapezoidTorque | None = None
     start_plan: "SwingPlan | None" = field(default=None, repr=False)
-    corrections: tuple[tuple[float, float, float, float], ...] = ()
+    corrections: tuple[tuple[float, ...], ...] = ()   # each (*the family's values, Hv, theta_im)
+    family: TorqueFamily | None = None   # the torque's family; None: the calibration's trapezoids
+
+    @property
+    def torque_family(self) -> TorqueFamily:
+        """The family the torque was planned in (the calibration's trapezoids unless given)."""
+        return self.family if self.family is not None else self.calibration.bounds.family(self.calibration.te_s)
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The torque's parameter values by name (``tmax_nm``, ``tu_s`` for a trapezoid)."""
+        fam = self.torque_family
+        return fam.named(fam.values_of(self.torque))
 
     @property
     def shaft_model(self) -> str:
@@ -199,13 +220,15 @@ class SwingPlan:
 
         On the exact engine the swing's figures (release, impact, deflection, warnings) are
         the final exact swing's, and ``exact`` holds the number of exact swings, the
-        stiffened plan it started from and each correction.
+        stiffened plan it started from and each correction. ``family`` names the torque's
+        family, its settings and bounds, and the torque's ``parameters`` by name.
         """
         num = finite_float
         out = {
             "status": self.status, "message": self.message, "method": self.method,
             "commanded_speed_mps": self.commanded_speed_mps,
-            "tmax_nm": self.tmax_nm, "tu_s": self.tu_s, "te_s": self.te_s,
+            "tmax_nm": getattr(self.torque, "tmax_nm", None), "tu_s": getattr(self.torque, "tu_s", None),
+            "te_s": getattr(self.torque, "te_s", None),
             "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
@@ -215,42 +238,53 @@ class SwingPlan:
             "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
             "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
             "warnings": list(self.swing.warnings),
-            "calibration": self.calibration.summary(),
+            "calibration": self.calibration.summary() if self.calibration is not None else None,
+            "family": {**self.torque_family.to_dict(), "parameters": self.parameters},
         }
         if self.start_plan is not None:
             start = self.start_plan
             out["exact"] = {
                 "exact_swings": self.exact_swings,
                 "start_plan": {"shaft_model": start.shaft_model, "status": start.status,
-                               "tmax_nm": start.tmax_nm, "tu_s": start.tu_s,
+                               "tmax_nm": getattr(start.torque, "tmax_nm", None),
+                               "tu_s": getattr(start.torque, "tu_s", None), "parameters": start.parameters,
                                "head_speed_mps": num(start.head_speed_mps), "theta_im_rad": num(start.theta_im_rad)},
-                "corrections": [{"tmax_nm": a, "tu_s": b, "head_speed_mps": num(c), "theta_im_rad": num(d)}
-                                for a, b, c, d in self.corrections],
+                "corrections": [{**self.torque_family.named(c[:-2]), "head_speed_mps": num(c[-2]),
+                                 "theta_im_rad": num(c[-1])} for c in self.corrections],
             }
         return out
 
 
-class _CountingSwing:
-    """Hv and theta_im of swings of one club with torques of one family, counting the simulations."""
+class CountingSwing:
+    """Hv and theta_im of swings of one club with torques of one family, counting the simulations.
 
-    def __init__(self, prepared: PreparedSwing, family: TrapezoidFamily):
+    ``swing(*values)`` builds the family's torque from its parameter values (in the order
+    of ``family.parameters``) and swings it on the prepared club; ``count`` is the number
+    of swings so far (the planners' and the corrections' cost).
+    """
+
+    def __init__(self, prepared: PreparedSwing, family: TorqueFamily):
         self.prepared = prepared
         self.family = family
         self.count = 0
 
     @property
     def te_s(self) -> float:
+        """The plateau of the trapezoid family (the calibration's scan)."""
         return self.family.te_s
 
-    def __call__(self, tmax_nm: float, tu_s: float) -> tuple[float, float]:
+    def __call__(self, *values: float) -> tuple[float, float]:
         self.count += 1
-        return self.prepared.head_speed_and_theta_im(self.family.build(tmax_nm, tu_s))
+        return self.prepared.head_speed_and_theta_im(self.family.build(*values))
 
-    def theta_error(self, tmax_nm: float, tu_s: float) -> float:
-        return self(tmax_nm, tu_s)[1] - POSTURE_ANGLE_RAD
+    def theta_error(self, *values: float) -> float:
+        return self(*values)[1] - POSTURE_ANGLE_RAD
 
 
-def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
+_CountingSwing = CountingSwing   # the old, private name (tests and older callers); use CountingSwing
+
+
+def posture_roots(swing: CountingSwing, tmax_nm: float, bounds: PlanBounds,
                   scan_errors: np.ndarray | None = None) -> list[PosturePoint]:
     """Every Tu in the bounds where theta_im = 3 pi / 2 for this Tmax.
 
@@ -269,12 +303,12 @@ def posture_roots(swing: _CountingSwing, tmax_nm: float, bounds: PlanBounds,
     return roots
 
 
-def scan_tu(swing: _CountingSwing, bounds: PlanBounds) -> np.ndarray:
+def scan_tu(swing: CountingSwing, bounds: PlanBounds) -> np.ndarray:
     """The Tu values at which the posture condition is scanned for every Tmax."""
     return np.linspace(max(bounds.tu_min_s, swing.te_s), bounds.tu_max_s, bounds.tu_scan_points)
 
 
-def scan_errors_batched(swing: _CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
+def scan_errors_batched(swing: CountingSwing, grid_nm: np.ndarray, bounds: PlanBounds) -> np.ndarray | None:
     """theta_im - 3 pi / 2 on the whole (Tmax, Tu) scan in one batched run (None: the club's
     swings are not batchable). The same values as one swing at a time (tests/test_batch.py);
     the roots are then refined one swing at a time, as before."""
@@ -330,7 +364,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     lo, hi = (float(v) for v in fit_speed_range_mps)
     if not (0.0 < lo < hi):
         raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
-    swing = _CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
+    swing = CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
@@ -382,7 +416,7 @@ def _check_reachable(cal: Calibration, speed: float) -> None:
             f"{cal.bounds.tu_max_s * 1e3:g} ms it reaches Hv {lo:.2f}-{hi:.2f} m/s")
 
 
-def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+def _plan_paper(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
     if cal.tmax_line is None or cal.tu_line is None:
         raise PlanningError(
             f"the paper's method needs at least 3 posture points with Hv in {cal.fit_speed_range_mps} m/s "
@@ -411,37 +445,26 @@ def _plan_paper(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         status = "posture_not_met"
         msg = (f"no trial within +/-{PAPER_THETA_TOLERANCE_RAD} rad of 3 pi/2: the best, Tu {best[0] * 1e3:.1f} ms, "
                f"is off by {err:+.2e} rad")
-    return TrapezoidTorque(tmax, best[0], cal.te_s), status, msg, tuple(trials)
+    return swing.family.build(tmax, best[0]), status, msg, tuple(trials)
 
 
-def _forward_jacobian(residual, x: np.ndarray, F: np.ndarray, steps, hi_x: np.ndarray) -> np.ndarray | None:
-    """Forward-difference Jacobian of ``residual`` at x (F = residual(x)), each step taken
-    backward where it would pass ``hi_x``; None when a probe gives a non-finite residual."""
-    Jm = np.empty((F.shape[0], x.shape[0]))
-    for j, dx in enumerate(steps):
-        xp = x.copy()
-        xp[j] += dx if xp[j] + dx <= hi_x[j] else -dx
-        Fp = residual(xp)
-        if not np.all(np.isfinite(Fp)):
-            return None
-        Jm[:, j] = (Fp - F) / (xp[j] - x[j])
-    return Jm
+def _plan_exact(cal: Calibration, swing: CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
+    """The exact method from the calibration curve's (Tmax, Tu) for the speed (:func:`_newton`)."""
+    return _newton(swing, speed, np.array(_initial_guess(cal, speed)), "the calibration's starting point")
 
 
-def _broyden_update(Jm: np.ndarray, dx: np.ndarray, dF: np.ndarray) -> np.ndarray:
-    """Broyden's good update of the Jacobian after a step dx that changed the residual by dF."""
-    return Jm + np.outer(dF - Jm @ dx, dx) / (dx @ dx) if dx @ dx > 0 else Jm
-
-
-def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[TrapezoidTorque, str, str, tuple]:
-    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over x = (Tmax, Tu), Broyden updates."""
-    b = cal.bounds
-    lo_x = np.array([b.tmax_min_nm, _tu_low(cal)])
-    hi_x = np.array([b.tmax_max_nm, b.tu_max_s])
-    scale = np.array([1.0, 1.0e-3])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+def _newton(swing: CountingSwing, speed: float, x: np.ndarray, start_text: str) -> tuple:
+    """Damped Newton on F = (Hv/Hvs - 1, theta_im - 3 pi/2) over the family's two free parameters
+    x (SI, from ``x``), with Broyden updates; the steps and the Jacobian in working units (N m, ms)."""
+    family = swing.family
+    free = family.free
+    lo_x = np.array([p.low for p in free])
+    hi_x = np.array([p.high for p in free])
+    scale = np.array([1.0 / p.scale for p in free])  # work in (N m, ms) so both unknowns are O(1)-O(100)
+    steps = tuple(p.step / p.scale for p in free)
 
     def residual(x):
-        hv, theta = swing(x[0], x[1])
+        hv, theta = swing(*family.with_free(x))
         return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
     def norm(F):
@@ -451,13 +474,12 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         return abs(F[0]) <= 0.4 * EXACT_SPEED_TOLERANCE and abs(F[1]) <= 0.4 * EXACT_THETA_TOLERANCE_RAD
 
     def jacobian(x, F):
-        Jm = _forward_jacobian(residual, x, F, (0.25, 0.25e-3), hi_x)
+        Jm = forward_jacobian(residual, x, F, steps, hi_x)
         return None if Jm is None else Jm * scale
 
-    x = np.array(_initial_guess(cal, speed))
     F = residual(x)
     if not np.all(np.isfinite(F)):
-        raise PlanningError(f"the calibration's starting point for {speed:g} m/s gave no impact or no catch-up")
+        raise PlanningError(f"{start_text} for {speed:g} m/s gave no impact or no catch-up")
     Jm = jacobian(x, F)
     while not converged(F):
         if swing.count >= EXACT_MAX_SIMULATIONS or Jm is None:
@@ -476,23 +498,30 @@ def _plan_exact(cal: Calibration, swing: _CountingSwing, speed: float) -> tuple[
         if not accepted:
             Jm = jacobian(x, F)  # the model went stale: refresh it by finite differences
             continue
-        Jm = _broyden_update(Jm, (x_new - x) / scale, F_new - F)
+        Jm = broyden_update(Jm, (x_new - x) / scale, F_new - F)
         x, F = x_new, F_new
     if not converged(F):
         raise PlanningError(f"the exact planner did not converge for {speed:g} m/s within {swing.count} swings "
                             f"(e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad)")
     msg = (f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2")
-    return TrapezoidTorque(float(x[0]), float(x[1]), cal.te_s), "ok", msg, ()
+    return family.build(*family.with_free(x)), "ok", msg, ()
 
 
 def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
          method: str = "exact", *, te_s: float = 0.050, bounds: PlanBounds | None = None,
          fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
-         options: SimulationOptions | None = None) -> SwingPlan:
+         options: SimulationOptions | None = None, family: TorqueFamily | None = None, start=None) -> SwingPlan:
     """Plan the trapezoid torque that swings ``club`` at ``head_speed_mps`` with theta_im = 3 pi / 2.
 
     Raises :class:`PlanningError` when the speed is out of reach (the message names the
     reachable range) or the posture condition cannot be met, and ``SpecError`` for a bad value.
+
+    With a ``family`` (a :class:`~flexswing.torque.TorqueFamily` with two free parameters,
+    the others fixed by equal bounds) the torque is the family's: the exact method's
+    Newton iteration runs from ``start`` (a torque of the family, or its parameter values)
+    instead of a calibration curve, which only the trapezoid has (the plan's
+    ``calibration`` is then None, and ``te_s``, ``bounds`` and ``fit_speed_range_mps`` do
+    not apply).
 
     Examples
     --------
@@ -509,16 +538,23 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     bounds = bounds or PlanBounds()
     release = release or ReleaseAtZeroCrossing()
     options = options or SimulationOptions()
+    if family is not None:
+        family, start = _family_start(family, start, method)
+    elif start is not None:
+        raise SpecError("start", start, "None without a family (the trapezoid starts from its calibration)")
     if options.shaft_model is ShaftModel.EXACT:
-        start = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
-                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED))
-        return correct_on_exact_engine(start, options=options)
+        modal = plan(club, speed, robot, method, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
+                     release=release, options=dataclasses.replace(options, shaft_model=ShaftModel.STIFFENED),
+                     family=family, start=start)
+        return correct_on_exact_engine(modal, options=options)
     options, step_note = stable_options(robot, club, options)
+    if family is not None:
+        return _plan_family(club, speed, robot, release, options, step_note, family, start)
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
                     release=release, options=options)
     _check_reachable(cal, speed)
     prepared = PreparedSwing(club, robot, release, options)
-    swing = _CountingSwing(prepared, cal.bounds.family(cal.te_s))
+    swing = CountingSwing(prepared, cal.bounds.family(cal.te_s))
     if method == "paper":
         torque, status, msg, trials = _plan_paper(cal, swing, speed)
     else:
@@ -529,6 +565,38 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
                      head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
                      simulations=swing.count, calibration_simulations=cal.simulations, swing=result,
                      calibration=cal, trials=trials)
+
+
+def _family_start(family, start, method: str):
+    """The family and its start torque, checked: two free parameters, a torque of the family."""
+    if not isinstance(family, TorqueFamily):
+        raise SpecError("family", family, "a TorqueFamily")
+    if method != "exact":
+        raise SpecError("method", method, "'exact' for a torque family (the paper's method needs a trapezoid "
+                                          "calibration)")
+    if len(family.free) != 2:
+        raise SpecError("family", family, "a torque family with two free parameters (fix the others with equal "
+                                          "bounds): the planner solves for Hv and theta_im")
+    if start is None:
+        raise SpecError("start", None, f"a torque of the {family.name} family (or its parameter values) to start from")
+    start = start if hasattr(start, "profile") else family.build(*start)
+    family.values_of(start)   # a torque of this family, or SpecError
+    return family, start
+
+
+def _plan_family(club: Club, speed: float, robot: Robot, release: ReleaseRule, options: SimulationOptions,
+                 step_note: str, family: TorqueFamily, start) -> SwingPlan:
+    """The exact method on any family with two free parameters, from a start torque (no calibration)."""
+    prepared = PreparedSwing(club, robot, release, options)
+    swing = CountingSwing(prepared, family)
+    x0 = np.array([v for p, v in zip(family.parameters, family.values_of(start)) if not p.fixed])
+    torque, status, msg, trials = _newton(swing, speed, x0, f"the start torque ({family.describe(family.values_of(start))})")
+    result = prepared.simulate(torque)
+    msg = f"{msg}; {step_note}" if step_note else msg
+    return SwingPlan(method="exact", status=status, message=msg, commanded_speed_mps=speed, torque=torque,
+                     head_speed_mps=result.head_speed_mps, theta_im_rad=result.theta_im_rad,
+                     simulations=swing.count, calibration_simulations=0, swing=result, calibration=None,
+                     trials=trials, family=family)
 
 
 def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | None = None,
@@ -552,28 +620,27 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     theta_tolerance_rad = _check("theta_tolerance_rad", theta_tolerance_rad, 0.0, 1.0, low_open=True, unit="rad")
     if isinstance(max_swings, bool) or not isinstance(max_swings, int) or not 1 <= max_swings <= 100:
         raise SpecError("max_swings", max_swings, "an integer in [1, 100]")
-    robot, release = start.calibration.robot, start.swing.release
+    robot, release = start.swing.robot, start.swing.release
     options = options or dataclasses.replace(start.swing.options, shaft_model=ShaftModel.EXACT)
     cal = start.calibration
     club, speed = start.swing.club, start.commanded_speed_mps
-    family = cal.bounds.family(cal.te_s)
+    family = start.torque_family
     prepared = PreparedSwing(club, robot, release, start.swing.options)  # the start's modal model
-    modal = _CountingSwing(prepared, family)
-    lo_x = np.array([cal.bounds.tmax_min_nm, _tu_low(cal) * 1e3])
-    hi_x = np.array([cal.bounds.tmax_max_nm, cal.bounds.tu_max_s * 1e3])
+    modal = CountingSwing(prepared, family)
+    lo_x, hi_x = family.working_bounds()
 
     def torque_of(x):
-        return family.build(float(x[0]), float(x[1]) * 1e-3)
+        return family.build(*family.values_at(x))
 
     def modal_residual(x):
-        hv, theta = modal(float(x[0]), float(x[1]) * 1e-3)
+        hv, theta = modal(*family.values_at(x))
         return np.array([hv / speed - 1.0, theta - POSTURE_ANGLE_RAD])
 
-    corrections: list[tuple[float, float, float, float]] = []
+    corrections: list[tuple[float, ...]] = []
 
     def exact_swing(x):
         r = simulate_exact_result(club, torque_of(x), robot, release, options)  # imports Exudyn (optional)
-        corrections.append((float(x[0]), float(x[1]) * 1e-3, r.head_speed_mps, r.theta_im_rad))
+        corrections.append((*family.values_at(x), r.head_speed_mps, r.theta_im_rad))
         F = np.array([r.head_speed_mps / speed - 1.0, r.theta_im_rad - POSTURE_ANGLE_RAD])
         return r, F
 
@@ -583,14 +650,14 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
     def converged(F):
         return abs(F[0]) <= speed_tolerance and abs(F[1]) <= theta_tolerance_rad
 
-    x = np.array([start.tmax_nm, start.tu_s * 1e3])
+    x = family.working(family.values_of(start.torque))
     F0 = modal_residual(x)
-    Jm = _forward_jacobian(modal_residual, x, F0, (0.25, 0.25), hi_x)   # 0.25 N m, 0.25 ms
+    Jm = forward_jacobian(modal_residual, x, F0, family.working_steps(), hi_x)   # 0.25 N m, 0.25 ms
     if Jm is None or not np.all(np.isfinite(Jm)):
         raise PlanningError(f"the {start.shaft_model} model's Jacobian at the start plan for {speed:g} m/s is not finite")
     best, F = exact_swing(x)
     if not np.all(np.isfinite(F)):
-        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s (Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms) gave no "
+        raise PlanningError(f"the {start.shaft_model} plan for {speed:g} m/s ({family.describe(family.values_at(x))}) gave no "
                             f"impact or no catch-up on the exact engine: {best.message}")
     step = None
     while not converged(F) and len(corrections) < max_swings:
@@ -599,7 +666,7 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
         x_new = np.clip(x + step, lo_x, hi_x)
         r, F_new = exact_swing(x_new)
         if np.all(np.isfinite(F_new)):
-            Jm = _broyden_update(Jm, x_new - x, F_new - F)
+            Jm = broyden_update(Jm, x_new - x, F_new - F)
         if np.all(np.isfinite(F_new)) and norm(F_new) < norm(F):
             x, F, best, step = x_new, F_new, r, None
         else:
@@ -608,20 +675,20 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
         raise PlanningError(
             f"the exact-engine correction did not converge for {speed:g} m/s within {len(corrections)} exact "
             f"swing{'s' if len(corrections) != 1 else ''} "
-            f"(best: Tmax {x[0]:.2f} N m, Tu {x[1]:.2f} ms, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
+            f"(best: {family.describe(family.values_at(x))}, e_hv {100 * F[0]:+.3f} %, theta_im error {F[1]:+.2e} rad; "
             f"tolerances {100 * speed_tolerance:g} % and {theta_tolerance_rad:g} rad; "
-            f"the {start.shaft_model} plan was Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+            f"the {start.shaft_model} plan was {family.describe(family.values_of(start.torque))})")
     torque = torque_of(x)
     msg = (f"on the exact engine after {len(corrections)} exact swing{'s' if len(corrections) != 1 else ''}: "
            f"Hv within {100 * abs(F[0]):.4f} % of the command and theta_im within {abs(F[1]):.1e} rad of 3 pi/2 "
-           f"({start.shaft_model} plan: Tmax {start.tmax_nm:.2f} N m, Tu {start.tu_s * 1e3:.2f} ms)")
+           f"({start.shaft_model} plan: {family.describe(family.values_of(start.torque))})")
     return SwingPlan(method=start.method, status="ok", message=msg, commanded_speed_mps=speed, torque=torque,
                      head_speed_mps=best.head_speed_mps, theta_im_rad=best.theta_im_rad,
-                     simulations=start.simulations + modal.count, calibration_simulations=cal.simulations,
+                     simulations=start.simulations + modal.count, calibration_simulations=start.calibration_simulations,
                      swing=best, calibration=cal, trials=start.trials, exact_swings=len(corrections),
-                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections))
+                     start_torque=start.torque, start_plan=start, corrections=tuple(corrections), family=start.family)
 
 
 __all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
-           "PlanningError", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
+           "PlanningError", "CountingSwing", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
            "ENGINE_THETA_TOLERANCE_RAD", "ENGINE_MAX_SWINGS"]
