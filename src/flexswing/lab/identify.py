@@ -32,7 +32,7 @@ from flexswing.common.numerics import readonly
 from flexswing.simulator.result import SwingResult, SwingStatus
 from flexswing.core.specs import (Club, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
-from flexswing.lab.virtual_robot import MeasuredSwing
+from flexswing.lab.measured import MeasuredSwing
 
 # name -> (summary key, unit, what it is)
 PARAMETERS: Mapping[str, tuple[str, str, str]] = MappingProxyType({

@@ -29,7 +29,7 @@ import numpy as np
 from flexswing.common.files import LocatedFileError, atomic_write
 from flexswing.core.specs import SpecError
 from flexswing.clubs.units import factor, split_header_cell
-from flexswing.lab.virtual_robot import MeasuredSwing
+from flexswing.lab.measured import MeasuredSwing
 
 MIN_SAMPLE_HZ = 500.0
 
