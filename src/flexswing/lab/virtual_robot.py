@@ -21,7 +21,7 @@ import numpy as np
 
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, ReleaseAtZeroCrossing, Robot, SimulationOptions, SpecError
-from flexswing.core.torque import TorqueProfile, TrapezoidTorque
+from flexswing.core.torque import DEFAULT_TE_S, TorqueProfile, TrapezoidTorque
 from flexswing.lab.measured import MeasuredSwing  # noqa: F401  (MeasuredSwing's home until 0.1.0)
 
 
@@ -92,7 +92,7 @@ class VirtualRobot:
         return (hv * (1.0 + self.hv_noise * self._rng.standard_normal()),
                 th + self.theta_noise_rad * self._rng.standard_normal())
 
-    def swing(self, tmax_nm: float, tu_s: float, te_s: float = 0.050) -> tuple[float, float]:
+    def swing(self, tmax_nm: float, tu_s: float, te_s: float = DEFAULT_TE_S) -> tuple[float, float]:
         """One trial of a trapezoid (the ``measure`` of :func:`flexswing.correct_plan`)."""
         return self.trial(TrapezoidTorque(tmax_nm, tu_s, te_s))
 

@@ -60,7 +60,7 @@ from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, Robot, SimulationOptions, SpecError
 from flexswing.simulator.swing import PreparedSwing
-from flexswing.core.torque import TorqueFamily, TrapezoidFamily, TrapezoidTorque
+from flexswing.core.torque import DEFAULT_TE_S, TorqueFamily, TrapezoidFamily, TrapezoidTorque
 
 HV_TOLERANCE = 2.5e-3               # |Hv / Hvs - 1| of the measured trial
 THETA_TOLERANCE_RAD = 5.0e-3        # |theta_im - 3 pi/2| of the measured trial
@@ -420,7 +420,7 @@ def _corrector(club, head_speed_mps, robot, options, te_s, bounds, hv_tolerance,
 
 
 def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), *, robot: Robot | None = None,
-               options: SimulationOptions | None = None, te_s: float = 0.050,
+               options: SimulationOptions | None = None, te_s: float = DEFAULT_TE_S,
                hv_tolerance: float = HV_TOLERANCE, theta_tolerance_rad: float = THETA_TOLERANCE_RAD,
                bounds: PlanBounds | None = None, family: TorqueFamily | None = None, start=None) -> NextTrial:
     """The next torque to try after the recorded ``trials`` (each a :class:`Trial` or
@@ -448,7 +448,7 @@ def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), 
 
 
 def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max_trials: int = 6, *,
-                 robot: Robot | None = None, options: SimulationOptions | None = None, te_s: float = 0.050,
+                 robot: Robot | None = None, options: SimulationOptions | None = None, te_s: float = DEFAULT_TE_S,
                  hv_tolerance: float = HV_TOLERANCE, theta_tolerance_rad: float = THETA_TOLERANCE_RAD,
                  repeats: int = 1, bounds: PlanBounds | None = None, family: TorqueFamily | None = None,
                  start=None) -> PlanCorrection:

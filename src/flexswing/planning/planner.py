@@ -43,7 +43,7 @@ from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
-from flexswing.core.torque import TrapezoidTorque
+from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
 from flexswing.core.torque import TorqueFamily, TrapezoidFamily
 
@@ -348,7 +348,7 @@ def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) 
 
 
 @functools.lru_cache(maxsize=64)
-def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = 0.050,
+def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = DEFAULT_TE_S,
               bounds: PlanBounds | None = None, fit_speed_range_mps: tuple[float, float] = (32.0, 43.0),
               release: ReleaseRule | None = None, options: SimulationOptions | None = None) -> Calibration:
     """The club's posture curve on a Tmax grid and the paper's fitted lines (cached).
@@ -508,7 +508,7 @@ def _newton(swing: CountingSwing, speed: float, x: np.ndarray, start_text: str) 
 
 
 def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
-         method: str = "exact", *, te_s: float = 0.050, bounds: PlanBounds | None = None,
+         method: str = "exact", *, te_s: float = DEFAULT_TE_S, bounds: PlanBounds | None = None,
          fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
          options: SimulationOptions | None = None, family: TorqueFamily | None = None, start=None) -> SwingPlan:
     """Plan the trapezoid torque that swings ``club`` at ``head_speed_mps`` with theta_im = 3 pi / 2.
