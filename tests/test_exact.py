@@ -10,6 +10,7 @@ import json
 import math
 import sys
 
+import numpy as np
 import pytest
 
 import flexswing as fs
@@ -154,3 +155,51 @@ def test_a_correction_that_does_not_converge_raises_a_clear_planning_error(exudy
     stiffened = fs.plan(PLAN_CLUB, 38.0)
     with pytest.raises(fs.PlanningError, match=r"did not converge for 38 m/s within 1 exact swing .*tolerances"):
         correct_on_exact_engine(stiffened, speed_tolerance=1e-7, theta_tolerance_rad=1e-7, max_swings=1)
+
+
+def test_a_two_step_torque_swings_on_the_exact_engine_as_on_the_stiffened_model(exudyn):
+    """Any TorqueProfile, not only a trapezoid: a falling two-step torque (100 then 60 N m,
+    10 ms ramps) on the stiff shaft of test_stiff_shaft_agrees_with_the_modal_model, within
+    that test's tolerances for small deflections. (Ramps of 1 ms excite the ~1 kHz content that
+    neither engine phase-resolves at these steps: Hv then differs by up to 2e-3.)"""
+    club = fs.Club(shaft_ei_nm2=1.0e4)
+    torque = fs.TorqueProfile.two_step(100.0, 60.0, 0.06, 0.12, ramp_s=0.01)
+    r = exact.simulate_exact(club, torque, n_elements=4, dt_s=1.0e-4)
+    m = fs.simulate(club=club, torque=torque, options=fs.SimulationOptions(dt_s=1.0e-4))
+    assert r.status == m.status.value == "impact"
+    assert r.max_tip_deflection_m < 2e-3
+    assert r.release_time_s == pytest.approx(m.release_time_s, abs=5e-5)
+    assert r.impact_time_s == pytest.approx(m.impact_time_s, abs=5e-5)
+    assert r.head_speed_mps == pytest.approx(m.head_speed_mps, rel=1e-3)
+    assert r.theta_im_rad == pytest.approx(m.theta_im_rad, abs=1e-3)
+    # The steps land on every knot, and the shoulder torque is the profile's.
+    t = r.history("time_s")
+    for knot in torque.times_s[1:]:
+        assert np.min(np.abs(t - knot)) < 1e-12
+    assert np.array_equal(r.history("torque_nm"), [torque(x) for x in t])
+
+
+def test_the_exact_engine_runs_the_protocol_table(exudyn):
+    """The exact engine takes the compiled loop's event rows: an extra clock row's time is
+    stepped onto, a release at a fixed time frees the wrist on the step that lands on it, and
+    a modal row must say which deflection it watches."""
+    from flexswing import kernels as K
+    from flexswing.protocol import EventRule, Protocol
+
+    base = exact.exact_protocol(fs.Club(), fs.ReleaseAtTime(0.13))
+    rows = [EventRule(name, *(int(c) for c in base.table[e]), time_s=float(base.params[e]))
+            for e, name in enumerate(base.names)]
+    rows.insert(1, EventRule("at_200ms", K.WATCH_TIME, +1, K.PHASE_LOCKED | K.PHASE_FREE, K.ACTION_RECORD,
+                             time_s=0.2))
+    extended = Protocol.from_rules(tuple(rows), 1)
+    assert extended.break_times_s == (0.13, 0.2)
+    plain = exact.simulate_exact(release=fs.ReleaseAtTime(0.13), n_elements=4, dt_s=2.0e-4)
+    r = exact.simulate_exact(release=fs.ReleaseAtTime(0.13), n_elements=4, dt_s=2.0e-4, protocol=extended)
+    assert r.status == plain.status == "impact" and r.release_time_s == plain.release_time_s == 0.13
+    locked = r.history("wrist_locked")
+    assert locked[r.history("time_s") <= 0.13].all() and not locked[r.history("time_s") > 0.13].any()
+    assert np.min(np.abs(r.history("time_s") - 0.2)) < 1e-12
+    assert r.impact_time_s == pytest.approx(plain.impact_time_s, abs=1e-6)
+    with pytest.raises(fs.SpecError, match="signal"):
+        exact.simulate_exact(protocol=Protocol.from_rules((EventRule(
+            "release", K.WATCH_MODAL, +1, K.PHASE_LOCKED, K.ACTION_RELEASE, weights=np.ones(1)),), 1))

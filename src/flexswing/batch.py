@@ -20,8 +20,9 @@ from .kernels import BATCH_LOOPS, LANES
 from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
-from .specs import Club, NeverRelease, ReleaseRule, Robot, SimulationOptions, SpecError
-from .swing import ENERGY_TOLERANCE, PreparedSwing
+from .specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
+from .status import classify
+from .swing import PreparedSwing
 from .torque import TrapezoidTorque
 
 # The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values.
@@ -121,17 +122,9 @@ def _run_batched(prepared: PreparedSwing, tmax, tu, te, *, threads: int | None =
     release_t = ev_t[:, rel].copy() if rel >= 0 else nan.copy()
     theta_t = ev_t[:, th] if th >= 0 else nan
     impact_t = ev_t[:, imp] if imp >= 0 else nan
-    released, impact = np.isfinite(release_t), np.isfinite(impact_t)
-    # swing.swing_status, then swing.events_of_the_swing, then the energy balance, as simulate() decides
-    status = np.where(impact, SwingStatus.IMPACT.value, SwingStatus.NO_IMPACT.value).astype(object)
-    if not isinstance(prepared.release, NeverRelease):
-        status[~released] = SwingStatus.NEVER_RELEASED.value
-    status[diverged] = SwingStatus.DIVERGED.value
-    late = released & impact & (release_t > impact_t)
-    release_t[late] = math.nan
-    status[late] = SwingStatus.NEVER_RELEASED.value
-    drift = np.where(status != SwingStatus.DIVERGED.value, energy, math.nan)
-    status[np.abs(np.nan_to_num(drift)) > ENERGY_TOLERANCE] = SwingStatus.INACCURATE.value
+    verdict = classify(diverged=diverged, release_time_s=release_t, impact_time_s=impact_t, energy_error=energy,
+                       releases=prepared.protocol.releases, end_time_s=prepared.options.end_time_s)
+    status, release_t, drift = verdict.values(), verdict.kept_release_time_s, verdict.energy_error
     return {"tmax_nm": tmax.copy(), "tu_s": tu.copy(), "te_s": te.copy(), "head_speed_mps": hv,
             "theta_im_rad": theta, "release_time_s": release_t, "impact_time_s": impact_t.copy(),
             "theta_im_time_s": theta_t.copy(), "status": status, "energy_error": drift, "steps": steps,

@@ -22,11 +22,19 @@ Bodies (all in the swing plane, gravity ``robot.in_plane_gravity_mps2`` along -Y
 The wrist lock is a coordinate constraint ``theta2 - theta1 = const`` that is switched off
 (``activeConnector``) at the release; after it the wrist torque is zero. Exudyn's implicit
 trapezoidal rule (Newmark, beta 1/4, gamma 1/2, no numerical damping) integrates with a
-fixed step, restarted exactly at each torque corner, at a fixed release time and at the
-located zero crossing. Events are located on the cubic Hermite interpolant of each step.
+fixed step, restarted exactly at each knot of the torque (any :class:`TorqueProfile`), at
+each clock row of the protocol and at a located release.
+
+The protocol is the compiled loop's event table (:func:`flexswing.protocol.swing_protocol`):
+the same rows, phases, directions, guards and actions, each row's watched value taken from
+the Exudyn state after each step (a modal row watches the deflection it stands for) and
+located on the cubic Hermite interpolant of its value and rate on the step. The status is
+decided by :func:`flexswing.status.classify`, as for the modal paths.
 
 Exudyn is an optional dependency (``pip install -e ".[exact]"``), imported only when a
-swing is run. This module imports nothing else of flexswing than :mod:`flexswing.specs`.
+swing is run. This module takes the specs, the torque, the protocol table (and the kernels'
+table codes and torque formula), the one-mode shapes that protocol is built on, and the
+status classifier from flexswing; nothing of the modal integrators.
 """
 
 from __future__ import annotations
@@ -40,8 +48,13 @@ from typing import Any, Mapping
 import numpy as np
 from scipy.optimize import brentq
 
-from .specs import (Club, DeflectionSignal, InitialShaft, NeverRelease, ReleaseAtTime,
-                    ReleaseAtZeroCrossing, Robot, SimulationOptions, SpecError, TrapezoidTorque)
+from . import kernels as K
+from .modes import shaft_modes
+from .protocol import IMPACT, RELEASE, THETA_IM, Protocol, swing_protocol
+from .specs import Club, DeflectionSignal, InitialShaft, ReleaseAtZeroCrossing, Robot, SimulationOptions, SpecError
+from .result import SwingStatus
+from .status import classify
+from .torque import TorqueProfile, TrapezoidTorque
 
 #: Defaults chosen from the convergence study in docs/exact-engine.md.
 DEFAULT_N_ELEMENTS = 16
@@ -57,7 +70,8 @@ DEFAULT_AXIAL_TO_BENDING = 1.0e5
 #: (docs/exact-engine.md).
 NEWTON_RELATIVE_TOLERANCE = 1e-8
 
-STATUSES = ("impact", "never_released", "no_impact", "diverged")
+#: The statuses an exact swing can have (its energy balance is absolute, ``energy_drift_j``: never 'inaccurate').
+STATUSES = tuple(st.value for st in SwingStatus if st is not SwingStatus.INACCURATE)
 _DIVERGENCE_LIMIT = 1.0e6
 
 HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
@@ -378,12 +392,36 @@ def _crossing(y0, d0, y1, d1, h) -> float:
     return float(brentq(f, 0.0, 1.0, xtol=1e-14, rtol=1e-14))
 
 
-class _Recorder:
-    """Collects the state after each step and watches for the events."""
+def _watched(protocol: Protocol, e: int, kin: dict, t: float) -> tuple[float, float]:
+    """Row e's watched value and its rate at one state, from the engine's kinematics: what
+    :func:`flexswing.kernels.event_values` takes from a modal state (a modal row watches its
+    deflection, ``Protocol.signals``; a clock row is snapped onto a step that lands on it)."""
+    watch = protocol.table[e, K.EV_WATCH]
+    if watch == K.WATCH_MODAL:
+        key = "tip" if protocol.signals[e] is DeflectionSignal.TIP else "head"
+        return kin["y_" + key], kin["yd_" + key]
+    if watch == K.WATCH_ARM_MINUS_CLUB:
+        return kin["theta1"] - kin["theta2"], kin["omega1"] - kin["omega2"]
+    if watch == K.WATCH_HEAD_X:
+        return kin["head_x"], kin["head_vx"]
+    d = t - float(protocol.params[e])
+    return (0.0 if abs(d) <= 1e-12 else d), 1.0
 
-    def __init__(self, model: _Model, release, post_impact_s: float, end_time_s: float):
+
+class _Recorder:
+    """Collects the state after each step and applies the protocol's event table to it.
+
+    The rows, their phases, directions, guards and actions are the compiled loop's
+    (:func:`flexswing.kernels.handle_crossings`): a release row that crosses inside a step
+    makes the driver redo the step up to the crossing and free the wrist there; every
+    other row watched in the phase is located inside the step (cubic Hermite of its value
+    and rate, as the RK4 loop interpolates) and recorded if its guard holds; an impact row
+    sets the stop time; the run stops once every row needed to stop is found.
+    """
+
+    def __init__(self, model: _Model, protocol: Protocol, post_impact_s: float, end_time_s: float):
         self.model = model
-        self.release = release
+        self.protocol = protocol
         self.post_impact_s = post_impact_s
         self.t_stop = end_time_s
         self.t: list[float] = []
@@ -391,14 +429,39 @@ class _Recorder:
         self.v: list[np.ndarray] = []
         self.locked: list[bool] = []
         self.is_locked = True
-        self.watch_release = isinstance(release, ReleaseAtZeroCrossing)
-        self.signal = "tip" if not self.watch_release or release.signal is DeflectionSignal.TIP else "head"
-        self.pending_release = None  # time of a located crossing the driver has to step onto
-        self.events: dict[str, float] = {}
-        self.theta_im = math.nan
-        self.impact_state = None
+        rows = protocol.table.shape[0]
+        self.found = np.zeros(rows, dtype=bool)
+        self.times = np.full(rows, math.nan)
+        self.brackets: list = [None] * rows   # (kin before, kin after, fraction, step) of a located row
+        self.suspended = -1                   # a release row not watched while its step is redone
+        self.pending_release = None           # (row, time) of a release the driver has to step onto
         self.diverged = False
         self._kin_prev = None
+
+    def _watching(self, e: int, phase: int) -> bool:
+        return not self.found[e] and (self.protocol.table[e, K.EV_PHASES] & phase) != 0 and e != self.suspended
+
+    def _locate(self, e: int, prev: dict, kin: dict, t_prev: float, t: float) -> float | None:
+        """Fraction of the step where row e crosses zero in its direction, or None if it does not."""
+        direction = float(self.protocol.table[e, K.EV_DIRECTION])
+        y0, d0 = _watched(self.protocol, e, prev, t_prev)
+        y1, d1 = _watched(self.protocol, e, kin, t)
+        if not (direction * y0 < 0.0 and direction * y1 >= 0.0):   # kernels.crossed
+            return None
+        h = t - t_prev
+        if self.protocol.table[e, K.EV_WATCH] == K.WATCH_TIME:   # located exactly
+            return min(1.0, max(0.0, (float(self.protocol.params[e]) - t_prev) / h))
+        return _crossing(direction * y0, direction * d0, direction * y1, direction * d1, h)
+
+    def free_wrist(self, e: int, t: float) -> None:
+        """Record release row e at t (the driver switches the wrist lock off)."""
+        self.is_locked = False
+        self.found[e], self.times[e] = True, t
+
+    def done(self) -> bool:
+        """Every row needed to stop is found (kernels.handle_crossings' rule)."""
+        needed = self.protocol.table[:, K.EV_STOP] != 0
+        return bool(needed.any() and self.found[needed].all())
 
     def add(self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray, check: bool = True) -> bool:
         """Record a state; return False when the run should stop after this step."""
@@ -413,46 +476,55 @@ class _Recorder:
             # velocity, accelerations of the new phase. Keep those for the next step only.
             self._kin_prev = kin
             return True
+        table = self.protocol.table
+        released = -1
         if check and prev is not None:
             h = t - t_prev
-            if self.is_locked and self.watch_release:
-                y0, d0 = prev["y_" + self.signal], prev["yd_" + self.signal]
-                y1, d1 = kin["y_" + self.signal], kin["yd_" + self.signal]
-                if y0 < 0.0 <= y1:
-                    # Stop here: the driver redoes this step up to the crossing and releases.
-                    self.pending_release = t_prev + _crossing(y0, d0, y1, d1, h) * h
-                    return False
-            if "impact" not in self.events and prev["head_x"] < 0.0 <= kin["head_x"]:
-                s = _crossing(prev["head_x"], prev["head_vx"], kin["head_x"], kin["head_vx"], h)
-                hy = _hermite(prev["head_y"], prev["head_vy"], kin["head_y"], kin["head_vy"], h, s)
-                if hy < 0.0:
-                    self.events["impact"] = t_prev + s * h
-                    self.impact_state = (prev, kin, s, h)
-                    self.t_stop = min(self.t_stop, self.events["impact"] + self.post_impact_s)
-            if not self.is_locked and "theta_im" not in self.events:
-                g0, g1 = prev["theta1"] - prev["theta2"], kin["theta1"] - kin["theta2"]
-                if g0 > 0.0 >= g1:
-                    s = _crossing(-g0, -(prev["omega1"] - prev["omega2"]),
-                                  -g1, -(kin["omega1"] - kin["omega2"]), h)
-                    self.events["theta_im"] = t_prev + s * h
-                    self.theta_im = _hermite(prev["theta1"], prev["omega1"], kin["theta1"], kin["omega1"], h, s)
+            phase = K.PHASE_LOCKED if self.is_locked else K.PHASE_FREE
+            for e in range(table.shape[0]):
+                if table[e, K.EV_ACTION] == K.ACTION_RELEASE and released < 0 and self._watching(e, phase):
+                    s = self._locate(e, prev, kin, t_prev, t)
+                    if s is not None:
+                        if t_prev + s * h < t - 1e-12:
+                            # Stop here: the driver redoes this step up to the crossing and releases.
+                            self.pending_release = (e, t_prev + s * h)
+                            return False
+                        released = e   # at the step's end: keep the step, release after it
+            for e in range(table.shape[0]):
+                if table[e, K.EV_ACTION] == K.ACTION_RELEASE or not self._watching(e, phase):
+                    continue
+                s = self._locate(e, prev, kin, t_prev, t)
+                if s is None:
+                    continue
+                if table[e, K.EV_GUARD] == K.GUARD_HEAD_BELOW_AXIS and not (
+                        _hermite(prev["head_y"], prev["head_vy"], kin["head_y"], kin["head_vy"], h, s) < 0.0):
+                    continue
+                self.found[e], self.times[e], self.brackets[e] = True, t_prev + s * h, (prev, kin, s, h)
+                if table[e, K.EV_ACTION] == K.ACTION_IMPACT:
+                    self.t_stop = min(self.t_stop, self.times[e] + self.post_impact_s)
         self.t.append(t)
         self.q.append(q)
         self.v.append(v)
         self.locked.append(self.is_locked)
         self._kin_prev = kin
-        if "impact" in self.events and "theta_im" in self.events:
+        if released >= 0:
+            self.pending_release = (released, t)
+            return False
+        if self.done():
             return False
         return t < self.t_stop - 1e-12
 
 
-def _impact_figures(rec: _Recorder):
+def _at_event(bracket, name: str, rate: str) -> float:
+    """A kinematic quantity at a located event, from its Hermite interpolant on the event's step."""
+    prev, kin, s, h = bracket
+    return _hermite(prev[name], prev[rate], kin[name], kin[rate], h, s)
+
+
+def _impact_figures(bracket):
     """Hv and the head position at impact, from the Hermite interpolant of the head motion."""
-    prev, kin, s, h = rec.impact_state
-    x = _hermite(prev["head_x"], prev["head_vx"], kin["head_x"], kin["head_vx"], h, s)
-    y = _hermite(prev["head_y"], prev["head_vy"], kin["head_y"], kin["head_vy"], h, s)
-    vx = _hermite(prev["head_vx"], prev["head_ax"], kin["head_vx"], kin["head_ax"], h, s)
-    vy = _hermite(prev["head_vy"], prev["head_ay"], kin["head_vy"], kin["head_ay"], h, s)
+    x, y = _at_event(bracket, "head_x", "head_vx"), _at_event(bracket, "head_y", "head_vy")
+    vx, vy = _at_event(bracket, "head_vx", "head_ax"), _at_event(bracket, "head_vy", "head_ay")
     return math.hypot(vx, vy), (x, y)
 
 
@@ -486,13 +558,12 @@ def default_axial_stiffness_n(club: Club) -> float:
     return min(DEFAULT_AXIAL_STIFFNESS_N, DEFAULT_AXIAL_TO_BENDING * club.shaft_ei_nm2 / club.shaft_length_m**2)
 
 
-def _check_inputs(club, torque, robot, release, options, n_elements, dt_s, axial_stiffness_n):
-    for name, value, kind in (("club", club, Club), ("torque", torque, TrapezoidTorque), ("robot", robot, Robot),
-                              ("options", options, SimulationOptions)):
+def _check_inputs(club, torque, robot, options, n_elements, dt_s, axial_stiffness_n):
+    for name, value, kind in (("club", club, Club), ("torque", torque, (TrapezoidTorque, TorqueProfile)),
+                              ("robot", robot, Robot), ("options", options, SimulationOptions)):
         if not isinstance(value, kind):
-            raise SpecError(name, value, f"a {kind.__name__}")
-    if not isinstance(release, (ReleaseAtZeroCrossing, ReleaseAtTime, NeverRelease)):
-        raise SpecError("release", release, "ReleaseAtZeroCrossing, ReleaseAtTime or NeverRelease")
+            raise SpecError(name, value, "a TrapezoidTorque or a TorqueProfile" if name == "torque"
+                            else f"a {kind.__name__}")
     if isinstance(n_elements, bool) or not isinstance(n_elements, (int, np.integer)) or not 1 <= n_elements <= 256:
         raise SpecError("n_elements", n_elements, "an integer in [1, 256]")
     if not (isinstance(dt_s, (int, float)) and 1e-7 <= dt_s <= 1e-3):
@@ -505,26 +576,42 @@ def _check_inputs(club, torque, robot, release, options, n_elements, dt_s, axial
         raise SpecError("axial_stiffness_n", axial_stiffness_n, "(0, 1e12] N")
 
 
-def simulate_exact(club: Club | None = None, torque: TrapezoidTorque | None = None, robot: Robot | None = None,
-                   release=None, options: SimulationOptions | None = None, *,
+def exact_protocol(club: Club, release) -> Protocol:
+    """The swing protocol the exact engine runs: the compiled loop's (:func:`swing_protocol`).
+
+    Its modal rows carry their deflection (``Protocol.signals``), which the engine watches
+    directly; their modal weights (here of one mode) are not used.
+    """
+    return swing_protocol(release, shaft_modes(club, 1))
+
+
+def simulate_exact(club: Club | None = None, torque: TrapezoidTorque | TorqueProfile | None = None,
+                   robot: Robot | None = None, release=None, options: SimulationOptions | None = None, *,
                    n_elements: int = DEFAULT_N_ELEMENTS, dt_s: float = DEFAULT_DT_S,
-                   axial_stiffness_n: float | None = None) -> ExactSwing:
+                   axial_stiffness_n: float | None = None, protocol: Protocol | None = None) -> ExactSwing:
     """Swing the robot with a geometrically exact (ANCF) shaft; same protocol as ``simulate``.
 
+    ``torque``: a TrapezoidTorque or any TorqueProfile (the steps land on its knots).
     ``options`` gives the start posture and shape, the end time and ``post_impact_s``; its
     ``dt_s`` and ``n_modes`` belong to the modal model and are not used: the exact engine's
     step is ``dt_s`` here and its discretisation ``n_elements``. ``axial_stiffness_n`` (EA)
-    defaults to :func:`default_axial_stiffness_n`. The defaults are converged to ~1e-5 in
-    Hv and 0.1 us in the release time for the paper's clubs (docs/exact-engine.md); one
-    base-case swing takes some 3 s. Raises SpecError for a bad input; a swing whose solver
-    fails returns status 'diverged' with the solver's message.
+    defaults to :func:`default_axial_stiffness_n`. ``protocol``: the event table (default
+    :func:`exact_protocol` of the release rule; a modal row needs its ``signal``). The
+    defaults are converged to ~1e-5 in Hv and 0.1 us in the release time for the paper's
+    clubs (docs/exact-engine.md); one base-case swing takes some 3 s. Raises SpecError for a
+    bad input; a swing whose solver fails returns status 'diverged' with the solver's message.
     """
     club = Club() if club is None else club
     torque = TrapezoidTorque() if torque is None else torque
     robot = Robot() if robot is None else robot
     release = ReleaseAtZeroCrossing() if release is None else release
     options = SimulationOptions() if options is None else options
-    _check_inputs(club, torque, robot, release, options, n_elements, dt_s, axial_stiffness_n)
+    _check_inputs(club, torque, robot, options, n_elements, dt_s, axial_stiffness_n)
+    protocol = exact_protocol(club, release) if protocol is None else protocol
+    for e, signal in enumerate(protocol.signals):
+        if protocol.table[e, K.EV_WATCH] == K.WATCH_MODAL and signal is None:
+            raise SpecError("protocol", protocol.names[e], "rows the exact engine can watch (a modal row needs "
+                                                           "its EventRule.signal)")
     if isinstance(dt_s, int):
         dt_s = float(dt_s)
     ea = default_axial_stiffness_n(club) if axial_stiffness_n is None else float(axial_stiffness_n)
@@ -534,10 +621,10 @@ def simulate_exact(club: Club | None = None, torque: TrapezoidTorque | None = No
     exu.config.printToConsole = False
     try:
         model = _Model(exu, robot, club, options, int(n_elements), ea)
-        rec, message = _run(model, torque, release, options, dt_s)
+        rec, message = _run(model, torque.profile(), protocol, options, dt_s)
     finally:
         exu.config.printToConsole = printing
-    return _result(model, rec, message, torque, release, options, int(n_elements), dt_s, ea,
+    return _result(model, rec, message, torque.profile(), options, int(n_elements), dt_s, ea,
                    time.perf_counter() - wall0)
 
 
@@ -551,19 +638,16 @@ def _solve(model: _Model, ss, t0: float, t1: float, dt_s: float) -> None:
                            updateInitialValues=True)
 
 
-def _run(model: _Model, torque: TrapezoidTorque, release, options: SimulationOptions, dt_s: float):
-    """Static start shape, then the locked and free phases; returns the recorder and a message."""
+def _run(model: _Model, torque: TorqueProfile, protocol: Protocol, options: SimulationOptions, dt_s: float):
+    """Static start shape, then the swing under the protocol's table; returns the recorder and a message."""
     exu, mbs = model.exu, model.mbs
     ss = _settings(exu, dt_s)
-    rec = _Recorder(model, release, options.post_impact_s, options.end_time_s)
-    release_time = release.time_s if isinstance(release, ReleaseAtTime) else None
-    breaks = sorted({b for b in (*torque.corner_times_s, release_time)
-                     if b is not None and 0.0 < b < options.end_time_s})
+    rec = _Recorder(model, protocol, options.post_impact_s, options.end_time_s)
+    breaks = sorted(b for b in set(torque.corner_times_s) | set(protocol.break_times_s) if 0.0 < b < options.end_time_s)
 
-    def free_wrist(t):
+    def free_wrist(e, t):
         mbs.SetObjectParameter(model.lock, "activeConnector", False)
-        rec.is_locked = False
-        rec.events["release"] = t
+        rec.free_wrist(e, t)
 
     def post_step(mbs_, t):
         return rec.add(t, *model.read())
@@ -578,10 +662,16 @@ def _run(model: _Model, torque: TrapezoidTorque, release, options: SimulationOpt
             q, _, _ = model.read()
             model.set_initial(q, np.zeros_like(q))
         stage = "the swing"
-        model.torque = torque
+        times, values = np.asarray(torque.times_s, dtype=float), np.asarray(torque.values_nm, dtype=float)
+        model.torque = lambda t: K.torque_at.py_func(float(t), times, values)   # TorqueProfile's formula
         rec.add(0.0, *model.read(), check=False)
-        if release_time is not None and release_time <= 0.0:
-            free_wrist(0.0)
+        # A clock row at or before the start fires at once (kernels.run_protocol's rule).
+        for e in range(protocol.table.shape[0]):
+            if (protocol.table[e, K.EV_WATCH] == K.WATCH_TIME and protocol.params[e] <= 0.0
+                    and (protocol.table[e, K.EV_PHASES] & K.PHASE_LOCKED) != 0):
+                if protocol.table[e, K.EV_ACTION] == K.ACTION_RELEASE:
+                    free_wrist(e, 0.0)
+                rec.found[e], rec.times[e] = True, 0.0
         mbs.SetPostStepUserFunction(post_step)
         t = 0.0
         while t < rec.t_stop - 1e-12 and not rec.diverged:
@@ -592,18 +682,16 @@ def _run(model: _Model, torque: TrapezoidTorque, release, options: SimulationOpt
                 break
             if rec.pending_release is not None:
                 # Redo the last step up to the located crossing, then free the wrist there.
-                t_c, rec.pending_release = rec.pending_release, None
-                model.set_initial(rec.q[-1], rec.v[-1])
+                (e, t_c), rec.pending_release = rec.pending_release, None
                 if t_c > t + 1e-12:
-                    rec.watch_release = False
+                    model.set_initial(rec.q[-1], rec.v[-1])
+                    rec.suspended = e
                     _solve(model, ss, t, t_c, t_c - t)
-                    rec.watch_release = True
+                    rec.suspended = -1
                 t = rec.t[-1]
-                free_wrist(t)
+                free_wrist(e, t)
                 continue
-            if release_time is not None and rec.is_locked and abs(t - release_time) < 1e-12:
-                free_wrist(t)
-            if "impact" in rec.events and "theta_im" in rec.events:
+            if rec.done():
                 break
     except exu.SolverError as exc:  # Newton failed even with the reduced step
         rec.diverged = True
@@ -614,8 +702,12 @@ def _run(model: _Model, torque: TrapezoidTorque, release, options: SimulationOpt
     return rec, ""
 
 
-def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque, release,
-            options: SimulationOptions, n_elements: int, dt_s: float, ea: float, wall_s: float) -> ExactSwing:
+def _row(protocol: Protocol, name: str) -> int:
+    return protocol.names.index(name) if name in protocol.names else -1
+
+
+def _result(model: _Model, rec: _Recorder, message: str, torque: TorqueProfile, options: SimulationOptions,
+            n_elements: int, dt_s: float, ea: float, wall_s: float) -> ExactSwing:
     if not rec.t:  # nothing was integrated (the static solve failed)
         rec.add(0.0, *model.read(), check=False)
     Q, V = np.array(rec.q), np.array(rec.v)
@@ -639,30 +731,24 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque
     }
     for a in hist.values():
         a.flags.writeable = False
-    ev = rec.events
     nan = math.nan
-    hv, head_pos = (_impact_figures(rec) if "impact" in ev else (nan, (nan, nan)))
-    swing = t <= ev.get("impact", math.inf)   # the extremes are those of the swing up to impact
-    released = "release" in ev
-    if rec.diverged:
-        status = "diverged"
-        message = message or f"the state blew up at t = {t[-1]:.4f} s"
-    elif not released and not isinstance(release, NeverRelease):
-        status = "never_released"
-        where = "before impact" if "impact" in ev else f"before the end time {options.end_time_s:g} s"
-        message = f"the wrist was never released {where}"
-    elif "impact" not in ev:
-        status = "no_impact"
-        message = f"the head did not reach the Y0 axis before the end time {options.end_time_s:g} s"
-    else:
-        status = "impact"
-        message = f"impact at t = {ev['impact']:.4f} s"
-        if "theta_im" not in ev:
-            message += "; theta1 = theta2 was not reached (the arm leads the club)"
+    protocol = rec.protocol
+    rel, th, imp = (_row(protocol, name) for name in (RELEASE, THETA_IM, IMPACT))
+
+    def time_of(e):
+        return float(rec.times[e]) if e >= 0 else nan
+
+    impact = imp >= 0 and rec.found[imp]
+    hv, head_pos = _impact_figures(rec.brackets[imp]) if impact else (nan, (nan, nan))
+    theta_im = _at_event(rec.brackets[th], "theta1", "omega1") if th >= 0 and rec.found[th] else nan
+    swing = t <= (time_of(imp) if impact else math.inf)   # the extremes are those of the swing up to impact
+    verdict = classify(diverged=rec.diverged, release_time_s=time_of(rel), impact_time_s=time_of(imp),
+                       theta_im_time_s=time_of(th), energy_error=nan, releases=protocol.releases,
+                       end_time_s=options.end_time_s, last_time_s=t[-1], divergence=(message,))
     return ExactSwing(
-        status=status, message=message,
-        release_time_s=ev.get("release", nan), impact_time_s=ev.get("impact", nan),
-        theta_im_time_s=ev.get("theta_im", nan), head_speed_mps=hv, theta_im_rad=rec.theta_im,
+        status=verdict.status().value, message=verdict.message(),
+        release_time_s=time_of(rel), impact_time_s=time_of(imp),
+        theta_im_time_s=time_of(th), head_speed_mps=hv, theta_im_rad=theta_im,
         head_position_m=head_pos,
         max_tip_deflection_m=float(np.max(np.abs(kin["y_tip"][swing]))),
         max_tip_slope_rad=float(np.max(np.abs(kin["tip_slope"][swing]))),
@@ -671,5 +757,5 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TrapezoidTorque
         histories=MappingProxyType(hist))
 
 
-__all__ = ["ExactSwing", "simulate_exact", "default_axial_stiffness_n", "HISTORY_UNITS",
+__all__ = ["ExactSwing", "simulate_exact", "exact_protocol", "default_axial_stiffness_n", "HISTORY_UNITS",
            "DEFAULT_N_ELEMENTS", "DEFAULT_DT_S"]

@@ -36,6 +36,8 @@ class EventRule:
     needed_to_stop: bool = False  # the run stops once every such event is found
     time_s: float = 0.0           # for a clock event
     weights: np.ndarray | None = None  # for a modal signal: the watched value is weights . q
+    signal: DeflectionSignal | None = None  # for a modal signal: the deflection the weights measure (an engine
+    #                                         without modes, flexswing.exact, watches it directly)
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,6 +49,12 @@ class Protocol:
     params: np.ndarray            # (rows,) clock times
     weights: np.ndarray           # (rows, n_modes)
     break_times_s: tuple[float, ...]  # times the integrator must step onto (clock events)
+    signals: tuple[DeflectionSignal | None, ...] = ()  # by row: a modal row's deflection (EventRule.signal)
+
+    @property
+    def releases(self) -> bool:
+        """Whether a row frees the wrist (a swing without one, NeverRelease, is not 'never released')."""
+        return bool(np.any(self.table[:, K.EV_ACTION] == K.ACTION_RELEASE))
 
     @classmethod
     def from_rules(cls, rules: tuple[EventRule, ...], n_modes: int) -> "Protocol":
@@ -60,7 +68,8 @@ class Protocol:
                 weights[r] = rule.weights
         params = np.array([rule.time_s for rule in rules], dtype=float)
         breaks = tuple(rule.time_s for rule in rules if rule.watch == K.WATCH_TIME and rule.time_s > 0.0)
-        return cls(tuple(rule.name for rule in rules), table, params, np.ascontiguousarray(weights), breaks)
+        return cls(tuple(rule.name for rule in rules), table, params, np.ascontiguousarray(weights), breaks,
+                   tuple(rule.signal for rule in rules))
 
 
 def release_event(release: ReleaseRule, modes: ShaftModes) -> EventRule | None:
@@ -71,7 +80,7 @@ def release_event(release: ReleaseRule, modes: ShaftModes) -> EventRule | None:
                             "a fixed release time or never for a rigid shaft (n_modes = 0): it has no deflection")
         weights = modes.tip_deflection if release.signal is DeflectionSignal.TIP else modes.head_deflection
         return EventRule(RELEASE, K.WATCH_MODAL, +1, K.PHASE_LOCKED, K.ACTION_RELEASE,
-                         weights=np.ascontiguousarray(weights, dtype=float))
+                         weights=np.ascontiguousarray(weights, dtype=float), signal=release.signal)
     if isinstance(release, ReleaseAtTime):
         return EventRule(RELEASE, K.WATCH_TIME, +1, K.PHASE_LOCKED, K.ACTION_RELEASE, time_s=release.time_s)
     if isinstance(release, NeverRelease):

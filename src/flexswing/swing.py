@@ -22,6 +22,7 @@ from .integrators import DOP853, RK4, ExactEngine, Integrator, RawSwing, integra
 from .modes import shaft_modes
 from .protocol import IMPACT, RELEASE, THETA_IM, swing_protocol
 from .result import DenseOutput, Keep, SwingEvent, SwingResult, SwingStatus, _readonly
+from .status import ENERGY_TOLERANCE, classify, release_after_impact, run_divergence  # noqa: F401 (re-exported)
 from .specs import (Club, InitialShaft, NeverRelease, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                     SimulationOptions, SpecError, shaft_model_from)
 from .torque import TorqueProfile, TrapezoidTorque
@@ -112,30 +113,13 @@ def initial_state(system, options: SimulationOptions) -> np.ndarray:
 
 
 def swing_status(raw: RawSwing, release: ReleaseRule, end_time_s: float) -> tuple[SwingStatus, str]:
-    """The status of a run and its one-line message."""
-    released, impact = raw.found(RELEASE), raw.found(IMPACT)
-    t_end = raw.time_s[-1]
-    if raw.diverged:
-        return SwingStatus.DIVERGED, f"the state blew up at t = {t_end:.4f} s"
-    if raw.ran_out_of_storage:
-        return SwingStatus.DIVERGED, "the run used more steps than its end time allows"
-    if raw.step_too_small:
-        return SwingStatus.DIVERGED, f"the adaptive step fell below 1e-14 s at t = {t_end:.4f} s"
-    if not released and not isinstance(release, NeverRelease):
-        where = "before impact" if impact else f"before the end time {end_time_s:g} s"
-        return SwingStatus.NEVER_RELEASED, f"the wrist was never released {where}"
-    if not impact:
-        return SwingStatus.NO_IMPACT, f"the head did not reach the Y0 axis before the end time {end_time_s:g} s"
-    msg = f"impact at t = {raw.event_time(IMPACT):.4f} s"
-    if not raw.found(THETA_IM):
-        msg += "; theta1 = theta2 was not reached (the arm leads the club)"
-    return SwingStatus.IMPACT, msg
-
-
-# The energy balance a swing must keep: gained energy minus the shoulder's work, relative
-# to that work (or the kinetic energy). Sound swings keep it to 2e-5 (linear) and 2e-4
-# (stiffened) at the default 1 ms step; a swing beyond 0.5 % is reported as inaccurate.
-ENERGY_TOLERANCE = 5.0e-3
+    """The status of a run and its one-line message, without the energy check
+    (:func:`flexswing.status.classify` on this one run; kept for callers of this name)."""
+    verdict = classify(diverged=bool(run_divergence(raw)), release_time_s=raw.event_time(RELEASE),
+                       impact_time_s=raw.event_time(IMPACT), theta_im_time_s=raw.event_time(THETA_IM),
+                       energy_error=math.nan, releases=not isinstance(release, NeverRelease), end_time_s=end_time_s,
+                       last_time_s=raw.time_s[-1], divergence=(run_divergence(raw),))
+    return verdict.status(), verdict.message()
 
 
 def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
@@ -148,20 +132,15 @@ def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
 
 
 def events_of_the_swing(events: dict, status: SwingStatus, message: str) -> tuple[dict, SwingStatus, str]:
-    """Drop a release that came after the impact: that swing was never released.
-
-    The protocol keeps watching after the impact (theta_im may come later), so a release
-    rule can fire there; the head's speed at impact is then the locked wrist's, and the
-    result must say so rather than report a release (issue: no wrong result as a success).
-    """
+    """Drop a release that came after the impact: that swing was never released
+    (:func:`flexswing.status.classify` decides it; this applies it to an event dict)."""
     release, impact = events.get(RELEASE), events.get(IMPACT)
-    if release is not None and impact is not None and release.time_s > impact.time_s:
-        events = {k: v for k, v in events.items() if k != RELEASE}
-        status = SwingStatus.NEVER_RELEASED
-        message = (f"the wrist was never released before impact: its release rule fired at "
-                   f"{release.time_s * 1e3:.1f} ms, after the impact at {impact.time_s * 1e3:.1f} ms "
-                   f"(Hv is the locked wrist's)")
-    return events, status, message
+    verdict = classify(diverged=False, release_time_s=math.nan if release is None else release.time_s,
+                       impact_time_s=math.nan if impact is None else impact.time_s, energy_error=math.nan,
+                       releases=True, end_time_s=math.nan)
+    if not verdict.late_release[0]:
+        return events, status, message
+    return {k: v for k, v in events.items() if k != RELEASE}, verdict.status(), verdict.message()
 
 
 def _history_table(raw: RawSwing, system) -> dict[str, np.ndarray]:
@@ -271,32 +250,33 @@ class PreparedSwing:
         keep = keep_from(keep)
         # (interpreted during a first compile only when short: an interpreted step costs some 400 compiled ones)
         raw, system = self.integrate(torque, keep, single_swing=self._interpretable)
-        status, message = swing_status(raw, self.release, self.options.end_time_s)
         model = self.options.shaft_model
-        if status is SwingStatus.DIVERGED and model is ShaftModel.STIFFENED:
+        divergence = run_divergence(raw)
+        if divergence and model is ShaftModel.STIFFENED:
             limit = VALID_RANGES[model].max_tip_deflection_fraction * self.club.shaft_length_m
-            message += (f" (the tip had deflected {raw.max_tip_deflection_m:.3f} m; the stiffened model is second "
-                        f"order in the deflection, its mass matrix loses positive definiteness at large "
-                        f"deflections, and it was validated to {limit:.3f} m: try --shaft-model exact)")
+            divergence += (f" (the tip had deflected {raw.max_tip_deflection_m:.3f} m; the stiffened model is second "
+                           f"order in the deflection, its mass matrix loses positive definiteness at large "
+                           f"deflections, and it was validated to {limit:.3f} m: try --shaft-model exact)")
         warnings = validity_warnings(model, raw.max_tip_deflection_m, raw.max_tip_slope_rad, self.club.shaft_length_m)
         events = {}
         for i, name in enumerate(raw.event_names):
             if raw.event_found[i]:
                 events[name] = SwingEvent(name, float(raw.event_times_s[i]), _readonly(raw.event_states[i]))
-        events, status, message = events_of_the_swing(events, status, message)
+        drift = math.nan
+        if not self.options.damping_ratio:   # damping dissipates; the classifier ignores a diverged swing's
+            drift = energy_error(system, self._y0, events[IMPACT].state if IMPACT in events else raw.states[-1])
+        verdict = classify(diverged=bool(divergence), release_time_s=raw.event_time(RELEASE),
+                           impact_time_s=raw.event_time(IMPACT), theta_im_time_s=raw.event_time(THETA_IM),
+                           energy_error=drift, releases=self.protocol.releases,
+                           end_time_s=self.options.end_time_s, last_time_s=raw.time_s[-1], divergence=(divergence,))
+        status, message, drift = verdict.status(), verdict.message(), float(verdict.energy_error[0])
+        if verdict.late_release[0]:
+            del events[RELEASE]
         hv, position = math.nan, (math.nan, math.nan)
         if IMPACT in events:
             x, y, vx, vy = call("head_kinematics_call", np.array(events[IMPACT].state, dtype=float), system,
                                 single_swing=True)
             hv, position = math.hypot(vx, vy), (x, y)
-        drift = math.nan
-        if status is not SwingStatus.DIVERGED and not self.options.damping_ratio:   # damping dissipates
-            drift = energy_error(system, self._y0, events[IMPACT].state if IMPACT in events else raw.states[-1])
-            if abs(drift) > ENERGY_TOLERANCE:
-                status = SwingStatus.INACCURATE
-                message = (f"the energy balance is off by {100 * abs(drift):.2g} % (tolerance "
-                           f"{100 * ENERGY_TOLERANCE:g} %): the step is too coarse for this club; try a smaller "
-                           f"--dt or --method adaptive ({message})")
         histories, source, dense, states = {}, None, None, _readonly(raw.states[-1:])
         if keep is Keep.STEPS:
             histories, source = None, functools.partial(_history_table, raw, system)
@@ -368,8 +348,6 @@ def simulate_exact_result(club: Club | None = None, torque=None, robot: Robot | 
     options = dataclasses.replace(options if options is not None else SimulationOptions(),
                                   shaft_model=ShaftModel.EXACT)
     torque = torque if torque is not None else TrapezoidTorque()
-    if not isinstance(torque, TrapezoidTorque):
-        raise SpecError("torque", torque, "a TrapezoidTorque (the exact engine takes the trapezoid only)")
     ex = simulate_exact(club, torque, robot, release, options, **engine)
     h = ex.histories
     columns = (h["theta1_rad"], h["theta2_rad"], h["omega1_rad_s"], h["omega2_rad_s"])
@@ -380,7 +358,9 @@ def simulate_exact_result(club: Club | None = None, torque=None, robot: Robot | 
             if name == "theta_im":
                 state[0] = ex.theta_im_rad
             events[name] = SwingEvent(name, float(t_ev), _readonly(state))
-    events, status, message = events_of_the_swing(events, SwingStatus(ex.status), ex.message)
+    if release_after_impact(ex.release_time_s, ex.impact_time_s):   # the engine's status says never released
+        del events["release"]
+    status, message = SwingStatus(ex.status), ex.message
     warnings = validity_warnings(ShaftModel.EXACT, ex.max_tip_deflection_m, ex.max_tip_slope_rad, club.shaft_length_m)
     modes = shaft_modes(club, options.n_modes)
     return SwingResult(
