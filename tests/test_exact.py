@@ -177,6 +177,11 @@ def test_a_two_step_torque_swings_on_the_exact_engine_as_on_the_stiffened_model(
     for knot in torque.times_s[1:]:
         assert np.min(np.abs(t - knot)) < 1e-12
     assert np.array_equal(r.history("torque_nm"), [torque(x) for x in t])
+    # ... and simulate(shaft_model="exact") takes it too (the SwingResult of the same swing).
+    from flexswing.swing import simulate_exact_result
+
+    s = simulate_exact_result(club, torque, n_elements=4, dt_s=1.0e-4)
+    assert s.status is fs.SwingStatus.IMPACT and s.head_speed_mps == r.head_speed_mps and s.torque == torque
 
 
 def test_the_exact_engine_runs_the_protocol_table(exudyn):
