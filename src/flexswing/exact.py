@@ -744,7 +744,7 @@ def _result(model: _Model, rec: _Recorder, message: str, torque: TorqueProfile, 
     swing = t <= (time_of(imp) if impact else math.inf)   # the extremes are those of the swing up to impact
     verdict = classify(diverged=rec.diverged, release_time_s=time_of(rel), impact_time_s=time_of(imp),
                        theta_im_time_s=time_of(th), energy_error=nan, releases=protocol.releases,
-                       end_time_s=options.end_time_s, last_time_s=t[-1], divergence=(message,))
+                       end_time_s=options.end_time_s, last_time_s=t[-1], divergence=message)
     return ExactSwing(
         status=verdict.status().value, message=verdict.message(),
         release_time_s=time_of(rel), impact_time_s=time_of(imp),

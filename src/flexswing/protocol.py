@@ -12,6 +12,7 @@ paper's protocol is :func:`swing_protocol`: the release by its rule, theta_im
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +52,7 @@ class Protocol:
     break_times_s: tuple[float, ...]  # times the integrator must step onto (clock events)
     signals: tuple[DeflectionSignal | None, ...] = ()  # by row: a modal row's deflection (EventRule.signal)
 
-    @property
+    @functools.cached_property
     def releases(self) -> bool:
         """Whether a row frees the wrist (a swing without one, NeverRelease, is not 'never released')."""
         return bool(np.any(self.table[:, K.EV_ACTION] == K.ACTION_RELEASE))

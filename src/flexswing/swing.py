@@ -118,7 +118,7 @@ def swing_status(raw: RawSwing, release: ReleaseRule, end_time_s: float) -> tupl
     verdict = classify(diverged=bool(run_divergence(raw)), release_time_s=raw.event_time(RELEASE),
                        impact_time_s=raw.event_time(IMPACT), theta_im_time_s=raw.event_time(THETA_IM),
                        energy_error=math.nan, releases=not isinstance(release, NeverRelease), end_time_s=end_time_s,
-                       last_time_s=raw.time_s[-1], divergence=(run_divergence(raw),))
+                       last_time_s=raw.time_s[-1], divergence=run_divergence(raw))
     return verdict.status(), verdict.message()
 
 
@@ -138,7 +138,7 @@ def events_of_the_swing(events: dict, status: SwingStatus, message: str) -> tupl
     verdict = classify(diverged=False, release_time_s=math.nan if release is None else release.time_s,
                        impact_time_s=math.nan if impact is None else impact.time_s, energy_error=math.nan,
                        releases=True, end_time_s=math.nan)
-    if not verdict.late_release[0]:
+    if not verdict.late_release:
         return events, status, message
     return {k: v for k, v in events.items() if k != RELEASE}, verdict.status(), verdict.message()
 
@@ -263,14 +263,14 @@ class PreparedSwing:
             if raw.event_found[i]:
                 events[name] = SwingEvent(name, float(raw.event_times_s[i]), _readonly(raw.event_states[i]))
         drift = math.nan
-        if not self.options.damping_ratio:   # damping dissipates; the classifier ignores a diverged swing's
+        if not self.options.damping_ratio:   # damping dissipates (a diverged swing's is not checked)
             drift = energy_error(system, self._y0, events[IMPACT].state if IMPACT in events else raw.states[-1])
         verdict = classify(diverged=bool(divergence), release_time_s=raw.event_time(RELEASE),
                            impact_time_s=raw.event_time(IMPACT), theta_im_time_s=raw.event_time(THETA_IM),
                            energy_error=drift, releases=self.protocol.releases,
-                           end_time_s=self.options.end_time_s, last_time_s=raw.time_s[-1], divergence=(divergence,))
-        status, message, drift = verdict.status(), verdict.message(), float(verdict.energy_error[0])
-        if verdict.late_release[0]:
+                           end_time_s=self.options.end_time_s, last_time_s=raw.time_s[-1], divergence=divergence)
+        status, message, drift = verdict.status(), verdict.message(), float(verdict.energy_error)
+        if verdict.late_release:
             del events[RELEASE]
         hv, position = math.nan, (math.nan, math.nan)
         if IMPACT in events:
