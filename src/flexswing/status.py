@@ -19,8 +19,7 @@ diverge and whose energy balance is off by more than :data:`ENERGY_TOLERANCE` is
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -61,8 +60,7 @@ def _entry(values, k: int):
 _VALUES = np.array([s.value for s in STATUSES], dtype=object)
 
 
-@dataclass(frozen=True, eq=False)
-class Statuses:
+class Statuses(NamedTuple):
     """The classifier's verdict on a batch of swings (or one), with what their messages need.
 
     Each field is an array over the swings, or a number where :func:`classify` was given numbers.
