@@ -3,9 +3,10 @@
 :func:`classify` takes what a run found (numpy arrays, one entry per swing: whether it
 blew up, its release and impact times, its energy balance) and decides every swing's
 :class:`~flexswing.result.SwingStatus` at once; :meth:`Statuses.message` gives a swing's
-one-line message. The scalar loop (:mod:`flexswing.swing`) and the exact engine
-(:mod:`flexswing.exact`) call it with arrays of length one, the batched loop
-(:mod:`flexswing.batch`) with the whole batch, so the three paths cannot disagree.
+one-line message. The batched loop (:mod:`flexswing.batch`) calls it with the whole
+batch; the scalar loop (:mod:`flexswing.swing`) and the exact engine
+(:mod:`flexswing.exact`) with one swing's numbers, which go through the same elementwise
+expressions; so the three paths cannot disagree.
 
 The decisions, in order: a run that blew up is ``diverged``; one whose release rule did
 not fire is ``never_released``, and so is one whose release came after the impact (the
