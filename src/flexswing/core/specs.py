@@ -361,6 +361,7 @@ class ReleaseWatch:
     direction: int = +1
     time_s: float = 0.0
     weights: Any = None   # for "modal": a 1-D array, one weight per mode
+    signal: Any = None    # for "modal": the DeflectionSignal the weights measure (an engine without modes reads it)
 
 
 RELEASE_WATCHES = ("modal", "time")
@@ -431,7 +432,7 @@ class ReleaseAtZeroCrossing(ReleaseRule):
             raise SpecError("release", "zero crossing",
                             "a fixed release time or never for a rigid shaft (n_modes = 0): it has no deflection")
         weights = modes.tip_deflection if self.signal is DeflectionSignal.TIP else modes.head_deflection
-        return ReleaseWatch("modal", +1, weights=np.ascontiguousarray(weights, dtype=float))
+        return ReleaseWatch("modal", +1, weights=np.ascontiguousarray(weights, dtype=float), signal=self.signal)
 
     def describe(self) -> str:
         return f"first zero crossing of the {self.signal.value} deflection"

@@ -13,13 +13,14 @@ rule is a new class in specs.py; the loop (:func:`flexswing.kernels.run_protocol
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from flexswing.core import kernels as K
 from flexswing.core.modes import ShaftModes
-from flexswing.core.specs import RELEASE_RULES, ReleaseRule, SpecError
+from flexswing.core.specs import RELEASE_RULES, DeflectionSignal, ReleaseRule, SpecError
 
 RELEASE, THETA_IM, IMPACT = "release", "theta_im", "impact"
 
@@ -37,6 +38,8 @@ class EventRule:
     needed_to_stop: bool = False  # the run stops once every such event is found
     time_s: float = 0.0           # for a clock event
     weights: np.ndarray | None = None  # for a modal signal: the watched value is weights . q
+    signal: DeflectionSignal | None = None  # for a modal signal: the deflection the weights measure (an engine
+    #                                         without modes, flexswing.exact, watches it directly)
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +51,12 @@ class Protocol:
     params: np.ndarray            # (rows,) clock times
     weights: np.ndarray           # (rows, n_modes)
     break_times_s: tuple[float, ...]  # times the integrator must step onto (clock events)
+    signals: tuple[DeflectionSignal | None, ...] = ()  # by row: a modal row's deflection (EventRule.signal)
+
+    @functools.cached_property
+    def releases(self) -> bool:
+        """Whether a row frees the wrist (a swing without one, NeverRelease, is not 'never released')."""
+        return bool(np.any(self.table[:, K.EV_ACTION] == K.ACTION_RELEASE))
 
     @classmethod
     def from_rules(cls, rules: tuple[EventRule, ...], n_modes: int) -> "Protocol":
@@ -61,7 +70,8 @@ class Protocol:
                 weights[r] = rule.weights
         params = np.array([rule.time_s for rule in rules], dtype=float)
         breaks = tuple(rule.time_s for rule in rules if rule.watch == K.WATCH_TIME and rule.time_s > 0.0)
-        return cls(tuple(rule.name for rule in rules), table, params, np.ascontiguousarray(weights), breaks)
+        return cls(tuple(rule.name for rule in rules), table, params, np.ascontiguousarray(weights), breaks,
+                   tuple(rule.signal for rule in rules))
 
 
 # The kernels' code of each watch a release rule may name (specs.RELEASE_WATCHES).
@@ -80,7 +90,7 @@ def release_event(release: ReleaseRule, modes: ShaftModes) -> EventRule | None:
     if watch is None:
         return None
     return EventRule(RELEASE, _RELEASE_WATCH_CODES[watch.watch], watch.direction, K.PHASE_LOCKED, K.ACTION_RELEASE,
-                     time_s=watch.time_s, weights=watch.weights)
+                     time_s=watch.time_s, weights=watch.weights, signal=watch.signal)
 
 
 def swing_protocol(release: ReleaseRule, modes: ShaftModes) -> Protocol:
