@@ -1,10 +1,24 @@
-"""Shared, expensive results for the physics tests (each swing is simulated once per session)."""
+"""Shared, expensive results for the physics tests (each swing is simulated once per session).
+
+Markers (registered in pyproject.toml): ``slow`` for what a developer need not run after each
+change (cold compiles, subprocesses, Exudyn, Dask, the browser, fuzzing, long sweeps) and
+``exact`` for the optional exact engine; an ``exact`` test is always ``slow`` as well (added
+here, so a test names the engine once).
+"""
 
 from __future__ import annotations
 
 import pytest
 
 import flexswing as fs
+
+
+def pytest_collection_modifyitems(items):
+    """Every test on the exact engine is slow too: ``-m "not slow"`` never starts Exudyn."""
+    for item in items:
+        if item.get_closest_marker("exact") is not None and item.get_closest_marker("slow") is None:
+            item.add_marker(pytest.mark.slow)
+
 
 # The paper's model: the physics tests that quote the paper's or the linear model's figures use it.
 PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")

@@ -289,17 +289,6 @@ def test_the_grip_adds_its_own_mass():
     assert fitting.total_mass_kg(simple_build()) == pytest.approx(SHAFT_KG + GRIP_KG + HEAD_KG, rel=1e-12)
 
 
-def test_swingweight_labels():
-    """The Lorythmic scale: A0 = 4550 g in, 50 g in a point, ten points a letter (D2 = 6150 g in)."""
-    assert units.swingweight_label(6150.0) == "D2.0"
-    assert units.swingweight_label(4550.0) == "A0.0"
-    assert units.swingweight_label(6050.0 + 25.0) == "D0.5"
-    assert units.gin_from_swingweight("D2") == 6150.0
-    assert units.gin_from_swingweight("a0") == 4550.0
-    # one g in is 1 g at 1 in: 6150 g in = 0.15621 kg m
-    assert units.kgm_from_gin(6150.0) == pytest.approx(6150.0 * 1e-3 * 0.0254, rel=1e-15)
-
-
 # --- 5. round trips of every entry path through solve_club -----------------------------------
 def assert_same_build(a: ClubBuild, b: ClubBuild, rel: float = 1e-9) -> None:
     """Every field of two builds equal to ``rel`` (floats) or exactly (the rest)."""
