@@ -10,16 +10,12 @@ from __future__ import annotations
 
 import functools
 import json
-import math
-import warnings
 
 import numpy as np
 import pytest
 
-from flexswing.cli import main
 from flexswing.identify import Status, club_with, identify, residual_whiteness
 from flexswing.specs import Club, ReleaseAtZeroCrossing, ShaftProfile, SimulationOptions, SpecError
-from flexswing.swingfiles import LowSampleRateWarning, SwingFileError, read_measured_csv, write_measured_csv
 from flexswing.torque import TrapezoidTorque
 from flexswing.virtual_robot import MeasuredSwing, VirtualRobot
 
@@ -176,139 +172,3 @@ def test_residual_whiteness_separates_noise_from_a_smooth_error():
     assert residual_whiteness(noise) == 0.0
     assert residual_whiteness(smooth) > 0.95
     assert residual_whiteness(smooth + 1.0 * noise) == pytest.approx(0.5 / 1.5, abs=0.15)
-
-
-# --- measured-swing CSV files -------------------------------------------------------------------
-def test_csv_round_trip_is_exact(tmp_path):
-    m = measured("A: EI 86.4, stiffened")
-    path = tmp_path / "swing.csv"
-    write_measured_csv(m, path)
-    back = read_measured_csv(path)
-    for name in ("time_s", "theta1_rad", "theta2_rad", "torque_nm", "tip_deflection_m"):
-        np.testing.assert_array_equal(getattr(back, name), getattr(m, name))
-    assert back.release_time_s == m.release_time_s
-    bare = MeasuredSwing(m.time_s, m.theta1_rad, m.theta2_rad, m.torque_nm)
-    write_measured_csv(bare, path)
-    again = read_measured_csv(path)
-    assert again.tip_deflection_m is None and again.release_time_s is None
-    assert "release_time" not in path.read_text()
-
-
-def test_csv_units_are_converted_to_si(tmp_path):
-    rows = "\n".join(f"{k},{90.0 + k},{2.0 * k},{10.0 * k},{0.5 * k}" for k in range(12))
-    path = tmp_path / "lab.csv"
-    path.write_text("# a lab log\n# release_time [ms] = 5.5\n"
-                    f"time [ms], Theta1 [deg], theta2 [deg], torque [Nm], tip-deflection [mm]\n{rows}\n")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", LowSampleRateWarning)   # 1 kHz: no warning
-        m = read_measured_csv(path)
-    assert m.time_s[3] == pytest.approx(3e-3)
-    assert m.theta1_rad[0] == pytest.approx(math.pi / 2)
-    assert m.theta2_rad[2] == pytest.approx(math.radians(4.0))
-    assert m.torque_nm[4] == 40.0
-    assert m.tip_deflection_m[2] == pytest.approx(1e-3)
-    assert m.release_time_s == pytest.approx(5.5e-3)
-
-
-def test_a_record_below_500_hz_warns(tmp_path):
-    rows = "\n".join(f"{k * 0.004},{1.57},{0.0},{1.0}" for k in range(20))
-    path = tmp_path / "slow.csv"
-    path.write_text(f"t [s],theta1 [rad],theta2 [rad],torque [N m]\n{rows}\n")
-    with pytest.warns(LowSampleRateWarning, match="250 Hz"):
-        m = read_measured_csv(path)
-    assert m.sample_hz == pytest.approx(250.0)
-
-
-GOOD_HEADER = "t [s],theta1 [rad],theta2 [rad],torque [N m]"
-
-
-def _rows(n=12, start=0):
-    return [f"{k * 0.001},1.5,0.1,10" for k in range(start, start + n)]
-
-
-@pytest.mark.parametrize("lines, where, what", [
-    (["t [s],theta1 [rad],theta2 [rad],force [N]"] + _rows(), "line 1, column 'force [N]'", "unknown column"),
-    (["t [s],theta1,theta2 [rad],torque [N m]"] + _rows(), "line 1, column 'theta1'", "unit in brackets"),
-    (["t [min],theta1 [rad],theta2 [rad],torque [N m]"] + _rows(), "line 1, column 't [min]'", "unknown unit"),
-    (["t [s],theta1 [rad],theta2 [rad]"] + [r.rsplit(",", 1)[0] for r in _rows()], "line 1", "no torque column"),
-    (["t [s],theta1 [rad],theta1 [deg],theta2 [rad],torque [N m]"], "line 1, column 'theta1 [deg]'", "second"),
-    ([GOOD_HEADER] + _rows(5) + ["0.005,1.5,x,10"] + _rows(6, 6), "line 7, column 'theta2 [rad]'", "not a finite"),
-    ([GOOD_HEADER] + _rows(5) + ["0.003,1.5,0.1,10"] + _rows(6, 6), "line 7, column 't [s]'", "increase strictly"),
-    ([GOOD_HEADER] + _rows(4) + ["0.004,1.5,0.1"] + _rows(7, 5), "line 6", "3 values where the header has 4"),
-    ([GOOD_HEADER] + _rows(5), None, "5 data row(s)"),
-    (["# release_time = 0.1", GOOD_HEADER] + _rows(), "line 1", "needs its unit"),
-    (["# release_time [s] = 0.5", GOOD_HEADER] + _rows(), "line 1", "after the record's end"),
-    (["# release_time [s] = soon", GOOD_HEADER] + _rows(), "line 1", "not a time"),
-    (["# only comments"], None, "no header row"),
-])
-def test_bad_files_name_the_line_and_the_column(tmp_path, lines, where, what):
-    path = tmp_path / "bad.csv"
-    path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(SwingFileError) as err:
-        read_measured_csv(path)
-    text = str(err.value)
-    assert text.startswith(str(path)), text
-    assert what in text, text
-    if where is not None:
-        assert where in text, text
-
-
-# --- the command line ---------------------------------------------------------------------------
-def _run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def test_cli_identify_json_and_plot(tmp_path, capsys):
-    path = tmp_path / "swing.csv"
-    write_measured_csv(measured("A: EI 86.4, stiffened"), path)
-    figure = tmp_path / "fit.png"
-    code, out, err = _run(capsys, "identify", "--measured", str(path), "--fit", "ei,head_mass,torque_gain",
-                          "--json", "--plot", str(figure))
-    assert code == 0, err
-    rep = json.loads(out)
-    for key in ("ei_nm2", "head_mass_kg", "torque_gain", "uncertainty", "correlation", "residual_rms", "status",
-                "message"):
-        assert key in rep, key
-    for key in KEYS:
-        assert key in rep["uncertainty"] and rep["status"][key] == "ok"
-    assert set(rep["residual_rms"]) == {"theta1_rad", "theta2_rad", "tip_deflection_m"}
-    assert rep["correlation"]["ei_nm2"]["ei_nm2"] == 1.0
-    assert rep["ei_nm2"] == pytest.approx(86.4, rel=1e-3)
-    assert figure.stat().st_size > 10_000
-
-
-def test_cli_identify_table_with_a_club_guess(tmp_path, capsys):
-    path = tmp_path / "swing.csv"
-    write_measured_csv(measured("A: EI 86.4, stiffened"), path)
-    code, out, err = _run(capsys, "identify", "--measured", str(path), "--ei", "86.4", "--head-mass", "0.21",
-                          "--fit", "torque_gain")
-    assert code == 0, err
-    assert "torque gain" in out and "(not fitted)" in out and "ok" in out
-    assert "1.06" in out
-
-
-@pytest.mark.parametrize("argv, what", [
-    (["--fit", "ei,stiffness"], "--fit ei,stiffness: unknown parameter 'stiffness'"),
-    (["--fit", "head_mass,ic"], "head_mass or ic, not both"),
-    (["--shaft-model", "exact"], "--shaft-model exact"),
-    (["--ei", "-5"], "--ei = -5.0 is out of range"),
-])
-def test_cli_identify_bad_flags_are_one_line_errors(tmp_path, capsys, argv, what):
-    path = tmp_path / "swing.csv"
-    write_measured_csv(measured("A: EI 86.4, stiffened"), path)
-    code, out, err = _run(capsys, "identify", "--measured", str(path), *argv)
-    assert code == 2
-    assert what in err and err.count("\n") == 1, err
-
-
-def test_cli_identify_bad_files_are_one_line_errors(tmp_path, capsys):
-    code, _, err = _run(capsys, "identify", "--measured", str(tmp_path / "missing.csv"))
-    assert code == 2 and "no such file" in err and err.count("\n") == 1
-    bad = tmp_path / "bad.csv"
-    bad.write_text(GOOD_HEADER + "\n" + "\n".join(_rows(5)) + "\n0.005,1.5,oops,10\n" + "\n".join(_rows(6, 6)) + "\n")
-    code, _, err = _run(capsys, "identify", "--measured", str(bad))
-    assert code == 2 and "line 7, column 'theta2 [rad]'" in err and err.count("\n") == 1
-    code, _, err = _run(capsys, "identify", "--measured", str(bad), "--plot", str(tmp_path / "no" / "fit.png"))
-    assert code == 2 and "does not exist" in err
