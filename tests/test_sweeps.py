@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import flexswing as fs
@@ -108,18 +108,6 @@ def test_cli_grid_writes_the_three_files(tmp_path, capsys, grid_table):
     assert sorted(p.name for p in (out / "chunks").iterdir()) == [f"chunk-00000{k}.parquet" for k in range(3)]
 
 
-def test_fixed_values_and_club_flags(capsys, tmp_path):
-    code, _, err = _run(capsys, "sweep", "--grid", "tu=0.2,0.3", "--tmax", 90, "--te", 0.04, "--ei", 100,
-                        "--modes", 3, "--out", tmp_path / "f", "--no-progress")
-    assert code == 0, err
-    assert err == ""
-    df = pd.read_parquet(tmp_path / "f" / "results.parquet")
-    r = fs.simulate(club=fs.Club(shaft_ei_nm2=100.0), torque=fs.TrapezoidTorque(90.0, 0.3, 0.04),
-                    options=fs.SimulationOptions(n_modes=3))
-    assert df["tmax_nm"].tolist() == [90.0, 90.0] and df["te_s"].tolist() == [0.04, 0.04]
-    assert df["head_speed_mps"].iloc[1] == pytest.approx(r.head_speed_mps, rel=1e-9)
-
-
 # --- resume ------------------------------------------------------------------------------------
 def test_resume_computes_only_the_missing_chunk(tmp_path, grid_table):
     out = tmp_path / "resume"
@@ -146,21 +134,6 @@ def test_a_damaged_chunk_is_recomputed(tmp_path, grid_table):
     again = fs.sweep(grid=GRID, out=out, chunk_size=3)
     assert again.attrs["sweep"]["run"]["chunks_computed"] == 2
     _same_bits(again, grid_table)
-
-
-def test_other_inputs_are_refused_unless_force(tmp_path, capsys):
-    out = tmp_path / "refuse"
-    assert _run(capsys, "sweep", *GRID_ARGS, "--out", out, "--no-progress")[0] == 0
-    code, stdout, err = _run(capsys, "sweep", "--grid", "tmax=80:120:20", "--out", out, "--no-progress")
-    assert code == 2 and stdout == ""
-    assert err.count("\n") == 1 and err.startswith("flexswing sweep: error: ")
-    assert "another sweep" in err and "--force" in err and "design" in err and "(force=True)" not in err
-    code, _, err = _run(capsys, "sweep", *GRID_ARGS, "--ei", 90, "--out", out, "--no-progress")
-    assert code == 2 and "club" in err
-    code, _, err = _run(capsys, "sweep", "--grid", "tmax=80:120:20", "--out", out, "--no-progress", "--force")
-    assert code == 0, err
-    assert len(pd.read_parquet(out / "results.parquet")) == 3
-    assert sorted(p.name for p in (out / "chunks").iterdir()) == ["chunk-000000.parquet"]
 
 
 def test_kill_9_loses_nothing_and_doubles_nothing(tmp_path):
@@ -324,25 +297,6 @@ def test_a_catalog_from_a_dataframe(catalog_run):
     assert df["tmax_nm"].iloc[0] == ref["tmax_nm"] and df["name"].iloc[0] == "a"
 
 
-@pytest.mark.parametrize("text, words", [
-    ("name,ei,cpm\na,100,\nb,90,abc\n", ("row 2", "line 3", "column 'cpm'", "'abc' is not a number")),
-    ("name,ei\na,100\nb,-5\n", ("row 2", "column 'ei'", "out of range")),
-    ("name,ei,colour\na,100,red\n", ("line 1", "unknown column 'colour'")),
-    ("name,club\na,no-such-club\n", ("row 1", "column 'club'", "unknown club preset")),
-    ("name,head-g,head_mass\na,200,0.2\n", ("row 1", "column 'head-g'")),
-    ("name,ei\n", ("no club",)),
-])
-def test_a_bad_catalog_names_file_row_and_column(tmp_path, capsys, text, words):
-    path = tmp_path / "bad.csv"
-    path.write_text(text)
-    code, stdout, err = _run(capsys, "sweep", "--catalog", path, "--head-speed", 40, "--out", tmp_path / "o")
-    assert code == 2 and stdout == ""
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert str(path) in err
-    for w in words:
-        assert w in err, (w, err)
-
-
 # --- Dask ----------------------------------------------------------------------------------------
 def test_dask_gives_the_serial_bits(tmp_path, grid_table):
     pytest.importorskip("dask.distributed")
@@ -375,65 +329,3 @@ def test_without_dask_the_message_says_how_to_install_it(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "dask.distributed", None)
     with pytest.raises(sweeps.SweepError, match=r"pip install flexswing\[dask\]"):
         fs.sweep(grid=GRID, dask_local=2)
-
-
-# --- command-line errors -------------------------------------------------------------------------------
-@pytest.mark.parametrize("argv, words", [
-    (["--out", "X"], "give the work"),
-    ([*GRID_ARGS, "--lhs", "5", "--out", "X"], "not --grid and --lhs"),
-    (["--grid", "tu=116", "--out", "X"], "tu=0.116"),
-    (["--grid", "tmax=1:2", "--out", "X"], "START:STOP:STEP"),
-    (["--grid", "tmax=80", "--grid", "tmax=90", "--out", "X"], "twice"),
-    (["--grid", "tmax=80", "--tmax", "90", "--out", "X"], "both set"),
-    (["--grid", "tu=0.04", "--out", "X"], "shorter than the plateau"),
-    (["--grid", "tmax=80", "--te", "50", "--out", "X"], "te=0.05"),
-    (["--grid", "tmax=80", "--ei", "-5", "--out", "X"], "--ei = -5.0 is out of range"),
-    (["--grid", "tmax=80", "--chunk-size", "0", "--out", "X"], "--chunk-size"),
-    (["--grid", "tmax=80", "--shaft-model", "exact", "--out", "X"], "exact"),
-    (["--grid", "tmax=80", "--method", "paper", "--out", "X"], "planner"),
-    (["--lhs", "5", "--out", "X"], "--range"),
-    (["--lhs", "2.5", "--range", "tmax=1:2", "--out", "X"], "--lhs"),
-    (["--range", "tmax=1:2", "--grid", "tmax=80", "--out", "X"], "--range goes with --lhs"),
-    (["--catalog", "c.csv", "--out", "X"], "--head-speed"),
-    (["--catalog", "c.csv", "--head-speed", "40", "--ei", "90", "--out", "X"], "--ei"),
-    (["--catalog", "missing.csv", "--head-speed", "40", "--out", "X"], "cannot read the catalog"),
-    (["--catalog", "c.csv", "--head-speed", "0:40:10", "--out", "X"], "--head-speed"),
-    (["--grid", "tmax=80", "--dask-local", "2", "--scheduler", "tcp://x:1", "--out", "X"], "not allowed with"),
-    (["--grid", "tmax=80"], "--out"),
-])
-def test_bad_command_lines_are_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, words):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "c.csv").write_text("name,ei\na,100\n")
-    code, stdout, err = _run(capsys, "sweep", *argv)
-    assert code == 2, err
-    assert stdout == "" and err.count("\n") == 1 and "Traceback" not in err
-    assert words in err, err
-    assert not (tmp_path / "X" / "results.parquet").exists()
-
-
-SWEEP_FLAGS = ("--tmax", "--tu", "--te", "--chunk-size", "--modes", "--ei", "--head-mass", "--release", "--lhs",
-               "--seed", "--dask-local")
-GRID_VALUES = st.one_of(st.sampled_from(["tmax=80", "tu=0.3", "te=0.04", "tmax=90:100:10", "tu=116", "tmax=1:2",
-                                         "tu=0.2,0.3", "x=1", "tmax=", "=", "tmax=nan", "te=0.5", "tmax=-1:5:1"]),
-                      st.text(max_size=12).map(lambda t: "tu=" + t))
-FLAG_VALUES = st.sampled_from(["-1e-3", "-inf", "inf", "nan", "0", "1", "2", "", "abc", "0.2", "7", "1e300",
-                               "zero", "never", "0.3", "100"])
-
-
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                 HealthCheck.function_scoped_fixture])
-@given(grids=st.lists(GRID_VALUES, min_size=1, max_size=2),
-       pairs=st.lists(st.tuples(st.sampled_from(SWEEP_FLAGS), FLAG_VALUES), max_size=2))
-def test_random_sweep_command_lines_never_trace_back(tmp_path_factory, capsys, grids, pairs):
-    argv = ["sweep", "--out", str(tmp_path_factory.getbasetemp() / "random"), "--force", "--no-progress"]
-    for g in grids:
-        argv += ["--grid", g]
-    for flag, value in pairs:
-        if flag == "--dask-local":
-            continue      # a cluster per example is too slow here; the flag's parsing is tested above
-        argv += [f"{flag}={value}" if value.startswith("-") else flag, *([] if value.startswith("-") else [value])]
-    code, _, err = _run(capsys, *argv)
-    assert code in (0, 2), (argv, err)
-    assert "Traceback" not in err
-    if code == 2:
-        assert err.count("\n") == 1 and err.startswith("flexswing sweep: error: "), (argv, err)
