@@ -1,0 +1,74 @@
+"""flexswing.club_entries: what the user entered (flags, a club file, a preset) -> the club in the robot.
+
+The whole-club arithmetic is tests/test_fitting.py's; here: which entries give an SI club and
+which a fitted one, which entries replace which, and the errors that name the flags.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import flexswing as fs
+from flexswing.club_entries import CLUB_KEYS, EntryError, club_from_entries, flag, merge_entries
+from flexswing.clubfiles import read_preset
+from flexswing.fitting import clamped_frequency_hz
+from flexswing.specs import SpecError
+from flexswing.units import GRAM_KG, INCH_M
+
+
+def test_si_entries_give_the_papers_club_with_the_shaft_from_the_clamp():
+    choice = club_from_entries({"ei": 100.0, "head_mass": 0.21, "name": "light"})
+    assert choice.club == fs.Club(shaft_ei_nm2=100.0, head_mass_kg=0.21)
+    assert not choice.fitting_units and choice.fitted is None and choice.name == "light"
+    assert club_from_entries({}).club == fs.Club()
+
+
+def test_ic_gives_the_head_mass_and_warns_when_it_is_no_club_head():
+    ic = fs.Club().moment_of_inertia_kgm2
+    assert club_from_entries({"ic": ic}).club.head_mass_kg == pytest.approx(fs.Club().head_mass_kg, rel=1e-9)
+    light = club_from_entries({"ic": 0.05})
+    assert light.warnings and "club heads weigh 180 to 320 g" in light.warnings[0]
+
+
+def test_fitting_units_are_solved_and_the_robot_holds_the_grip_part():
+    """45 in, a 60 g shaft, a 205 g head at 250 cpm: the solved club has the entered head and length."""
+    choice = club_from_entries({"shaft_length_in": 45.0, "shaft_g": 60.0, "cpm": 250.0, "tip_weight_g": 205.0,
+                                "head_g": 205.0})
+    assert choice.fitting_units
+    assert choice.build.head_mass_kg == pytest.approx(205.0 * GRAM_KG, rel=1e-12)
+    assert choice.club.head_mass_kg == pytest.approx(205.0 * GRAM_KG, rel=1e-12)
+    # the robot swings the part beyond its clamp: shorter than the 45 in shaft
+    assert choice.club.shaft_length_m < 45.0 * INCH_M
+    r = choice.reading
+    assert r.frequency_cpm == 250.0 and r.tip_weight_kg == pytest.approx(0.205, rel=1e-12)
+    # the solved shaft reads the entered 250 cpm in the analyzer's clamp with the 205 g tip weight
+    hz = clamped_frequency_hz(choice.build, r.clamp_m, r.tip_weight_kg)
+    assert hz * 60.0 == pytest.approx(250.0, rel=1e-6)
+
+
+def test_an_entry_on_top_of_a_preset_replaces_the_presets_entries_of_its_group():
+    preset = read_preset("driver-R")
+    merged = merge_entries(preset, {"ei": 90.0, "head_mass": None})
+    assert merged["ei"] == 90.0 and "cpm" not in merged          # --ei replaces the preset's cpm
+    assert all(merged[k] == v for k, v in preset.items() if k not in ("cpm", "ei", "clamp_in", "tip_weight_g"))
+    assert merge_entries({"head_g": 200.0, "swingweight": "D2"}, {"head_mass": 0.2}) == {"head_mass": 0.2}
+    assert "clamp_in" not in merge_entries({"cpm": 250.0, "clamp_in": 5.0}, {"cpm": 260.0})
+
+
+@pytest.mark.parametrize("entries, error, needle", [
+    ({"colour": "red"}, EntryError, "unknown club entry 'colour'"),
+    ({"head_g": 200.0, "head_mass": 0.2}, EntryError, "--head-g and --head-mass both give the same quantity"),
+    ({"ic": 0.3, "cpm": 250.0}, EntryError, "--moi-kgcm2"),
+    ({"ic": 0.3, "head_mass": 0.2}, EntryError, "--head-mass and --ic both give the head"),
+    ({"cpm": 20.0, "shaft_g": 60.0}, SpecError, "cpm"),
+    ({"swingweight": "Z9", "shaft_g": 60.0}, SpecError, "swingweight"),
+    ({"shaft_profile": "a.csv"}, EntryError, "shaft_profile must be a ShaftProfile"),
+])
+def test_bad_entries_name_the_flag(entries, error, needle):
+    with pytest.raises(error, match=needle):
+        club_from_entries(entries)
+
+
+def test_every_key_has_its_flag():
+    assert flag("tip_weight_g") == "--tip-weight-g"
+    assert len(set(CLUB_KEYS)) == len(CLUB_KEYS)

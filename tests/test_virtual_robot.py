@@ -1,0 +1,71 @@
+"""flexswing.virtual_robot: the hidden true club and motor that identification and plan correction are tested on."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import flexswing as fs
+from flexswing.specs import SpecError
+from flexswing.virtual_robot import MeasuredSwing, VirtualRobot
+
+TORQUE = fs.TrapezoidTorque(100.0, 0.12, 0.05)
+
+
+def test_a_noiseless_robot_with_gain_one_is_the_stiffened_model():
+    """Gain 1, no noise: the robot's (Hv, theta_im) are simulate()'s at the same stable step, to 1e-12."""
+    robot = VirtualRobot()
+    r = fs.simulate(torque=TORQUE, options=fs.SimulationOptions(shaft_model="stiffened"))
+    hv, th = robot.swing(100.0, 0.12, 0.05)
+    assert hv == pytest.approx(r.head_speed_mps, rel=1e-12)
+    assert th == pytest.approx(r.theta_im_rad, rel=1e-12)
+
+
+def test_the_gain_scales_the_applied_torque_not_the_logged_one():
+    """A 1.05 motor swings as a 105 N m command; the log still holds the commanded 100 N m plateau."""
+    robot = VirtualRobot(torque_gain=1.05, sample_hz=2000.0)
+    strong = fs.simulate(torque=fs.TrapezoidTorque(105.0, 0.12, 0.05))
+    assert robot.true_swing(TORQUE).head_speed_mps == pytest.approx(strong.head_speed_mps, rel=1e-12)
+    m = robot.measure(TORQUE)
+    assert m.sample_hz == pytest.approx(2000.0, rel=1e-9)
+    assert m.torque_nm.max() == pytest.approx(100.0, rel=1e-12)
+    assert m.time_s[-1] < strong.impact_time_s <= m.time_s[-1] + 1.0 / 2000.0   # up to the impact
+    assert m.release_time_s == pytest.approx(strong.release_time_s, rel=1e-12)
+    # the sampled angles are the swing's own interpolant at the sample times
+    np.testing.assert_allclose(m.theta1_rad, strong.at(m.time_s)[:, 0], rtol=0, atol=1e-12)
+    assert m.tip_deflection_m is not None and robot.measure(TORQUE, deflection=False).tip_deflection_m is None
+
+
+def test_noise_has_the_stated_size_and_the_seed_repeats_it():
+    quiet = VirtualRobot().measure(TORQUE)
+    a = VirtualRobot(angle_noise_rad=1e-3, seed=4).measure(TORQUE)
+    b = VirtualRobot(angle_noise_rad=1e-3, seed=4).measure(TORQUE)
+    np.testing.assert_array_equal(a.theta1_rad, b.theta1_rad)
+    assert np.std(a.theta1_rad - quiet.theta1_rad) == pytest.approx(1e-3, rel=0.2)
+    robot = VirtualRobot(hv_noise=0.01, seed=1)
+    first, second = robot.swing(100.0, 0.12), robot.swing(100.0, 0.12)
+    assert first != second                                           # each call draws new noise
+    assert abs(first[0] / VirtualRobot().swing(100.0, 0.12)[0] - 1.0) < 0.05
+
+
+@pytest.mark.parametrize("kwargs, field", [({"torque_gain": 0.0}, "torque_gain"), ({"hv_noise": -1.0}, "hv_noise"),
+                                           ({"sample_hz": 10.0}, "sample_hz"), ({"engine": "linear"}, "engine")])
+def test_bad_settings_name_the_field(kwargs, field):
+    with pytest.raises(SpecError, match=field):
+        VirtualRobot(**kwargs)
+
+
+def test_a_measured_swing_checks_its_columns_and_logs_a_profile():
+    t = np.linspace(0.0, 0.1, 11)
+    with pytest.raises(SpecError, match="at least 10 samples"):
+        MeasuredSwing(t[:5], t[:5], t[:5], t[:5])
+    with pytest.raises(SpecError, match="theta2_rad"):
+        MeasuredSwing(t, t, t[:-1], t)
+    with pytest.raises(SpecError, match="release_time_s"):
+        MeasuredSwing(t, t, t, t, release_time_s=0.2)
+    m = MeasuredSwing(t, t, t, 10.0 * t)
+    profile = m.torque_profile(gain=2.0)
+    assert profile(0.05) == pytest.approx(1.0, rel=1e-12)        # 2 x 10 x 0.05
+    assert profile(0.2) == 0.0 and math.isclose(m.sample_hz, 100.0)
