@@ -8,6 +8,8 @@ here, so a test names the engine once).
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 import flexswing as fs
@@ -46,3 +48,18 @@ def base_half_step() -> fs.SwingResult:
 def base_quarter_step() -> fs.SwingResult:
     """The base case at a quarter of the step, 0.25 ms."""
     return fs.simulate(options=fs.SimulationOptions(dt_s=2.5e-4, shaft_model="linear"))
+
+
+@pytest.fixture(scope="session")
+def quick(tmp_path_factory):
+    """The quick reproduction, run once (2 workers) into a temporary folder: (folder, run, wall time [s]).
+
+    The tests of flexswing.study (test_runner, test_figures, test_figNN, test_claims, test_report,
+    test_cli_reproduce, test_reproduce) read what it wrote; those that rerun it work on copies.
+    """
+    from flexswing.study import runner
+
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    t0 = time.perf_counter()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    return out, res, time.perf_counter() - t0

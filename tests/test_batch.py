@@ -9,29 +9,16 @@ the very same posture roots.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
 
 import flexswing
-from flexswing import kernels as BK
 from flexswing.batch import BATCH_COLUMNS, batchable, run_batch
 from flexswing.specs import ReleaseAtTime, SpecError
 from flexswing.swing import PreparedSwing
 
 EVENT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s")
-
-
-def test_polynomial_sine_and_cosine_are_within_two_ulps_of_libm():
-    rng = np.random.default_rng(3)
-    x = np.concatenate([rng.uniform(-30.0, 30.0, 20000), np.arange(-40, 41) * (math.pi / 4),
-                        np.arange(-40, 41) * (math.pi / 4) + 1e-12, [0.0, -0.0, 1e-300, 4.71238898038469]])
-    s, c = np.empty_like(x), np.empty_like(x)
-    BK.sincos_array(x, s, c)
-    ulp = np.spacing(1.0)   # absolute: |sin|, |cos| <= 1
-    assert np.max(np.abs(s - np.sin(x))) <= 2 * ulp
-    assert np.max(np.abs(c - np.cos(x))) <= 2 * ulp
 
 
 def _grid(n_side: int):

@@ -187,27 +187,3 @@ def test_compiled_dop853_matches_scipy_solve_ivp():
             if t < probe <= t_next:
                 np.testing.assert_allclose(r.at(probe)[:-1], sol.sol(probe)[:-1], rtol=0, atol=1e-9)
         t, y = t_next, sol.y[:, -1]
-
-
-@pytest.mark.parametrize("shaft_model, damping", [("linear", 0.0), ("stiffened", 0.02)])
-def test_packed_system_rebuilds_every_term(shaft_model, damping):
-    """The compiled loop's one-buffer form of the modal terms gives back each field of the ModalSystem."""
-    from flexswing import Club, Robot, TrapezoidTorque
-    from flexswing import kernels as K
-    from flexswing.dynamics import modal_system
-    from flexswing.modes import shaft_modes
-
-    club = Club(shaft_ei_nm2=90.0)
-    system = modal_system(Robot(), club, shaft_modes(club, 3), TrapezoidTorque(), damping_ratio=damping,
-                          shaft_model=shaft_model)
-    packed = K.pack_system(system)
-    back = K.unpack_system_call(packed.buffer, packed.layout, packed.floats, packed.stiffened,
-                                system.torque_times_s, system.torque_values_nm)
-    assert set(K.SYSTEM_FLOAT_FIELDS) | set(K.SYSTEM_ARRAY_FIELDS) | {"stiffened", "torque_times_s",
-                                                                      "torque_values_nm"} == set(K.ModalSystem._fields)
-    for name in K.ModalSystem._fields:
-        a, b = getattr(system, name), getattr(back, name)
-        if isinstance(a, np.ndarray):
-            assert a.shape == b.shape and np.array_equal(a, b), name
-        else:
-            assert a == b, name

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 import flexswing
+import flexswing as fs
 from flexswing import plot
 from flexswing.fitting import ClubBuild, build_from_club
 from flexswing.specs import ShaftProfile, SpecError
@@ -94,3 +97,19 @@ def test_compare_resimulates_a_swing_that_kept_events_only(plans):
     np.testing.assert_allclose(h["head_speed_mps"], full.history("head_speed_mps"))
     fig = plot.compare_figure([dataclasses.replace(p, swing=events_only)], ["events only"])
     assert [len(ax.lines) for ax in fig.axes] == [3 + 1, 3 + 1, 3]
+
+
+# --- the stick picture; plot imports matplotlib only when it draws (moved from test_reproduce.py) ---
+def test_stick_picture_of_any_swing():
+    from flexswing import plot
+
+    fig = plot.stick_picture(fs.simulate())
+    ax = fig.axes[0]
+    assert ax.get_aspect() == 1.0 and len(ax.patches) > 10  # equal axes; one head circle per frame
+    assert plot.figure_bytes(fig)["png"][:4] == b"\x89PNG"
+
+def test_importing_plot_and_study_loads_no_matplotlib():
+    code = ("import sys, flexswing.plot, flexswing.kinematics, flexswing.study.figures, flexswing.study.claims, "
+            "flexswing.study.runner, flexswing.study.report, flexswing.study.cli_reproduce; "
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -1,0 +1,81 @@
+"""Tests mirror the modules: every module of src/flexswing has its tests/test_<name>.py.
+
+A module is matched on its last name (``flexswing/core/specs.py`` -> ``test_specs.py``), so
+moving it into a sub-package keeps its test file; a package's ``__init__.py`` is matched on
+the package's name (``study/figures/__init__.py`` -> ``test_figures.py``) and a leading
+underscore is dropped (``_calibration.py`` -> ``test_calibration.py``). Two kinds of module
+need no file of their own: a **re-export shim**, whose body is a docstring, imports and
+``__all__`` only (an old import path kept for one release, a sub-package's ``__init__``:
+what it re-exports is tested under the module that defines it), and those in
+:data:`EXEMPT`, each with the reason.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "src" / "flexswing"
+TESTS = ROOT / "tests"
+
+# last name -> why it has no test file; only re-export shims and __main__ belong here.
+EXEMPT = {
+    "__main__": "`python -m flexswing`: sys.exit(cli.main()); run in a subprocess by test_cli.py",
+    "flexswing": "the package's __init__: re-exports the public API and sets __version__ (test_cli checks --version)",
+    "study": "flexswing.study's __init__: re-exports the study's containers and forwards run_reproduction to "
+             "study.runner (test_runner)",
+}
+
+
+def _last_name(path: Path) -> str:
+    return path.parent.name if path.name == "__init__.py" else path.stem
+
+
+def _test_file(path: Path) -> str:
+    return f"test_{_last_name(path).lstrip('_')}.py"
+
+
+def _is_reexport_shim(path: Path) -> bool:
+    """A docstring, imports and ``__all__``: nothing of its own to test."""
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            continue
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+            continue
+        if isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if all(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
+                continue
+        return False
+    return True
+
+
+MODULES = sorted(PACKAGE.rglob("*.py"))
+
+
+def test_the_package_has_modules_and_the_check_reads_the_sub_packages():
+    names = {_last_name(p) for p in MODULES}
+    assert {"kernels", "swing", "figures", "fig04", "_calibration"} <= names
+    assert _test_file(PACKAGE / "study" / "figures" / "_calibration.py") == "test_calibration.py"
+    assert _test_file(PACKAGE / "study" / "figures" / "__init__.py") == "test_figures.py"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=[str(p.relative_to(PACKAGE)) for p in MODULES])
+def test_every_module_has_its_test_file(path):
+    name = _last_name(path)
+    if name in EXEMPT or _is_reexport_shim(path):
+        return
+    assert (TESTS / _test_file(path)).is_file(), (
+        f"{path.relative_to(ROOT)} has no tests/{_test_file(path)}: add one with tests of what the module "
+        "fixes (a re-export shim needs none; tests/test_mirror.py says which modules are exempt)")
+
+
+def test_every_exemption_names_a_module_that_is_no_shim():
+    """A stale entry (a module gone, or become a plain shim) is taken out of EXEMPT."""
+    by_name = {_last_name(p): p for p in MODULES}
+    for name in EXEMPT:
+        assert name in by_name, f"EXEMPT names {name!r}, which is no module of flexswing"
+        assert not _is_reexport_shim(by_name[name]), f"{name!r} is a plain re-export shim: drop it from EXEMPT"

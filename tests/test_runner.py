@@ -1,0 +1,233 @@
+"""flexswing.study.runner: the quick reproduction's files, its cache (reuse, stale partial files, interruption,
+damage, a changed source), the stiffened pieces beside the linear ones, and SIGTERM.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+import json
+import os
+import re
+import shutil
+import time
+
+from hypothesis import HealthCheck
+from hypothesis import given
+from hypothesis import settings
+from hypothesis import strategies as st
+import pytest
+
+from flexswing.study import claims as C
+from flexswing.study import figures
+from flexswing.study import runner
+from flexswing.study import stiffened as S
+from flexswing.study.grid import Grid
+
+from reproduction import _read_csv, _column, _rows_as_dicts, _copy, _significant_digits, _mtimes, _section, _section_rows, DAMAGES, _damage
+
+
+# --- what the run writes --------------------------------------------------------------------
+def test_quick_run_is_fast_and_complete(quick):
+    out, res, wall = quick
+    assert wall < 90.0  # the paper's reproduction and, for the stiffened section, its pieces again (not drawn)
+    assert sorted(res.pieces_computed) == sorted(s.name for s in figures.piece_specs(Grid.quick_grid()))
+    assert sorted(res.figures_drawn) == sorted(figures.FIGURE_NAMES)
+    for name in ("report.md", "report.html", "summary.json"):
+        assert (out / name).stat().st_size > 0
+
+def test_csvs_hold_numbers_without_float_noise(quick):
+    """12 significant digits at most in every CSV cell: a time is 0.009, not 0.009000000000000001."""
+    out, _, _ = quick
+    for path in [*sorted((out / "data").glob("*.csv")), out / "stiffened" / "claims.csv"]:
+        _, rows = _read_csv(path)
+        for r in rows:
+            for cell in r:
+                if re.fullmatch(r"[+-]?(\d+\.\d*|\d*\.\d+)([eE][+-]?\d+)?", cell):
+                    assert _significant_digits(cell) <= 12, (path.name, cell)
+    times = _column(out / "data" / "fig04.csv", "time [s]")
+    assert "0.009" in times and not any(len(t) > 16 for t in times)
+
+def test_history_tables_end_on_the_impact_instant(quick):
+    """fig04 and fig05's histories end on a row at the impact, whose Hv is the swing's."""
+    out, _, _ = quick
+    for hist, summary, key in (("fig04.csv", "fig04_summary.csv", "release [-]"),
+                               ("fig05.csv", "fig05_summary.csv", "shaft [-]")):
+        rows = _rows_as_dicts(out / "data" / hist)
+        for s in _rows_as_dicts(out / "data" / summary):
+            mine = [r for r in rows if r["case [-]"] == s["case [-]"] and r[key] == s[key]]
+            assert mine and mine[-1]["time [s]"] == s["impact_time [s]"]
+            assert mine[-1]["head_speed [m/s]"] == s["head_speed [m/s]"]
+            assert float(mine[-2]["time [s]"]) < float(s["impact_time [s]"])
+
+def test_second_run_reuses_the_cache(quick, tmp_path):
+    out, _, first_wall = quick
+    out = _copy(out, tmp_path)
+    before = _mtimes(out)
+    t0 = time.perf_counter()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    wall = time.perf_counter() - t0
+    assert res.pieces_computed == [] and res.figures_drawn == []
+    assert res.stiffened_pieces_computed == [] and len(res.stiffened_pieces_reused) == len(figures.piece_specs(Grid()))
+    assert wall < max(0.3 * first_wall, 1.0) or wall < 2.0
+    assert _mtimes(out) == before
+
+def test_stale_partial_files_do_not_break_a_rerun(quick, tmp_path):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    csv_before = (out / "data" / "fig09.csv").read_bytes()
+    stale = [out / "data" / ".fig09.csv.k3j2.partial", out / "cache" / ".tu_sweep_ei90.json.x1.partial",
+             out / "figures" / ".fig09.png.q7.partial", out / "report.md.partial"]
+    for p in stale:
+        p.write_text("half-written garbage")
+    (out / "cache" / "tu_sweep_ei90.json").unlink()       # the piece an interrupted run did not finish
+    (out / "figures" / "fig09.png").unlink()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    assert res.pieces_computed == ["tu_sweep_ei90"]
+    assert "fig09" in res.figures_drawn and "fig07" in res.figures_reused
+    assert not any(p.exists() for p in stale)
+    assert not list(out.rglob("*.partial"))
+    assert (out / "data" / "fig09.csv").read_bytes() == csv_before
+
+def test_interrupted_run_resumes_without_redoing_work(quick, tmp_path, monkeypatch):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    for name in ("tu_sweep_ei70", "tu_sweep_ei110", "tu_sweep_ic0p227"):
+        (out / "cache" / f"{name}.json").unlink()
+    real = runner._compute_record
+    calls = []
+
+    def interrupt_second(spec, grid, key):
+        calls.append(spec.name)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(spec, grid, key)
+    monkeypatch.setattr(runner, "_compute_record", interrupt_second)
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert (out / "cache" / f"{calls[0]}.json").is_file()  # the finished piece was kept
+    assert not list(out.rglob("*.partial"))
+    monkeypatch.setattr(runner, "_compute_record", real)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert sorted(res.pieces_computed) == sorted({"tu_sweep_ei70", "tu_sweep_ei110", "tu_sweep_ic0p227"} - {calls[0]})
+
+def test_atomic_write_replaces_whole_files(tmp_path):
+    target = tmp_path / "a.csv"
+    runner.atomic_write(target, "x [m]\n1\n")
+    runner.atomic_write(target, "x [m]\n2\n")
+    assert target.read_text() == "x [m]\n2\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+
+def test_cache_keys_cover_the_package_source(monkeypatch):
+    """A change to any source file of the package changes every key: no stale reuse."""
+    grid = Grid.quick_grid()
+    spec = figures.piece_specs(grid)[0]
+    before = runner.piece_key(spec, grid)
+    monkeypatch.setattr(runner, "code_fingerprint", lambda: "another source")
+    assert runner.piece_key(spec, grid) != before
+
+def test_the_section_leaves_the_linear_outputs_alone(quick, tmp_path):
+    """The stiffened run writes no figure or data file; without it the report is the same less the section."""
+    out, res, _ = quick
+    on_disk = {str(p.relative_to(out)) for d in ("data", "figures") for p in (out / d).iterdir()}
+    assert on_disk == {f for files in res.files.values() for f in files}
+    for s in figures.piece_specs(Grid.quick_grid()):
+        assert json.loads((out / "cache" / f"{s.name}.json").read_text())["grid"]["shaft_model"] == "linear"
+        assert json.loads((out / "cache" / "stiffened" / f"{s.name}.json").read_text())["grid"]["shaft_model"] == "stiffened"
+    copy_ = _copy(out, tmp_path)
+    shutil.rmtree(copy_ / "cache" / "stiffened")
+    before = {k: v for k, v in _mtimes(copy_).items() if not k.startswith("stiffened")}
+    bare = runner.run_reproduction(copy_, quick=True, workers=1, progress=False, stiffened=False)
+    assert bare.pieces_computed == [] and bare.figures_drawn == [] and bare.stiffened == []
+    assert not (copy_ / "cache" / "stiffened").exists() or not list((copy_ / "cache" / "stiffened").iterdir())
+    assert {k: v for k, v in _mtimes(copy_).items() if not k.startswith("stiffened")} == before
+    assert [(c.id, c.verdict, c.model) for c in bare.claims] == [(c.id, c.verdict, c.model) for c in res.claims]
+
+    def without_run_line(md: str) -> str:
+        return re.sub(r"^Generated by .*$", "", md, count=1, flags=re.M)
+    with_section = (out / "report.md").read_text()
+    section = "\n## Under the stiffened shaft model\n" + _section(with_section, "Under the stiffened shaft model")
+    assert section in with_section
+    assert without_run_line(with_section.replace(section, "", 1)) == without_run_line((copy_ / "report.md").read_text())
+
+def test_a_stiffened_piece_that_fails_leaves_its_claims_unevaluated(quick, tmp_path, monkeypatch):
+    out, _, _ = quick
+    out = _copy(out, tmp_path)
+    (out / "cache" / "stiffened" / "rigid.json").unlink()
+    real = runner._compute_record
+
+    def fail_rigid(spec, grid, key):
+        if spec.name == "rigid" and grid.shaft_model == "stiffened":
+            raise RuntimeError("no rigid swing today")
+        return real(spec, grid, key)
+    monkeypatch.setattr(runner, "_compute_record", fail_rigid)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert res.pieces_computed == [] and res.stiffened_pieces_computed == ["rigid"]
+    assert res.stiffened_pieces_failed == {"rigid": "RuntimeError: no rigid swing today"}
+    rows = _section_rows((out / "report.md").read_text())
+    fig05_claims = [c.id for c in C.CLAIMS if c.figure == "fig05"]
+    for cid in C.CLAIM_IDS:
+        if cid in fig05_claims:
+            assert rows[cid][4] == S.NOT_EVALUATED and rows[cid][6] == "n/a"
+            assert "no rigid swing today" in rows[cid][5]
+        else:
+            assert rows[cid][4] != S.NOT_EVALUATED
+    # the failure is cached with its key: a rerun does not retry it
+    monkeypatch.setattr(runner, "_compute_record", real)
+    again = runner.run_reproduction(out, quick=True, workers=1, progress=False)
+    assert again.stiffened_pieces_computed == [] and again.stiffened_pieces_failed == res.stiffened_pieces_failed
+
+def test_sigterm_stops_the_run_and_its_workers(tmp_path):
+    """Issue 10: SIGTERM to reproduce left its pool workers running."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent.parent / "src"),
+                                         env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    p = subprocess.Popen([sys.executable, "-m", "flexswing", "reproduce", "--quick", "--workers", "2",
+                          "--no-stiffened", "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, env=env)
+    kids: list[str] = []
+    deadline = time.time() + 60
+    while time.time() < deadline and not kids and p.poll() is None:
+        time.sleep(0.2)
+        kids = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout.split()
+    if p.poll() is not None:
+        pytest.skip("the run finished before it could be stopped")
+    p.send_signal(signal.SIGTERM)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode in (143, 0), out
+    time.sleep(0.5)
+    assert kids and not [k for k in kids if os.path.exists(f"/proc/{k}")]
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                HealthCheck.too_slow])
+@given(which=st.sampled_from(["piece", "figure_record", "csv", "png"]), how=st.sampled_from(DAMAGES),
+       pick=st.integers(0, 1000))
+def test_a_damaged_cache_or_output_is_recomputed_not_trusted(quick, tmp_path_factory, which, how, pick):
+    """Issue 10: damaged cache records crashed every rerun, damaged outputs were kept; now each is rebuilt."""
+    src, _, _ = quick
+    out = tmp_path_factory.mktemp("damaged") / "out"
+    shutil.copytree(src, out)
+    pools = {"piece": [p for p in (out / "cache").glob("*.json") if not p.name.endswith(".figure.json")],
+             "figure_record": sorted((out / "cache").glob("*.figure.json")),
+             "csv": sorted((out / "data").glob("*.csv")), "png": sorted((out / "figures").glob("*.png"))}
+    files = sorted(pools[which])
+    target = files[pick % len(files)]
+    before = target.read_bytes()
+    _damage(target, how)
+    res = runner.run_reproduction(out, quick=True, workers=1, progress=False, stiffened=False)
+    assert res.claims
+    if which in ("csv", "png", "piece"):
+        assert target.read_bytes() == before or which == "png"   # the PNG is redrawn (same pixels, maybe other bytes)
+        assert target.stat().st_size > 0
+    if which == "piece":
+        assert target.stem in res.pieces_computed
+    elif which in ("csv", "png"):
+        assert res.figures_drawn   # the figure that owns the file was drawn again
+    else:   # the record is whole again, and every output it vouches for is the one it hashed
+        rec = json.loads(target.read_text())
+        assert isinstance(rec, dict) and rec["digests"]
+        assert all(runner.file_digest(out / f) == d for f, d in rec["digests"].items())
