@@ -190,6 +190,7 @@ def test_version_and_help(capsys):
     assert "required" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_python_dash_m_in_a_subprocess():
     env = dict(os.environ, PYTHONWARNINGS="ignore")
     ok = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--json"], capture_output=True,

@@ -104,6 +104,7 @@ FLAG_VALUES = st.sampled_from(["-1e-3", "-inf", "inf", "nan", "0", "1", "2", "",
                                "zero", "never", "0.3", "100"])
 
 
+@pytest.mark.slow   # fuzzing
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
 @given(grids=st.lists(GRID_VALUES, min_size=1, max_size=2),

@@ -58,7 +58,9 @@ def test_the_twin_is_plain_python_calling_itself():
     assert twin.derivatives.__globals__["generalized_forces"] is twin.generalized_forces
 
 
-@pytest.mark.parametrize("name", sorted(REFERENCE))
+# Interpreted, a swing costs some 400 times the compiled one: the base case runs in the fast set, the rest are slow.
+@pytest.mark.parametrize("name", [n if n == "base_case" else pytest.param(n, marks=pytest.mark.slow)
+                                  for n in sorted(REFERENCE)])
 def test_interpreted_swings_equal_the_compiled_ones(name, interpreted):
     case = REFERENCE[name]
     got = make.figures(fs.simulate(**make.build(case["inputs"])))
@@ -87,6 +89,7 @@ def test_interpreted_histories_equal_the_compiled_ones(interpreted):
     assert slow.energy_error == pytest.approx(fast.energy_error, rel=1e-9, abs=1e-15)
 
 
+@pytest.mark.slow   # a cold compile in a subprocess
 def test_a_first_swing_on_an_empty_cache_compiles_nothing_and_fills_the_cache(tmp_path):
     script = textwrap.dedent("""
         import json, time

@@ -27,6 +27,7 @@ def coarse_base(exudyn) -> exact.ExactSwing:
     return exact.simulate_exact(n_elements=4, dt_s=2.0e-4)
 
 
+@pytest.mark.exact
 def test_base_case_events_are_ordered_and_near_the_converged_swing(coarse_base):
     r = coarse_base
     assert r.status == "impact", r.message
@@ -44,6 +45,7 @@ def test_base_case_events_are_ordered_and_near_the_converged_swing(coarse_base):
     assert h["tip_deflection_m"][0] < 0.0     # bent by gravity at the start
 
 
+@pytest.mark.exact
 def test_static_start_shape_is_the_modal_models(coarse_base):
     """The gravity sag in the start posture (8.3 mm, small) is the linear model's to 1e-3."""
     modal = fs.simulate(options=fs.SimulationOptions(end_time_s=0.01))
@@ -51,6 +53,7 @@ def test_static_start_shape_is_the_modal_models(coarse_base):
         assert coarse_base.history(name)[0] == pytest.approx(modal.history(name)[0], rel=1e-3)
 
 
+@pytest.mark.exact
 def test_energy_balance_closes(coarse_base):
     """Kinetic + gravity + strain energy minus the shoulder's work stays at its start value."""
     h = coarse_base.histories
@@ -62,6 +65,7 @@ def test_energy_balance_closes(coarse_base):
     assert coarse_base.energy_drift_j < 2e-5 * work
 
 
+@pytest.mark.exact
 def test_stiff_shaft_agrees_with_the_modal_model(exudyn):
     """At EI 1e4 N m^2 the tip deflects ~1.3 mm and T L3^2/EI ~ 0.01: the linear model holds.
 
@@ -82,6 +86,7 @@ def test_stiff_shaft_agrees_with_the_modal_model(exudyn):
     assert r.theta_im_rad == pytest.approx(m.theta_im_rad, abs=1e-3)
 
 
+@pytest.mark.exact
 def test_bad_settings_name_the_field(exudyn):
     with pytest.raises(fs.SpecError, match="n_elements"):
         exact.simulate_exact(n_elements=0)
@@ -106,6 +111,7 @@ def exact_plan(exudyn):
     return fs.plan(PLAN_CLUB, 38.0, options=fs.SimulationOptions(shaft_model="exact"))
 
 
+@pytest.mark.exact
 def test_plan_on_the_exact_engine_meets_its_tolerances_with_few_exact_swings(exact_plan):
     from flexswing.planner import ENGINE_SPEED_TOLERANCE, ENGINE_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
     p = exact_plan
@@ -126,6 +132,7 @@ def test_plan_on_the_exact_engine_meets_its_tolerances_with_few_exact_swings(exa
     assert p.tu_s == pytest.approx(stiffened.tu_s, abs=1e-3)
 
 
+@pytest.mark.exact
 def test_exact_plan_summary_says_it_was_made_on_the_exact_engine(exact_plan):
     s = exact_plan.summary()
     assert s["shaft_model"] == "exact" and s["status"] == "ok"
@@ -138,6 +145,7 @@ def test_exact_plan_summary_says_it_was_made_on_the_exact_engine(exact_plan):
     json.dumps(s, allow_nan=False)
 
 
+@pytest.mark.exact
 def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn):
     """The linear plan is 0.8 % slow on the exact engine: a real correction, in a few swings."""
     from flexswing.planner import correct_on_exact_engine
@@ -149,6 +157,7 @@ def test_correction_from_the_linear_plan_converges_by_quasi_newton_steps(exudyn)
     assert abs(p.e_hv_percent) <= 0.1 and abs(p.theta_im_error_rad) <= 1e-3
 
 
+@pytest.mark.exact
 def test_a_correction_that_does_not_converge_raises_a_clear_planning_error(exudyn):
     from flexswing.planner import correct_on_exact_engine
     stiffened = fs.plan(PLAN_CLUB, 38.0)

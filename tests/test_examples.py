@@ -1,8 +1,10 @@
 """Examples are tests: every script in examples/ and every command shown in the README runs.
 
-The README's console blocks (``$ command`` followed by its output) are run and their output
-compared line by line; its Python blocks are run and, where a bare block introduced by
-"prints" follows, their output compared; the benchmark command is run with few repetitions.
+The README's console blocks (``$ command`` followed by its output) are run through
+``flexswing.cli.main`` and their output compared line by line; its Python blocks are run
+and, where a bare block introduced by "prints" follows, their output compared (both in this
+process: the output is what is checked); the example scripts and the benchmark command
+(with few repetitions) run in subprocesses, as a user runs them, and are marked slow.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from flexswing.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
@@ -63,11 +67,23 @@ def _python_blocks() -> list[tuple[str, str | None]]:
     return out
 
 
+# README commands and blocks that take some seconds each (planning fitting clubs, a sweep, a DOP853 swing at
+# 1e-10 with its JSON): they run in the full suite, marked slow. Matched on their text, not their place.
+SLOW_README = ("flexswing compare ", "flexswing.sweep(", "integrator=DOP853(rtol=1e-10")
+
+
+def _cases(items, text=lambda item: item):
+    return [pytest.param(*item if isinstance(item, tuple) else (item,),
+                         marks=[pytest.mark.slow] if any(w in text(item) for w in SLOW_README) else [])
+            for item in items]
+
+
 def test_there_are_examples_and_readme_commands():
     assert EXAMPLES, "examples/ holds no scripts"
     assert _console_commands() and _python_blocks()
 
 
+@pytest.mark.slow   # each script in a fresh interpreter, as a user runs it
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_example_runs(script, tmp_path):
     proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True,
@@ -77,27 +93,36 @@ def test_example_runs(script, tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-@pytest.mark.parametrize("command, expected", _console_commands(), ids=[c for c, _ in _console_commands()])
-def test_readme_console_command(command, expected, tmp_path):
+@pytest.mark.parametrize("command, expected", _cases(_console_commands(), lambda c: c[0]),
+                         ids=[c for c, _ in _console_commands()])
+def test_readme_console_command(command, expected, tmp_path, monkeypatch, capsys):
+    """Each command through ``flexswing.cli.main`` in this process: the output is what is checked
+    (test_cli.py's test_python_dash_m_in_a_subprocess runs ``python -m flexswing`` as a user does)."""
     argv = shlex.split(command)
     assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
-    proc = subprocess.run([sys.executable, "-m", "flexswing", *argv[1:]], cwd=tmp_path, capture_output=True,
-                          text=True, env=_env(), timeout=600)
+    monkeypatch.chdir(tmp_path)
+    code = main(argv[1:])
+    out = capsys.readouterr()
+    _assert_shown(expected, code, out.out + out.err, out.err)
+
+
+def _assert_shown(expected: str, code: int, printed: str, err: str) -> None:
     # The exit status the shown output implies: 2 for a usage error, 1 for a plan out of reach.
     expected_code = 2 if ": error:" in expected else 1 if ": cannot plan:" in expected else 0
-    assert proc.returncode == expected_code, proc.stderr
-    got = (proc.stdout + proc.stderr).rstrip().splitlines()
+    assert code == expected_code, err
+    got = printed.rstrip().splitlines()
     assert [line.rstrip() for line in got] == [line.rstrip() for line in expected.rstrip().splitlines()]
 
 
-@pytest.mark.parametrize("index", range(len(_python_blocks())))
-def test_readme_python_block(index, tmp_path):
+@pytest.mark.parametrize("index", _cases(range(len(_python_blocks())), lambda i: _python_blocks()[i][0]))
+def test_readme_python_block(index, tmp_path, monkeypatch, capsys):
+    """Each block run as a script in this process (its own globals, in an empty folder), its print-out compared."""
     code, expected = _python_blocks()[index]
-    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
-                          env=_env(), timeout=600)
-    assert proc.returncode == 0, proc.stderr
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, f"README.md python block {index}", "exec"), {"__name__": "__main__"})
+    printed = capsys.readouterr().out
     if expected is not None:
-        assert proc.stdout.rstrip().splitlines() == expected.rstrip().splitlines()
+        assert printed.rstrip().splitlines() == expected.rstrip().splitlines()
 
 
 def test_readme_setup_commands_are_what_ci_runs():
@@ -109,9 +134,11 @@ def test_readme_setup_commands_are_what_ci_runs():
     assert test == venv + 'python -m pip install -e ".[test]" && python -m pytest -q'
     ci = (ROOT / ".ci" / "run").read_text()
     assert '-m pip install -e ".[test]"' in ci
-    assert "\npython -m pytest -q\n" in ci
+    assert "\npython -m pytest -q --durations=15\n" in ci          # the whole suite, its 15 slowest named
+    assert 'python -m pytest -m "not slow"' in README            # the fast set is named beside them
 
 
+@pytest.mark.slow   # the benchmark, in a subprocess
 def test_readme_benchmark_command(tmp_path):
     commands = [line for lang, body, _ in _blocks() if lang == "bash" for line in body.splitlines()
                 if line.startswith("python benchmarks/")]

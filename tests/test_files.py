@@ -32,6 +32,7 @@ def _make(kind: str, base) -> tuple:
     return path
 
 
+@pytest.mark.slow   # fuzzing
 @settings(max_examples=60, deadline=None)
 @given(kind=st.sampled_from(KINDS), text=st.text(max_size=200))
 def test_atomic_write_writes_regular_files_and_refuses_the_rest(tmp_path_factory, kind, text):

@@ -540,6 +540,7 @@ def _agreement(club: Club) -> dict[str, float]:
     return out
 
 
+@pytest.mark.exact
 @pytest.mark.parametrize("ei_factor, hv_tol, release_tol_s, impact_tol_s", [
     (1.0, 0.016, 1.0e-4, 3.0e-4),
     (6.0, 0.002, 5.0e-5, 1.5e-4),
@@ -568,6 +569,7 @@ def test_exact_engine_swings_a_tapered_clamped_club_as_the_stiffened_model(exudy
     assert abs(out["impact_s"]) < impact_tol_s
 
 
+@pytest.mark.exact
 def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
     """A uniform clamped part (the grip over the clamp) is the robot's grip part made heavier.
 
@@ -595,6 +597,7 @@ def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
     assert a.impact_time_s == pytest.approx(b.impact_time_s, abs=1e-9)
 
 
+@pytest.mark.exact
 @pytest.mark.parametrize("n_elements", [4, 16])
 def test_exact_engine_carries_the_profiles_mass(exudyn, n_elements):
     """The exact engine's shaft mass (sum of rho A le) is the flexible profile's."""

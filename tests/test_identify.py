@@ -63,7 +63,8 @@ def _report(label: str, rep: dict, truth: dict) -> None:
 
 
 # --- the three virtual clubs ----------------------------------------------------------------
-@pytest.mark.parametrize("name", list(CLUBS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.exact) if CLUBS[n][4] == "exact" else n
+                                  for n in CLUBS])
 def test_identifies_the_hidden_club_within_three_standard_uncertainties(name):
     rep = identified(name).summary()
     truth = _truth(name)
@@ -79,6 +80,7 @@ def test_identifies_the_hidden_club_within_three_standard_uncertainties(name):
     assert rep["converged"]
 
 
+@pytest.mark.exact
 def test_the_exact_engine_leaves_model_error_the_uncertainty_carries():
     """On the exact engine the residual is the stiffened model's error, not the sensors' noise."""
     ident = identified("C: EI 103, exact engine")

@@ -108,6 +108,7 @@ def test_stick_picture_of_any_swing():
     assert ax.get_aspect() == 1.0 and len(ax.patches) > 10  # equal axes; one head circle per frame
     assert plot.figure_bytes(fig)["png"][:4] == b"\x89PNG"
 
+@pytest.mark.slow   # a fresh interpreter
 def test_importing_plot_and_study_loads_no_matplotlib():
     code = ("import sys, flexswing.plot, flexswing.kinematics, flexswing.study.figures, flexswing.study.claims, "
             "flexswing.study.runner, flexswing.study.report, flexswing.study.cli_reproduce; "

@@ -8,6 +8,8 @@ from hypothesis import strategies as st
 
 from flexswing.cli import main
 
+pytestmark = pytest.mark.slow   # fuzzing
+
 SIMULATE_FLAGS = ("--ei", "--shaft-mass", "--head-mass", "--tmax", "--tu", "--te", "--release", "--modes", "--dt",
                   "--end-time", "--damping-ratio", "--head-radius", "--arm-length", "--grip-part-length")
 CLUB_FLAGS = ("--length-in", "--head-g", "--shaft-g", "--grip-g", "--cpm", "--clamp-in", "--tip-weight-g",

@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 
 import flexswing as fs
 
+pytestmark = pytest.mark.slow   # fuzzing
+
 # Values from everywhere: tiny, huge, negative, subnormal, not numbers at all.
 ANY = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([5e-324, 1e-320, 0.0, -0.0, 1e300]),
                 st.floats(min_value=1e-3, max_value=1e3), st.text(max_size=3), st.none(), st.booleans())

@@ -23,8 +23,9 @@ import pytest
 from flexswing.study import figures, runner
 
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (Debian: apt-get install "
-                                                          "chromium; .ci/run installs it): the browser test skips")
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (Debian: apt-get install "
+                                                          "chromium; .ci/run installs it): the browser test skips")]
 
 # appended to a copy of the page: after load, what the browser made of it, as JSON in a <pre>
 PROBE = """<script>

@@ -176,6 +176,7 @@ def test_a_stiffened_piece_that_fails_leaves_its_claims_unevaluated(quick, tmp_p
     again = runner.run_reproduction(out, quick=True, workers=1, progress=False)
     assert again.stiffened_pieces_computed == [] and again.stiffened_pieces_failed == res.stiffened_pieces_failed
 
+@pytest.mark.slow   # a reproduction in a subprocess
 def test_sigterm_stops_the_run_and_its_workers(tmp_path):
     """Issue 10: SIGTERM to reproduce left its pool workers running."""
     import signal
@@ -202,6 +203,7 @@ def test_sigterm_stops_the_run_and_its_workers(tmp_path):
     time.sleep(0.5)
     assert kids and not [k for k in kids if os.path.exists(f"/proc/{k}")]
 
+@pytest.mark.slow   # fuzzing: eight damaged copies, each rerun
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                 HealthCheck.too_slow])
 @given(which=st.sampled_from(["piece", "figure_record", "csv", "png"]), how=st.sampled_from(DAMAGES),

@@ -136,6 +136,7 @@ def test_a_damaged_chunk_is_recomputed(tmp_path, grid_table):
     _same_bits(again, grid_table)
 
 
+@pytest.mark.slow   # subprocesses, killed
 def test_kill_9_loses_nothing_and_doubles_nothing(tmp_path):
     out = tmp_path / "killed"
     argv = [sys.executable, "-m", "flexswing", "sweep", "--grid", "tmax=60:140:2", "--grid", "tu=0.2,0.25,0.3",
@@ -210,6 +211,7 @@ def test_grid_specs_by_example():
             sweeps.parse_grid_spec(bad)
 
 
+@pytest.mark.slow   # fuzzing
 @settings(max_examples=300, deadline=None)
 @given(start=st.floats(0.0, 5000.0), span=st.floats(0.0, 5000.0), step=st.floats(1e-3, 6000.0))
 def test_any_valid_range_gives_sorted_values_within_it(start, span, step):
@@ -227,6 +229,7 @@ def test_any_valid_range_gives_sorted_values_within_it(start, span, step):
     assert len(values) <= math.floor((stop - start) / step + 1e-9) + 1
 
 
+@pytest.mark.slow   # fuzzing
 @settings(max_examples=300, deadline=None)
 @given(text=st.one_of(st.text(max_size=30),
                       st.lists(st.sampled_from(["tmax", "tu", "te", "x", "=", ":", ",", "0", "1", ".5", "-", "e9",
@@ -298,6 +301,7 @@ def test_a_catalog_from_a_dataframe(catalog_run):
 
 
 # --- Dask ----------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_dask_gives_the_serial_bits(tmp_path, grid_table):
     pytest.importorskip("dask.distributed")
     from dask.distributed import LocalCluster
@@ -314,6 +318,7 @@ def test_dask_gives_the_serial_bits(tmp_path, grid_table):
         _same_bits(threads, serial)
 
 
+@pytest.mark.slow
 def test_dask_runs_a_catalog_the_same(catalog_run):
     pytest.importorskip("dask.distributed")
     from dask.distributed import Client, LocalCluster

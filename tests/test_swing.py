@@ -182,6 +182,7 @@ def test_plan_chooses_a_stable_step_when_the_default_is_too_large():
     assert info.value.field_name == "SimulationOptions.dt_s"
 
 
+@pytest.mark.exact
 def test_exact_engine_through_simulate_is_a_swing_result():
     """simulate(shaft_model="exact") runs the Exudyn engine (coarse here) and returns a SwingResult
     with the same figures as flexswing.exact.simulate_exact, validity fields and a JSON round trip."""
