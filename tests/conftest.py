@@ -8,11 +8,19 @@ here, so a test names the engine once).
 
 from __future__ import annotations
 
+import os
 import time
 
-import pytest
+# One BLAS thread in the test process and its subprocesses, set before numpy loads OpenBLAS:
+# the fitting clubs' small finite-element eigensolves, threaded on a busy 2-core machine, spin
+# against the other processes and run some 40 times slower (test_entry_f_tapered_profile_and_cpm:
+# 52 s threaded, 1.2 s on one thread). A value set by the caller is kept.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
-import flexswing as fs
+import pytest  # noqa: E402
+
+import flexswing as fs  # noqa: E402
 
 
 def pytest_collection_modifyitems(items):

@@ -46,11 +46,14 @@ def test_default_out_and_workers():
     assert args.func is cli_reproduce.run_reproduce
     assert _parser().parse_args(["reproduce", "--no-stiffened"]).stiffened is False
 
-def test_the_flexswing_command_line_runs_the_reproduction(quick, capsys):
-    """Through the public CLI: a rerun into the same folder reuses every piece."""
+def test_the_flexswing_command_line_runs_the_reproduction(quick, capsys, tmp_path):
+    """Through the public CLI: a rerun into the same folder reuses every piece.
+
+    On a copy of the session's quick run, which the other tests still read as the 2-worker run wrote it.
+    """
     from flexswing.cli import main
 
-    out, _, _ = quick
+    out = _copy(quick[0], tmp_path)
     assert main(["reproduce", "--quick", "--out", str(out), "--workers", "1"]) == 0
     err = capsys.readouterr().err
     assert "(0 piece(s) computed, 16 reused; 0 figure(s) drawn, 9 reused)" in err
