@@ -190,6 +190,17 @@ def test_version_and_help(capsys):
     assert "required" in capsys.readouterr().err
 
 
+def test_python_dash_m_runs_the_command_line(capsys, monkeypatch):
+    """flexswing/__main__.py in this process (the subprocess test below runs it as a user does)."""
+    import runpy
+
+    monkeypatch.setattr(sys, "argv", ["flexswing", "--version"])
+    with pytest.raises(SystemExit) as done:
+        runpy.run_module("flexswing.__main__", run_name="__main__")
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
+
+
 @pytest.mark.slow
 def test_python_dash_m_in_a_subprocess():
     env = dict(os.environ, PYTHONWARNINGS="ignore")

@@ -397,7 +397,8 @@ def test_energy_gained_equals_shoulder_work(locked):
     assert mismatch < 1e-8
 
 
-@pytest.mark.parametrize("case", ["base", "ei100_38mps"])
+# The same check on a second swing runs in the full suite (each integrates scipy's reference to 1e-12: some 8 s).
+@pytest.mark.parametrize("case", ["base", pytest.param("ei100_38mps", marks=pytest.mark.slow)])
 def test_compiled_stiffened_swing_matches_the_reference_protocol_on_scipy(case):
     """The whole stiffened swing: the compiled loop (DOP853 at 1e-11, the protocol table,
     events on the step interpolant) against the reference equations run by scipy's
