@@ -1,10 +1,34 @@
-"""Shared, expensive results for the physics tests (each swing is simulated once per session)."""
+"""Shared, expensive results for the physics tests (each swing is simulated once per session).
+
+Markers (registered in pyproject.toml): ``slow`` for what a developer need not run after each
+change (cold compiles, subprocesses, Exudyn, Dask, the browser, fuzzing, long sweeps) and
+``exact`` for the optional exact engine; an ``exact`` test is always ``slow`` as well (added
+here, so a test names the engine once).
+"""
 
 from __future__ import annotations
 
-import pytest
+import os
+import time
 
-import flexswing as fs
+# One BLAS thread in the test process and its subprocesses, set before numpy loads OpenBLAS:
+# the fitting clubs' small finite-element eigensolves, threaded on a busy 2-core machine, spin
+# against the other processes and run some 40 times slower (test_entry_f_tapered_profile_and_cpm:
+# 52 s threaded, 1.2 s on one thread). A value set by the caller is kept.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import pytest  # noqa: E402
+
+import flexswing as fs  # noqa: E402
+
+
+def pytest_collection_modifyitems(items):
+    """Every test on the exact engine is slow too: ``-m "not slow"`` never starts Exudyn."""
+    for item in items:
+        if item.get_closest_marker("exact") is not None and item.get_closest_marker("slow") is None:
+            item.add_marker(pytest.mark.slow)
+
 
 # The paper's model: the physics tests that quote the paper's or the linear model's figures use it.
 PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")
@@ -32,3 +56,18 @@ def base_half_step() -> fs.SwingResult:
 def base_quarter_step() -> fs.SwingResult:
     """The base case at a quarter of the step, 0.25 ms."""
     return fs.simulate(options=fs.SimulationOptions(dt_s=2.5e-4, shaft_model="linear"))
+
+
+@pytest.fixture(scope="session")
+def quick(tmp_path_factory):
+    """The quick reproduction, run once (2 workers) into a temporary folder: (folder, run, wall time [s]).
+
+    The tests of flexswing.study (test_runner, test_figures, test_figNN, test_claims, test_report,
+    test_cli_reproduce, test_reproduce) read what it wrote; those that rerun it work on copies.
+    """
+    from flexswing.study import runner
+
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    t0 = time.perf_counter()
+    res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
+    return out, res, time.perf_counter() - t0

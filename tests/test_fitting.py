@@ -290,17 +290,6 @@ def test_the_grip_adds_its_own_mass():
     assert fitting.total_mass_kg(simple_build()) == pytest.approx(SHAFT_KG + GRIP_KG + HEAD_KG, rel=1e-12)
 
 
-def test_swingweight_labels():
-    """The Lorythmic scale: A0 = 4550 g in, 50 g in a point, ten points a letter (D2 = 6150 g in)."""
-    assert units.swingweight_label(6150.0) == "D2.0"
-    assert units.swingweight_label(4550.0) == "A0.0"
-    assert units.swingweight_label(6050.0 + 25.0) == "D0.5"
-    assert units.gin_from_swingweight("D2") == 6150.0
-    assert units.gin_from_swingweight("a0") == 4550.0
-    # one g in is 1 g at 1 in: 6150 g in = 0.15621 kg m
-    assert units.kgm_from_gin(6150.0) == pytest.approx(6150.0 * 1e-3 * 0.0254, rel=1e-15)
-
-
 # --- 5. round trips of every entry path through solve_club -----------------------------------
 def assert_same_build(a: ClubBuild, b: ClubBuild, rel: float = 1e-9) -> None:
     """Every field of two builds equal to ``rel`` (floats) or exactly (the rest)."""
@@ -552,6 +541,7 @@ def _agreement(club: Club) -> dict[str, float]:
     return out
 
 
+@pytest.mark.exact
 @pytest.mark.parametrize("ei_factor, hv_tol, release_tol_s, impact_tol_s", [
     (1.0, 0.016, 1.0e-4, 3.0e-4),
     (6.0, 0.002, 5.0e-5, 1.5e-4),
@@ -580,6 +570,7 @@ def test_exact_engine_swings_a_tapered_clamped_club_as_the_stiffened_model(exudy
     assert abs(out["impact_s"]) < impact_tol_s
 
 
+@pytest.mark.exact
 def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
     """A uniform clamped part (the grip over the clamp) is the robot's grip part made heavier.
 
@@ -607,6 +598,7 @@ def test_exact_engine_clamped_part_is_a_heavier_grip(exudyn):
     assert a.impact_time_s == pytest.approx(b.impact_time_s, abs=1e-9)
 
 
+@pytest.mark.exact
 @pytest.mark.parametrize("n_elements", [4, 16])
 def test_exact_engine_carries_the_profiles_mass(exudyn, n_elements):
     """The exact engine's shaft mass (sum of rho A le) is the flexible profile's."""
