@@ -97,7 +97,7 @@ def test_example_runs(script, tmp_path):
                          ids=[c for c, _ in _console_commands()])
 def test_readme_console_command(command, expected, tmp_path, monkeypatch, capsys):
     """Each command through ``flexswing.cli.main`` in this process: the output is what is checked
-    (test_cli.py's test_python_dash_m_in_a_subprocess runs ``python -m flexswing`` as a user does)."""
+    (test_cli_main.py's test_python_dash_m_in_a_subprocess runs ``python -m flexswing`` as a user does)."""
     argv = shlex.split(command)
     assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
     monkeypatch.chdir(tmp_path)

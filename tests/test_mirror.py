@@ -23,8 +23,8 @@ TESTS = ROOT / "tests"
 
 # last name -> why it has no test file; only re-export shims and __main__ belong here.
 EXEMPT = {
-    "__main__": "`python -m flexswing`: sys.exit(cli.main()); run in a subprocess by test_cli.py",
-    "flexswing": "the package's __init__: re-exports the public API and sets __version__ (test_cli checks --version)",
+    "__main__": "`python -m flexswing`: sys.exit(cli.main()); run in a subprocess by test_cli_main.py",
+    "flexswing": "the package's __init__: re-exports the public API and sets __version__ (test_cli_main checks --version)",
     "study": "flexswing.study's __init__: re-exports the study's containers and forwards run_reproduction to "
              "study.runner (test_runner)",
 }

@@ -1,20 +1,20 @@
-"""The command line: flags reach the specs, output equals the Python API, bad values exit 2."""
+"""flexswing.cli.simulate: ``flexswing simulate``'s flags reach the specs, its output equals the Python API.
+
+Moved unchanged from tests/test_cli.py (``simulate`` is now cli/simulate.py).
+"""
 
 from __future__ import annotations
 
 import csv
 import json
 import math
-import os
-import subprocess
-import sys
 
 import pytest
 
 import flexswing
 from flexswing import Club, ReleaseAtTime, SimulationOptions, TrapezoidTorque
-from flexswing.cli.common import FLAG_FOR_FIELD, club_from_args
-from flexswing.cli.main import build_parser, main
+from flexswing.cli.main import main
+
 
 SUMMARY_KEYS = {"status", "message", "method", "head_speed_mps", "release_time_s", "impact_time_s",
                 "theta_im_rad", "theta_im_time_s", "head_position_m", "natural_frequencies_hz",
@@ -126,97 +126,6 @@ def test_json_flag_prints_only_json_even_with_files(tmp_path, capsys):
     assert (tmp_path / "h.csv").exists()
 
 
-@pytest.mark.parametrize("argv, flag, allowed", [
-    (["--ei", "-5"], "--ei", "[1, 100000] N m^2"),
-    (["--ei", "abc"], "--ei", "[1, 100000] N m^2"),
-    (["--ei", "nan"], "--ei", "[1, 100000] N m^2"),
-    (["--shaft-mass", "0"], "--shaft-mass", "[0.001, 5] kg"),
-    (["--head-mass", "9"], "--head-mass", "[0, 5] kg"),
-    (["--ic", "0.01"], "--ic", "kg m^2"),
-    (["--tmax", "-1"], "--tmax", "[0, 5000] N m"),
-    (["--tu", "0.01"], "--tu", "at least --te"),
-    (["--te", "-0.1"], "--te", "[0, 5] s"),
-    (["--release", "soon"], "--release", "'zero', 'zero-head', 'never'"),
-    (["--release", "11"], "--release", "[0, 10] s"),
-    (["--modes", "7"], "--modes", "an integer in [0, 6]"),
-    (["--modes", "1.5"], "--modes", "an integer in [0, 6]"),
-    (["--dt", "0.005"], "--dt", "RK4 is unstable"),
-    (["--dt", "0"], "--dt", "[1e-07, 0.01] s"),
-    (["--end-time", "0"], "--end-time", "(0, 20] s"),
-    (["--initial-shaft", "bent"], "--initial-shaft", "'straight', 'static'"),
-    (["--method", "euler"], "--method", "'rk4', 'adaptive'"),
-    (["--rigid"], "--rigid", "--release SECONDS"),
-    (["--modes", "0"], "--modes 0", "--release never"),
-    (["--rigid", "--modes", "2"], "--rigid", "not allowed"),
-    (["--head-mass", "0.2", "--ic", "0.23"], "--ic", "not allowed"),
-    (["--csv", "/no/such/dir/h.csv"], "--csv", "does not exist"),
-])
-def test_bad_values_exit_2_naming_the_flag(capsys, argv, flag, allowed):
-    assert main(["simulate", *argv]) == 2
-    out, err = capsys.readouterr()
-    assert out == ""
-    assert err.startswith("flexswing simulate: error: ")
-    assert err.count("\n") == 1, err  # one line
-    assert flag in err and allowed in err
-    assert "Traceback" not in err
-
-
-def test_the_documented_error_message(capsys):
-    assert main(["simulate", "--ei", "-5"]) == 2
-    assert capsys.readouterr().err == (
-        "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n")
-
-
-def test_every_spec_field_the_flags_set_maps_to_a_flag():
-    parser = build_parser()
-    flags = set()
-    for sub in parser._subparsers._group_actions[0].choices.values():
-        for action in sub._actions:
-            flags.update(action.option_strings)
-    assert {flag for flag, _ in FLAG_FOR_FIELD.values()} <= flags
-
-
-def test_club_from_args_is_reusable():
-    parser = build_parser()
-    args = parser.parse_args(["simulate", "--ei", "100", "--head-mass", "0.25"])
-    assert club_from_args(args) == Club(shaft_ei_nm2=100.0, head_mass_kg=0.25)
-
-
-def test_version_and_help(capsys):
-    assert main(["--version"]) == 0
-    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
-    assert main(["simulate", "--help"]) == 0
-    assert "--ei" in capsys.readouterr().out
-    assert main([]) == 2
-    assert "required" in capsys.readouterr().err
-
-
-def test_python_dash_m_runs_the_command_line(capsys, monkeypatch):
-    """flexswing/__main__.py in this process (the subprocess test below runs it as a user does)."""
-    import runpy
-
-    monkeypatch.setattr(sys, "argv", ["flexswing", "--version"])
-    with pytest.raises(SystemExit) as done:
-        runpy.run_module("flexswing.__main__", run_name="__main__")
-    assert done.value.code == 0
-    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
-
-
-@pytest.mark.slow
-def test_python_dash_m_in_a_subprocess():
-    env = dict(os.environ, PYTHONWARNINGS="ignore")
-    ok = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--json"], capture_output=True,
-                        text=True, env=env, timeout=300)
-    assert ok.returncode == 0, ok.stderr
-    data = json.loads(ok.stdout)
-    same_as_api(data, flexswing.simulate())
-    bad = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--ei", "-5"], capture_output=True,
-                         text=True, env=env, timeout=300)
-    assert bad.returncode == 2
-    assert bad.stdout == ""
-    assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n"
-
-
 def test_shaft_model_flag_and_validity_fields(capsys):
     """--shaft-model picks the model (default stiffened); the JSON carries the validity fields."""
     default = run_json(capsys)
@@ -240,24 +149,3 @@ def test_club_and_model_flags_reach_the_specs(capsys):
                                   options=flexswing.SimulationOptions(shaft_model="linear", damping_ratio=0.02))
     same_as_api(data, expected)
 
-
-@pytest.mark.parametrize("argv, needle", [
-    (["--damping-ratio", "2"], "--damping-ratio = 2.0 is out of range"),
-    (["--head-inertia", "-1"], "--head-inertia = -1.0 is out of range"),
-    (["--shaft-model", "exact", "--method", "adaptive"], "--method applies to the modal"),
-    (["--ic", "0.25", "--head-inertia", "1e-4"], "--ic solves the head mass"),
-])
-def test_bad_model_flags_are_one_line_errors(capsys, argv, needle):
-    assert main(["simulate", *argv]) == 2
-    err = capsys.readouterr().err
-    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
-
-
-def test_a_run_too_costly_to_finish_is_refused_up_front(capsys):
-    """Issue 10: an adaptive 20 s swing of a very stiff club with 6 modes ran for minutes in silence."""
-    code = main(["simulate", "--method", "adaptive", "--modes", "6", "--ei", "100000", "--end-time", "20",
-                 "--release", "never"])
-    err = capsys.readouterr().err
-    assert code == 2 and "--method adaptive would take about" in err and "--end-time" in err
-    steps, seconds = flexswing.simulator.swing.estimated_cost(flexswing.Robot(), Club(), SimulationOptions(), "rk4")
-    assert steps == 1500 and seconds < 0.01

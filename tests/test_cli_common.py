@@ -1,0 +1,128 @@
+"""flexswing.cli.common: the shared flags reach the specs, a SpecError is one line naming the flag behind it.
+
+Moved unchanged from tests/test_cli.py (the flag helpers and the error text now live in
+cli/common.py); the direct tests of spec_error_text, number_or_text and check_output_path
+below are new.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+
+import flexswing
+
+from flexswing import Club, SimulationOptions, SpecError
+from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, check_output_path, club_from_args, number_or_text,
+                                  spec_error_text)
+from flexswing.cli.main import build_parser, main
+
+
+@pytest.mark.parametrize("argv, flag, allowed", [
+    (["--ei", "-5"], "--ei", "[1, 100000] N m^2"),
+    (["--ei", "abc"], "--ei", "[1, 100000] N m^2"),
+    (["--ei", "nan"], "--ei", "[1, 100000] N m^2"),
+    (["--shaft-mass", "0"], "--shaft-mass", "[0.001, 5] kg"),
+    (["--head-mass", "9"], "--head-mass", "[0, 5] kg"),
+    (["--ic", "0.01"], "--ic", "kg m^2"),
+    (["--tmax", "-1"], "--tmax", "[0, 5000] N m"),
+    (["--tu", "0.01"], "--tu", "at least --te"),
+    (["--te", "-0.1"], "--te", "[0, 5] s"),
+    (["--release", "soon"], "--release", "'zero', 'zero-head', 'never'"),
+    (["--release", "11"], "--release", "[0, 10] s"),
+    (["--modes", "7"], "--modes", "an integer in [0, 6]"),
+    (["--modes", "1.5"], "--modes", "an integer in [0, 6]"),
+    (["--dt", "0.005"], "--dt", "RK4 is unstable"),
+    (["--dt", "0"], "--dt", "[1e-07, 0.01] s"),
+    (["--end-time", "0"], "--end-time", "(0, 20] s"),
+    (["--initial-shaft", "bent"], "--initial-shaft", "'straight', 'static'"),
+    (["--method", "euler"], "--method", "'rk4', 'adaptive'"),
+    (["--rigid"], "--rigid", "--release SECONDS"),
+    (["--modes", "0"], "--modes 0", "--release never"),
+    (["--rigid", "--modes", "2"], "--rigid", "not allowed"),
+    (["--head-mass", "0.2", "--ic", "0.23"], "--ic", "not allowed"),
+    (["--csv", "/no/such/dir/h.csv"], "--csv", "does not exist"),
+])
+def test_bad_values_exit_2_naming_the_flag(capsys, argv, flag, allowed):
+    assert main(["simulate", *argv]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.startswith("flexswing simulate: error: ")
+    assert err.count("\n") == 1, err  # one line
+    assert flag in err and allowed in err
+    assert "Traceback" not in err
+
+
+def test_the_documented_error_message(capsys):
+    assert main(["simulate", "--ei", "-5"]) == 2
+    assert capsys.readouterr().err == (
+        "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n")
+
+
+def test_every_spec_field_the_flags_set_maps_to_a_flag():
+    parser = build_parser()
+    flags = set()
+    for sub in parser._subparsers._group_actions[0].choices.values():
+        for action in sub._actions:
+            flags.update(action.option_strings)
+    assert {flag for flag, _ in FLAG_FOR_FIELD.values()} <= flags
+
+
+def test_club_from_args_is_reusable():
+    parser = build_parser()
+    args = parser.parse_args(["simulate", "--ei", "100", "--head-mass", "0.25"])
+    assert club_from_args(args) == Club(shaft_ei_nm2=100.0, head_mass_kg=0.25)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--damping-ratio", "2"], "--damping-ratio = 2.0 is out of range"),
+    (["--head-inertia", "-1"], "--head-inertia = -1.0 is out of range"),
+    (["--shaft-model", "exact", "--method", "adaptive"], "--method applies to the modal"),
+    (["--ic", "0.25", "--head-inertia", "1e-4"], "--ic solves the head mass"),
+])
+def test_bad_model_flags_are_one_line_errors(capsys, argv, needle):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_run_too_costly_to_finish_is_refused_up_front(capsys):
+    """Issue 10: an adaptive 20 s swing of a very stiff club with 6 modes ran for minutes in silence."""
+    code = main(["simulate", "--method", "adaptive", "--modes", "6", "--ei", "100000", "--end-time", "20",
+                 "--release", "never"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--method adaptive would take about" in err and "--end-time" in err
+    steps, seconds = flexswing.simulator.swing.estimated_cost(flexswing.Robot(), Club(), SimulationOptions(), "rk4")
+    assert steps == 1500 and seconds < 0.01
+
+
+
+def test_spec_error_text_names_the_flag_and_rewrites_sibling_fields():
+    """The field becomes its flag; a sibling field in the allowed text ("at least te_s") becomes its flag too."""
+    err = SpecError("TrapezoidTorque.tu_s", 0.01, "[te_s, 5] s, at least te_s")
+    assert spec_error_text(err) == "--tu = 0.01 is out of range: allowed [--te, 5] s, at least --te"
+    args = argparse.Namespace(tu=None)
+    assert spec_error_text(err, args) == "--tu = 0.01 (the default) is out of range: allowed [--te, 5] s, at least --te"
+    assert spec_error_text(SpecError("Club.shaft_ei_nm2", "abc", "[1, 100000] N m^2")) == (
+        "--ei = 'abc' is not a number: allowed [1, 100000] N m^2")
+    assert spec_error_text(SpecError("SimulationOptions.initial_shaft", "bent", "'straight', 'static'")) == (
+        "--initial-shaft = 'bent' is not valid: allowed 'straight', 'static'")
+    assert spec_error_text(SpecError("NoSuch.field", 1.0, "[0, 1]")) == (
+        "NoSuch.field = 1.0 is out of range: allowed [0, 1]")      # a field without a flag keeps its name
+
+
+def test_number_or_text_leaves_non_numbers_to_the_spec():
+    assert number_or_text("1e-3") == 1e-3 and number_or_text("-5") == -5.0
+    assert number_or_text("soon") == "soon"
+
+
+def test_check_output_path(tmp_path):
+    check_output_path("--csv", None)
+    check_output_path("--csv", str(tmp_path / "h.csv"))
+    with pytest.raises(CliError, match="give a file name"):
+        check_output_path("--csv", "")
+    with pytest.raises(CliError, match="does not exist"):
+        check_output_path("--csv", str(tmp_path / "no" / "h.csv"))
+    with pytest.raises(CliError, match="is a directory"):
+        check_output_path("--out-json", str(tmp_path))

@@ -1,0 +1,72 @@
+"""flexswing.cli.main: the parser with every subcommand, --version and --help, exit statuses, ``python -m flexswing``.
+
+The first three tests are moved unchanged from tests/test_cli.py; the subcommand and negative-value tests are new.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+import flexswing
+from flexswing.cli.main import SUBCOMMANDS, build_parser, main
+
+from test_cli_simulate import same_as_api
+
+
+def test_version_and_help(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
+    assert main(["simulate", "--help"]) == 0
+    assert "--ei" in capsys.readouterr().out
+    assert main([]) == 2
+    assert "required" in capsys.readouterr().err
+
+
+def test_python_dash_m_runs_the_command_line(capsys, monkeypatch):
+    """flexswing/__main__.py in this process (the subprocess test below runs it as a user does)."""
+    import runpy
+
+    monkeypatch.setattr(sys, "argv", ["flexswing", "--version"])
+    with pytest.raises(SystemExit) as done:
+        runpy.run_module("flexswing.__main__", run_name="__main__")
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == f"flexswing {flexswing.__version__}"
+
+
+@pytest.mark.slow
+def test_python_dash_m_in_a_subprocess():
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    ok = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--json"], capture_output=True,
+                        text=True, env=env, timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    data = json.loads(ok.stdout)
+    same_as_api(data, flexswing.simulate())
+    bad = subprocess.run([sys.executable, "-m", "flexswing", "simulate", "--ei", "-5"], capture_output=True,
+                         text=True, env=env, timeout=300)
+    assert bad.returncode == 2
+    assert bad.stdout == ""
+    assert bad.stderr == "flexswing simulate: error: --ei = -5.0 is out of range: allowed [1, 100000] N m^2\n"
+
+
+
+def test_every_subcommand_is_registered():
+    parser = build_parser()
+    choices = parser._subparsers._group_actions[0].choices
+    assert list(choices) == ["simulate", "plan", "club", "compare", "identify", "sweep", "reproduce"]
+    assert len(SUBCOMMANDS) == len(choices)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--tu", "-1e-3"], "--tu = -0.001 is out of range"),
+    (["--tmax", "-inf"], "--tmax = -inf is out of range"),
+])
+def test_a_negative_value_reaches_the_range_check(capsys, argv, needle):
+    """argparse takes '-1e-3' for a flag; main joins it to its flag so the spec reports it with its range."""
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("flexswing simulate: error: ") and needle in err and "expected one argument" not in err
