@@ -1,0 +1,87 @@
+"""flexswing.sweeps.catalogs: a catalog of clubs, each planned at every commanded speed.
+
+Moved unchanged from tests/test_sweeps.py; the read_catalog test is new.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import flexswing as fs
+from flexswing.cli.main import main
+from flexswing.sweeps.catalogs import read_catalog
+
+from test_sweeps import CATALOG_CONTRACT
+
+
+# --- catalogs ----------------------------------------------------------------------------------
+CATALOG = """name,ei,shaft-mass,head_mass,club,cpm,head-g
+stiff,100,0.075,0.2,,,
+soft,60,,0.21,,,
+fitted,,,,driver-R,250,205
+"""
+
+
+@pytest.fixture(scope="module")
+def catalog_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("catalog")
+    (folder / "clubs.csv").write_text(CATALOG)
+    code = main(["sweep", "--catalog", str(folder / "clubs.csv"), "--head-speed", "38:40:2", "--out",
+                 str(folder / "out"), "--chunk-size", "2", "--no-progress"])
+    assert code == 0
+    return folder
+
+
+def test_catalog_plans_every_club_at_every_speed(catalog_run):
+    df = pd.read_parquet(catalog_run / "out" / "results.parquet")
+    for col in CATALOG_CONTRACT:
+        assert col in df.columns
+    assert list(pd.read_csv(catalog_run / "out" / "results.csv").columns) == list(df.columns)
+    assert df["name"].tolist() == ["stiff", "stiff", "soft", "soft", "fitted", "fitted"]
+    assert df["head_speed_cmd_mps"].tolist() == [38.0, 40.0] * 3
+    assert (df["status"] == "ok").all()
+    assert (df["e_hv_percent"].abs() <= 0.1).all()
+    assert np.allclose(df["e_hv_percent"], 100 * (df["head_speed_mps"] / df["head_speed_cmd_mps"] - 1), atol=1e-9)
+    assert (df["simulations"] > 0).all() and (df["calibration_simulations"] > 1000).all()
+    p = fs.plan(fs.Club(shaft_ei_nm2=60.0, head_mass_kg=0.21), 40.0)
+    assert df["tmax_nm"].iloc[3] == p.tmax_nm and df["tu_s"].iloc[3] == p.tu_s
+    from flexswing.clubs.entries import club_from_entries
+    from flexswing.clubs.files import read_preset
+    fitted = club_from_entries({**read_preset("driver-R"), "cpm": 250.0, "head_g": 205.0}).club
+    assert fs.plan(fitted, 38.0).tmax_nm == df["tmax_nm"].iloc[4]
+    manifest = json.loads((catalog_run / "out" / "sweep.json").read_text())
+    assert manifest["chunks"] == 2 and manifest["cost"]["plans"] == 6 and manifest["cost"]["clubs"] == 3
+    assert manifest["inputs"]["clubs"][2]["entries"] == {"name": "fitted", "club": "driver-R", "cpm": 250.0,
+                                                         "head_g": 205.0}
+
+
+def test_a_speed_out_of_reach_is_a_row_not_a_crash(catalog_run):
+    df = fs.sweep(catalog=catalog_run / "clubs.csv", head_speeds_mps=[40.0, 140.0])
+    far = df[df["head_speed_cmd_mps"] == 140.0]
+    assert len(far) == 3 and (far["status"] == "out_of_reach").all()
+    assert far["tmax_nm"].isna().all() and far["message"].str.contains("out of reach").all()
+    assert (df[df["head_speed_cmd_mps"] == 40.0]["status"] == "ok").all()
+
+
+def test_a_catalog_from_a_dataframe(catalog_run):
+    frame = pd.DataFrame({"name": ["a"], "EI": [100.0], "head-mass": [0.2]})
+    df = fs.sweep(catalog=frame, head_speeds_mps=40.0)
+    ref = pd.read_parquet(catalog_run / "out" / "results.parquet").iloc[1]
+    assert df["tmax_nm"].iloc[0] == ref["tmax_nm"] and df["name"].iloc[0] == "a"
+
+
+
+def test_read_catalog_builds_each_row_as_the_club_flags_would(tmp_path):
+    """Dashes or underscores, any case; rows are 1-based; a preset row takes the preset with the row on top."""
+    (tmp_path / "clubs.csv").write_text(CATALOG)
+    clubs = read_catalog(tmp_path / "clubs.csv")
+    assert [(c.row, c.name) for c in clubs] == [(1, "stiff"), (2, "soft"), (3, "fitted")]
+    assert clubs[0].club == fs.Club(shaft_ei_nm2=100.0, shaft_mass_kg=0.075, head_mass_kg=0.2)
+    assert clubs[1].club == fs.Club(shaft_ei_nm2=60.0, head_mass_kg=0.21)
+    assert clubs[2].club.head_mass_kg == pytest.approx(0.205, rel=1e-12)      # head-g 205
+    frame = pd.DataFrame({"name": ["a"], "EI": [100.0], "head-mass": [0.2]})
+    assert read_catalog(frame)[0].club == fs.Club(shaft_ei_nm2=100.0, head_mass_kg=0.2)

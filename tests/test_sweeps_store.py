@@ -1,0 +1,117 @@
+"""flexswing.sweeps.store: chunks written atomically with their sweep's digest; a rerun computes only the missing ones.
+
+The resume, damaged-chunk and kill -9 tests are moved unchanged from tests/test_sweeps.py;
+the direct tests of read_chunk and open_store are new.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+
+import flexswing as fs
+import flexswing.sweeps as sweeps
+from flexswing.sweeps.chunks import compute_chunk
+from flexswing.sweeps.store import manifest_data, open_store, read_chunk, write_chunk, write_manifest
+from flexswing.sweeps.work import prepare_sweep
+
+from test_sweeps import GRID, _env, _same_bits, grid_table  # noqa: F401 (grid_table: a fixture)
+
+
+# --- resume ------------------------------------------------------------------------------------
+def test_resume_computes_only_the_missing_chunk(tmp_path, grid_table):
+    out = tmp_path / "resume"
+    first = fs.sweep(grid=GRID, out=out, chunk_size=3)
+    assert first.attrs["sweep"]["run"]["chunks_computed"] == 3
+    kept = {k: sweeps.chunk_path(out, k).stat().st_mtime_ns for k in (0, 2)}
+    sweeps.chunk_path(out, 1).unlink()
+    again = fs.sweep(grid=GRID, out=out, chunk_size=3)
+    run = again.attrs["sweep"]["run"]
+    assert (run["chunks_computed"], run["chunks_reused"]) == (1, 2)
+    assert {k: sweeps.chunk_path(out, k).stat().st_mtime_ns for k in (0, 2)} == kept
+    _same_bits(again, grid_table)
+    _same_bits(pd.read_parquet(out / "results.parquet"), grid_table)
+    done = fs.sweep(grid=GRID, out=out, chunk_size=3)
+    assert done.attrs["sweep"]["run"]["chunks_computed"] == 0
+
+
+def test_a_damaged_chunk_is_recomputed(tmp_path, grid_table):
+    out = tmp_path / "damaged"
+    fs.sweep(grid=GRID, out=out, chunk_size=3)
+    path = sweeps.chunk_path(out, 2)
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])     # cut in half: unreadable
+    sweeps.chunk_path(out, 0).write_bytes(b"not parquet at all")
+    again = fs.sweep(grid=GRID, out=out, chunk_size=3)
+    assert again.attrs["sweep"]["run"]["chunks_computed"] == 2
+    _same_bits(again, grid_table)
+
+
+@pytest.mark.slow   # subprocesses, killed
+def test_kill_9_loses_nothing_and_doubles_nothing(tmp_path):
+    out = tmp_path / "killed"
+    argv = [sys.executable, "-m", "flexswing", "sweep", "--grid", "tmax=60:140:2", "--grid", "tu=0.2,0.25,0.3",
+            "--dt", "0.0001", "--chunk-size", "2", "--out", str(out), "--no-progress"]    # 123 swings, 62 chunks
+    chunks = out / "chunks"
+    kills = 0
+    for wanted in (4, 14):     # kill twice, at different moments
+        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_env())
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and proc.poll() is None:
+            if chunks.is_dir() and len(list(chunks.glob("chunk-*.parquet"))) >= wanted:
+                break
+            time.sleep(0.002)
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+            kills += 1
+        proc.wait(timeout=60)
+        proc.stderr.close()
+    assert kills >= 1, "the sweep finished before it could be killed"
+    before = len(list(chunks.glob("chunk-*.parquet")))
+    done = subprocess.run(argv + ["--json"], capture_output=True, text=True, env=_env(), timeout=300)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["run"]["chunks_reused"] == before and summary["run"]["chunks_computed"] == 62 - before
+    table = pd.read_parquet(out / "results.parquet")
+    assert table["swing"].tolist() == list(range(123))          # none twice, none lost, in order
+    assert not list(chunks.glob(".*.partial")) and not list(out.glob(".*.partial"))
+    whole = fs.sweep(grid={"tmax": "60:140:2", "tu": "0.2,0.25,0.3"}, options=fs.SimulationOptions(dt_s=1e-4),
+                     chunk_size=2)
+    _same_bits(table, whole)
+    assert pd.read_csv(out / "results.csv")["swing"].is_unique
+
+
+
+def test_a_stored_chunk_is_read_back_only_by_its_own_sweep(tmp_path):
+    """The chunk carries its sweep's digest and its index: another sweep's chunk, or a file moved, is not read."""
+    work = prepare_sweep(grid=GRID, chunk_size=4)
+    other = prepare_sweep(grid=GRID, chunk_size=4, club=fs.Club(shaft_ei_nm2=90.0))
+    frame, stats = compute_chunk(work.chunks[1])
+    open_store(tmp_path, work, force=False)
+    write_chunk(tmp_path, work, frame, stats)
+    assert sweeps.chunk_path(tmp_path, 1) == tmp_path / "chunks" / "chunk-000001.parquet"
+    back, meta = read_chunk(tmp_path, work, 1)
+    _same_bits(back, frame)
+    assert meta["digest"] == work.digest and (meta["index"], meta["rows"], meta["swings"]) == (1, 4, 4)
+    assert read_chunk(tmp_path, other, 1) is None
+    os.replace(sweeps.chunk_path(tmp_path, 1), sweeps.chunk_path(tmp_path, 0))
+    assert read_chunk(tmp_path, work, 0) is None and read_chunk(tmp_path, work, 1) is None
+
+
+def test_a_folder_of_another_sweep_is_refused_unless_forced(tmp_path):
+    work = prepare_sweep(grid=GRID, chunk_size=4)
+    other = prepare_sweep(grid=GRID, chunk_size=4, tmax_nm=None, te_s=0.06)
+    open_store(tmp_path, work, force=False)
+    write_manifest(tmp_path, manifest_data(work, status="running"))
+    assert json.loads((tmp_path / "sweep.json").read_text())["digest"] == work.digest
+    open_store(tmp_path, work, force=False)                   # the same sweep: resumed
+    with pytest.raises(sweeps.SweepError, match="holds another sweep.*they differ in: design"):
+        open_store(tmp_path, other, force=False)
+    open_store(tmp_path, other, force=True)                   # forced: cleared
+    assert not (tmp_path / "sweep.json").exists() and (tmp_path / "chunks").is_dir()
