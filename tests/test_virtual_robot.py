@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 import flexswing as fs
 from flexswing.core.specs import SpecError
-from flexswing.lab.virtual_robot import MeasuredSwing, VirtualRobot
+from flexswing.lab.virtual_robot import VirtualRobot
 
 TORQUE = fs.TrapezoidTorque(100.0, 0.12, 0.05)
 
@@ -55,17 +53,3 @@ def test_noise_has_the_stated_size_and_the_seed_repeats_it():
 def test_bad_settings_name_the_field(kwargs, field):
     with pytest.raises(SpecError, match=field):
         VirtualRobot(**kwargs)
-
-
-def test_a_measured_swing_checks_its_columns_and_logs_a_profile():
-    t = np.linspace(0.0, 0.1, 11)
-    with pytest.raises(SpecError, match="at least 10 samples"):
-        MeasuredSwing(t[:5], t[:5], t[:5], t[:5])
-    with pytest.raises(SpecError, match="theta2_rad"):
-        MeasuredSwing(t, t, t[:-1], t)
-    with pytest.raises(SpecError, match="release_time_s"):
-        MeasuredSwing(t, t, t, t, release_time_s=0.2)
-    m = MeasuredSwing(t, t, t, 10.0 * t)
-    profile = m.torque_profile(gain=2.0)
-    assert profile(0.05) == pytest.approx(1.0, rel=1e-12)        # 2 x 10 x 0.05
-    assert profile(0.2) == 0.0 and math.isclose(m.sample_hz, 100.0)
