@@ -1,11 +1,13 @@
-"""Many swings of one club at once: batched trapezoid torques, events and headline figures only.
+"""Many swings of one club at once: batched torques, events and headline figures only.
 
-:func:`run_batch` is the numeric core (numpy arrays in, a dict of numpy arrays out): the
-swings of one :class:`~flexswing.swing.PreparedSwing` with different trapezoids, side by
-side in the compiled batched loop (``kernels.BATCH_LOOPS``) when the club and
-integrator allow, one by one through the scalar loop otherwise. :func:`simulate_many` is
-the same as a pandas DataFrame. Each row equals :func:`flexswing.simulate` of that swing
-(same events, to 1e-12; tests/test_batch.py).
+:func:`run_batch` (trapezoids as arrays) and :func:`run_torques` (any ``TorqueProfile`` or
+``TrapezoidTorque``) are the numeric core (numpy arrays in, a dict of numpy arrays out):
+the swings of one :class:`~flexswing.swing.PreparedSwing`, side by side in the compiled
+batched loop (``kernels.BATCH_LOOPS``: the scalar loop's own kernels on SIMD lanes, any
+piecewise-linear torque as knots per lane, every release rule of the protocol) when the
+integrator is RK4, one by one through the scalar loop otherwise. :func:`simulate_many` is
+the same as a pandas DataFrame, with each swing's validity warnings. Each row equals
+:func:`flexswing.simulate` of that swing (same events, to 1e-12; tests/test_batch.py).
 """
 
 from __future__ import annotations
@@ -14,7 +16,6 @@ import math
 
 import numpy as np
 
-from . import kernels as K
 from . import compiled
 from .kernels import BATCH_LOOPS, LANES
 from .integrators import RK4
@@ -22,11 +23,15 @@ from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
 from .specs import Club, NeverRelease, ReleaseRule, Robot, SimulationOptions, SpecError
 from .swing import ENERGY_TOLERANCE, PreparedSwing
-from .torque import TrapezoidTorque
+from .torque import TorqueProfile, TrapezoidTorque, trapezoid_knots
+from .validity import validity_warnings
 
-# The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values.
-BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s",
-                 "theta_im_time_s", "status", "energy_error")
+# The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values,
+# ``warnings`` each swing's validity warnings (a tuple of strings, as ``simulate --json`` gives them).
+RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s", "status",
+                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad")
+BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s") + RESULT_COLUMNS + ("warnings",)
+TORQUE_COLUMNS = ("torque",) + RESULT_COLUMNS + ("warnings",)   # simulate_many(torques=[...])
 STATUS_CODES = tuple(s.value for s in SwingStatus)   # the batched kernel's status codes index this
 
 
@@ -49,34 +54,56 @@ def trapezoid_arrays(tmax_nm, tu_s, te_s) -> tuple[np.ndarray, np.ndarray, np.nd
     return (np.ascontiguousarray(tmax), np.ascontiguousarray(tu), np.ascontiguousarray(te))
 
 
-def _run_scalar(prepared: PreparedSwing, tmax: np.ndarray, tu: np.ndarray, te: np.ndarray) -> dict[str, np.ndarray]:
+def _run_scalar(prepared: PreparedSwing, torques) -> dict[str, np.ndarray]:
     """The reference path: each swing through PreparedSwing.simulate(keep='events')."""
-    n = len(tmax)
-    out = {name: np.full(n, math.nan) for name in BATCH_COLUMNS if name != "status"}
+    n = len(torques)
+    out = {name: np.full(n, math.nan) for name in RESULT_COLUMNS if name != "status"}
     out["steps"], out["diverged"] = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_)
     status = np.empty(n, dtype=object)
-    for k in range(n):
-        r = prepared.simulate(TrapezoidTorque(float(tmax[k]), float(tu[k]), float(te[k])), keep="events")
-        out["head_speed_mps"][k] = r.head_speed_mps
-        out["theta_im_rad"][k] = r.theta_im_rad
-        out["release_time_s"][k] = r.release_time_s
-        out["impact_time_s"][k] = r.impact_time_s
-        out["theta_im_time_s"][k] = r.theta_im_time_s
-        out["energy_error"][k] = r.energy_error
+    for k, torque in enumerate(torques):
+        r = prepared.simulate(torque, keep="events")
+        for name in RESULT_COLUMNS:
+            if name != "status":
+                out[name][k] = getattr(r, name)
         out["steps"][k] = r.steps
         out["diverged"][k] = r.status is SwingStatus.DIVERGED
         status[k] = r.status.value
-    out["tmax_nm"], out["tu_s"], out["te_s"] = tmax.copy(), tu.copy(), te.copy()
     out["status"] = status
     return out
 
 
+def _trapezoids(tmax, tu, te) -> list[TrapezoidTorque]:
+    return [TrapezoidTorque(float(a), float(b), float(c)) for a, b, c in zip(tmax, tu, te)]
+
+
+def profile_knots(torques) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The knots of torques (TorqueProfile or TrapezoidTorque) as the batched loop takes them:
+    (times, values) padded to the most knots (rows of one swing each) and each one's count."""
+    profiles = []
+    for k, torque in enumerate(torques):
+        if not isinstance(torque, (TrapezoidTorque, TorqueProfile)):
+            raise SpecError(f"torques[{k}]", torque, "a TorqueProfile or a TrapezoidTorque")
+        profiles.append(torque.profile())
+    counts = np.array([len(p.times_s) for p in profiles], dtype=np.int64)
+    width = int(counts.max()) if len(profiles) else 2
+    times, values = np.zeros((len(profiles), width)), np.zeros((len(profiles), width))
+    for k, p in enumerate(profiles):
+        times[k, :counts[k]], values[k, :counts[k]] = p.times_s, p.values_nm
+    return times, values, counts
+
+
+def trapezoid_knot_arrays(tmax, tu, te) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`profile_knots` of the trapezoids (tmax[k], tu[k], te[k]), built elementwise
+    (``torque.trapezoid_knots``, the knots TrapezoidTorque.profile() has)."""
+    t, v = trapezoid_knots(tmax, tu, te)
+    times = np.ascontiguousarray(np.stack(np.broadcast_arrays(*t), axis=1), dtype=float)
+    values = np.ascontiguousarray(np.stack(np.broadcast_arrays(*v), axis=1), dtype=float)
+    return times, values, np.full(len(tmax), 4, dtype=np.int64)
 
 
 def batchable(prepared: PreparedSwing) -> bool:
-    """Whether the compiled batched loop runs this club's swings: RK4 and no clock events."""
-    return (isinstance(prepared.integrator, RK4) and prepared.options.n_modes in BATCH_LOOPS
-            and not np.any(prepared.protocol.table[:, K.EV_WATCH] == K.WATCH_TIME))
+    """Whether the compiled batched loop runs this club's swings: RK4 and 1 to 6 modes."""
+    return isinstance(prepared.integrator, RK4) and prepared.options.n_modes in BATCH_LOOPS
 
 
 def _row(prepared: PreparedSwing, name: str) -> int:
@@ -84,31 +111,33 @@ def _row(prepared: PreparedSwing, name: str) -> int:
     return names.index(name) if name in names else -1
 
 
-def _run_block(prepared, tmax, tu, te, out):
+def _run_block(prepared, knot_t, knot_v, n_knots, out):
     """One thread's share: the batched kernel over a contiguous block of swings."""
     p, opt = prepared._packed, prepared.options
     BATCH_LOOPS[opt.n_modes](
         float(prepared.integrator.dt_s), float(opt.end_time_s), float(opt.post_impact_s),
-        np.ascontiguousarray(prepared._y0, dtype=float), p.buffer, p.layout, p.floats, p.stiffened, tmax, tu, te,
-        prepared.protocol.table, prepared.protocol.params, prepared.protocol.weights, _row(prepared, IMPACT),
-        _row(prepared, THETA_IM), not opt.damping_ratio, bool(prepared.system.damping.shape[0]), *out)
+        np.ascontiguousarray(prepared._y0, dtype=float), p.buffer, p.layout, p.floats, p.stiffened, knot_t, knot_v,
+        n_knots, prepared.protocol.table, prepared.protocol.params, prepared.protocol.weights, _row(prepared, IMPACT),
+        _row(prepared, THETA_IM), not opt.damping_ratio, *out)
 
 
-def _run_batched(prepared: PreparedSwing, tmax, tu, te, *, threads: int | None = None):
+def _run_batched(prepared: PreparedSwing, knot_t, knot_v, n_knots, *, threads: int | None = None):
     import os
     from concurrent.futures import ThreadPoolExecutor
 
-    n = len(tmax)
+    n = len(n_knots)
     n_ev = prepared.protocol.table.shape[0]
     ev_t = np.full((n, n_ev), math.nan)
     diverged = np.zeros(n, dtype=np.bool_)
     hv, theta, energy = np.full(n, math.nan), np.full(n, math.nan), np.full(n, math.nan)
     steps = np.zeros(n, dtype=np.int64)
+    extremes = np.zeros((n, 2))
     threads = threads or os.cpu_count() or 1
     threads = max(1, min(threads, n // (4 * LANES)))   # a thread is worth it from 4 lanes' worth of swings
     cuts = np.linspace(0, n, threads + 1).astype(int)
     blocks = [slice(a, b) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
-    args = [(tmax[b], tu[b], te[b], (ev_t[b], diverged[b], hv[b], theta[b], energy[b], steps[b]))
+    args = [(knot_t[b], knot_v[b], n_knots[b], (ev_t[b], diverged[b], hv[b], theta[b], energy[b], steps[b],
+                                                 extremes[b]))
             for b in blocks]
     if len(blocks) == 1:
         _run_block(prepared, *args[0])
@@ -132,61 +161,104 @@ def _run_batched(prepared: PreparedSwing, tmax, tu, te, *, threads: int | None =
     status[late] = SwingStatus.NEVER_RELEASED.value
     drift = np.where(status != SwingStatus.DIVERGED.value, energy, math.nan)
     status[np.abs(np.nan_to_num(drift)) > ENERGY_TOLERANCE] = SwingStatus.INACCURATE.value
-    return {"tmax_nm": tmax.copy(), "tu_s": tu.copy(), "te_s": te.copy(), "head_speed_mps": hv,
-            "theta_im_rad": theta, "release_time_s": release_t, "impact_time_s": impact_t.copy(),
-            "theta_im_time_s": theta_t.copy(), "status": status, "energy_error": drift, "steps": steps,
-            "diverged": diverged}
+    return {"head_speed_mps": hv, "theta_im_rad": theta, "release_time_s": release_t,
+            "impact_time_s": impact_t.copy(), "theta_im_time_s": theta_t.copy(), "status": status,
+            "energy_error": drift, "max_tip_deflection_m": extremes[:, 0].copy(),
+            "max_tip_slope_rad": extremes[:, 1].copy(), "steps": steps, "diverged": diverged}
 
 
-def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str = "auto",
-              threads: int | None = None) -> dict[str, np.ndarray]:
-    """Every swing of ``prepared`` with the trapezoids (tmax_nm[k], tu_s[k], te_s[k]), as BATCH_COLUMNS arrays.
-
-    ``engine``: "batched" (the compiled batched loop: RK4 and a release by a zero crossing
-    or never), "scalar" (one swing at a time through the scalar loop: the reference) or
-    "auto" (batched where it applies). ``threads``: the batched loop's threads (default:
-    one per core).
-    """
-    tmax, tu, te = trapezoid_arrays(tmax_nm, tu_s, te_s)
+def _engine(prepared: PreparedSwing, engine: str, n: int) -> str:
+    """'batched' or 'scalar': the engine a run takes, or SpecError for one that cannot run it."""
     if engine not in ("auto", "batched", "scalar"):
         raise SpecError("engine", engine, "'auto', 'batched' or 'scalar'")
     if engine == "batched" and not batchable(prepared):
         raise SpecError("engine", engine, "'scalar' or 'auto' for this swing (the batched loop takes RK4 swings "
-                        "released by a zero crossing or never)")
+                        "of 1 to 6 modes)")
     compiled.kernels()    # many swings: wait for a first compile under way rather than run them interpreted
-    if engine == "scalar" or not batchable(prepared) or len(tmax) == 0:
-        return _run_scalar(prepared, tmax, tu, te)
-    return _run_batched(prepared, tmax, tu, te, threads=threads)
+    return "scalar" if engine == "scalar" or not batchable(prepared) or n == 0 else "batched"
+
+
+def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str = "auto",
+              threads: int | None = None) -> dict[str, np.ndarray]:
+    """Every swing of ``prepared`` with the trapezoids (tmax_nm[k], tu_s[k], te_s[k]), as arrays by
+    BATCH_COLUMNS name (less ``warnings``: see :func:`simulate_many`).
+
+    ``engine``: "batched" (the compiled batched loop: RK4), "scalar" (one swing at a time
+    through the scalar loop: the reference) or "auto" (batched where it applies).
+    ``threads``: the batched loop's threads (default: one per core).
+    """
+    tmax, tu, te = trapezoid_arrays(tmax_nm, tu_s, te_s)
+    if _engine(prepared, engine, len(tmax)) == "scalar":
+        out = _run_scalar(prepared, _trapezoids(tmax, tu, te))
+    else:
+        out = _run_batched(prepared, *trapezoid_knot_arrays(tmax, tu, te), threads=threads)
+    out["tmax_nm"], out["tu_s"], out["te_s"] = tmax.copy(), tu.copy(), te.copy()
+    return out
+
+
+def run_torques(prepared: PreparedSwing, torques, *, engine: str = "auto",
+                threads: int | None = None) -> dict[str, np.ndarray]:
+    """Every swing of ``prepared`` with the torques (each a TorqueProfile or TrapezoidTorque), as
+    arrays by RESULT_COLUMNS name; as :func:`run_batch` for ``engine`` and ``threads``."""
+    torques = list(torques)
+    knots = profile_knots(torques)   # (checks each torque)
+    if _engine(prepared, engine, len(torques)) == "scalar":
+        return _run_scalar(prepared, torques)
+    return _run_batched(prepared, *knots, threads=threads)
+
+
+def warnings_of(prepared: PreparedSwing, columns: dict[str, np.ndarray]) -> list[tuple[str, ...]]:
+    """Each swing's validity warnings, as ``simulate`` gives them (validity.validity_warnings)."""
+    model, length = prepared.options.shaft_model, prepared.club.shaft_length_m
+    return [validity_warnings(model, float(a), float(b), length)
+            for a, b in zip(columns["max_tip_deflection_m"], columns["max_tip_slope_rad"])]
 
 
 def simulate_many(club: Club | None = None, tmax_nm=100.0, tu_s=0.116, te_s=0.050, robot: Robot | None = None,
                   release: ReleaseRule | None = None, options: SimulationOptions | None = None, *,
-                  engine: str = "auto", keep: str = "events"):
-    """Many swings of one club with trapezoid torques, as a pandas DataFrame (one row per swing).
+                  torques=None, engine: str = "auto", keep: str = "events"):
+    """Many swings of one club, as a pandas DataFrame (one row per swing).
 
-    ``tmax_nm``, ``tu_s`` and ``te_s`` are numbers or arrays broadcast to one length. The
-    columns are BATCH_COLUMNS: the torque, ``head_speed_mps``, ``theta_im_rad``,
+    Either trapezoids: ``tmax_nm``, ``tu_s`` and ``te_s``, numbers or arrays broadcast to one
+    length (columns BATCH_COLUMNS); or ``torques``, a sequence of TorqueProfile (any
+    piecewise-linear torque) or TrapezoidTorque, one row each (columns TORQUE_COLUMNS, the
+    first the torque itself). Then ``head_speed_mps``, ``theta_im_rad``,
     ``release_time_s``, ``impact_time_s``, ``theta_im_time_s`` (NaN where not reached),
-    ``status`` (as :class:`~flexswing.result.SwingStatus` values) and ``energy_error``.
-    ``keep="steps"`` adds a column ``result``: each swing's full
-    :class:`~flexswing.result.SwingResult` with its histories (computed one swing at a time).
+    ``status`` (as :class:`~flexswing.result.SwingStatus` values), ``energy_error``,
+    ``max_tip_deflection_m``, ``max_tip_slope_rad`` (up to impact) and ``warnings`` (the
+    validity warnings ``simulate`` gives). ``keep="steps"`` adds a column ``result``: each
+    swing's full :class:`~flexswing.result.SwingResult` with its histories (computed one
+    swing at a time).
 
     >>> import flexswing
     >>> df = flexswing.simulate_many(tmax_nm=[100.0, 120.0], tu_s=0.116)
     >>> list(df["status"])
     ['impact', 'impact']
+    >>> two = flexswing.TorqueProfile.two_step(80.0, 140.0, 0.06, 0.12)
+    >>> list(flexswing.simulate_many(torques=[two])["status"])
+    ['impact']
     """
     import pandas as pd  # a thin layer: pandas only here
 
     if keep not in ("events", "steps"):
         raise SpecError("keep", keep, "'events' (the events and headline figures) or 'steps' (also every history)")
     prepared = PreparedSwing(club, robot, release, options)
-    columns = run_batch(prepared, tmax_nm, tu_s, te_s, engine=engine)
-    frame = pd.DataFrame({name: columns[name] for name in BATCH_COLUMNS})
+    if torques is None:
+        columns = run_batch(prepared, tmax_nm, tu_s, te_s, engine=engine)
+        names = BATCH_COLUMNS
+        torques = _trapezoids(columns["tmax_nm"], columns["tu_s"], columns["te_s"]) if keep == "steps" else ()
+    else:
+        torques = list(torques)
+        columns = run_torques(prepared, torques, engine=engine)
+        columns["torque"] = np.empty(len(torques), dtype=object)
+        columns["torque"][:] = torques
+        names = TORQUE_COLUMNS
+    columns["warnings"] = warnings_of(prepared, columns)
+    frame = pd.DataFrame({name: columns[name] for name in names})
     if keep == "steps":
-        frame["result"] = [prepared.simulate(TrapezoidTorque(float(a), float(b), float(c)), keep="steps")
-                           for a, b, c in zip(columns["tmax_nm"], columns["tu_s"], columns["te_s"])]
+        frame["result"] = [prepared.simulate(torque, keep="steps") for torque in torques]
     return frame
 
 
-__all__ = ["BATCH_COLUMNS", "run_batch", "simulate_many", "trapezoid_arrays"]
+__all__ = ["BATCH_COLUMNS", "TORQUE_COLUMNS", "RESULT_COLUMNS", "run_batch", "run_torques", "simulate_many",
+           "trapezoid_arrays", "profile_knots"]

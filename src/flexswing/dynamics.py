@@ -74,7 +74,7 @@ def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
         inverse_shortening = _array(minv @ shortening)
         head_shortening = _array(modes.head_shortening_per_m)
     times, values = torque_arrays(torque if torque is not None else _NO_TORQUE)
-    return ModalSystem(
+    system = ModalSystem(
         arm_length_m=float(L1), grip_length_m=float(L2), head_distance_m=float(LR),
         c1=float(c1), c2=float(c2), c3=float(c3), g1=float(g1), g2=float(g2), gravity_mps2=float(gs),
         first_moment=first_moment, grip_coupling=grip_coupling, modal_mass=_array(modes.modal_mass_kg),
@@ -85,8 +85,9 @@ def modal_system(robot: Robot, club: Club, modes: ShaftModes, torque=None, *,
         tip_deflection=_array(modes.tip_deflection), tip_slope=_array(modes.tip_slope_per_m), modal_mass_inverse=minv,
         inverse_first_moment=ma, inverse_grip_coupling=mb,
         aa=float(first_moment @ ma), ab=float(first_moment @ mb), bb=float(grip_coupling @ mb),
-        torque_times_s=times, torque_values_nm=values,
+        torque_times_s=times, torque_values_nm=values, coefficients=np.zeros(0),
     )
+    return system._replace(coefficients=K.model_coefficients(system))
 
 
 def with_torque(system: ModalSystem, torque) -> ModalSystem:

@@ -87,6 +87,10 @@ class ModalSystem(NamedTuple):
     aa: float                     # A . Mq^-1 A
     ab: float                     # A . Mq^-1 B
     bb: float                     # B . Mq^-1 B
+    # every modal term above in one flat array, laid out by coefficient_offsets (zeros for a term
+    # that is off): what the lane kernels read, so that one text of the equations serves the
+    # scalar loop and the batched one (see lane_derivatives); built by model_coefficients
+    coefficients: np.ndarray
     # the shoulder torque, a piecewise-linear profile (zero outside its first and last knot)
     torque_times_s: np.ndarray
     torque_values_nm: np.ndarray
@@ -103,7 +107,7 @@ SYSTEM_FLOAT_FIELDS = ("arm_length_m", "grip_length_m", "head_distance_m", "c1",
 SYSTEM_ARRAY_FIELDS = ("first_moment", "grip_coupling", "modal_mass", "softening", "stiffness", "damping",
                        "shortening_mass", "grip_shortening_moment", "inverse_shortening_mass", "head_shortening",
                        "head_deflection", "tip_deflection", "tip_slope", "modal_mass_inverse", "inverse_first_moment",
-                       "inverse_grip_coupling")
+                       "inverse_grip_coupling", "coefficients")
 
 
 class PackedSystem(NamedTuple):
@@ -151,7 +155,8 @@ def unpack_system(buffer, layout, floats, stiffened, torque_times_s, torque_valu
         tip_slope=b[o[12]:o[12] + r[12]],
         modal_mass_inverse=b[o[13]:o[13] + r[13] * c[13]].reshape((r[13], c[13])),
         inverse_first_moment=b[o[14]:o[14] + r[14]],
-        inverse_grip_coupling=b[o[15]:o[15] + r[15]])
+        inverse_grip_coupling=b[o[15]:o[15] + r[15]],
+        coefficients=b[o[16]:o[16] + r[16]])
 
 
 @njit(cache=True, error_model="numpy")
@@ -201,6 +206,28 @@ DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
 # --- shoulder torque -------------------------------------------------------------------
+@njit(cache=True, forceinline=True, error_model="numpy")
+def segment_value(t, t0, t1, v0, v1):
+    """The torque at t on the knot segment (t0, v0) - (t1, v1): linear; at a jump (t1 <= t0) the later value.
+
+    The one formula of a piecewise-linear torque: :func:`torque_at` (the scalar loop) and
+    the batched loop's lanes (:func:`lane_torque`) both evaluate it. A select, not a
+    branch, so that it vectorises. (It keeps its Python entry: ``torque_at.py_func`` calls
+    it from Python.)
+    """
+    return v1 if t1 <= t0 else v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def torque_segment(t, times):
+    """The knot segment k (times[k] .. times[k + 1]) that holds t: the last one whose start is <= t."""
+    n = times.shape[0]
+    k = 0
+    while k + 2 < n and times[k + 1] <= t:
+        k += 1
+    return k
+
+
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def torque_at(t, times, values):
     """The piecewise-linear torque profile at t [N m]: zero outside (times[0], times[-1]).
@@ -215,69 +242,96 @@ def torque_at(t, times, values):
     n = times.shape[0]
     if n == 0 or t <= times[0] or t >= times[n - 1]:
         return 0.0
-    k = 0
-    while k + 2 < n and times[k + 1] <= t:
-        k += 1
-    t0, t1 = times[k], times[k + 1]
-    v0, v1 = values[k], values[k + 1]
-    if t1 <= t0:
-        return v1
-    return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+    k = torque_segment(t, times)
+    return segment_value(t, times[k], times[k + 1], values[k], values[k + 1])
 
 
-# --- equations of motion -----------------------------------------------------------------
+# --- equations of motion, written once for one lane --------------------------------------
+# The scalar loop and the batched loop run the same kernels below. Each works on one *lane*
+# of flat arrays: element r of the lane's state is Y[r * w + l] (the scalar loop: w = 1,
+# l = 0; the batched loop: w = LANES, one lane per swing, and LLVM vectorises its loop over
+# l), its output element r goes to out[o + r * w + l]. The modal terms come as one flat
+# array (``ModalSystem.coefficients``, :func:`coefficient_offsets`), zeros for a term that is
+# off: a zero term adds exact zeros, so the values are the linear model's in the linear
+# model, and one flat array is what lets LLVM prove the batched loop's arrays apart.
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def generalized_forces(q1, y, s, f):
-    """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1; return (Lc, Ls, D1, D2, E1, E2).
+def coefficient_offsets(nm):
+    """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size): offsets of the modal terms in ``coefficients`` (nm modes)."""
+    q = nm * nm
+    return 0, nm, 2 * nm, 3 * nm, 4 * nm, 4 * nm + q, 4 * nm + 2 * q, 4 * nm + 3 * q, 4 * nm + 4 * q, \
+        4 * nm + 5 * q, 4 * nm + 6 * q, 4 * nm + 7 * q
 
-    Derived from the kinetic and potential energies of docs/model.md (checked by a
-    symbolic derivation in tests/test_dynamics.py). The wrist torque Q2 is zero. Sines and
-    cosines by the inlined :func:`sincos` (no library call in the hot path). With the
-    stiffened model's terms (docs/stiffened-model.md, tests/test_stiffened.py) it also
-    fills f[m:m + n] with G q and returns E1 = 1/2 q G q, E2 = 1/2 q H q (both 0 when off).
+
+COEFFICIENT_FIELDS = ("first_moment", "grip_coupling", "inverse_first_moment", "inverse_grip_coupling", "softening",
+                      "stiffness", "damping", "shortening_mass", "grip_shortening_moment", "inverse_shortening_mass",
+                      "modal_mass_inverse")   # in coefficient_offsets' order
+
+
+def model_coefficients(s) -> np.ndarray:
+    """The flat ``coefficients`` of a ModalSystem's terms (a term that is off, an empty array, gives zeros)."""
+    nm = int(s.first_moment.shape[0])
+    offsets = coefficient_offsets.py_func(nm)
+    out = np.zeros(max(offsets[-1], 1))
+    for name, start, end in zip(COEFFICIENT_FIELDS, offsets[:-1], offsets[1:]):
+        values = np.asarray(getattr(s, name), dtype=np.float64).ravel()
+        if values.size:
+            out[start:end] = values
+    return out
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def model_floats(s):
+    """The scalar terms the lane kernels take: (g1, g2, c2, gravity, L1, c1, c3, A.MA, A.MB, B.MB)."""
+    return s.g1, s.g2, s.c2, s.gravity_mps2, s.arm_length_m, s.c1, s.c3, s.aa, s.ab, s.bb
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def lane_forces(q1, Y, l, w, cf, nm, nc, ng, fl, out, o):
+    """p u - h - g of one lane with the wrist free and shoulder torque q1: the modal rows into
+    out[o + (2 + i) w + l]; returns (Lc, Ls, D1, D2, E1, E2, f_theta1, f_theta2).
+
+    ``nc`` and ``ng`` are the numbers of modes the damping and the stiffened terms run over:
+    nm when on, 0 when off (the scalar loop then skips them; the batched loop passes nm, a
+    constant, and adds their zeros).
+
+    Derived from the kinetic and potential energies of docs/model.md (checked by a symbolic
+    derivation in tests/test_dynamics.py), with the stiffened model's terms
+    (docs/stiffened-model.md, tests/test_stiffened.py): E1 = 1/2 q G q, E2 = 1/2 q H q (both
+    exact zeros in the linear model, whose G and H are zero). The wrist torque Q2 is zero.
+    sin and cos by the inlined :func:`sincos`; those of theta1 - theta2 by the difference
+    formulas (two polynomial evaluations, not three).
     """
-    A, N, Kq, C = s.first_moment, s.softening, s.stiffness, s.damping
-    G, H = s.shortening_mass, s.grip_shortening_moment
-    stiffened = s.stiffened
-    g1, g2 = s.g1, s.g2
-    n = A.shape[0]
-    m = 2 + n
-    th1, th2 = y[0], y[1]
-    w1, w2 = y[m], y[m + 1]
-    L1 = s.arm_length_m
-    d = th1 - th2
-    sin_d, cos_d = sincos(d)
-    lc = L1 * cos_d
-    ls = L1 * sin_d
+    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, _ = coefficient_offsets(nm)
+    g1, g2, c2, gs, L1 = fl[0], fl[1], fl[2], fl[3], fl[4]
+    m = 2 + nm
+    th1 = Y[l]
+    th2 = Y[w + l]
+    w1 = Y[m * w + l]
+    w2 = Y[(m + 1) * w + l]
+    sin1, cos1 = sincos(th1)
+    sin2, cos2 = sincos(th2)
+    lc = L1 * (cos1 * cos2 + sin1 * sin2)
+    ls = L1 * (sin1 * cos2 - cos1 * sin2)
     d1 = 0.0
     d1dot = 0.0
     d2 = 0.0
     d2dot = 0.0
-    for i in range(n):
-        d1 += A[i] * y[2 + i]
-        d1dot += A[i] * y[m + 2 + i]
-    c2, gs = s.c2, s.gravity_mps2
-    sin2, cos2 = sincos(th2)
-    cos1 = sincos(th1)[1]
-    for i in range(n):
+    for i in range(nm):
+        d1 += cf[oA + i] * Y[(2 + i) * w + l]
+        d1dot += cf[oA + i] * Y[(m + 2 + i) * w + l]
+    for i in range(nm):
         nq = 0.0
         kq = 0.0
-        for j in range(n):
-            nq += N[i, j] * y[2 + j]
-            kq += Kq[i, j] * y[2 + j]
-        d2 += y[2 + i] * nq
-        d2dot += 2.0 * y[m + 2 + i] * nq
-        f[2 + i] = A[i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * A[i] * cos2
-    if C.shape[0] != 0:  # damping is on (an empty matrix when off)
-        for i in range(n):
-            cq = 0.0
-            for j in range(n):
-                cq += C[i, j] * y[m + 2 + j]
-            f[2 + i] -= cq
-    # The stiffened model's terms: G and H are empty (0 x 0) in the linear model, so these
-    # loops run zero times and every term stays an exact zero (adding or subtracting one
-    # changes no bit: the paper's arithmetic exactly). No branch: a branch around array
-    # code defeats numba's reference-count pruning and slowed every swing several times.
+        for j in range(nm):
+            nq += cf[oN + i * nm + j] * Y[(2 + j) * w + l]
+            kq += cf[oK + i * nm + j] * Y[(2 + j) * w + l]
+        d2 += Y[(2 + i) * w + l] * nq
+        d2dot += 2.0 * Y[(m + 2 + i) * w + l] * nq
+        fq = cf[oA + i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * cf[oA + i] * cos2
+        cq = 0.0      # modal damping -C qdot (zero when off: fq - 0.0 is fq)
+        for j in range(nc):
+            cq += cf[oC + i * nm + j] * Y[(m + 2 + j) * w + l]
+        out[o + (2 + i) * w + l] = fq - cq
     e1 = 0.0
     e2 = 0.0
     e1dot = 0.0
@@ -285,30 +339,123 @@ def generalized_forces(q1, y, s, f):
     qdgqd = 0.0
     axial_pull = lc * w1 * w1 - gs * sin2
     spin2 = w2 * w2
-    for i in range(G.shape[0]):
+    for i in range(ng):
         gq = 0.0
         hq = 0.0
         gqd = 0.0
-        for j in range(n):
-            gq += G[i, j] * y[2 + j]
-            hq += H[i, j] * y[2 + j]
-            gqd += G[i, j] * y[m + 2 + j]
-        f[m + i] = gq
-        e1 += 0.5 * y[2 + i] * gq
-        e2 += 0.5 * y[2 + i] * hq
-        e1dot += y[m + 2 + i] * gq
-        e2dot += y[m + 2 + i] * hq
-        qdgqd += y[m + 2 + i] * gqd
+        for j in range(nm):
+            gq += cf[oG + i * nm + j] * Y[(2 + j) * w + l]
+            hq += cf[oH + i * nm + j] * Y[(2 + j) * w + l]
+            gqd += cf[oG + i * nm + j] * Y[(m + 2 + j) * w + l]
+        e1 += 0.5 * Y[(2 + i) * w + l] * gq
+        e2 += 0.5 * Y[(2 + i) * w + l] * hq
+        e1dot += Y[(m + 2 + i) * w + l] * gq
+        e2dot += Y[(m + 2 + i) * w + l] * hq
+        qdgqd += Y[(m + 2 + i) * w + l] * gqd
         # tension: the wrist's centripetal pull, gravity along the shaft, the club's own rotation
-        f[2 + i] -= axial_pull * gq + spin2 * hq
-    if stiffened:  # a branch on scalars bound above (reading s inside a branch defeats the pruning)
-        k = (c2 - e1) * ls - d1 * lc
-        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
-        f[1] = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
-    else:
-        k = c2 * ls - d1 * lc
-        f[0] = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2) - g1 * cos1
-        f[1] = -(-k * w1 * w1 + d2dot * w2) - (g2 * cos2 - gs * d1 * sin2)
+        out[o + (2 + i) * w + l] -= axial_pull * gq + spin2 * hq
+    k = (c2 - e1) * ls - d1 * lc
+    f0 = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
+    f1 = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
+    return lc, ls, d1, d2, e1, e2, f0, f1
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def lane_derivatives(q1, locked, Y, l, w, cf, nm, nc, ng, fl, stiff, out, o):
+    """dy/dt of one lane (shoulder torque q1; ``locked``: wrist braked) into out[o + r w + l].
+
+    Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
+    MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
+    (free) or 1x1 (locked: theta1'' = theta2'', the rows of theta1 and theta2 add up) Schur
+    complement S = Jrr - Jrq Minv Jqr is left, Jqr = [a, B] with a = Lc A (+ Ls G q in the
+    stiffened model, whose Minv a = Lc MA + Ls (Minv G) q). The modal forces wait in the
+    output's rate rows until the rates overwrite them, last; G q and Minv G q are computed
+    again where needed (the same arithmetic, so the same values) rather than stored. The
+    phase is a select, not a branch (the batched loop's lanes differ in it).
+    """
+    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, _ = coefficient_offsets(nm)
+    c2, c1m, c3m, aa, ab, bb = fl[2], fl[5], fl[6], fl[7], fl[8], fl[9]
+    m = 2 + nm
+    lc, ls, d1, d2, e1, e2, f0, f1 = lane_forces(q1, Y, l, w, cf, nm, nc, ng, fl, out, o)
+    # u = Minv f_q, kept in the modal-acceleration rows until the joint accelerations are known
+    au = 0.0
+    bu = 0.0
+    for i in range(nm):
+        acc = 0.0
+        for j in range(nm):
+            acc += cf[oMi + i * nm + j] * out[o + (2 + j) * w + l]
+        out[o + (m + 2 + i) * w + l] = acc
+        au += cf[oA + i] * acc
+        bu += cf[oB + i] * acc
+    j01 = c2 * lc + d1 * ls
+    s00 = c1m - lc * lc * aa
+    s01 = j01 - lc * ab
+    s11 = c3m + d2 - bb
+    r0 = f0 - lc * au
+    r1 = f1 - bu
+    gu = 0.0
+    magq = 0.0
+    mbgq = 0.0
+    gqmg = 0.0
+    for i in range(ng):
+        gq = 0.0
+        mg = 0.0
+        for j in range(nm):
+            gq += cf[oG + i * nm + j] * Y[(2 + j) * w + l]
+            mg += cf[oMG + i * nm + j] * Y[(2 + j) * w + l]
+        gu += gq * out[o + (m + 2 + i) * w + l]
+        magq += cf[oMA + i] * gq
+        mbgq += cf[oMB + i] * gq
+        gqmg += gq * mg
+    s00 -= ls * (2.0 * lc * magq + ls * gqmg)
+    s01 -= e1 * lc + ls * mbgq
+    s11 -= 2.0 * e2
+    r0 -= ls * gu
+    den_l = s00 + 2.0 * s01 + s11
+    det = s00 * s11 - s01 * s01
+    al = (r0 + r1) / den_l
+    af1 = (s11 * r0 - s01 * r1) / det
+    af2 = (s00 * r1 - s01 * r0) / det
+    a1 = al if locked else af1
+    a2 = al if locked else af2
+    # The truncated (second-order) kinetic energy is positive definite only for moderate
+    # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
+    bad = stiff and ((den_l <= 0.0) if locked else (s00 <= 0.0 or det <= 0.0))
+    a1 = np.nan if bad else a1
+    a2 = np.nan if bad else a2
+    out[o + m * w + l] = a1
+    out[o + (m + 1) * w + l] = a2
+    for i in range(nm):
+        out[o + (m + 2 + i) * w + l] -= cf[oMA + i] * lc * a1 + cf[oMB + i] * a2
+    if stiff:   # (a uniform condition: the term is absent, not zero times a1, in the linear model)
+        for i in range(ng):
+            mg = 0.0
+            for j in range(nm):
+                mg += cf[oMG + i * nm + j] * Y[(2 + j) * w + l]
+            out[o + (m + 2 + i) * w + l] -= ls * mg * a1
+    out[o + 2 * m * w + l] = q1 * Y[m * w + l]
+    for i in range(m):
+        out[o + i * w + l] = Y[(m + i) * w + l]
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def generalized_forces(q1, y, s, f):
+    """Fill f[:m] = p u - h - g with the wrist free and shoulder torque q1 (:func:`lane_forces` on
+    one state), and f[m:m + n] with G q; return (Lc, Ls, D1, D2, E1, E2)."""
+    cf = s.coefficients
+    fl = model_floats(s)
+    n = s.first_moment.shape[0]
+    m = 2 + n
+    lc, ls, d1, d2, e1, e2, f0, f1 = lane_forces(q1, y, 0, 1, cf, n, s.damping.shape[0], s.shortening_mass.shape[0],
+                                                 fl, f, 0)
+    f[0] = f0
+    f[1] = f1
+    oG = coefficient_offsets(n)[7]
+    for i in range(n):
+        gq = 0.0
+        for j in range(n):
+            gq += cf[oG + i * n + j] * y[2 + j]
+        f[m + i] = gq
     return lc, ls, d1, d2, e1, e2
 
 
@@ -338,82 +485,15 @@ def mass_matrix_and_forces(t, y, s, J, f):
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def derivatives(t, y, locked, s, dy, f):
-    """dy/dt for the state y. ``locked``: wrist braked (theta2 - theta1 constant, one joint).
+    """dy/dt for the state y: :func:`lane_derivatives` on one state with the torque at t.
 
-    Solves J v'' = f by eliminating the modal block, which is constant (Minv = Mq^-1,
-    MA = Minv A, MB = Minv B and the scalars A.MA, A.MB, B.MB precomputed): only a 2x2
-    (free) or 1x1 (locked) Schur complement S = Jrr - Jrq Minv Jqr is left, Jqr = [a, B]
-    with a = Lc A (+ Ls G q in the stiffened model, whose Minv a = Lc MA + Ls (Minv G) q).
-    ``f`` is scratch of :func:`force_scratch_size` values.
+    ``locked``: wrist braked (theta2 - theta1 constant, one joint). ``f`` (scratch of
+    :func:`force_scratch_size` values) is not needed by the lane kernel, which keeps its
+    intermediate forces in ``dy``; it stays in the signature its callers share.
     """
-    A, B, Minv, MA, MB = s.first_moment, s.grip_coupling, s.modal_mass_inverse, \
-        s.inverse_first_moment, s.inverse_grip_coupling
-    MG = s.inverse_shortening_mass   # empty in the linear model: its loops below run zero times
-    stiffened = s.stiffened
-    n = A.shape[0]
-    m = 2 + n
     q1 = torque_at(t, s.torque_times_s, s.torque_values_nm)
-    lc, ls, d1, d2, e1, e2 = generalized_forces(q1, y, s, f)
-    for i in range(m):
-        dy[i] = y[m + i]
-    # u = Minv f_q, kept in dy's modal-acceleration slots until the joint accelerations are known.
-    au = 0.0
-    bu = 0.0
-    for i in range(n):
-        acc = 0.0
-        for j in range(n):
-            acc += Minv[i, j] * f[2 + j]
-        dy[m + 2 + i] = acc
-        au += A[i] * acc
-        bu += B[i] * acc
-    j01 = s.c2 * lc + d1 * ls
-    s00 = s.c1 - lc * lc * s.aa
-    s01 = j01 - lc * s.ab
-    s11 = s.c3 + d2 - s.bb
-    r0 = f[0] - lc * au
-    r1 = f[1] - bu
-    # The stiffened model's parts (exact zeros in the linear model; no branch around array
-    # code, see generalized_forces): Gq is in f[m:m + n], Minv G q goes to f[m + n:].
-    gu = 0.0
-    magq = 0.0
-    mbgq = 0.0
-    gqmg = 0.0
-    for i in range(MG.shape[0]):
-        mg = 0.0
-        for j in range(n):
-            mg += MG[i, j] * y[2 + j]
-        f[m + n + i] = mg
-        gq = f[m + i]
-        gu += gq * dy[m + 2 + i]
-        magq += MA[i] * gq
-        mbgq += MB[i] * gq
-        gqmg += gq * mg
-    if stiffened:
-        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
-        s01 -= e1 * lc + ls * mbgq
-        s11 -= 2.0 * e2
-        r0 -= ls * gu
-    if locked:
-        # One joint: theta1'' = theta2'' = a; the rows of theta1 and theta2 add up.
-        a1 = (r0 + r1) / (s00 + 2.0 * s01 + s11)
-        a2 = a1
-    else:
-        det = s00 * s11 - s01 * s01
-        a1 = (s11 * r0 - s01 * r1) / det
-        a2 = (s00 * r1 - s01 * r0) / det
-    if stiffened:
-        # The truncated (second-order) kinetic energy is positive definite only for moderate
-        # deflections; beyond, the swing is outside the model: NaN, which the loop stops as diverged.
-        if (s00 + 2.0 * s01 + s11 <= 0.0) if locked else (s00 <= 0.0 or s00 * s11 - s01 * s01 <= 0.0):
-            a1 = np.nan
-            a2 = np.nan
-    dy[m] = a1
-    dy[m + 1] = a2
-    for i in range(n):
-        dy[m + 2 + i] -= MA[i] * lc * a1 + MB[i] * a2
-    for i in range(MG.shape[0]):
-        dy[m + 2 + i] -= ls * f[m + n + i] * a1
-    dy[2 * m] = q1 * y[m]
+    lane_derivatives(q1, locked, y, 0, 1, s.coefficients, s.first_moment.shape[0], s.damping.shape[0],
+                     s.shortening_mass.shape[0], model_floats(s), s.stiffened, dy, 0)
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -504,34 +584,43 @@ def head_kinematics_call(y, s):
 
 # --- events ------------------------------------------------------------------------------
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
-                 out):
-    """Every event row's value at (t, y), into out: a modal signal, theta1 - theta2, t - t_e or
-    the head centre's X (as :func:`head_kinematics` computes it). Takes only the terms the
-    watches need: a call with the whole system, once a step, costs more than the values."""
-    n = head_deflection.shape[0]
-    c1 = sincos(y[0])[1]
-    s2, c2 = sincos(y[1])
+def lane_event_values(t, Y, l, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, nm, out, ow):
+    """Every event row's watched value for one lane (element r of its state at Y[r * w + l], as
+    the lane kernels take it) into out[e * ow + l]: a modal signal, theta1 - theta2, t - t_e or
+    the head centre's X (as :func:`head_kinematics` computes it). The one text of every watch,
+    for both loops (one call for all rows: a call per row cost reference counts)."""
+    c1 = sincos(Y[l])[1]
+    s2, c2 = sincos(Y[w + l])
     for e in range(table.shape[0]):
         watch = table[e, EV_WATCH]
         if watch == WATCH_MODAL:
             v = 0.0
-            for i in range(n):
-                v += weights[e, i] * y[2 + i]
+            for i in range(nm):
+                v += weights[e, i] * Y[(2 + i) * w + l]
         elif watch == WATCH_ARM_MINUS_CLUB:
-            v = y[0] - y[1]
+            v = Y[l] - Y[w + l]
         elif watch == WATCH_TIME:
             v = t - params[e]
         else:
             yp = 0.0
-            for i in range(n):
-                yp += head_deflection[i] * y[2 + i]
+            for i in range(nm):
+                yp += head_deflection[i] * Y[(2 + i) * w + l]
             lr = head_distance_m
             for i in range(head_shortening.shape[0]):  # stiffened only (empty otherwise: no branch)
-                for j in range(n):
-                    lr -= 0.5 * y[2 + i] * head_shortening[i, j] * y[2 + j]
+                for j in range(nm):
+                    lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
             v = arm_length_m * c1 + lr * c2 - yp * s2
-        out[e] = v
+        out[e * ow + l] = v
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, head_deflection, head_shortening,
+                 out):
+    """Every event row's value at (t, y), into out (:func:`lane_event_values` on one state). Takes
+    only the terms the watches need: a call with the whole system, once a step, costs more than the values."""
+    lane_event_values(t, y, 0, 1, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, head_deflection.shape[0], out, 1)
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -853,6 +942,50 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
     return s_end, released, t_stop, done
 
 
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def start_events(y0, locked, table, params, ev_t, ev_y, ev_found):
+    """A swing's start, for both loops: no row found yet, except a time event at or before the
+    start, which fires at once (a release at t <= 0 frees the wrist). Returns the wrist phase."""
+    dim = y0.shape[0]
+    for e in range(table.shape[0]):
+        ev_found[e] = False
+        ev_t[e] = np.nan
+    for e in range(table.shape[0]):
+        if table[e, EV_WATCH] == WATCH_TIME and params[e] <= 0.0 and (table[e, EV_PHASES] & PHASE_LOCKED) != 0:
+            ev_found[e] = True
+            ev_t[e] = 0.0
+            for i in range(dim):
+                ev_y[e, i] = y0[i]
+            if table[e, EV_ACTION] == ACTION_RELEASE:
+                locked = False
+    return locked
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def tip_and_slope(Y, l, w, tip, slope, nm):
+    """The validity read-outs of one lane's state: tip deflection phi(L) . q [m] and tip slope phi'(L) . q [rad]."""
+    tip_now = 0.0
+    slope_now = 0.0
+    for i in range(nm):
+        tip_now += tip[i] * Y[(2 + i) * w + l]
+        slope_now += slope[i] * Y[(2 + i) * w + l]
+    return tip_now, slope_now
+
+
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def larger_extreme(largest, weight, value):
+    """The largest |value| so far, a value counting with weight 1 (0: not tracked any more; a
+    weight, not a branch around array code)."""
+    return max(largest, weight * abs(value))
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def energy_drift(e0, kinetic, gravity, strain, work):
+    """The energy balance of a swing: (E - E0 - W) / max(|W|, kinetic energy, 1 mJ), W the
+    shoulder's work (swing.energy_error and the batched loop; ``energy_drift.py_func`` from Python)."""
+    return (kinetic + gravity + strain - e0 - work) / max(abs(work), kinetic, 1e-3)
+
+
 @njit(cache=True, error_model="numpy")
 def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, t_end, breaks, buffer, layout,
                  floats, stiffened, torque_times_s, torque_values_nm, table, ev_params, ev_weights, post_impact,
@@ -900,30 +1033,15 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     stages = np.empty((16, dim))
     impact_row = -1
     for e in range(n_ev):
-        ev_found[e] = False
-        ev_t[e] = np.nan
         if table[e, EV_ACTION] == ACTION_IMPACT:
             impact_row = e
     tip, slope = s.tip_deflection, s.tip_slope
-    largest_tip = 0.0
-    largest_slope = 0.0
-    for i in range(n):
-        largest_tip += tip[i] * y0[2 + i]
-        largest_slope += slope[i] * y0[2 + i]
-    largest_tip = abs(largest_tip)
-    largest_slope = abs(largest_slope)
+    tip_now, slope_now = tip_and_slope(y0, 0, 1, tip, slope, n)
+    largest_tip = abs(tip_now)
+    largest_slope = abs(slope_now)
     tracking = True
     t = 0.0
-    locked = start_locked
-    # A time event at or before the start fires at once (a release at t <= 0 frees the wrist).
-    for e in range(n_ev):
-        if table[e, EV_WATCH] == WATCH_TIME and ev_params[e] <= 0.0 and (table[e, EV_PHASES] & PHASE_LOCKED) != 0:
-            ev_found[e] = True
-            ev_t[e] = 0.0
-            for i in range(dim):
-                ev_y[e, i] = y[i]
-            if table[e, EV_ACTION] == ACTION_RELEASE:
-                locked = False
+    locked = start_events(y, start_locked, table, ev_params, ev_t, ev_y, ev_found)
     derivatives(t, y, locked, s, f0, f)
     out_t[0] = t
     out_locked[0] = locked
@@ -1010,13 +1128,9 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         # added after the loop). Scalar weights, not a branch around the array code.
         tracking = tracking and not (impact_row >= 0 and ev_found[impact_row])
         weight = 1.0 if tracking else 0.0
-        tip_now = 0.0
-        slope_now = 0.0
-        for i in range(n):
-            tip_now += tip[i] * y[2 + i]
-            slope_now += slope[i] * y[2 + i]
-        largest_tip = max(largest_tip, weight * abs(tip_now))
-        largest_slope = max(largest_slope, weight * abs(slope_now))
+        tip_now, slope_now = tip_and_slope(y, 0, 1, tip, slope, n)
+        largest_tip = larger_extreme(largest_tip, weight, tip_now)
+        largest_slope = larger_extreme(largest_slope, weight, slope_now)
         if keep_steps:
             if k >= capacity:
                 outcome = OUTCOME_FULL
@@ -1029,13 +1143,9 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         _record(k, t, y, f0, locked, out_t, out_y, out_rate, out_locked)
         k += 1
     if impact_row >= 0 and ev_found[impact_row]:
-        tip_now = 0.0
-        slope_now = 0.0
-        for i in range(n):
-            tip_now += tip[i] * ev_y[impact_row, 2 + i]
-            slope_now += slope[i] * ev_y[impact_row, 2 + i]
-        largest_tip = max(largest_tip, abs(tip_now))
-        largest_slope = max(largest_slope, abs(slope_now))
+        tip_now, slope_now = tip_and_slope(ev_y[impact_row], 0, 1, tip, slope, n)
+        largest_tip = larger_extreme(largest_tip, 1.0, tip_now)
+        largest_slope = larger_extreme(largest_slope, 1.0, slope_now)
     out_extremes[0] = largest_tip
     out_extremes[1] = largest_slope
     return k, outcome, n_steps, release_step
@@ -1109,289 +1219,145 @@ def sincos_array(x, s_out, c_out):
 
 LANES = 64   # swings side by side in the batched loop: a compile-time constant (see batch_derivatives)
 
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _torque(t, tmax, ramp, fall, tu):
-    """The trapezoid (0, ramp, fall = ramp + te, tu) -> (0, tmax, tmax, 0) at t, as torque_at computes it."""
-    v = 0.0
-    if t > 0.0 and t < tu:
-        if t < ramp:
-            v = 0.0 + (tmax - 0.0) * (t - 0.0) / (ramp - 0.0)
-        elif t < fall or fall >= tu:
-            v = tmax
-        else:
-            v = tmax + (0.0 - tmax) * (t - fall) / (tu - fall)
-    return v
+# rows of the lanes' parameters (one flat array LP, rows of LANES): the clock, the wrist phase,
+# the torque's first and last knot times, and the two knot segments the lane's next step can
+# reach (the one it is on, and the one from its next knot on: see lane_segments)
+(LP_TIME, LP_LOCKED, LP_TFIRST, LP_TLAST, LP_KNOT, LP_T0, LP_T1, LP_V0, LP_V1, LP_NT0, LP_NT1, LP_NV0,
+ LP_NV1) = range(13)
+N_LANE_PARAMETERS = 13
 
 
-# Offsets of the modal coefficients in the flat array the batched derivative reads (one
-# array, so that LLVM needs a single overlap check against the output to vectorise).
-@njit(cache=True, inline="always", error_model="numpy")
-def _coefficient_offsets(nm):
-    """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size) offsets for nm modes."""
-    q = nm * nm
-    return 0, nm, 2 * nm, 3 * nm, 4 * nm, 4 * nm + q, 4 * nm + 2 * q, 4 * nm + 3 * q, 4 * nm + 4 * q, \
-        4 * nm + 5 * q, 4 * nm + 6 * q, 4 * nm + 7 * q
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def lane_segments(t, times, values, LP, l):
+    """Set lane l's torque rows of LP for a step from t: the knot segment torque_at uses at t,
+    the next knot, and the segment torque_at uses from that knot on (a step never passes a
+    knot: every knot is a break, so these two are all the step's stage times can reach)."""
+    n = times.shape[0]
+    k = torque_segment(t, times)
+    knot = times[k + 1] if k + 2 < n else np.inf
+    kn = torque_segment(knot, times) if k + 2 < n else k
+    LP[LP_TFIRST * LANES + l] = times[0]
+    LP[LP_TLAST * LANES + l] = times[n - 1]
+    LP[LP_KNOT * LANES + l] = knot
+    LP[LP_T0 * LANES + l] = times[k]
+    LP[LP_T1 * LANES + l] = times[k + 1]
+    LP[LP_V0 * LANES + l] = values[k]
+    LP[LP_V1 * LANES + l] = values[k + 1]
+    LP[LP_NT0 * LANES + l] = times[kn]
+    LP[LP_NT1 * LANES + l] = times[kn + 1]
+    LP[LP_NV0 * LANES + l] = values[kn]
+    LP[LP_NV1 * LANES + l] = values[kn + 1]
 
 
-@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def batch_coefficients(s, nm, stiff, damped):
-    """The modal terms of ``s`` in one flat array (zeros for the terms that are off)."""
-    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, size = _coefficient_offsets(nm)
-    cf = np.zeros(max(size, 1))
-    for i in range(nm):
-        cf[oA + i] = s.first_moment[i]
-        cf[oB + i] = s.grip_coupling[i]
-        cf[oMA + i] = s.inverse_first_moment[i]
-        cf[oMB + i] = s.inverse_grip_coupling[i]
-        for j in range(nm):
-            cf[oN + i * nm + j] = s.softening[i, j]
-            cf[oK + i * nm + j] = s.stiffness[i, j]
-            cf[oMi + i * nm + j] = s.modal_mass_inverse[i, j]
-            if damped:
-                cf[oC + i * nm + j] = s.damping[i, j]
-            if stiff:
-                cf[oG + i * nm + j] = s.shortening_mass[i, j]
-                cf[oH + i * nm + j] = s.grip_shortening_moment[i, j]
-                cf[oMG + i * nm + j] = s.inverse_shortening_mass[i, j]
-    return cf
-
-
-# rows of the lanes' parameters (one 2D array LP)
-LP_TIME, LP_TMAX, LP_RAMP, LP_FALL, LP_TU, LP_LOCKED = range(6)
+@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def lane_torque(t, LP, l):
+    """Lane l's torque at t, as :func:`torque_at` gives it: its segment (:func:`lane_segments`)
+    by selects, :func:`segment_value` on it, zero outside the first and last knot."""
+    # (every row loaded, then selects: a load inside a branch would stop the vectoriser)
+    c0, c1, cv0, cv1 = LP[LP_T0 * LANES + l], LP[LP_T1 * LANES + l], LP[LP_V0 * LANES + l], LP[LP_V1 * LANES + l]
+    n0, n1, nv0, nv1 = LP[LP_NT0 * LANES + l], LP[LP_NT1 * LANES + l], LP[LP_NV0 * LANES + l], LP[LP_NV1 * LANES + l]
+    first, last, knot = LP[LP_TFIRST * LANES + l], LP[LP_TLAST * LANES + l], LP[LP_KNOT * LANES + l]
+    nxt = t >= knot
+    t0 = n0 if nxt else c0
+    t1 = n1 if nxt else c1
+    v0 = nv0 if nxt else cv0
+    v1 = nv1 if nxt else cv1
+    v = segment_value(t, t0, t1, v0, v1)
+    return v if ((t > first) & (t < last)) else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def batch_derivatives(Y, LP, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KS, st, nm, stiff, damped):
-    """dy/dt of every lane (Y: dim rows of LANES) into KS's block st; the lanes' derivatives.
+def batch_derivatives(Y, LP, cf, fl, stiff, KS, st, nm):
+    """dy/dt of every lane (Y: dim rows of LANES) into KS's block st: :func:`lane_derivatives`
+    for each lane, with the lane's torque (:func:`lane_torque`) and wrist phase.
 
-    The same arithmetic in the same order as :func:`flexswing.kernels.derivatives` (with
-    :func:`sincos` for the library's sin and cos) in one loop over the lanes, which LLVM
-    vectorises: ``nm`` (modes) is a compile-time constant (a numba literal), so the modal
-    loops unroll; the stiffened terms and damping are always computed (zeros when off:
-    exact zeros in the linear model's arithmetic), and the wrist phase is a mask. The arrays are flat, rows of LANES
-    (a compile-time constant) values: with constant offsets LLVM proves the rows apart, and
-    the loop reads three arrays (the state, the lanes' parameters LP, the coefficients cf)
-    and writes one (KS), few enough overlap checks for its vectoriser. The modal forces wait in
-    KS[st, 2:2 + nm] (overwritten last by the rates), and G q and Mq^-1 G q are computed
-    again where needed (the same arithmetic, so the same values) rather than stored.
+    Inlined at numba's IR level: there ``nm`` (modes) is a compile-time constant (a numba
+    literal), which reaches the lane kernels' modal loops as a constant, so they unroll and
+    LLVM vectorises the loop over the lanes. The arrays are flat, rows of LANES (a
+    compile-time constant) values: with constant offsets LLVM proves the rows apart, and the
+    loop reads three arrays (the state, the lanes' parameters LP, the coefficients cf) and
+    writes one (KS), few enough overlap checks for its vectoriser.
     """
-    oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, _ = _coefficient_offsets(nm)
-    m = 2 + nm
-    dim = 2 * m + 1
+    dim = 2 * (2 + nm) + 1
     for l in range(LANES):
-        q1 = _torque(LP[LP_TIME * LANES + l], LP[LP_TMAX * LANES + l], LP[LP_RAMP * LANES + l], LP[LP_FALL * LANES + l], LP[LP_TU * LANES + l])
-        th1 = Y[(0) * LANES + l]
-        th2 = Y[(1) * LANES + l]
-        w1 = Y[(m) * LANES + l]
-        w2 = Y[(m + 1) * LANES + l]
-        sin1, cos1 = sincos(th1)
-        sin2, cos2 = sincos(th2)
-        # sin and cos of th1 - th2 by the difference formulas: two polynomial evaluations, not
-        # three (within a few ulps of libm's sin(th1 - th2), absolute)
-        lc = L1 * (cos1 * cos2 + sin1 * sin2)
-        ls = L1 * (sin1 * cos2 - cos1 * sin2)
-        d1 = 0.0
-        d1dot = 0.0
-        d2 = 0.0
-        d2dot = 0.0
-        for i in range(nm):
-            d1 += cf[oA + i] * Y[(2 + i) * LANES + l]
-            d1dot += cf[oA + i] * Y[(m + 2 + i) * LANES + l]
-        for i in range(nm):
-            nq = 0.0
-            kq = 0.0
-            for j in range(nm):
-                nq += cf[oN + i * nm + j] * Y[(2 + j) * LANES + l]
-                kq += cf[oK + i * nm + j] * Y[(2 + j) * LANES + l]
-            d2 += Y[(2 + i) * LANES + l] * nq
-            d2dot += 2.0 * Y[(m + 2 + i) * LANES + l] * nq
-            fq = cf[oA + i] * ls * w1 * w1 + w2 * w2 * nq - kq - gs * cf[oA + i] * cos2
-            cq = 0.0      # damping (zero when off: fq - 0.0 is fq)
-            for j in range(nm):
-                cq += cf[oC + i * nm + j] * Y[(m + 2 + j) * LANES + l]
-            fq -= cq
-            KS[(st * dim + 2 + i) * LANES + l] = fq
-        e1 = 0.0
-        e2 = 0.0
-        e1dot = 0.0
-        e2dot = 0.0
-        qdgqd = 0.0
-        axial_pull = lc * w1 * w1 - gs * sin2
-        spin2 = w2 * w2
-        for i in range(nm):
-            gq = 0.0
-            hq = 0.0
-            gqd = 0.0
-            for j in range(nm):
-                gq += cf[oG + i * nm + j] * Y[(2 + j) * LANES + l]
-                hq += cf[oH + i * nm + j] * Y[(2 + j) * LANES + l]
-                gqd += cf[oG + i * nm + j] * Y[(m + 2 + j) * LANES + l]
-            e1 += 0.5 * Y[(2 + i) * LANES + l] * gq
-            e2 += 0.5 * Y[(2 + i) * LANES + l] * hq
-            e1dot += Y[(m + 2 + i) * LANES + l] * gq
-            e2dot += Y[(m + 2 + i) * LANES + l] * hq
-            qdgqd += Y[(m + 2 + i) * LANES + l] * gqd
-            KS[(st * dim + 2 + i) * LANES + l] -= axial_pull * gq + spin2 * hq
-        # (the stiffened model's form; with its terms zero, as in the linear model, every extra
-        # term is an exact zero and the values are the linear model's)
-        k = (c2 - e1) * ls - d1 * lc
-        f0 = q1 - (k * w2 * w2 + 2.0 * d1dot * ls * w2 - 2.0 * e1dot * lc * w2 + ls * qdgqd) - g1 * cos1
-        f1 = -(-k * w1 * w1 + (d2dot - 2.0 * e2dot) * w2) - ((g2 - gs * e1) * cos2 - gs * d1 * sin2)
-        au = 0.0
-        bu = 0.0
-        for i in range(nm):
-            acc = 0.0
-            for j in range(nm):
-                acc += cf[oMi + i * nm + j] * KS[(st * dim + 2 + j) * LANES + l]
-            KS[(st * dim + m + 2 + i) * LANES + l] = acc
-            au += cf[oA + i] * acc
-            bu += cf[oB + i] * acc
-        j01 = c2 * lc + d1 * ls
-        s00 = c1m - lc * lc * aa
-        s01 = j01 - lc * ab
-        s11 = c3m + d2 - bb
-        r0 = f0 - lc * au
-        r1 = f1 - bu
-        gu = 0.0
-        magq = 0.0
-        mbgq = 0.0
-        gqmg = 0.0
-        for i in range(nm):
-            gq = 0.0
-            mg = 0.0
-            for j in range(nm):
-                gq += cf[oG + i * nm + j] * Y[(2 + j) * LANES + l]
-                mg += cf[oMG + i * nm + j] * Y[(2 + j) * LANES + l]
-            gu += gq * KS[(st * dim + m + 2 + i) * LANES + l]
-            magq += cf[oMA + i] * gq
-            mbgq += cf[oMB + i] * gq
-            gqmg += gq * mg
-        s00 -= ls * (2.0 * lc * magq + ls * gqmg)
-        s01 -= e1 * lc + ls * mbgq
-        s11 -= 2.0 * e2
-        r0 -= ls * gu
-        lk = LP[LP_LOCKED * LANES + l] != 0.0
-        den_l = s00 + 2.0 * s01 + s11
-        det = s00 * s11 - s01 * s01
-        al = (r0 + r1) / den_l
-        af1 = (s11 * r0 - s01 * r1) / det
-        af2 = (s00 * r1 - s01 * r0) / det
-        a1 = al if lk else af1
-        a2 = al if lk else af2
-        bad = stiff and ((den_l <= 0.0) if lk else (s00 <= 0.0 or det <= 0.0))
-        a1 = np.nan if bad else a1
-        a2 = np.nan if bad else a2
-        KS[(st * dim + m) * LANES + l] = a1
-        KS[(st * dim + m + 1) * LANES + l] = a2
-        for i in range(nm):
-            KS[(st * dim + m + 2 + i) * LANES + l] -= cf[oMA + i] * lc * a1 + cf[oMB + i] * a2
-        if stiff:   # (a uniform condition: the term is absent, not zero times a1, in the linear model)
-            for i in range(nm):
-                mg = 0.0
-                for j in range(nm):
-                    mg += cf[oMG + i * nm + j] * Y[(2 + j) * LANES + l]
-                KS[(st * dim + m + 2 + i) * LANES + l] -= ls * mg * a1
-        KS[(st * dim + 2 * m) * LANES + l] = q1 * w1
-        for i in range(m):
-            KS[(st * dim + i) * LANES + l] = Y[(m + i) * LANES + l]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def batch_event_values(tt, Y, table, params, weights, arm_length_m, head_distance_m, head_deflection,
-                       head_shortening, GV, lanes, nm):
-    """Every event row's value for every lane, into GV (rows, lanes); as event_values computes it."""
-    for e in range(table.shape[0]):
-        watch = table[e, EV_WATCH]
-        if watch == WATCH_MODAL:
-            for l in range(lanes):
-                v = 0.0
-                for i in range(nm):
-                    v += weights[e, i] * Y[2 + i, l]
-                GV[e, l] = v
-        elif watch == WATCH_ARM_MINUS_CLUB:
-            for l in range(lanes):
-                GV[e, l] = Y[0, l] - Y[1, l]
-        elif watch == WATCH_TIME:
-            for l in range(lanes):
-                GV[e, l] = tt[l] - params[e]
-        else:
-            for l in range(lanes):
-                yp = 0.0
-                for i in range(nm):
-                    yp += head_deflection[i] * Y[2 + i, l]
-                lr = head_distance_m
-                for i in range(nm):   # (zeros in the linear model: lr - 0.0 is lr)
-                    for j in range(nm):
-                        lr -= 0.5 * Y[2 + i, l] * head_shortening[i, j] * Y[2 + j, l]
-                _, c1 = sincos(Y[0, l])
-                s2, c2 = sincos(Y[1, l])
-                GV[e, l] = arm_length_m * c1 + lr * c2 - yp * s2
+        q1 = lane_torque(LP[LP_TIME * LANES + l], LP, l)
+        lane_derivatives_unrolled(q1, LP[LP_LOCKED * LANES + l] != 0.0, Y, l, LANES, cf, nm, nm, nm, fl, stiff, KS,
+                                  st * dim * LANES)
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def _lane_breaks(ramp, fall, tu, t_end, out):
-    """The trapezoid's corner times after 0 and before t_end, sorted and distinct, inf-padded
-    (as PreparedSwing.integrate builds a swing's breaks)."""
-    c = np.array((ramp, fall, tu))
-    c.sort()
+def lane_breaks(times, t_end, table, params, out):
+    """The times a swing's steps land on, sorted and distinct, inf-padded: its torque's knots
+    and the protocol's clock events after 0 and before t_end (as PreparedSwing.integrate
+    builds a swing's breaks). Returns how many."""
     k = 0
-    for b in c:
-        if b > 0.0 and b < t_end and (k == 0 or b != out[k - 1]):
+    for b in times:
+        if b > 0.0 and b < t_end:
             out[k] = b
             k += 1
-    for j in range(k, out.shape[0]):
+    for e in range(table.shape[0]):
+        if table[e, EV_WATCH] == WATCH_TIME and params[e] > 0.0 and params[e] < t_end:
+            out[k] = params[e]
+            k += 1
+    out[:k].sort()
+    n = 0
+    for j in range(k):
+        if n == 0 or out[j] != out[n - 1]:
+            out[n] = out[j]
+            n += 1
+    for j in range(n, out.shape[0]):
         out[j] = np.inf
+    return n
 
 
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-               ev_weights, impact_row, theta_row, energy_check, damped,
-               out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, nm):
-    """Every swing k with the trapezoid (tmax[k], tu_s[k], te_s[k]): RK4 at dt, the protocol's events.
+def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+               ev_params, ev_weights, impact_row, theta_row, energy_check,
+               out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, out_extremes, nm):
+    """Every swing k with the torque of knots (knot_t[k, :n_knots[k]], knot_v[k, :n_knots[k]]):
+    RK4 at dt, the protocol's events.
 
     Swings run in ``lanes`` SIMD lanes; a lane whose swing has ended takes the next swing.
-    Each step is taken for all lanes at once (vectorised); a lane whose step crossed an event
-    row is handled alone by the scalar loop's own routine (:func:`handle_crossings`), so
-    events are located exactly as :func:`flexswing.kernels.run_protocol` locates them.
-    Outputs per swing: event times (NaN: not found), whether it diverged, Hv, theta_im and
-    the energy balance at the impact (or the end).
+    Each step is taken for all lanes at once (vectorised) by the scalar loop's kernels on
+    lanes (:func:`lane_derivatives`, :func:`lane_event_values`); a lane whose step crossed an
+    event row, reached a break or blew up is handled alone by the scalar loop's own routine
+    (:func:`handle_crossings`), so events are located exactly as :func:`run_protocol`
+    locates them. Outputs per swing: event times (NaN: not found), whether it diverged, Hv,
+    theta_im, the energy balance at the impact (or the end) and the largest tip deflection
+    and slope up to the impact (:func:`run_protocol`'s ``out_extremes``).
     """
-    n_sw = tmax.shape[0]
+    n_sw = n_knots.shape[0]
     dim = y0.shape[0]
     n_ev = table.shape[0]
     empty = np.zeros(4)
     s = unpack_system(buffer, layout, floats, stiffened, empty, empty)
     n = s.first_moment.shape[0]
-    m = 2 + n
     L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
-    g1, g2, c2, gs, c1m, c3m, aa, ab, bb = s.g1, s.g2, s.c2, s.gravity_mps2, s.c1, s.c3, s.aa, s.ab, s.bb
-    cf = batch_coefficients(s, nm, stiffened, damped)
-    Pz = np.zeros((nm, nm))           # the head's shortening, zero in the linear model
-    for i in range(P.shape[0]):
-        for j in range(nm):
-            Pz[i, j] = P[i, j]
+    tip, slope = s.tip_deflection, s.tip_slope
+    cf = s.coefficients
+    fl = model_floats(s)
     numba.literally(nm)      # one compiled loop per number of modes (see batch_derivatives)
     stiff = stiffened
     lanes = LANES
-    Yf = np.empty(dim * lanes)      # flat, rows of LANES (what batch_derivatives indexes), and 2-D views
+    Yf = np.empty(dim * lanes)      # flat, rows of LANES (what the lane kernels index), and 2-D views
     Y = Yf.reshape((dim, lanes))
     F0 = np.empty((dim, lanes))
-    Y1 = np.empty((dim, lanes))
+    Y1f = np.empty(dim * lanes)
+    Y1 = Y1f.reshape((dim, lanes))
     F1 = np.empty((dim, lanes))
     TMPf = np.empty(dim * lanes)
     TMP = TMPf.reshape((dim, lanes))
     KSf = np.empty(4 * dim * lanes)
     KS = KSf.reshape((4, dim, lanes))
     GP = np.empty((n_ev, lanes))
-    GE = np.empty((n_ev, lanes))
+    GEf = np.empty(n_ev * lanes)
+    GE = GEf.reshape((n_ev, lanes))
     t = np.zeros(lanes)
     tn = np.zeros(lanes)
     h = np.zeros(lanes)
-    LPf = np.zeros(6 * lanes)
-    LP = LPf.reshape((6, lanes))   # the lanes' parameters, rows LP_*
-    LP[LP_TU] = 1.0
-    tt, T, ramp, fall, tu, locked = LP[LP_TIME], LP[LP_TMAX], LP[LP_RAMP], LP[LP_FALL], LP[LP_TU], LP[LP_LOCKED]
+    LPf = np.zeros(N_LANE_PARAMETERS * lanes)
+    LP = LPf.reshape((N_LANE_PARAMETERS, lanes))   # the lanes' parameters, rows LP_*
+    tt, locked = LP[LP_TIME], LP[LP_LOCKED]
     tstop = np.zeros(lanes)
     tbreak = np.zeros(lanes)
     handled = np.zeros(lanes)
@@ -1400,13 +1366,17 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
     direction = np.empty(n_ev)
     for e in range(n_ev):
         direction[e] = table[e, EV_DIRECTION]
-    brk = np.empty((lanes, 3))
+    brk = np.empty((lanes, knot_t.shape[1] + n_ev))
+    nbrk = np.zeros(lanes, dtype=np.int64)
     kb = np.zeros(lanes, dtype=np.int64)
     swing = np.full(lanes, -1, dtype=np.int64)
     steps = np.zeros(lanes, dtype=np.int64)
     ev_t = np.empty((lanes, n_ev))
     ev_y = np.empty((lanes, n_ev, dim))
     ev_found = np.zeros((lanes, n_ev), dtype=np.bool_)
+    largest_tip = np.zeros(lanes)       # the validity read-outs, as run_protocol tracks them
+    largest_slope = np.zeros(lanes)
+    tracking = np.zeros(lanes)          # 1.0 until the lane's impact is found
     # per-lane scalar work vectors (the rare path)
     yv = np.empty(dim)
     f0v = np.empty(dim)
@@ -1418,15 +1388,18 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
     gev = np.empty(n_ev)
     dense = np.empty((4, dim))
     fs = np.empty(force_scratch_size(n))
-    times = np.empty(4)
-    values = np.empty(4)
     ke0, pg0, ps0 = energies(y0, s)
     e0 = ke0 + pg0 + ps0
     next_swing = 0
     active = 0
 
-    for l in range(lanes):       # idle lanes hold the start state (finite arithmetic, no effect)
+    for l in range(lanes):       # idle lanes hold the start state and no torque (finite arithmetic, no effect)
         swing[l] = -1
+        LP[LP_TFIRST, l] = np.inf
+        LP[LP_TLAST, l] = -np.inf
+        LP[LP_KNOT, l] = np.inf
+        LP[LP_T1, l] = 1.0
+        LP[LP_NT1, l] = 1.0
         for i in range(dim):
             Y[i, l] = y0[i]
             F0[i, l] = 0.0
@@ -1442,29 +1415,27 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
             next_swing += 1
             swing[l] = k
             active += 1
-            T[l] = tmax[k]
-            r = 0.5 * (tu_s[k] - te_s[k])
-            ramp[l] = r
-            fall[l] = r + te_s[k]
-            tu[l] = tu_s[k]
-            _lane_breaks(ramp[l], fall[l], tu[l], t_end, brk[l])
+            times_k, values_k = knot_t[k, :n_knots[k]], knot_v[k, :n_knots[k]]
+            nbrk[l] = lane_breaks(times_k, t_end, table, ev_params, brk[l])
             kb[l] = 0
-            while kb[l] < 3 and brk[l, kb[l]] <= 0.0 + 1e-12:
+            while kb[l] < nbrk[l] and brk[l, kb[l]] <= 0.0 + 1e-12:
                 kb[l] += 1
-            tbreak[l] = brk[l, kb[l]] if kb[l] < 3 else np.inf
-            for e in range(n_ev):
-                watch[e, l] = 1.0 if (table[e, EV_PHASES] & PHASE_LOCKED) != 0 else 0.0
+            tbreak[l] = brk[l, kb[l]] if kb[l] < nbrk[l] else np.inf
             t[l] = 0.0
-            locked[l] = 1.0
+            lane_segments(0.0, times_k, values_k, LPf, l)
+            lk = start_events(y0, True, table, ev_params, ev_t[l], ev_y[l], ev_found[l])
+            locked[l] = 1.0 if lk else 0.0
+            phase = PHASE_LOCKED if lk else PHASE_FREE
+            for e in range(n_ev):
+                watch[e, l] = 1.0 if (not ev_found[l, e] and (table[e, EV_PHASES] & phase) != 0) else 0.0
             tstop[l] = t_end
             steps[l] = 0
-            for e in range(n_ev):
-                ev_found[l, e] = False
-                ev_t[l, e] = np.nan
-            times[0], times[1], times[2], times[3] = 0.0, r, fall[l], tu[l]
-            values[0], values[1], values[2], values[3] = 0.0, T[l], T[l], 0.0
-            sl = unpack_system(buffer, layout, floats, stiffened, times, values)
-            derivatives_call(0.0, y0, locked[l] != 0.0, sl, f0v, fs)   # (a bool, not a literal: one specialisation)
+            tip_now, slope_now = tip_and_slope(y0, 0, 1, tip, slope, n)
+            largest_tip[l] = abs(tip_now)
+            largest_slope[l] = abs(slope_now)
+            tracking[l] = 1.0
+            sl = unpack_system(buffer, layout, floats, stiffened, times_k, values_k)
+            derivatives_call(0.0, y0, lk, sl, f0v, fs)
             for i in range(dim):
                 Y[i, l] = y0[i]
                 F0[i, l] = f0v[i]
@@ -1473,7 +1444,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                 GP[e, l] = gpv[e]
         if active == 0:
             break
-        # the step of each lane: dt, landing on its next torque corner, not past its stop time
+        # the step of each lane: dt, landing on its next break, not past its stop time
         for l in range(lanes):
             tl = t[l]
             tnl = tl + dt
@@ -1512,13 +1483,15 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                         Y1[i, l] = TMP[i, l]
                 for l in range(lanes):
                     tt[l] = tn[l]
-            batch_derivatives(TMPf, LPf, cf, g1, g2, c2, gs, L1, c1m, c3m, aa, ab, bb, KSf, st, nm, stiff, damped)
+            batch_derivatives(TMPf, LPf, cf, fl, stiff, KSf, st, nm)
         for i in range(dim):
             for l in range(lanes):
                 F1[i, l] = KS[3, i, l]
-        batch_event_values(tn, Y1, table, ev_params, ev_weights, L1, LR, psi, Pz, GE, lanes, nm)
+        for l in range(lanes):
+            lane_event_values_unrolled(tn[l], Y1f, l, LANES, table, ev_params, ev_weights, L1, LR, psi, P, nm, GEf,
+                                       LANES)
         # Flag the lanes whose step needs more than moving on (vectorised): a blown-up state,
-        # a crossing of a watched row, the stop time, a torque corner next.
+        # a crossing of a watched row, the stop time, a break next.
         for l in range(lanes):
             flag[l] = 0.0
         for i in range(dim - 1):
@@ -1540,6 +1513,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
             k = swing[l]
             if flag[l] == 0.0 or k < 0:
                 continue
+            times_k, values_k = knot_t[k, :n_knots[k]], knot_v[k, :n_knots[k]]
             bad = False
             for i in range(dim - 1):
                 v = Y1[i, l]
@@ -1571,9 +1545,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                     for e in range(n_ev):
                         gpv[e] = GP[e, l]
                         gev[e] = GE[e, l]
-                    times[0], times[1], times[2], times[3] = 0.0, ramp[l], fall[l], tu[l]
-                    values[0], values[1], values[2], values[3] = 0.0, T[l], T[l], 0.0
-                    sl = unpack_system(buffer, layout, floats, stiffened, times, values)
+                    sl = unpack_system(buffer, layout, floats, stiffened, times_k, values_k)
                     s_end, released, t_stop_new, done = handle_crossings(
                         phase, t[l], h[l], y1v, INTEGRATOR_RK4, dense, gpv, gev, sl, table, ev_params, ev_weights,
                         t_end, tstop[l], post_impact, ev_t[l], ev_y[l], ev_found[l], ys, ye)
@@ -1599,6 +1571,8 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                     phase = PHASE_LOCKED if locked[l] != 0.0 else PHASE_FREE
                     for e in range(n_ev):
                         watch[e, l] = 1.0 if (not ev_found[l, e] and (table[e, EV_PHASES] & phase) != 0) else 0.0
+                    if impact_row >= 0 and ev_found[l, impact_row]:
+                        tracking[l] = 0.0
                     if done:
                         finished = True
                 else:
@@ -1609,9 +1583,10 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                         F0[i, l] = F1[i, l]
                     for e in range(n_ev):
                         GP[e, l] = GE[e, l]
-                while kb[l] < 3 and brk[l, kb[l]] <= t[l] + 1e-12:
+                while kb[l] < nbrk[l] and brk[l, kb[l]] <= t[l] + 1e-12:
                     kb[l] += 1
-                tbreak[l] = brk[l, kb[l]] if kb[l] < 3 else np.inf
+                tbreak[l] = brk[l, kb[l]] if kb[l] < nbrk[l] else np.inf
+                lane_segments(t[l], times_k, values_k, LPf, l)
                 if not finished and not (t[l] < tstop[l] - 1e-13):
                     finished = True
             if finished:
@@ -1623,21 +1598,31 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
                 out_theta_im[k] = np.nan
                 out_energy[k] = np.nan
                 found_impact = impact_row >= 0 and ev_found[l, impact_row]
+                lt, ls_ = largest_tip[l], largest_slope[l]
+                if not diverged:   # the last step's end counts, as in run_protocol (a blown-up one does not)
+                    tip_now, slope_now = tip_and_slope(Yf, l, LANES, tip, slope, n)
+                    lt = larger_extreme(lt, tracking[l], tip_now)
+                    ls_ = larger_extreme(ls_, tracking[l], slope_now)
                 if found_impact:   # (a swing that blew up after its impact keeps it, as the scalar path)
                     for i in range(dim):
                         yv[i] = ev_y[l, impact_row, i]
+                    tip_now, slope_now = tip_and_slope(yv, 0, 1, tip, slope, n)
+                    lt = larger_extreme(lt, 1.0, tip_now)
+                    ls_ = larger_extreme(ls_, 1.0, slope_now)
                     _, _, vx, vy = head_kinematics(yv, s)
                     out_hv[k] = math.hypot(vx, vy)
                 else:
                     for i in range(dim):
                         yv[i] = Y[i, l]
+                out_extremes[k, 0] = lt
+                out_extremes[k, 1] = ls_
                 if theta_row >= 0 and ev_found[l, theta_row]:
                     out_theta_im[k] = ev_y[l, theta_row, 0]
                 if energy_check and (found_impact or not diverged):
                     ke, pg, ps = energies(yv, s)
-                    work = yv[dim - 1]
-                    out_energy[k] = (ke + pg + ps - e0 - work) / max(abs(work), ke, 1e-3)
+                    out_energy[k] = energy_drift(e0, ke, pg, ps, yv[dim - 1])
                 swing[l] = -1
+                LP[LP_TFIRST, l] = np.inf     # an idle lane: no torque
                 handled[l] = 1.0    # its columns are not advanced below
                 active -= 1
         # every other lane: the step's end becomes its state
@@ -1651,63 +1636,90 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tm
         for e in range(n_ev):
             for l in range(lanes):
                 GP[e, l] = GP[e, l] if handled[l] != 0.0 else GE[e, l]
+        # the validity read-outs at the step ends before the impact, every lane at once
+        for l in range(lanes):
+            tip_now, slope_now = tip_and_slope_unrolled(Yf, l, LANES, tip, slope, nm)
+            largest_tip[l] = larger_extreme(largest_tip[l], tracking[l], tip_now)
+            largest_slope[l] = larger_extreme(largest_slope[l], tracking[l], slope_now)
 
 
+# The lane kernels as the batched loop inlines them: the same functions, inlined at numba's
+# IR level (where the mode count, a literal, reaches their loops as a constant, so that they
+# unroll and the loop over the lanes vectorises), each calling the others' such twins.
+# (LLVM's inlining, which the scalar loop takes, does not carry a literal into the callee.)
+UNROLLED = ("coefficient_offsets", "lane_forces", "lane_derivatives", "lane_event_values", "tip_and_slope")
+
+
+def _unrolled_twins(names):
+    import types
+
+    space = dict(globals())
+    for name in names:
+        f = globals()[name].py_func
+        twin = types.FunctionType(f.__code__, space, f"{name}_unrolled", f.__defaults__, f.__closure__)
+        space[name] = njit(inline="always", error_model="numpy")(twin)
+    return {f"{name}_unrolled": space[name] for name in names}
+
+
+globals().update(_unrolled_twins(UNROLLED))
+
+
+# --- generated: one entry point per number of modes (python src/flexswing/kernel_entries.py) ---
 # One entry point per number of modes: each passes its count on as a compile-time constant,
-# and only the one a club needs is compiled (literal dispatch from Python costs milliseconds
-# a call; from compiled code, nothing).
+# and only the one a club needs is compiled. Generated by flexswing.kernel_entries: do not edit.
 @njit(cache=True, nogil=True, error_model="numpy")
-def _batch_1(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 1)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _batch_2(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 2)
+def _batch_1(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _batch_3(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 3)
+def _batch_2(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 2)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _batch_4(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 4)
+def _batch_3(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 3)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _batch_5(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 5)
+def _batch_4(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 4)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _batch_6(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params, ev_weights,
-              impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv, out_theta_im, out_energy,
-              out_steps):
-    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, tmax, tu_s, te_s, table, ev_params,
-                      ev_weights, impact_row, theta_row, energy_check, damped, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, 6)
+def _batch_5(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 5)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _batch_6(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+             ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+             out_theta_im, out_energy, out_steps, out_extremes):
+    return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
+                      ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
+                      out_theta_im, out_energy, out_steps, out_extremes, 6)
 
 
 BATCH_LOOPS = {1: _batch_1, 2: _batch_2, 3: _batch_3, 4: _batch_4, 5: _batch_5, 6: _batch_6}
+# --- end of generated entry points ---

@@ -108,6 +108,13 @@ def _milliseconds_hint():
         raise
 
 
+def trapezoid_knots(tmax_nm, tu_s, te_s) -> tuple[tuple, tuple]:
+    """The trapezoid's knots (times, values): (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0) with the
+    ramp r = (Tu - Te) / 2; elementwise on arrays (the batched loop's trapezoids)."""
+    r = 0.5 * (tu_s - te_s)
+    return (0.0, r, r + te_s, tu_s), (0.0, tmax_nm, tmax_nm, 0.0)
+
+
 @dataclass(frozen=True)
 class TrapezoidTorque:
     """Shoulder torque: a symmetric trapezoid of height ``tmax_nm``, base ``tu_s``, plateau ``te_s``.
@@ -130,7 +137,7 @@ class TrapezoidTorque:
 
     @property
     def ramp_s(self) -> float:
-        return 0.5 * (self.tu_s - self.te_s)
+        return trapezoid_knots(self.tmax_nm, self.tu_s, self.te_s)[0][1]
 
     def profile(self) -> TorqueProfile:
         """The trapezoid as knots (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0), r the ramp time (built once)."""
@@ -138,8 +145,7 @@ class TrapezoidTorque:
 
     @functools.cached_property
     def _profile(self) -> TorqueProfile:
-        r = self.ramp_s
-        return TorqueProfile((0.0, r, r + self.te_s, self.tu_s), (0.0, self.tmax_nm, self.tmax_nm, 0.0))
+        return TorqueProfile(*trapezoid_knots(self.tmax_nm, self.tu_s, self.te_s))
 
     @property
     def corner_times_s(self) -> tuple[float, ...]:
@@ -208,5 +214,5 @@ class TrapezoidFamily:
         return TrapezoidTorque(tmax_nm, tu_s, self.te_s)
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TrapezoidFamily", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TrapezoidFamily", "Parameter", "trapezoid_knots",
            "torque_to_dict", "torque_from_dict"]
