@@ -1222,9 +1222,9 @@ LANES = 64   # swings side by side in the batched loop: a compile-time constant 
 # rows of the lanes' parameters (one flat array LP, rows of LANES): the clock, the wrist phase,
 # the torque's first and last knot times, and the two knot segments the lane's next step can
 # reach (the one it is on, and the one from its next knot on: see lane_segments)
-(LP_TIME, LP_LOCKED, LP_TFIRST, LP_TLAST, LP_KNOT, LP_T0, LP_T1, LP_V0, LP_V1, LP_NT0, LP_NT1, LP_NV0,
- LP_NV1) = range(13)
-N_LANE_PARAMETERS = 13
+(LP_TIME, LP_LOCKED, LP_TORQUE, LP_TFIRST, LP_TLAST, LP_KNOT, LP_T0, LP_T1, LP_V0, LP_V1, LP_NT0, LP_NT1,
+ LP_NV0, LP_NV1) = range(14)
+N_LANE_PARAMETERS = 14
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -1249,10 +1249,12 @@ def lane_segments(t, times, values, LP, l):
     LP[LP_NV1 * LANES + l] = values[kn + 1]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def lane_torque(t, LP, l):
     """Lane l's torque at t, as :func:`torque_at` gives it: its segment (:func:`lane_segments`)
-    by selects, :func:`segment_value` on it, zero outside the first and last knot."""
+    by selects, :func:`segment_value` on it, zero outside the first and last knot. (Inlined at
+    numba's IR level: a call that takes an array, once per lane, costs two atomic reference
+    counts, which also stop the vectoriser.)"""
     # (every row loaded, then selects: a load inside a branch would stop the vectoriser)
     c0, c1, cv0, cv1 = LP[LP_T0 * LANES + l], LP[LP_T1 * LANES + l], LP[LP_V0 * LANES + l], LP[LP_V1 * LANES + l]
     n0, n1, nv0, nv1 = LP[LP_NT0 * LANES + l], LP[LP_NT1 * LANES + l], LP[LP_NV0 * LANES + l], LP[LP_NV1 * LANES + l]
@@ -1269,7 +1271,8 @@ def lane_torque(t, LP, l):
 @njit(cache=True, inline="always", error_model="numpy")
 def batch_derivatives(Y, LP, cf, fl, stiff, KS, st, nm):
     """dy/dt of every lane (Y: dim rows of LANES) into KS's block st: :func:`lane_derivatives`
-    for each lane, with the lane's torque (:func:`lane_torque`) and wrist phase.
+    for each lane, with the lane's torque (LP_TORQUE, set by :func:`lane_torque` in a loop of
+    its own: inside this one, its loads stopped the vectoriser) and wrist phase.
 
     Inlined at numba's IR level: there ``nm`` (modes) is a compile-time constant (a numba
     literal), which reaches the lane kernels' modal loops as a constant, so they unroll and
@@ -1280,7 +1283,7 @@ def batch_derivatives(Y, LP, cf, fl, stiff, KS, st, nm):
     """
     dim = 2 * (2 + nm) + 1
     for l in range(LANES):
-        q1 = lane_torque(LP[LP_TIME * LANES + l], LP, l)
+        q1 = LP[LP_TORQUE * LANES + l]
         lane_derivatives_unrolled(q1, LP[LP_LOCKED * LANES + l] != 0.0, Y, l, LANES, cf, nm, nm, nm, fl, stiff, KS,
                                   st * dim * LANES)
 
@@ -1334,7 +1337,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     n = s.first_moment.shape[0]
     L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
     tip, slope = s.tip_deflection, s.tip_slope
-    cf = s.coefficients
+    cf = s.coefficients.copy()   # (its own array, not a view of the buffer: the vectoriser's overlap checks)
     fl = model_floats(s)
     numba.literally(nm)      # one compiled loop per number of modes (see batch_derivatives)
     stiff = stiffened
@@ -1357,7 +1360,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     h = np.zeros(lanes)
     LPf = np.zeros(N_LANE_PARAMETERS * lanes)
     LP = LPf.reshape((N_LANE_PARAMETERS, lanes))   # the lanes' parameters, rows LP_*
-    tt, locked = LP[LP_TIME], LP[LP_LOCKED]
+    tt, locked, torque = LP[LP_TIME], LP[LP_LOCKED], LP[LP_TORQUE]
     tstop = np.zeros(lanes)
     tbreak = np.zeros(lanes)
     handled = np.zeros(lanes)
@@ -1483,6 +1486,9 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                         Y1[i, l] = TMP[i, l]
                 for l in range(lanes):
                     tt[l] = tn[l]
+            if st != 1:   # (stages 1 and 2 share their time)
+                for l in range(lanes):
+                    torque[l] = lane_torque(tt[l], LPf, l)
             batch_derivatives(TMPf, LPf, cf, fl, stiff, KSf, st, nm)
         for i in range(dim):
             for l in range(lanes):
