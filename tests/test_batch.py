@@ -16,8 +16,8 @@ import pytest
 
 import flexswing
 from flexswing import kernels as BK
-from flexswing.batch import BATCH_COLUMNS, batchable, run_batch
-from flexswing.specs import ReleaseAtTime, SpecError
+from flexswing.batch import BATCH_COLUMNS, TORQUE_COLUMNS, batchable, run_batch, run_torques
+from flexswing.specs import NeverRelease, ReleaseAtTime, SpecError
 from flexswing.swing import PreparedSwing
 
 EVENT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s")
@@ -126,14 +126,15 @@ def test_other_mode_counts_and_damping():
 
 
 def test_unbatchable_swings_fall_back_and_bad_input_is_refused():
-    timed = PreparedSwing(release=ReleaseAtTime(0.1))
-    assert not batchable(timed)
-    auto = run_batch(timed, [100.0, 150.0], 0.12, 0.05)
+    adaptive = PreparedSwing(method="adaptive")
+    assert not batchable(adaptive)
+    auto = run_batch(adaptive, [100.0, 150.0], 0.12, 0.05)
     assert list(auto["status"]) == [flexswing.simulate(torque=flexswing.TrapezoidTorque(t, 0.12, 0.05),
-                                                       release=ReleaseAtTime(0.1)).status.value
-                                    for t in (100.0, 150.0)]
+                                                       method="adaptive").status.value for t in (100.0, 150.0)]
     with pytest.raises(SpecError, match="batched"):
-        run_batch(timed, [100.0], 0.12, 0.05, engine="batched")
+        run_batch(adaptive, [100.0], 0.12, 0.05, engine="batched")
+    with pytest.raises(SpecError, match="torques"):
+        run_torques(PreparedSwing(), [flexswing.TrapezoidTorque(), 3.0])
     with pytest.raises(SpecError, match="tu_s"):
         run_batch(PreparedSwing(), [100.0, 100.0], [0.12, 0.01], 0.05)
     with pytest.raises(SpecError, match="tmax_nm"):
@@ -141,3 +142,78 @@ def test_unbatchable_swings_fall_back_and_bad_input_is_refused():
     with pytest.raises(SpecError):
         run_batch(PreparedSwing(), [100.0, 120.0], [0.12, 0.13, 0.14], 0.05)
     assert len(run_batch(PreparedSwing(), [], [], 0.05)["status"]) == 0
+
+
+ROW_FIGURES = ("head_speed_mps", "release_time_s", "impact_time_s", "theta_im_rad", "theta_im_time_s",
+               "max_tip_deflection_m", "max_tip_slope_rad")
+
+
+def _torques():
+    """Trapezoids, rectangles (jumps), two-step torques, a measured table with many knots, one past the end."""
+    rng = np.random.default_rng(7)
+    out = [flexswing.TrapezoidTorque(130.0, 0.2, 0.05), flexswing.TrapezoidTorque(150.0, 0.1, 0.1),
+           flexswing.TrapezoidTorque(40.0, 0.2, 0.05),
+           flexswing.TorqueProfile((0.0, 0.0, 0.15, 0.15), (0.0, 120.0, 120.0, 0.0)),
+           flexswing.TorqueProfile((0.05, 0.25, 3.0), (0.0, 140.0, 140.0))]
+    for _ in range(6):
+        first, second = rng.uniform(40.0, 200.0, 2)
+        switch = rng.uniform(0.03, 0.15)
+        out.append(flexswing.TorqueProfile.two_step(first, second, switch, switch + rng.uniform(0.02, 0.2)))
+    times = np.linspace(0.0, 0.3, 40)
+    out.append(flexswing.TorqueProfile.from_table(times, 150.0 * np.sin(np.pi * times / 0.3) ** 2))
+    return out
+
+
+@pytest.mark.parametrize("release", [None, ReleaseAtTime(0.09), ReleaseAtTime(0.0), NeverRelease()],
+                         ids=["zero-crossing", "at-time", "at-start", "never"])
+def test_any_torque_and_release_rule_equal_simulate_swing_by_swing(release):
+    """simulate_many(torques=[...]) gives simulate's events, extremes and validity warnings, row by row."""
+    club = flexswing.Club(shaft_ei_nm2=800.0)   # the stronger torques bend it beyond the linear model's validated range
+    options = flexswing.SimulationOptions(shaft_model="linear")
+    torques = _torques()
+    assert batchable(PreparedSwing(club=club, release=release, options=options))
+    df = flexswing.simulate_many(club=club, torques=torques, release=release, options=options)
+    assert list(df.columns) == list(TORQUE_COLUMNS)
+    warned = 0
+    for row, torque in zip(df.itertuples(), torques):
+        r = flexswing.simulate(club=club, torque=torque, release=release, options=options, keep="events")
+        assert row.torque is torque
+        assert row.status == r.status.value
+        for name in ROW_FIGURES:
+            want, got = getattr(r, name), getattr(row, name)
+            assert math.isnan(want) == math.isnan(got), name
+            if math.isfinite(want):
+                assert abs(got - want) <= 1e-12 * max(1.0, abs(want)), name
+        assert row.energy_error == pytest.approx(r.energy_error, rel=1e-9, abs=1e-15) or math.isnan(r.energy_error)
+        assert tuple(row.warnings) == r.warnings
+        warned += bool(r.warnings)
+    assert warned and warned < len(torques)
+
+
+def test_trapezoid_rows_carry_the_extremes_and_warnings():
+    soft = flexswing.Club(shaft_ei_nm2=40.0)
+    options = flexswing.SimulationOptions(shaft_model="linear")
+    df = flexswing.simulate_many(club=soft, tmax_nm=[60.0, 200.0], tu_s=0.12, options=options)
+    assert list(df.columns) == list(BATCH_COLUMNS)
+    for row in df.itertuples():
+        r = flexswing.simulate(club=soft, torque=flexswing.TrapezoidTorque(row.tmax_nm, 0.12, 0.05),
+                               options=options, keep="events")
+        assert row.max_tip_deflection_m == pytest.approx(r.max_tip_deflection_m, rel=1e-12)
+        assert row.max_tip_slope_rad == pytest.approx(r.max_tip_slope_rad, rel=1e-12)
+        assert tuple(row.warnings) == r.warnings
+    # the stiffer the shaft, the smaller its deflection: the extremes are the physics', not a placeholder
+    stiff = flexswing.simulate_many(club=flexswing.Club(shaft_ei_nm2=400.0), tmax_nm=[60.0, 200.0], tu_s=0.12,
+                                    options=options)
+    assert np.all(stiff["max_tip_deflection_m"] < df["max_tip_deflection_m"])
+    assert np.all(df["max_tip_deflection_m"].diff().iloc[1:] > 0)   # more torque, more bending
+
+
+def test_the_batched_entry_points_are_generated():
+    """One entry point per mode count, written by flexswing.kernel_entries, not by hand."""
+    from pathlib import Path
+
+    from flexswing import kernel_entries
+
+    text = Path(BK.__file__).read_text()
+    assert kernel_entries.generated(text) == text, "run: python src/flexswing/kernel_entries.py"
+    assert sorted(BK.BATCH_LOOPS) == list(kernel_entries.MODE_COUNTS)

@@ -55,7 +55,8 @@ def test_the_twin_is_plain_python_calling_itself():
     twin = compiled.interpreted_kernels()
     assert type(twin.run_protocol).__name__ == "function"
     assert twin.run_protocol.__globals__["derivatives"] is twin.derivatives
-    assert twin.derivatives.__globals__["generalized_forces"] is twin.generalized_forces
+    assert twin.derivatives.__globals__["lane_derivatives"] is twin.lane_derivatives
+    assert twin.lane_derivatives.__globals__["lane_forces"] is twin.lane_forces
 
 
 @pytest.mark.parametrize("name", sorted(REFERENCE))
