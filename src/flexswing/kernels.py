@@ -12,9 +12,9 @@ re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.)
 only other kernels call are compiled without a Python entry (``no_cpython_wrapper``,
 ``no_cfunc_wrapper``): numba otherwise builds for each one a wrapper that unboxes every
 argument from Python, the whole ModalSystem included, which cost a fifth of the first
-swing's compile; ``kernel.py_func`` still runs each in Python. The batched loop's own helpers
-(``batch_derivatives`` and the like) stay inlined at numba's IR level: there the mode
-count is a numba literal, which reaches their loops as a constant (unrolled) only so. In an inlined kernel, read the fields of the system (``s.field``) into
+swing's compile; ``kernel.py_func`` still runs each in Python. The batched loop takes the
+same lane kernels (below) inlined at numba's IR level instead (``*_unrolled``): there the
+mode count is a numba literal, which reaches their loops as a constant (unrolled) only so. In an inlined kernel, read the fields of the system (``s.field``) into
 locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
 their (empty) arrays or by branches on those locals: a field read inside a branch defeats
 numba's reference-count pruning (each evaluation then pays dozens of atomic reference
@@ -25,9 +25,14 @@ The model is one :class:`ModalSystem`, a NamedTuple whose fields are the named t
 the equations of motion (each zero when off), so a new term is a new field, not a new
 argument of every kernel. The swing protocol is data: a table of events (what is watched,
 in which direction, in which wrist phase, what happens) run by :func:`run_protocol`, one
-loop for every integrator (``INTEGRATOR_RK4``, ``INTEGRATOR_DOP853``). Many RK4 swings of one
-club run side by side in SIMD lanes in the batched loop at the end of the file
-(``BATCH_LOOPS``, used by :mod:`flexswing.batch`): the same arithmetic, vectorised.
+loop for every integrator (``INTEGRATOR_RK4``, ``INTEGRATOR_DOP853``). The equations of
+motion, the watched values and the torque's segments are written once, for one *lane*
+(:func:`lane_forces`, :func:`lane_derivatives`, :func:`lane_event_values`,
+:func:`segment_value`): the scalar loop runs them on one state, the batched loop at the end
+of the file (``BATCH_LOOPS``, used by :mod:`flexswing.batch`) on many RK4 swings of one club
+side by side in SIMD lanes, each with its own piecewise-linear torque, under the same event
+table, with the scalar loop's own start, crossing logic, validity read-outs and energy
+balance. Its entry points, one per mode count, are generated (:mod:`flexswing.kernel_entries`).
 
 State vector ``y`` (length 2 m + 1, m = 2 + n_modes):
 ``[theta1, theta2, q_1..q_n, omega1, omega2, qdot_1..qdot_n, W]`` where W is the work
