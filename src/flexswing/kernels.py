@@ -211,19 +211,19 @@ DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
 # --- shoulder torque -------------------------------------------------------------------
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def segment_value(t, t0, t1, v0, v1):
     """The torque at t on the knot segment (t0, v0) - (t1, v1): linear; at a jump (t1 <= t0) the later value.
 
     The one formula of a piecewise-linear torque: :func:`torque_at` (the scalar loop) and
     the batched loop's lanes (:func:`lane_torque`) both evaluate it. A select, not a
-    branch, so that it vectorises. (It keeps its Python entry: ``torque_at.py_func`` calls
-    it from Python.)
+    branch, so that it vectorises. The small helpers here are inlined at numba's IR level
+    (each would otherwise be a function of its own to compile: seconds of the first compile).
     """
     return v1 if t1 <= t0 else v0 + (v1 - v0) * (t - t0) / (t1 - t0)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def torque_segment(t, times):
     """The knot segment k (times[k] .. times[k + 1]) that holds t: the last one whose start is <= t."""
     n = times.shape[0]
@@ -259,7 +259,7 @@ def torque_at(t, times, values):
 # array (``ModalSystem.coefficients``, :func:`coefficient_offsets`), zeros for a term that is
 # off: a zero term adds exact zeros, so the values are the linear model's in the linear
 # model, and one flat array is what lets LLVM prove the batched loop's arrays apart.
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def coefficient_offsets(nm):
     """(A, B, MA, MB, N, K, C, G, H, MG, Minv, size): offsets of the modal terms in ``coefficients`` (nm modes)."""
     q = nm * nm
@@ -284,7 +284,7 @@ def model_coefficients(s) -> np.ndarray:
     return out
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def model_floats(s):
     """The scalar terms the lane kernels take: (g1, g2, c2, gravity, L1, c1, c3, A.MA, A.MB, B.MB)."""
     return s.g1, s.g2, s.c2, s.gravity_mps2, s.arm_length_m, s.c1, s.c3, s.aa, s.ab, s.bb
@@ -947,7 +947,7 @@ def handle_crossings(phase, t, h, y1, dense_kind, dense, g_prev, g_end, s, table
     return s_end, released, t_stop, done
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def start_events(y0, locked, table, params, ev_t, ev_y, ev_found):
     """A swing's start, for both loops: no row found yet, except a time event at or before the
     start, which fires at once (a release at t <= 0 frees the wrist). Returns the wrist phase."""
@@ -966,7 +966,7 @@ def start_events(y0, locked, table, params, ev_t, ev_y, ev_found):
     return locked
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def tip_and_slope(Y, l, w, tip, slope, nm):
     """The validity read-outs of one lane's state: tip deflection phi(L) . q [m] and tip slope phi'(L) . q [rad]."""
     tip_now = 0.0
@@ -977,7 +977,7 @@ def tip_and_slope(Y, l, w, tip, slope, nm):
     return tip_now, slope_now
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def larger_extreme(largest, weight, value):
     """The largest |value| so far, a value counting with weight 1 (0: not tracked any more; a
     weight, not a branch around array code)."""
@@ -1649,7 +1649,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                 GP[e, l] = GP[e, l] if handled[l] != 0.0 else GE[e, l]
         # the validity read-outs at the step ends before the impact, every lane at once
         for l in range(lanes):
-            tip_now, slope_now = tip_and_slope_unrolled(Yf, l, LANES, tip, slope, nm)
+            tip_now, slope_now = tip_and_slope(Yf, l, LANES, tip, slope, nm)
             largest_tip[l] = larger_extreme(largest_tip[l], tracking[l], tip_now)
             largest_slope[l] = larger_extreme(largest_slope[l], tracking[l], slope_now)
 
@@ -1658,7 +1658,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
 # IR level (where the mode count, a literal, reaches their loops as a constant, so that they
 # unroll and the loop over the lanes vectorises), each calling the others' such twins.
 # (LLVM's inlining, which the scalar loop takes, does not carry a literal into the callee.)
-UNROLLED = ("coefficient_offsets", "lane_forces", "lane_derivatives", "lane_event_values", "tip_and_slope")
+UNROLLED = ("lane_forces", "lane_derivatives", "lane_event_values")
 
 
 def _unrolled_twins(names):
