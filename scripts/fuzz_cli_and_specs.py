@@ -5,6 +5,7 @@ multi-line error or an impact without its figures is a defect; the closing notes
 """
 import io, contextlib, random, collections, math, sys, traceback
 import flexswing as fs
+from flexswing.simulator.status import ENERGY_TOLERANCE
 from flexswing.cli.main import main
 rng = random.Random(20261213)
 VALUES = ["-1e-3", "-inf", "inf", "nan", "0", "-0", "1e300", "5e-324", "", "abc", "D2", "zero", "zero-head", "never",
@@ -73,7 +74,7 @@ for i in range(2000):
                 spec["impact, bad Hv"] += 1
             if r.release_time_s > r.impact_time_s:
                 spec["release after impact"] += 1
-            if abs(r.energy_error) > fs.swing.ENERGY_TOLERANCE:
+            if abs(r.energy_error) > ENERGY_TOLERANCE:
                 spec["impact, energy off"] += 1
     except fs.SpecError:
         spec["SpecError"] += 1

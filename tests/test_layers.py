@@ -150,3 +150,7 @@ def test_old_module_paths_are_the_moved_modules():
     import flexswing
     for old, new in flexswing.MOVED_MODULES.items():
         assert importlib.import_module(f"flexswing.{old}") is importlib.import_module(f"flexswing.{new}")
+def test_old_module_attributes():
+    import flexswing
+    from flexswing.core import kernels
+    assert flexswing.kernels is kernels

@@ -9,6 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import flexswing as fs
+from flexswing.simulator.status import ENERGY_TOLERANCE
 
 pytestmark = pytest.mark.slow   # fuzzing
 
@@ -42,7 +43,7 @@ def test_every_valid_club_swings_without_an_exception(values, n_modes):
     assert r.status in set(fs.SwingStatus)
     if r.status is fs.SwingStatus.IMPACT:   # a reported success keeps its energy balance
         assert math.isfinite(r.head_speed_mps) and r.head_speed_mps > 0.0
-        assert abs(r.energy_error) <= fs.swing.ENERGY_TOLERANCE
+        assert abs(r.energy_error) <= ENERGY_TOLERANCE
 
 
 @settings(max_examples=60, deadline=None)

@@ -32,6 +32,7 @@ from scipy.integrate import solve_ivp
 
 import flexswing as fs
 from symbolic import lagrange, rel_err, sample_club, unit_along, unit_normal
+from flexswing.core import kernels as K
 from flexswing.simulator import dynamics
 import stiffened_reference as sr
 from flexswing.core.modes import uniform_shaft_modes
@@ -215,7 +216,7 @@ IMPLEMENTATIONS = {
                   lambda sy, y: sr.energies(sy["stiff"], y), lambda sy, y: sr.head_kinematics(sy["stiff"], y),
                   lambda sy, t, y, locked: sr.derivatives(sy["stiff"], t, y, TORQUE, locked)),
     "kernels": (lambda sy, t, y: dynamics.mass_matrix_and_forces(sy["kernel"], t, y),
-                lambda sy, y: fs.kernels.energies(y, sy["kernel"]),
+                lambda sy, y: K.energies(y, sy["kernel"]),
                 lambda sy, y: dynamics.head_kinematics(sy["kernel"], y),
                 lambda sy, t, y, locked: dynamics.derivatives(sy["kernel"], t, y, locked)),
 }
@@ -354,7 +355,7 @@ def _trajectory(sys, y0, torque, locked, t_end):
     sol = solve_ivp(lambda t, y: dynamics.derivatives(sys, t, y, locked), (0.0, t_end), y0,
                     method="DOP853", rtol=1e-12, atol=1e-12, dense_output=False)
     assert sol.success
-    parts = [fs.kernels.energies(np.ascontiguousarray(y), sys) for y in sol.y.T]
+    parts = [K.energies(np.ascontiguousarray(y), sys) for y in sol.y.T]
     e = np.array([sum(p) for p in parts])
     scale = max(max(p[0] for p in parts), abs(e[0]))
     return sol, e, scale

@@ -59,6 +59,13 @@ class _MovedModuleFinder(_importlib_abc.MetaPathFinder, _importlib_abc.Loader):
 if not any(isinstance(f, _MovedModuleFinder) for f in _sys.meta_path):
     _sys.meta_path.append(_MovedModuleFinder())
 
+
+def __getattr__(name):
+    """``flexswing.kernels`` and the other old module attributes: the moved module (imported on first use)."""
+    if name in MOVED_MODULES:
+        return _importlib.import_module("flexswing." + name)
+    raise AttributeError(f"module 'flexswing' has no attribute {name!r}")
+
 from flexswing.core.specs import (Club, DeflectionSignal, InitialShaft, NeverRelease, ReleaseAtTime,
                                   ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions, SpecError)
 from flexswing.core.torque import TorqueFamily, TorqueProfile, TrapezoidFamily, TrapezoidTorque, TwoStepFamily

@@ -111,6 +111,13 @@ def _milliseconds_hint():
         raise
 
 
+def trapezoid_knots(tmax_nm, tu_s, te_s) -> tuple[tuple, tuple]:
+    """The trapezoid's knots (times, values): (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0) with the
+    ramp r = (Tu - Te) / 2; elementwise on arrays (the batched loop's trapezoids)."""
+    r = 0.5 * (tu_s - te_s)
+    return (0.0, r, r + te_s, tu_s), (0.0, tmax_nm, tmax_nm, 0.0)
+
+
 # The paper's trapezoid: Tmax 100 N m, Tu 116 ms, Te 50 ms. Every default Te in the package is DEFAULT_TE_S.
 DEFAULT_TMAX_NM = 100.0
 DEFAULT_TU_S = 0.116
@@ -139,7 +146,7 @@ class TrapezoidTorque:
 
     @property
     def ramp_s(self) -> float:
-        return 0.5 * (self.tu_s - self.te_s)
+        return trapezoid_knots(self.tmax_nm, self.tu_s, self.te_s)[0][1]
 
     def profile(self) -> TorqueProfile:
         """The trapezoid as knots (0, 0), (r, Tmax), (r + Te, Tmax), (Tu, 0), r the ramp time (built once)."""
@@ -147,8 +154,7 @@ class TrapezoidTorque:
 
     @functools.cached_property
     def _profile(self) -> TorqueProfile:
-        r = self.ramp_s
-        return TorqueProfile((0.0, r, r + self.te_s, self.tu_s), (0.0, self.tmax_nm, self.tmax_nm, 0.0))
+        return TorqueProfile(*trapezoid_knots(self.tmax_nm, self.tu_s, self.te_s))
 
     @property
     def corner_times_s(self) -> tuple[float, ...]:
@@ -379,6 +385,6 @@ class TwoStepFamily(TorqueFamily):
         raise SpecError("torque", torque, "a two-step TorqueProfile (TorqueProfile.two_step)")
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "trapezoid_knots", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
            "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]
