@@ -107,3 +107,16 @@ def test_cli_grid_writes_the_three_files(tmp_path, capsys, grid_table):
     assert manifest["inputs"]["club"]["shaft_ei_nm2"] == 80.0
     assert sorted(p.name for p in (out / "chunks").iterdir()) == [f"chunk-00000{k}.parquet" for k in range(3)]
 
+
+
+def test_a_swept_swing_carries_the_warnings_simulate_gives():
+    """A sweep row is never a plain success where simulate warns: the same extremes and the same warnings."""
+    club = fs.Club()
+    table = fs.sweep({"tmax": "3000,60", "tu": "0.3"}, club=club, progress="none")
+    for _, row in table.iterrows():
+        r = fs.simulate(club=club, torque=fs.TrapezoidTorque(row["tmax_nm"], row["tu_s"], row["te_s"]))
+        assert row["max_tip_deflection_m"] == pytest.approx(r.max_tip_deflection_m, rel=1e-12)
+        assert row["max_tip_slope_rad"] == pytest.approx(r.max_tip_slope_rad, rel=1e-12)
+        assert row["warnings"] == "; ".join(r.warnings)
+    assert table["warnings"].iloc[0].startswith("the tip deflection reached 0.883 m")
+    assert table.attrs["sweep"]["cost"]["beyond_validity"] == sum(table["warnings"] != "")

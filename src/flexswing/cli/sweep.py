@@ -240,6 +240,10 @@ def _run(args: argparse.Namespace, sweeps) -> int:
           f"in {run['wall_seconds']:.1f} s on {run['executor']}")
     statuses = ", ".join(f"{k} {v}" for k, v in cost["statuses"].items())
     print(f"status: {statuses}")
+    if cost.get("beyond_validity"):
+        print(f"warning: {cost['beyond_validity']} of {summary['rows']} swings left the range where the "
+              f"{work.inputs.get('options', {}).get('shaft_model', 'chosen')} shaft model was validated "
+              "(column warnings; docs/validation.md)")
     if work.kind == "catalog":
         print(f"cost: {cost['clubs']} clubs x {cost['speeds']} speeds; {cost['calibration_swings_per_club']:.0f} "
               f"swings per club to calibrate, {cost['swings_per_plan']:.1f} per plan; {cost['compute_seconds']:.1f} s "

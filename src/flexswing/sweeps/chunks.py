@@ -81,11 +81,12 @@ def _run_batch_kwargs(threads: int | None) -> dict:
 def _torque_rows(chunk: TorqueChunk, threads: int | None = None):
     import pandas as pd
 
-    from flexswing.simulator.batch import run_batch
+    from flexswing.simulator.batch import run_batch, warnings_of
     from flexswing.simulator.swing import PreparedSwing
 
     prepared = PreparedSwing(chunk.club, chunk.robot, chunk.release, chunk.options, chunk.method)
     cols = run_batch(prepared, chunk.tmax_nm, chunk.tu_s, chunk.te_s, **_run_batch_kwargs(threads))
+    cols["warnings"] = ["; ".join(w) for w in warnings_of(prepared, cols)]
     data = {name: cols[name] for name in GRID_COLUMNS if name != "swing"}
     data["status"] = [str(s) for s in cols["status"]]
     data["swing"] = np.arange(chunk.first, chunk.first + chunk.rows, dtype=np.int64)

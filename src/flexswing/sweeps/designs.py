@@ -30,12 +30,14 @@ GRID_CHUNK_SWINGS = 5000      # swings per chunk of a torque sweep (default)
 CATALOG_CHUNK_CLUBS = 4       # clubs per chunk of a catalog sweep (default)
 
 # Output columns: the contract first, then the extras.
+# ``warnings``: a swing's validity warnings as simulate gives them, joined by "; " (empty: none).
 GRID_COLUMNS = ("tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s",
-                "status", "theta_im_time_s", "energy_error", "swing")
+                "status", "theta_im_time_s", "energy_error", "max_tip_deflection_m", "max_tip_slope_rad", "warnings",
+                "swing")
 CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad",
                    "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
                    "simulations", "calibration_simulations", "catalog_row", "message")
-STRING_COLUMNS = ("status", "name", "message")
+STRING_COLUMNS = ("status", "name", "message", "warnings")
 INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row")
 
 MANIFEST = "sweep.json"
