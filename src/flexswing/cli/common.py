@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from flexswing.clubs.entries import entries_of
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError, release_from_text)
@@ -23,12 +24,14 @@ from flexswing.core.torque import TrapezoidTorque
 
 PROG = "flexswing"
 
+# The club flags, from the one table of club entries (flexswing.clubs.entries.ENTRIES): the SI
+# group (the profile, then the shaft's entries before the head's) and the fitting-unit group.
+SI_FLAG_ENTRIES = entries_of("profile") + tuple(sorted(entries_of("si"), key=lambda e: e.part != "shaft"))
+FITTING_FLAG_ENTRIES = entries_of("fitting", "reading")
+ENTRY_FLAG_ENTRIES = tuple(e for e in SI_FLAG_ENTRIES + FITTING_FLAG_ENTRIES if e.kind != "profile")
+
 # SpecError.field_name -> (flag, argparse dest). Subcommands may add their own entries.
 FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
-    "Club.shaft_ei_nm2": ("--ei", "ei"),
-    "Club.shaft_mass_kg": ("--shaft-mass", "shaft_mass"),
-    "Club.head_mass_kg": ("--head-mass", "head_mass"),
-    "Club.moment_of_inertia_kgm2": ("--ic", "ic"),
     "TrapezoidTorque.tmax_nm": ("--tmax", "tmax"),
     "TrapezoidTorque.tu_s": ("--tu", "tu"),
     "TrapezoidTorque.te_s": ("--te", "te"),
@@ -41,23 +44,14 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "SimulationOptions.initial_shaft": ("--initial-shaft", "initial_shaft"),
     "SimulationOptions.shaft_model": ("--shaft-model", "shaft_model"),
     "SimulationOptions.damping_ratio": ("--damping-ratio", "damping_ratio"),
-    "Club.head_inertia_kgm2": ("--head-inertia", "head_inertia"),
     "method": ("--method", "method"),
-    "Club.shaft_length_m": ("--shaft-length", "shaft_length"),
-    "Club.head_radius_m": ("--head-radius", "head_radius"),
     "Robot.arm_length_m": ("--arm-length", "arm_length"),
     "Robot.arm_mass_kg": ("--arm-mass", "arm_mass"),
     "Robot.arm_inertia_kgm2": ("--arm-inertia", "arm_inertia"),
     "Robot.grip_length_m": ("--grip-part-length", "grip_part_length"),
     "Robot.grip_mass_kg": ("--grip-part-mass", "grip_part_mass"),
     "Robot.grip_inertia_kgm2": ("--grip-part-inertia", "grip_part_inertia"),
-    **{key: ("--" + key.replace("_", "-"), key) for key in (
-        "length_in", "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in",
-        "tip_weight_g", "swingweight", "moi_kgcm2", "ei", "shaft_mass", "head_mass", "head_inertia", "head_radius",
-        "shaft_length")},
-    "frequency_cpm": ("--cpm", "cpm"),
-    "clamp_m": ("--clamp-in", "clamp_in"),
-    "tip_weight_kg": ("--tip-weight-g", "tip_weight_g"),
+    **{key: (e.flag, e.key) for e in ENTRY_FLAG_ENTRIES for key in (e.key,) + e.spec_fields},
 }
 
 
@@ -86,6 +80,18 @@ def _default(cls, name: str) -> Any:
 
 
 # --- shared flag groups --------------------------------------------------------------------
+def _add_entry_flag(group, entry, exclusive: dict[str, Any]) -> None:
+    """Add a club entry's flag to ``group`` (within its mutually exclusive group, if it has one)."""
+    if entry.one_of:
+        if entry.one_of not in exclusive:
+            exclusive[entry.one_of] = group.add_mutually_exclusive_group()
+        group = exclusive[entry.one_of]
+    text = entry.help
+    if "{default" in text:   # the default of the Club field the entry sets
+        text = text.format(default=_default(Club, entry.spec_fields[0].rpartition(".")[2]))
+    group.add_argument(entry.flag, type=None if entry.text else number_or_text, metavar=entry.metavar, help=text)
+
+
 def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the club flags, the same on every command: a preset or club file, fitting units, SI.
 
@@ -97,44 +103,13 @@ def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI 80 N m^2)")
     g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R")
     g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)")
-    g.add_argument("--shaft-profile", metavar="PATH",
-                   help="the shaft's EI and mass per length as a CSV station table, units in the header "
-                        "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)")
-    g.add_argument("--ei", type=number_or_text, metavar="NM2",
-                   help=f"shaft bending stiffness EI [N m^2] (default {_default(Club, 'shaft_ei_nm2'):g})")
-    g.add_argument("--shaft-mass", type=number_or_text, metavar="KG",
-                   help=f"shaft mass M3 [kg] (default {_default(Club, 'shaft_mass_kg'):g})")
-    g.add_argument("--shaft-length", type=number_or_text, metavar="M",
-                   help=f"flexible shaft length L3 [m] (default {_default(Club, 'shaft_length_m'):g})")
-    heads = g.add_mutually_exclusive_group()
-    heads.add_argument("--head-mass", type=number_or_text, metavar="KG",
-                       help=f"head mass Mp [kg] (default {_default(Club, 'head_mass_kg'):g})")
-    heads.add_argument("--ic", type=number_or_text, metavar="KGM2",
-                       help="club moment of inertia Ic about the shaft's grip end [kg m^2]; "
-                            "the (solid-sphere) head mass is solved for. Instead of --head-mass")
-    g.add_argument("--head-inertia", type=number_or_text, metavar="KGM2",
-                   help="the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, "
-                        "2/5 Mp Rp^2)")
-    g.add_argument("--head-radius", type=number_or_text, metavar="M",
-                   help=f"head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default "
-                        f"{_default(Club, 'head_radius_m'):g})")
+    exclusive: dict[str, Any] = {}
+    for entry in SI_FLAG_ENTRIES:
+        _add_entry_flag(g, entry, exclusive)
     f = parser.add_argument_group("club in fitting units (unset ones: a generic 45 in driver, 200 g head, 65 g "
                                   "shaft, 50 g grip, 245 cpm)")
-    f.add_argument("--length-in", type=number_or_text, metavar="IN", help="club length, butt to the head's centre [in]")
-    f.add_argument("--shaft-length-in", type=number_or_text, metavar="IN", help="shaft length, butt to tip [in]")
-    f.add_argument("--head-g", type=number_or_text, metavar="G", help="head mass [g]")
-    f.add_argument("--shaft-g", type=number_or_text, metavar="G", help="shaft mass [g]")
-    f.add_argument("--grip-g", type=number_or_text, metavar="G", help="grip mass [g], spread over the grip's length")
-    f.add_argument("--grip-length-in", type=number_or_text, metavar="IN", help="grip length from the butt [in] (default 10.5)")
-    f.add_argument("--cpm", type=number_or_text, metavar="CPM",
-                   help="frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact "
-                        "eigenproblem")
-    f.add_argument("--clamp-in", type=number_or_text, metavar="IN", help="the analyzer's clamp length from the butt [in] "
-                                                                  "(default 5)")
-    f.add_argument("--tip-weight-g", type=number_or_text, metavar="G",
-                   help="the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)")
-    f.add_argument("--swingweight", metavar="SW", help="swingweight on the Lorythmic scale (14 in fulcrum), e.g. D2")
-    f.add_argument("--moi-kgcm2", type=number_or_text, metavar="KGCM2", help="moment of inertia about the butt [kg cm^2]")
+    for entry in FITTING_FLAG_ENTRIES:
+        _add_entry_flag(f, entry, exclusive)
     add_robot_arguments(parser)
 
 
@@ -158,9 +133,7 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
 ROBOT_FLAGS = (("arm_length_m", "arm_length"), ("arm_mass_kg", "arm_mass"), ("arm_inertia_kgm2", "arm_inertia"),
                ("grip_length_m", "grip_part_length"), ("grip_mass_kg", "grip_part_mass"),
                ("grip_inertia_kgm2", "grip_part_inertia"))
-ENTRY_FLAGS = ("ei", "shaft_mass", "shaft_length", "head_mass", "ic", "head_inertia", "head_radius", "length_in",
-               "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm", "clamp_in", "tip_weight_g",
-               "swingweight", "moi_kgcm2")
+ENTRY_FLAGS = tuple(e.key for e in ENTRY_FLAG_ENTRIES)   # the club flags read as entries (not --shaft-profile: a CSV)
 
 
 def robot_from_args(args: argparse.Namespace) -> Robot:

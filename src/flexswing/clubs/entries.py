@@ -20,21 +20,108 @@ from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, Robot, ShaftProfile, SpecError
 from flexswing.clubs.units import GRAM_KG, INCH_M, gin_from_swingweight, kgm_from_gin
 
-FITTING_KEYS = ("length_in", "shaft_length_in", "head_g", "shaft_g", "grip_g", "grip_length_in", "cpm",
-                "swingweight", "moi_kgcm2")
-READING_KEYS = ("clamp_in", "tip_weight_g")    # how a frequency is read; with no cpm, how it is reported
-SI_KEYS = ("ei", "shaft_mass", "head_mass", "ic", "head_inertia", "head_radius", "shaft_length", "shaft_profile")
-META_KEYS = ("name", "source", "description", "profile_warnings")
+
+@dataclass(frozen=True)
+class ClubEntry:
+    """One club entry, the one place it is written: its key, what it is, its file text and its flag.
+
+    ``key`` is the TOML key, the catalog column and the flag's name with underscores.
+    ``kind``: ``fitting`` (a fitting-unit quantity: any makes the club one solved in
+    fitting units), ``reading`` (how a frequency is read), ``profile`` (the station table),
+    ``si`` (the paper's SI club) or ``meta``. ``file_text`` describes the key in a club file
+    (None: not a file key). ``help`` and ``metavar`` make its flag (no help: no flag of its
+    own); ``{default:g}`` in ``help`` is the default of the spec field it sets.
+    ``spec_fields`` are the SpecError fields the entry sets, so an error names its flag and
+    catalog column. Entries with the same ``fixes`` give the same unknown (one given on top
+    of a club file replaces the file's others); flags with the same ``one_of`` exclude one
+    another; ``part`` orders the SI flags (the shaft's before the head's).
+    """
+
+    key: str
+    kind: str
+    file_text: str | None
+    help: str = ""
+    metavar: str = ""
+    text: bool = False
+    spec_fields: tuple[str, ...] = ()
+    fixes: str = ""
+    one_of: str = ""
+    part: str = ""
+
+    @property
+    def flag(self) -> str:
+        return flag(self.key)
+
+
+ENTRIES = (
+    ClubEntry("length_in", "fitting", "club length, butt to head centre [in]",
+              "club length, butt to the head's centre [in]", "IN", fixes="length"),
+    ClubEntry("shaft_length_in", "fitting", "shaft length [in]", "shaft length, butt to tip [in]", "IN",
+              fixes="length"),
+    ClubEntry("head_g", "fitting", "head mass [g]", "head mass [g]", "G", fixes="head"),
+    ClubEntry("shaft_g", "fitting", "shaft mass [g]", "shaft mass [g]", "G", fixes="shaft mass"),
+    ClubEntry("grip_g", "fitting", "grip mass [g]", "grip mass [g], spread over the grip's length", "G"),
+    ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default 10.5)", "IN"),
+    ClubEntry("cpm", "fitting", "frequency [cycles per minute]",
+              "frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact eigenproblem",
+              "CPM", spec_fields=("frequency_cpm",), fixes="stiffness"),
+    ClubEntry("clamp_in", "reading", "frequency analyzer's clamp from the butt [in]",
+              "the analyzer's clamp length from the butt [in] (default 5)", "IN", spec_fields=("clamp_m",)),
+    ClubEntry("tip_weight_g", "reading", "tip weight of a raw-shaft frequency [g] (absent: the club with its head)",
+              "the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)", "G",
+              spec_fields=("tip_weight_kg",)),
+    ClubEntry("swingweight", "fitting", "swingweight, a string such as 'D2' or 'D2.5'",
+              "swingweight on the Lorythmic scale (14 in fulcrum), e.g. D2", "SW", text=True, fixes="head"),
+    ClubEntry("moi_kgcm2", "fitting", "MOI about the butt [kg cm^2]", "moment of inertia about the butt [kg cm^2]",
+              "KGCM2", fixes="head"),
+    ClubEntry("shaft_profile", "profile", "a profile CSV, its path relative to the club file",
+              "the shaft's EI and mass per length as a CSV station table, units in the header "
+              "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)", "PATH", text=True, part="shaft"),
+    ClubEntry("ei", "si", "shaft EI [N m^2]", "shaft bending stiffness EI [N m^2] (default {default:g})", "NM2",
+              spec_fields=("Club.shaft_ei_nm2",), fixes="stiffness", part="shaft"),
+    ClubEntry("shaft_mass", "si", "shaft mass [kg]", "shaft mass M3 [kg] (default {default:g})", "KG",
+              spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft"),
+    ClubEntry("head_mass", "si", "head mass [kg]", "head mass Mp [kg] (default {default:g})", "KG",
+              spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head"),
+    ClubEntry("ic", "si", "club moment of inertia about the clamp [kg m^2]",
+              "club moment of inertia Ic about the shaft's grip end [kg m^2]; the (solid-sphere) head mass is "
+              "solved for. Instead of --head-mass", "KGM2", spec_fields=("Club.moment_of_inertia_kgm2",),
+              fixes="head", one_of="head", part="head"),
+    ClubEntry("head_inertia", "si", "head's own inertia [kg m^2]",
+              "the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, 2/5 Mp Rp^2)",
+              "KGM2", spec_fields=("Club.head_inertia_kgm2",), part="head"),
+    ClubEntry("head_radius", "si", "head radius [m]",
+              "head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default {default:g})", "M",
+              spec_fields=("Club.head_radius_m",), part="head"),
+    ClubEntry("shaft_length", "si", "shaft length [m]", "flexible shaft length L3 [m] (default {default:g})", "M",
+              spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft"),
+    ClubEntry("name", "meta", "the club's name", text=True),
+    ClubEntry("source", "meta", "where its numbers come from", text=True),
+    ClubEntry("description", "meta", "what the club is", text=True),
+    ClubEntry("profile_warnings", "meta", None),   # a profile's warnings, found again when its CSV is read
+)
+"""Every club entry, in the order club files, catalogs and error messages list them."""
+
+
+def entries_of(*kinds: str) -> tuple[ClubEntry, ...]:
+    """The entries of the given kinds, in table order."""
+    return tuple(e for e in ENTRIES if e.kind in kinds)
+
+
+def _keys(*kinds: str) -> tuple[str, ...]:
+    return tuple(e.key for e in entries_of(*kinds))
+
+
+FITTING_KEYS = _keys("fitting")
+READING_KEYS = _keys("reading")    # how a frequency is read; with no cpm, how it is reported
+SI_KEYS = _keys("si") + _keys("profile")
+META_KEYS = _keys("meta")
 CLUB_KEYS = FITTING_KEYS + READING_KEYS + SI_KEYS + META_KEYS
 
 # Entries that fix the same unknown: an entry given on top of a preset or club file
 # replaces the file's entries of its group (a preset's cpm gives way to --ei).
-GROUPS = (
-    ("length_in", "shaft_length_in", "shaft_length"),
-    ("head_g", "head_mass", "swingweight", "moi_kgcm2", "ic"),
-    ("shaft_g", "shaft_mass"),
-    ("cpm", "ei"),
-)
+GROUPS = tuple(tuple(e.key for e in ENTRIES if e.fixes == unknown)
+               for unknown in dict.fromkeys(e.fixes for e in ENTRIES if e.fixes))
 
 
 class EntryError(ValueError):
@@ -195,5 +282,5 @@ def _si_club(e: Mapping[str, Any], profile: ShaftProfile | None) -> Club:
     return Club(**kw)
 
 
-__all__ = ["ClubChoice", "EntryError", "club_from_entries", "merge_entries", "FITTING_KEYS", "SI_KEYS", "CLUB_KEYS",
-           "READING_KEYS", "flag"]
+__all__ = ["ClubChoice", "ClubEntry", "ENTRIES", "EntryError", "club_from_entries", "entries_of", "merge_entries",
+           "FITTING_KEYS", "SI_KEYS", "CLUB_KEYS", "READING_KEYS", "flag"]

@@ -33,6 +33,7 @@ from typing import Any, Mapping
 
 import tomllib
 
+from flexswing.clubs.entries import ENTRIES, entries_of
 from flexswing.common.files import LocatedFileError, atomic_write
 from flexswing.core.specs import PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
 from flexswing.clubs.units import (EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor,
@@ -194,24 +195,16 @@ def write_profile_csv(profile: ShaftProfile, path, units: str = "in") -> None:
 
 
 # --- club files -------------------------------------------------------------------------------
-FITTING_KEYS = {
-    "length_in": "club length, butt to head centre [in]", "shaft_length_in": "shaft length [in]",
-    "head_g": "head mass [g]", "shaft_g": "shaft mass [g]", "grip_g": "grip mass [g]",
-    "grip_length_in": "grip length [in]", "cpm": "frequency [cycles per minute]",
-    "clamp_in": "frequency analyzer's clamp from the butt [in]",
-    "tip_weight_g": "tip weight of a raw-shaft frequency [g] (absent: the club with its head)",
-    "swingweight": "swingweight, a string such as 'D2' or 'D2.5'", "moi_kgcm2": "MOI about the butt [kg cm^2]",
-    "shaft_profile": "a profile CSV, its path relative to the club file",
-}
-SI_KEYS = {
-    "ei": "shaft EI [N m^2]", "shaft_mass": "shaft mass [kg]", "head_mass": "head mass [kg]",
-    "ic": "club moment of inertia about the clamp [kg m^2]", "head_inertia": "head's own inertia [kg m^2]",
-    "head_radius": "head radius [m]", "shaft_length": "shaft length [m]",
-}
-METADATA_KEYS = {"name": "the club's name", "source": "where its numbers come from",
-                 "description": "what the club is"}
+def _described(*kinds: str) -> dict[str, str]:
+    """The file keys of these kinds of :data:`~flexswing.clubs.entries.ENTRIES`, each with its description."""
+    return {e.key: e.file_text for e in entries_of(*kinds) if e.file_text is not None}
+
+
+FITTING_KEYS = _described("fitting", "reading", "profile")
+SI_KEYS = _described("si")
+METADATA_KEYS = _described("meta")
 CLUB_KEYS = {**METADATA_KEYS, **FITTING_KEYS, **SI_KEYS}
-_STRING_KEYS = {"swingweight", "shaft_profile", *METADATA_KEYS}
+_STRING_KEYS = {e.key for e in ENTRIES if e.text and e.key in CLUB_KEYS}
 
 
 def _checked(entries: Mapping[str, Any], path, writing: bool = False) -> dict[str, Any]:

@@ -23,12 +23,18 @@ def _catalog_keys() -> tuple[str, ...]:
     return ("name",) + _CATALOG_EXTRA + SI_KEYS + FITTING_KEYS + READING_KEYS + ("source", "description")
 
 
-_TEXT_KEYS = ("name", "club", "club_file", "shaft_profile", "swingweight", "source", "description")
-# A SpecError's field -> the catalog column (entries' own keys map to themselves).
-_FIELD_KEY = {"Club.shaft_ei_nm2": "ei", "Club.shaft_mass_kg": "shaft_mass", "Club.head_mass_kg": "head_mass",
-              "Club.moment_of_inertia_kgm2": "ic", "Club.head_inertia_kgm2": "head_inertia",
-              "Club.shaft_length_m": "shaft_length", "Club.head_radius_m": "head_radius", "frequency_cpm": "cpm",
-              "clamp_m": "clamp_in", "tip_weight_kg": "tip_weight_g"}
+def _text_keys() -> frozenset[str]:
+    """The columns read as text: the preset, the club file and the club entries that are strings."""
+    from flexswing.clubs.entries import ENTRIES
+
+    return frozenset(_CATALOG_EXTRA + tuple(e.key for e in ENTRIES if e.text))
+
+
+def _field_key() -> dict[str, str]:
+    """A SpecError's field -> the catalog column (entries' own keys map to themselves)."""
+    from flexswing.clubs.entries import ENTRIES
+
+    return {field: e.key for e in ENTRIES for field in e.spec_fields}
 
 
 @dataclass(frozen=True)
@@ -89,7 +95,7 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
 
     robot = robot if robot is not None else Robot()
     label, folder, header_line, header, rows = _catalog_rows(catalog)
-    keys = _catalog_keys()
+    keys, text_keys, field_key = _catalog_keys(), _text_keys(), _field_key()
     columns: list[str] = []
     for cell in header:
         key = _column_key(cell)
@@ -118,7 +124,7 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
                 cell = cell.strip()
                 if not cell:
                     continue
-            if key in _TEXT_KEYS:
+            if key in text_keys:
                 entries[key] = str(cell)
                 continue
             if isinstance(cell, bool):
@@ -155,7 +161,7 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
         try:
             choice = club_from_entries(merged, robot)
         except SpecError as exc:
-            key = _FIELD_KEY.get(exc.field_name, exc.field_name)
+            key = field_key.get(exc.field_name, exc.field_name)
             raise fail(f"{key} = {exc.value!r} is out of range: allowed {exc.allowed}",
                        key if key in shown else None) from None
         except (EntryError, FittingError) as exc:
