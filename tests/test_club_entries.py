@@ -72,3 +72,44 @@ def test_bad_entries_name_the_flag(entries, error, needle):
 def test_every_key_has_its_flag():
     assert flag("tip_weight_g") == "--tip-weight-g"
     assert len(set(CLUB_KEYS)) == len(CLUB_KEYS)
+
+
+def test_the_key_tuples_and_groups_come_from_the_one_table():
+    """ENTRIES is the source: each kind's keys in table order, the profile with the SI keys, groups by unknown."""
+    from flexswing.clubs.entries import ENTRIES, FITTING_KEYS, GROUPS, META_KEYS, READING_KEYS, SI_KEYS
+
+    kinds = {e.key: e.kind for e in ENTRIES}
+    assert set(CLUB_KEYS) == set(kinds) and len(ENTRIES) == len(kinds)
+    assert FITTING_KEYS == tuple(k for k in kinds if kinds[k] == "fitting")
+    assert READING_KEYS == ("clamp_in", "tip_weight_g") and META_KEYS[-1] == "profile_warnings"
+    assert SI_KEYS[-1] == "shaft_profile" and {kinds[k] for k in SI_KEYS} == {"si", "profile"}
+    assert {frozenset(g) for g in GROUPS} == {frozenset(("length_in", "shaft_length_in", "shaft_length")),
+                                              frozenset(("head_g", "head_mass", "swingweight", "moi_kgcm2", "ic")),
+                                              frozenset(("shaft_g", "shaft_mass")), frozenset(("cpm", "ei"))}
+    # A preset's cpm gives way to --ei, and its head_g to --ic, through the derived groups.
+    merged = merge_entries({"cpm": 250.0, "head_g": 200.0, "name": "x"}, {"ei": 90.0, "ic": 0.3})
+    assert merged == {"ei": 90.0, "ic": 0.3, "name": "x"}
+
+
+def test_every_entry_with_a_club_field_gives_its_flag_and_the_fields_default_in_the_help():
+    from flexswing.cli.common import ENTRY_FLAGS, FLAG_FOR_FIELD
+    from flexswing.cli.main import build_parser
+    from flexswing.clubs.entries import ENTRIES
+
+    sub = build_parser()._subparsers._group_actions[0].choices["simulate"]
+    actions = {a.dest: a for a in sub._actions}
+    for e in ENTRIES:
+        if not e.help:
+            assert e.kind == "meta" and e.key not in actions
+            continue
+        assert actions[e.key].option_strings == [flag(e.key)] and actions[e.key].metavar == e.metavar
+        for field in e.spec_fields:
+            assert FLAG_FOR_FIELD[field] == (flag(e.key), e.key)
+    assert set(ENTRY_FLAGS) == {e.key for e in ENTRIES if e.help} - {"shaft_profile"}
+    assert actions["ei"].help.endswith(f"(default {fs.Club().shaft_ei_nm2:g})")
+    assert actions["shaft_length"].help.endswith(f"(default {fs.Club().shaft_length_m:g})")
+    # --head-mass and --ic exclude one another, as the table's one_of says.
+    [heads] = [g for g in sub._mutually_exclusive_groups if actions["ic"] in g._group_actions]
+    assert [a.dest for a in heads._group_actions] == ["head_mass", "ic"]
+    with pytest.raises(SystemExit):
+        sub.parse_args(["--head-mass", "0.2", "--ic", "0.3"])
