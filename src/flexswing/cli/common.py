@@ -16,7 +16,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from flexswing.clubs import fitting
 from flexswing.clubs.entries import entries_of
+from flexswing.clubs.units import GRAM_KG, INCH_M
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError, release_from_text)
@@ -86,9 +88,7 @@ def _add_entry_flag(group, entry, exclusive: dict[str, Any]) -> None:
         if entry.one_of not in exclusive:
             exclusive[entry.one_of] = group.add_mutually_exclusive_group()
         group = exclusive[entry.one_of]
-    text = entry.help
-    if "{default" in text:   # the default of the Club field the entry sets
-        text = text.format(default=_default(Club, entry.spec_fields[0].rpartition(".")[2]))
+    text = entry.help if entry.default is None else entry.help.format(default=entry.default)
     group.add_argument(entry.flag, type=None if entry.text else number_or_text, metavar=entry.metavar, help=text)
 
 
@@ -100,14 +100,17 @@ def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     flags alone keep the paper's convention (docs/clubs.md). A flag given with --club or
     --club-file replaces the file's entries for the same quantity.
     """
-    g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI 80 N m^2)")
+    g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI "
+                                  f"{_default(Club, 'shaft_ei_nm2'):g} N m^2)")
     g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R")
     g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)")
     exclusive: dict[str, Any] = {}
     for entry in SI_FLAG_ENTRIES:
         _add_entry_flag(g, entry, exclusive)
-    f = parser.add_argument_group("club in fitting units (unset ones: a generic 45 in driver, 200 g head, 65 g "
-                                  "shaft, 50 g grip, 245 cpm)")
+    f = parser.add_argument_group(
+        f"club in fitting units (unset ones: a generic {fitting.DEFAULT_LENGTH_M / INCH_M:g} in driver, "
+        f"{fitting.DEFAULT_HEAD_KG / GRAM_KG:g} g head, {fitting.DEFAULT_SHAFT_KG / GRAM_KG:g} g shaft, "
+        f"{fitting.DEFAULT_GRIP_KG / GRAM_KG:g} g grip, {fitting.DEFAULT_FREQUENCY_CPM:g} cpm)")
     for entry in FITTING_FLAG_ENTRIES:
         _add_entry_flag(f, entry, exclusive)
     add_robot_arguments(parser)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from flexswing.clubs.fitting import (ClubBuild, ClubMeasurements, FittedClub, FrequencyMeasurement, DEFAULT_CLAMP_M,
-                                     build_from_club, robot_club, solve_club)
+                                     DEFAULT_GRIP_LENGTH_M, build_from_club, robot_club, solve_club)
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, Robot, ShaftProfile, SpecError
 from flexswing.clubs.units import GRAM_KG, INCH_M, gin_from_swingweight, kgm_from_gin
@@ -30,7 +30,8 @@ class ClubEntry:
     fitting units), ``reading`` (how a frequency is read), ``profile`` (the station table),
     ``si`` (the paper's SI club) or ``meta``. ``file_text`` describes the key in a club file
     (None: not a file key). ``help`` and ``metavar`` make its flag (no help: no flag of its
-    own); ``{default:g}`` in ``help`` is the default of the spec field it sets.
+    own); ``{default:g}`` in ``help`` is ``default``, the value an unset entry takes (read
+    from where it is defined).
     ``spec_fields`` are the SpecError fields the entry sets, so an error names its flag and
     catalog column. Entries with the same ``fixes`` give the same unknown (one given on top
     of a club file replaces the file's others); flags with the same ``one_of`` exclude one
@@ -43,6 +44,7 @@ class ClubEntry:
     help: str = ""
     metavar: str = ""
     text: bool = False
+    default: float | None = None
     spec_fields: tuple[str, ...] = ()
     fixes: str = ""
     one_of: str = ""
@@ -61,12 +63,14 @@ ENTRIES = (
     ClubEntry("head_g", "fitting", "head mass [g]", "head mass [g]", "G", fixes="head"),
     ClubEntry("shaft_g", "fitting", "shaft mass [g]", "shaft mass [g]", "G", fixes="shaft mass"),
     ClubEntry("grip_g", "fitting", "grip mass [g]", "grip mass [g], spread over the grip's length", "G"),
-    ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default 10.5)", "IN"),
+    ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default {default:g})", "IN",
+              default=DEFAULT_GRIP_LENGTH_M / INCH_M),
     ClubEntry("cpm", "fitting", "frequency [cycles per minute]",
               "frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact eigenproblem",
               "CPM", spec_fields=("frequency_cpm",), fixes="stiffness"),
     ClubEntry("clamp_in", "reading", "frequency analyzer's clamp from the butt [in]",
-              "the analyzer's clamp length from the butt [in] (default 5)", "IN", spec_fields=("clamp_m",)),
+              "the analyzer's clamp length from the butt [in] (default {default:g})", "IN",
+              default=DEFAULT_CLAMP_M / INCH_M, spec_fields=("clamp_m",)),
     ClubEntry("tip_weight_g", "reading", "tip weight of a raw-shaft frequency [g] (absent: the club with its head)",
               "the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)", "G",
               spec_fields=("tip_weight_kg",)),
@@ -78,11 +82,11 @@ ENTRIES = (
               "the shaft's EI and mass per length as a CSV station table, units in the header "
               "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)", "PATH", text=True, part="shaft"),
     ClubEntry("ei", "si", "shaft EI [N m^2]", "shaft bending stiffness EI [N m^2] (default {default:g})", "NM2",
-              spec_fields=("Club.shaft_ei_nm2",), fixes="stiffness", part="shaft"),
+              default=Club.shaft_ei_nm2, spec_fields=("Club.shaft_ei_nm2",), fixes="stiffness", part="shaft"),
     ClubEntry("shaft_mass", "si", "shaft mass [kg]", "shaft mass M3 [kg] (default {default:g})", "KG",
-              spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft"),
+              default=Club.shaft_mass_kg, spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft"),
     ClubEntry("head_mass", "si", "head mass [kg]", "head mass Mp [kg] (default {default:g})", "KG",
-              spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head"),
+              default=Club.head_mass_kg, spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head"),
     ClubEntry("ic", "si", "club moment of inertia about the clamp [kg m^2]",
               "club moment of inertia Ic about the shaft's grip end [kg m^2]; the (solid-sphere) head mass is "
               "solved for. Instead of --head-mass", "KGM2", spec_fields=("Club.moment_of_inertia_kgm2",),
@@ -92,9 +96,9 @@ ENTRIES = (
               "KGM2", spec_fields=("Club.head_inertia_kgm2",), part="head"),
     ClubEntry("head_radius", "si", "head radius [m]",
               "head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default {default:g})", "M",
-              spec_fields=("Club.head_radius_m",), part="head"),
+              default=Club.head_radius_m, spec_fields=("Club.head_radius_m",), part="head"),
     ClubEntry("shaft_length", "si", "shaft length [m]", "flexible shaft length L3 [m] (default {default:g})", "M",
-              spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft"),
+              default=Club.shaft_length_m, spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft"),
     ClubEntry("name", "meta", "the club's name", text=True),
     ClubEntry("source", "meta", "where its numbers come from", text=True),
     ClubEntry("description", "meta", "what the club is", text=True),
