@@ -113,3 +113,18 @@ def test_every_entry_with_a_club_field_gives_its_flag_and_the_fields_default_in_
     assert [a.dest for a in heads._group_actions] == ["head_mass", "ic"]
     with pytest.raises(SystemExit):
         sub.parse_args(["--head-mass", "0.2", "--ic", "0.3"])
+
+
+def test_each_entry_is_checked_against_its_rows_limits():
+    """A value past a row's high end is refused with that row's range and unit, fitting mode or not."""
+    from flexswing.clubs.entries import ENTRIES
+
+    checked = [e for e in ENTRIES if e.limits is not None]
+    assert {e.key for e in ENTRIES if e.kind in ("fitting", "reading") and not e.text} <= {e.key for e in checked}
+    for e in checked:
+        low, high, unit = e.limits
+        other = {"head_g": 200.0} if e.key in ("shaft_g", "shaft_mass") else {"shaft_g": 60.0}
+        with pytest.raises(SpecError) as info:
+            club_from_entries({e.key: 2 * high, **other})
+        assert str(info.value) == (f"{e.key} = {2 * high!r} is out of range: allowed "
+                                   f"{'(' if e.low_open else '['}{low:g}, {high:g}] {unit}")

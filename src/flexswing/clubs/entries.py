@@ -32,6 +32,8 @@ class ClubEntry:
     (None: not a file key). ``help`` and ``metavar`` make its flag (no help: no flag of its
     own); ``{default:g}`` in ``help`` is ``default``, the value an unset entry takes (read
     from where it is defined).
+    ``limits`` (low, high, unit; ``low_open``: the low end excluded) is the range an entry
+    in fitting units is checked against (SI entries alone: the specs check them).
     ``spec_fields`` are the SpecError fields the entry sets, so an error names its flag and
     catalog column. Entries with the same ``fixes`` give the same unknown (one given on top
     of a club file replaces the file's others); flags with the same ``one_of`` exclude one
@@ -45,6 +47,8 @@ class ClubEntry:
     metavar: str = ""
     text: bool = False
     default: float | None = None
+    limits: tuple[float, float, str] | None = None
+    low_open: bool = False
     spec_fields: tuple[str, ...] = ()
     fixes: str = ""
     one_of: str = ""
@@ -57,48 +61,58 @@ class ClubEntry:
 
 ENTRIES = (
     ClubEntry("length_in", "fitting", "club length, butt to head centre [in]",
-              "club length, butt to the head's centre [in]", "IN", fixes="length"),
+              "club length, butt to the head's centre [in]", "IN", fixes="length",
+              limits=(0.0, 120.0, "in"), low_open=True),
     ClubEntry("shaft_length_in", "fitting", "shaft length [in]", "shaft length, butt to tip [in]", "IN",
-              fixes="length"),
-    ClubEntry("head_g", "fitting", "head mass [g]", "head mass [g]", "G", fixes="head"),
-    ClubEntry("shaft_g", "fitting", "shaft mass [g]", "shaft mass [g]", "G", fixes="shaft mass"),
-    ClubEntry("grip_g", "fitting", "grip mass [g]", "grip mass [g], spread over the grip's length", "G"),
-    ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default {default:g})", "IN",
-              default=DEFAULT_GRIP_LENGTH_M / INCH_M),
+              fixes="length", limits=(0.0, 118.0, "in"), low_open=True),
+    ClubEntry("head_g", "fitting", "head mass [g]", "head mass [g]", "G", fixes="head",
+              limits=(0.0, 5000.0, "g")),
+    ClubEntry("shaft_g", "fitting", "shaft mass [g]", "shaft mass [g]", "G", fixes="shaft mass",
+              limits=(0.0, 5000.0, "g"), low_open=True),
+    ClubEntry("grip_g", "fitting", "grip mass [g]", "grip mass [g], spread over the grip's length", "G",
+              limits=(0.0, 1000.0, "g")),
+    ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default {default:g})",
+              "IN", default=DEFAULT_GRIP_LENGTH_M / INCH_M, limits=(0.0, 40.0, "in"), low_open=True),
     ClubEntry("cpm", "fitting", "frequency [cycles per minute]",
               "frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact eigenproblem",
-              "CPM", spec_fields=("frequency_cpm",), fixes="stiffness"),
+              "CPM", spec_fields=("frequency_cpm",), fixes="stiffness", limits=(30.0, 3000.0, "cpm")),
     ClubEntry("clamp_in", "reading", "frequency analyzer's clamp from the butt [in]",
               "the analyzer's clamp length from the butt [in] (default {default:g})", "IN",
-              default=DEFAULT_CLAMP_M / INCH_M, spec_fields=("clamp_m",)),
+              default=DEFAULT_CLAMP_M / INCH_M, spec_fields=("clamp_m",), limits=(0.0, 20.0, "in")),
     ClubEntry("tip_weight_g", "reading", "tip weight of a raw-shaft frequency [g] (absent: the club with its head)",
               "the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)", "G",
-              spec_fields=("tip_weight_kg",)),
+              spec_fields=("tip_weight_kg",), limits=(0.0, 2000.0, "g")),
     ClubEntry("swingweight", "fitting", "swingweight, a string such as 'D2' or 'D2.5'",
               "swingweight on the Lorythmic scale (14 in fulcrum), e.g. D2", "SW", text=True, fixes="head"),
     ClubEntry("moi_kgcm2", "fitting", "MOI about the butt [kg cm^2]", "moment of inertia about the butt [kg cm^2]",
-              "KGCM2", fixes="head"),
+              "KGCM2", fixes="head",
+              limits=(100.0, 100000.0, "kg cm^2")),   # a club about its butt: 2,000 to 4,000
     ClubEntry("shaft_profile", "profile", "a profile CSV, its path relative to the club file",
               "the shaft's EI and mass per length as a CSV station table, units in the header "
               "(x [in], EI [N m^2], mass [g/in], ...; docs/clubs.md)", "PATH", text=True, part="shaft"),
     ClubEntry("ei", "si", "shaft EI [N m^2]", "shaft bending stiffness EI [N m^2] (default {default:g})", "NM2",
-              default=Club.shaft_ei_nm2, spec_fields=("Club.shaft_ei_nm2",), fixes="stiffness", part="shaft"),
+              default=Club.shaft_ei_nm2, spec_fields=("Club.shaft_ei_nm2",), fixes="stiffness", part="shaft",
+              limits=(0.0, 1.0e5, "N m^2"), low_open=True),
     ClubEntry("shaft_mass", "si", "shaft mass [kg]", "shaft mass M3 [kg] (default {default:g})", "KG",
-              default=Club.shaft_mass_kg, spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft"),
+              default=Club.shaft_mass_kg, spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft",
+              limits=(0.0, 5.0, "kg"), low_open=True),
     ClubEntry("head_mass", "si", "head mass [kg]", "head mass Mp [kg] (default {default:g})", "KG",
-              default=Club.head_mass_kg, spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head"),
+              default=Club.head_mass_kg, spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head",
+              limits=(0.0, 5.0, "kg")),
     ClubEntry("ic", "si", "club moment of inertia about the clamp [kg m^2]",
               "club moment of inertia Ic about the shaft's grip end [kg m^2]; the (solid-sphere) head mass is "
               "solved for. Instead of --head-mass", "KGM2", spec_fields=("Club.moment_of_inertia_kgm2",),
               fixes="head", one_of="head", part="head"),
     ClubEntry("head_inertia", "si", "head's own inertia [kg m^2]",
               "the head's own moment of inertia about its centre [kg m^2] (default: a solid sphere, 2/5 Mp Rp^2)",
-              "KGM2", spec_fields=("Club.head_inertia_kgm2",), part="head"),
+              "KGM2", spec_fields=("Club.head_inertia_kgm2",), part="head", limits=(0.0, 1.0, "kg m^2")),
     ClubEntry("head_radius", "si", "head radius [m]",
               "head radius Rp [m]: the head's centre lies Rp beyond the shaft tip (default {default:g})", "M",
-              default=Club.head_radius_m, spec_fields=("Club.head_radius_m",), part="head"),
+              default=Club.head_radius_m, spec_fields=("Club.head_radius_m",), part="head",
+              limits=(0.0, 0.5, "m")),
     ClubEntry("shaft_length", "si", "shaft length [m]", "flexible shaft length L3 [m] (default {default:g})", "M",
-              default=Club.shaft_length_m, spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft"),
+              default=Club.shaft_length_m, spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft",
+              limits=(0.0, 3.0, "m"), low_open=True),
     ClubEntry("name", "meta", "the club's name", text=True),
     ClubEntry("source", "meta", "where its numbers come from", text=True),
     ClubEntry("description", "meta", "what the club is", text=True),
@@ -178,11 +192,16 @@ def _one(entries: Mapping[str, Any], keys: tuple[str, ...]) -> str | None:
     return given[0] if given else None
 
 
-def _num(entries, key, low, high, unit, low_open=False) -> float | None:
+def _num(entries: Mapping[str, Any], key: str) -> float | None:
+    """The entry's value checked against its row's limits, or None when it is not given."""
     value = entries.get(key)
     if value is None:
         return None
-    return _check(key, value, low, high, low_open=low_open, unit=unit)
+    low, high, unit = _LIMITS[key].limits
+    return _check(key, value, low, high, low_open=_LIMITS[key].low_open, unit=unit)
+
+
+_LIMITS = {e.key: e for e in ENTRIES if e.limits is not None}
 
 
 def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) -> ClubChoice:
@@ -198,11 +217,11 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
     if profile is not None and not isinstance(profile, ShaftProfile):
         raise EntryError("shaft_profile must be a ShaftProfile (read the CSV with flexswing.clubs.files.read_profile_csv)")
     warnings = tuple(e.get("profile_warnings", ())) + (tuple(profile.implausible_stations()) if profile else ())
-    clamp_in = _num(e, "clamp_in", 0.0, 20.0, "in")
-    tip_g = _num(e, "tip_weight_g", 0.0, 2000.0, "g")
+    clamp_in = _num(e, "clamp_in")
+    tip_g = _num(e, "tip_weight_g")
     reading = None
     if clamp_in is not None or tip_g is not None:
-        reading_cpm = _num(e, "cpm", 30.0, 3000.0, "cpm") or 100.0
+        reading_cpm = _num(e, "cpm") or 100.0
         reading = FrequencyMeasurement(reading_cpm, DEFAULT_CLAMP_M if clamp_in is None else clamp_in * INCH_M,
                                        None if tip_g is None else tip_g * GRAM_KG)
     meta = dict(name=str(e.get("name", "")), source=str(e.get("source", "")))
@@ -224,30 +243,29 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
             raise SpecError("swingweight", sw, "a letter A to G and a digit 0 to 9 (D2, C9.5)") from exc
     else:
         sw_moment = None
-    head_g = _num(e, "head_g", 0.0, 5000.0, "g")
-    shaft_g = _num(e, "shaft_g", 0.0, 5000.0, "g", low_open=True)
-    length_in = _num(e, "length_in", 0.0, 120.0, "in", low_open=True)
-    shaft_length_in = _num(e, "shaft_length_in", 0.0, 118.0, "in", low_open=True)
-    moi = _num(e, "moi_kgcm2", 100.0, 100000.0, "kg cm^2")   # a club about its butt: 2,000 to 4,000
-    grip_length_in = _num(e, "grip_length_in", 0.0, 40.0, "in", low_open=True)
+    head_g = _num(e, "head_g")
+    shaft_g = _num(e, "shaft_g")
+    length_in = _num(e, "length_in")
+    shaft_length_in = _num(e, "shaft_length_in")
+    moi = _num(e, "moi_kgcm2")
+    grip_length_in = _num(e, "grip_length_in")
     meas = ClubMeasurements(
         length_m=None if length_in is None else length_in * INCH_M,
         shaft_length_m=(shaft_length_in * INCH_M if shaft_length_in is not None
-                        else _num(e, "shaft_length", 0.0, 3.0, "m", low_open=True)),
-        head_mass_kg=head_g * GRAM_KG if head_g is not None else _num(e, "head_mass", 0.0, 5.0, "kg"),
-        shaft_mass_kg=shaft_g * GRAM_KG if shaft_g is not None else _num(e, "shaft_mass", 0.0, 5.0, "kg",
-                                                                          low_open=True),
-        grip_mass_kg=None if e.get("grip_g") is None else _num(e, "grip_g", 0.0, 1000.0, "g") * GRAM_KG,
+                        else _num(e, "shaft_length")),
+        head_mass_kg=head_g * GRAM_KG if head_g is not None else _num(e, "head_mass"),
+        shaft_mass_kg=shaft_g * GRAM_KG if shaft_g is not None else _num(e, "shaft_mass"),
+        grip_mass_kg=None if e.get("grip_g") is None else _num(e, "grip_g") * GRAM_KG,
         frequency=(None if e.get("cpm") is None else
-                   FrequencyMeasurement(_num(e, "cpm", 30.0, 3000.0, "cpm"),
+                   FrequencyMeasurement(_num(e, "cpm"),
                                         DEFAULT_CLAMP_M if clamp_in is None else clamp_in * INCH_M,
                                         None if tip_g is None else tip_g * GRAM_KG)),
         swingweight_moment_kgm=sw_moment,
         moi_butt_kgm2=None if moi is None else moi * 1e-4,
-        shaft_ei_nm2=_num(e, "ei", 0.0, 1.0e5, "N m^2", low_open=True),
+        shaft_ei_nm2=_num(e, "ei"),
         shaft_profile=profile,
-        head_radius_m=_num(e, "head_radius", 0.0, 0.5, "m"),
-        head_inertia_kgm2=_num(e, "head_inertia", 0.0, 1.0, "kg m^2"),
+        head_radius_m=_num(e, "head_radius"),
+        head_inertia_kgm2=_num(e, "head_inertia"),
         grip_length_m=None if grip_length_in is None else grip_length_in * INCH_M,
         name=meta["name"],
     )
