@@ -14,7 +14,7 @@ site="$("$work/venv/bin/python" -c 'import flexswing, pathlib; print(pathlib.Pat
 case "$site" in "$root"*) echo "check_wheel: imported the checkout, not the wheel: $site" >&2; exit 1;; esac
 # Read-only as an unprivileged user sees it; root ignores permissions, so the package's
 # __pycache__ is also made a plain file: numba cannot cache next to the source either way.
-rm -rf "$site/__pycache__" && touch "$site/__pycache__"
+for d in "$site" "$site/core"; do rm -rf "$d/__pycache__" && touch "$d/__pycache__"; done   # core/: kernels.py
 chmod -R a-w "$site"
 cd "$work"
 unset NUMBA_CACHE_DIR
