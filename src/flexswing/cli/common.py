@@ -20,8 +20,8 @@ from flexswing.clubs import fitting
 from flexswing.clubs.entries import entries_of
 from flexswing.clubs.units import GRAM_KG, INCH_M
 from flexswing.common.numerics import finite_or_none as _finite_or_none
-from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
-                                  SpecError, release_from_text)
+from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
+                                  SimulationOptions, SpecError, release_from_text)
 from flexswing.core.torque import TrapezoidTorque
 
 PROG = "flexswing"
@@ -268,7 +268,7 @@ def options_from_args(args: argparse.Namespace) -> SimulationOptions:
 
 def release_from_args(args: argparse.Namespace, options: SimulationOptions):
     """The release rule from --release; a rigid shaft with a zero-crossing release is a CliError."""
-    release = release_from_text(args.release) if args.release is not None else ReleaseAtZeroCrossing()
+    release = release_from_text(args.release) if args.release is not None else DEFAULT_RELEASE
     if options.n_modes == 0 and isinstance(release, ReleaseAtZeroCrossing):
         how = "--rigid" if getattr(args, "rigid", False) else "--modes 0"
         given = f"--release {args.release}" if args.release is not None else "the default zero-crossing release"

@@ -445,6 +445,10 @@ class ReleaseAtZeroCrossing(ReleaseRule):
         return cls(signal[text]) if text in signal else None
 
 
+# The paper's rule, the default release everywhere (simulate, plans, sweeps, the command line).
+DEFAULT_RELEASE = ReleaseAtZeroCrossing()
+
+
 @dataclass(frozen=True)
 class NeverRelease(ReleaseRule):
     """Keep the wrist locked for the whole swing."""
@@ -586,7 +590,7 @@ def release_from_text(text: str) -> ReleaseRule:
 
 
 __all__ = [
-    "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "DeflectionSignal", "ReleaseAtZeroCrossing",
+    "DEFAULT_RELEASE", "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "DeflectionSignal", "ReleaseAtZeroCrossing",
     "ReleaseAtTime", "NeverRelease", "ReleaseRule", "ReleaseWatch", "RELEASE_RULES", "RELEASE_WATCHES", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]

@@ -41,8 +41,7 @@ from flexswing.common.numerics import (FittedLine, broyden_update, finite_float,
                                        forward_jacobian, scan_roots)
 from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_number as _check
-from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
-                                  SpecError)
+from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
 from flexswing.core.torque import TorqueFamily, TrapezoidFamily
@@ -364,7 +363,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     lo, hi = (float(v) for v in fit_speed_range_mps)
     if not (0.0 < lo < hi):
         raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
-    swing = CountingSwing(PreparedSwing(club, robot, release or ReleaseAtZeroCrossing(),
+    swing = CountingSwing(PreparedSwing(club, robot, release or DEFAULT_RELEASE,
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
@@ -536,7 +535,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     club = club or Club()
     robot = robot or Robot()
     bounds = bounds or PlanBounds()
-    release = release or ReleaseAtZeroCrossing()
+    release = release or DEFAULT_RELEASE
     options = options or SimulationOptions()
     if family is not None:
         family, start = _family_start(family, start, method)

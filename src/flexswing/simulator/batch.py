@@ -24,7 +24,8 @@ from .result import SwingStatus
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from .status import classify
 from .swing import PreparedSwing
-from flexswing.core.torque import TorqueProfile, TrapezoidTorque, trapezoid_knots
+from flexswing.core.torque import (DEFAULT_TE_S, DEFAULT_TMAX_NM, DEFAULT_TU_S, TorqueProfile, TrapezoidTorque,
+                                   trapezoid_knots)
 from flexswing.core.validity import validity_warnings
 
 # The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values,
@@ -171,7 +172,7 @@ def _engine(prepared: PreparedSwing, engine: str, n: int) -> str:
     return "scalar" if engine == "scalar" or not batchable(prepared) or n == 0 else "batched"
 
 
-def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=0.050, *, engine: str = "auto",
+def run_batch(prepared: PreparedSwing, tmax_nm, tu_s, te_s=DEFAULT_TE_S, *, engine: str = "auto",
               threads: int | None = None) -> dict[str, np.ndarray]:
     """Every swing of ``prepared`` with the trapezoids (tmax_nm[k], tu_s[k], te_s[k]), as arrays by
     BATCH_COLUMNS name (less ``warnings``: see :func:`simulate_many`).
@@ -207,7 +208,8 @@ def warnings_of(prepared: PreparedSwing, columns: dict[str, np.ndarray]) -> list
             for a, b in zip(columns["max_tip_deflection_m"], columns["max_tip_slope_rad"])]
 
 
-def simulate_many(club: Club | None = None, tmax_nm=100.0, tu_s=0.116, te_s=0.050, robot: Robot | None = None,
+def simulate_many(club: Club | None = None, tmax_nm=DEFAULT_TMAX_NM, tu_s=DEFAULT_TU_S, te_s=DEFAULT_TE_S,
+                  robot: Robot | None = None,
                   release: ReleaseRule | None = None, options: SimulationOptions | None = None, *,
                   torques=None, engine: str = "auto", keep: str = "events"):
     """Many swings of one club, as a pandas DataFrame (one row per swing).

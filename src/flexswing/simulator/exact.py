@@ -51,8 +51,8 @@ from scipy.optimize import brentq
 from flexswing.core import kernels as K
 from flexswing.core.modes import shaft_modes
 from .protocol import IMPACT, RELEASE, THETA_IM, Protocol, swing_protocol
-from flexswing.core.specs import (Club, DeflectionSignal, InitialShaft, ReleaseAtZeroCrossing, Robot,
-                                  SimulationOptions, SpecError)
+from flexswing.core.specs import (DEFAULT_RELEASE, Club, DeflectionSignal, InitialShaft, Robot, SimulationOptions,
+                                  SpecError)
 from .result import SwingStatus
 from .status import classify
 from flexswing.core.torque import TorqueProfile, TrapezoidTorque
@@ -605,7 +605,7 @@ def simulate_exact(club: Club | None = None, torque: TrapezoidTorque | TorquePro
     club = Club() if club is None else club
     torque = TrapezoidTorque() if torque is None else torque
     robot = Robot() if robot is None else robot
-    release = ReleaseAtZeroCrossing() if release is None else release
+    release = DEFAULT_RELEASE if release is None else release
     options = SimulationOptions() if options is None else options
     _check_inputs(club, torque, robot, options, n_elements, dt_s, axial_stiffness_n)
     protocol = exact_protocol(club, release) if protocol is None else protocol

@@ -25,8 +25,8 @@ from .result import DenseOutput, Keep, SwingEvent, SwingResult, SwingStatus
 from .histories import history_table
 from flexswing.common.numerics import readonly
 from .status import ENERGY_TOLERANCE, classify, release_after_impact, run_divergence  # noqa: F401 (re-exported)
-from flexswing.core.specs import (Club, InitialShaft, NeverRelease, ReleaseAtZeroCrossing, ReleaseRule, Robot,
-                                  ShaftModel, SimulationOptions, SpecError, shaft_model_from)
+from flexswing.core.specs import (DEFAULT_RELEASE, Club, InitialShaft, NeverRelease, ReleaseRule, Robot, ShaftModel,
+                                  SimulationOptions, SpecError, shaft_model_from)
 from flexswing.core.torque import TorqueProfile, TrapezoidTorque
 from flexswing.core.validity import VALID_RANGES, validity_warnings
 
@@ -157,7 +157,7 @@ class PreparedSwing:
                  method: str = "rk4", *, integrator: Integrator | None = None):
         self.club = club if club is not None else Club()
         self.robot = robot if robot is not None else Robot()
-        self.release = release if release is not None else ReleaseAtZeroCrossing()
+        self.release = release if release is not None else DEFAULT_RELEASE
         self.options = options if options is not None else SimulationOptions()
         for name, value, kind in (("club", self.club, Club), ("robot", self.robot, Robot),
                                   ("options", self.options, SimulationOptions)):
@@ -316,7 +316,7 @@ def simulate_exact_result(club: Club | None = None, torque=None, robot: Robot | 
 
     club = club if club is not None else Club()
     robot = robot if robot is not None else Robot()
-    release = release if release is not None else ReleaseAtZeroCrossing()
+    release = release if release is not None else DEFAULT_RELEASE
     options = dataclasses.replace(options if options is not None else SimulationOptions(),
                                   shaft_model=ShaftModel.EXACT)
     torque = torque if torque is not None else TrapezoidTorque()
