@@ -198,7 +198,8 @@ class Parameter:
 
     The planners and the corrections work in ``value * scale`` (seconds as milliseconds)
     so that every unknown is O(1)-O(100), and take finite differences of ``step`` in those
-    working units (0.25 N m, 0.25 ms).
+    working units (0.25 N m, 0.25 ms). ``default`` is the value a sweep that does not
+    sweep the parameter takes (:attr:`sweep_default`).
     """
 
     name: str
@@ -207,11 +208,22 @@ class Parameter:
     high: float
     scale: float = 1.0
     step: float = 0.25
+    default: float | None = None
 
     @property
     def fixed(self) -> bool:
         """The bounds leave one value: the parameter is not varied."""
         return self.low == self.high
+
+    @property
+    def sweep_default(self) -> float:
+        """The value when not swept: the bound of a fixed parameter, else ``default`` clipped to the
+        bounds (the middle of the bounds when there is none)."""
+        if self.fixed:
+            return self.low
+        if self.default is None:
+            return 0.5 * (self.low + self.high)
+        return min(max(float(self.default), self.low), self.high)
 
 
 MS = 1.0e3   # seconds -> the working unit of a time parameter, milliseconds
@@ -245,6 +257,16 @@ class TorqueFamily:
     def values_of(self, torque) -> tuple[float, ...]:
         """The parameter values of a torque of this family (SpecError for another torque)."""
         raise NotImplementedError
+
+    @property
+    def sweep_parameters(self) -> tuple[Parameter, ...]:
+        """The parameters a sweep grids, in the grid's order (the last varies fastest): by default
+        :attr:`parameters`; a sweep builds each swing's torque with :meth:`sweep_torque`."""
+        return self.parameters
+
+    def sweep_torque(self, *values: float) -> "TorqueProfile | TrapezoidTorque":
+        """The torque at these values of :attr:`sweep_parameters` (SI, in their order)."""
+        return self.build(*values)
 
     def named(self, values: Sequence[float]) -> dict[str, float]:
         """The values by parameter name."""
@@ -329,6 +351,17 @@ class TrapezoidFamily(TorqueFamily):
     def build(self, tmax_nm: float, tu_s: float) -> TrapezoidTorque:
         return TrapezoidTorque(tmax_nm, tu_s, self.te_s)
 
+    @property
+    def sweep_parameters(self) -> tuple[Parameter, Parameter, Parameter]:
+        """A sweep grids the plateau too: (tmax_nm, tu_s, te_s) over TrapezoidTorque's ranges, by default
+        the paper's Tmax and Tu and this family's plateau."""
+        return (Parameter("tmax_nm", "N m", 0.0, 5000.0, default=DEFAULT_TMAX_NM),
+                Parameter("tu_s", "s", 0.0, 5.0, scale=MS, default=DEFAULT_TU_S),
+                Parameter("te_s", "s", 0.0, 5.0, scale=MS, default=self.te_s))
+
+    def sweep_torque(self, tmax_nm: float, tu_s: float, te_s: float) -> TrapezoidTorque:
+        return TrapezoidTorque(tmax_nm, tu_s, te_s)
+
     def describe(self, values: Sequence[float], digits: int = 2) -> str:
         return f"Tmax {values[0]:.{digits}f} N m, Tu {values[1] * MS:.{digits}f} ms"
 
@@ -363,10 +396,11 @@ class TwoStepFamily(TorqueFamily):
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
-        return (Parameter("t1_nm", "N m", *self.t1_bounds_nm), Parameter("t2_nm", "N m", *self.t2_bounds_nm),
-                Parameter("switch_s", "s", *self.switch_bounds_s, scale=MS),
-                Parameter("tu_s", "s", *self.tu_bounds_s, scale=MS),
-                Parameter("ramp_s", "s", *self.ramp_bounds_s, scale=MS))
+        return (Parameter("t1_nm", "N m", *self.t1_bounds_nm, default=DEFAULT_TMAX_NM),
+                Parameter("t2_nm", "N m", *self.t2_bounds_nm, default=DEFAULT_TMAX_NM),
+                Parameter("switch_s", "s", *self.switch_bounds_s, scale=MS, default=0.5 * DEFAULT_TU_S),
+                Parameter("tu_s", "s", *self.tu_bounds_s, scale=MS, default=DEFAULT_TU_S),
+                Parameter("ramp_s", "s", *self.ramp_bounds_s, scale=MS, default=TWO_STEP_RAMP_S))
 
     def build(self, t1_nm: float, t2_nm: float, switch_s: float, tu_s: float, ramp_s: float) -> TorqueProfile:
         return TorqueProfile.two_step(t1_nm, t2_nm, switch_s, tu_s, ramp_s)

@@ -11,14 +11,19 @@ from typing import Any, Sequence
 import numpy as np
 
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions)
-from flexswing.sweeps.designs import CATALOG_COLUMNS, GRID_COLUMNS, INT_COLUMNS, STRING_COLUMNS
+from flexswing.core.torque import TorqueFamily, TrapezoidFamily
+from flexswing.sweeps.designs import CATALOG_COLUMNS, INT_COLUMNS, STRING_COLUMNS, grid_columns
 from flexswing.sweeps.catalogs import CatalogClub
 
 
 # --- chunks: the tasks -----------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TorqueChunk:
-    """Swings ``first`` .. ``first + len - 1`` of a torque sweep: one run_batch call on one PreparedSwing."""
+    """Swings ``first`` .. ``first + len - 1`` of a torque sweep: one batched call on one PreparedSwing.
+
+    ``values``: the swings' values of ``family``'s sweep parameters, by name in the family's
+    order; each is also an attribute (``chunk.tmax_nm``).
+    """
 
     index: int
     first: int
@@ -27,13 +32,18 @@ class TorqueChunk:
     release: ReleaseRule
     options: SimulationOptions
     method: str
-    tmax_nm: np.ndarray
-    tu_s: np.ndarray
-    te_s: np.ndarray
+    family: TorqueFamily
+    values: dict
+
+    def __getattr__(self, name: str):
+        values = self.__dict__.get("values")
+        if values is not None and name in values:
+            return values[name]
+        raise AttributeError(name)
 
     @property
     def rows(self) -> int:
-        return len(self.tmax_nm)
+        return len(next(iter(self.values.values())))
 
 
 @dataclass(frozen=True)
@@ -67,30 +77,36 @@ def normalized_frame(df, columns: Sequence[str]):
     return df.reset_index(drop=True)
 
 
-def _run_batch_kwargs(threads: int | None) -> dict:
-    """``threads=`` for run_batch where it takes it (the batched loop's threads)."""
-    import inspect
+def family_torques(family: TorqueFamily, values) -> list:
+    """The torques of a family at columns of its sweep parameters' values (``family.sweep_torque``, swing by swing)."""
+    return [family.sweep_torque(*(float(v) for v in row)) for row in zip(*values.values())]
 
-    from flexswing.simulator.batch import run_batch
 
-    if threads is None or "threads" not in inspect.signature(run_batch).parameters:
-        return {}
-    return {"threads": threads}
+def _run_family(prepared, family: TorqueFamily, values, threads: int | None) -> dict:
+    """The swings through the batched loop: the trapezoid's as arrays (run_batch, its knots built at
+    once: building 5,000 TrapezoidTorques costs a tenth of a chunk), another family's torques through
+    run_torques."""
+    from flexswing.simulator.batch import run_batch, run_torques
+
+    if isinstance(family, TrapezoidFamily):
+        return run_batch(prepared, values["tmax_nm"], values["tu_s"], values["te_s"], threads=threads)
+    return run_torques(prepared, family_torques(family, values), threads=threads)
 
 
 def _torque_rows(chunk: TorqueChunk, threads: int | None = None):
     import pandas as pd
 
-    from flexswing.simulator.batch import run_batch, warnings_of
+    from flexswing.simulator.batch import warnings_of
     from flexswing.simulator.swing import PreparedSwing
 
     prepared = PreparedSwing(chunk.club, chunk.robot, chunk.release, chunk.options, chunk.method)
-    cols = run_batch(prepared, chunk.tmax_nm, chunk.tu_s, chunk.te_s, **_run_batch_kwargs(threads))
+    cols = _run_family(prepared, chunk.family, chunk.values, threads)
     cols["warnings"] = ["; ".join(w) for w in warnings_of(prepared, cols)]
-    data = {name: cols[name] for name in GRID_COLUMNS if name != "swing"}
+    columns = grid_columns(chunk.family)
+    data = {name: (chunk.values[name] if name in chunk.values else cols[name]) for name in columns if name != "swing"}
     data["status"] = [str(s) for s in cols["status"]]
     data["swing"] = np.arange(chunk.first, chunk.first + chunk.rows, dtype=np.int64)
-    return normalized_frame(pd.DataFrame(data), GRID_COLUMNS), chunk.rows
+    return normalized_frame(pd.DataFrame(data), columns), chunk.rows
 
 
 def _failure_status(message: str) -> str:

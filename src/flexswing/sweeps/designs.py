@@ -1,4 +1,11 @@
-"""What a sweep swings: the torque parameters, value lists (START:STOP:STEP), grids, Latin hypercubes and point lists; the sweep's columns and errors."""
+"""What a sweep swings: the torque parameters, value lists (START:STOP:STEP), grids, Latin hypercubes and point lists; the sweep's columns and errors.
+
+A torque sweep grids a torque family's :attr:`~flexswing.core.torque.TorqueFamily.sweep_parameters`
+(``family=``, by default :class:`~flexswing.core.torque.TrapezoidFamily`: tmax_nm, tu_s, te_s):
+the names are the parameters' (or short, without the unit suffix: tmax -> tmax_nm), a value
+not swept is the parameter's ``sweep_default``, and each value is checked against the
+parameter's bounds (the trapezoid's against TrapezoidTorque's ranges, ``_RULES``).
+"""
 
 from __future__ import annotations
 
@@ -9,15 +16,38 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from flexswing.core.specs import SpecError
-from flexswing.core.torque import DEFAULT_TE_S, DEFAULT_TMAX_NM, DEFAULT_TU_S
+from flexswing.core.torque import Parameter, TorqueFamily, TrapezoidFamily
 
 
 # --- the torque parameters -------------------------------------------------------------------
-AXES = ("tmax_nm", "tu_s", "te_s")                  # the order of a grid's product (te varies fastest)
-SHORT_NAMES = {"tmax": "tmax_nm", "tu": "tu_s", "te": "te_s"}
-_SHORT_OF = {v: k for k, v in SHORT_NAMES.items()}
-DEFAULT_TORQUE = {"tmax_nm": DEFAULT_TMAX_NM, "tu_s": DEFAULT_TU_S, "te_s": DEFAULT_TE_S}
-# column -> (low, high, low_open, unit, what)
+_UNIT_SUFFIXES = ("nm", "s", "mps", "rad", "m")
+
+
+def short_name(column: str) -> str:
+    """A parameter's name without its unit suffix (tmax_nm -> tmax, switch_s -> switch)."""
+    head, _, unit = column.rpartition("_")
+    return head if head and unit in _UNIT_SUFFIXES else column
+
+
+def sweep_family(family: TorqueFamily | None = None) -> TorqueFamily:
+    """The family a torque sweep grids: ``family``, or the default :class:`TrapezoidFamily`."""
+    if family is None:
+        return TrapezoidFamily()
+    if not isinstance(family, TorqueFamily):
+        raise SpecError("family", family, "a TorqueFamily (TrapezoidFamily(), TwoStepFamily(...))")
+    return family
+
+
+def sweep_parameters(family: TorqueFamily | None = None) -> dict[str, Parameter]:
+    """The family's sweep parameters by name, in the grid's order."""
+    return {p.name: p for p in sweep_family(family).sweep_parameters}
+
+
+_TRAPEZOID = TrapezoidFamily()
+AXES = tuple(sweep_parameters(_TRAPEZOID))          # the default grid's order (te varies fastest)
+SHORT_NAMES = {short_name(c): c for c in AXES}      # tmax -> tmax_nm, tu -> tu_s, te -> te_s
+DEFAULT_TORQUE = {p.name: p.sweep_default for p in _TRAPEZOID.sweep_parameters}
+# column -> (low, high, low_open, unit, what): the trapezoid's columns (TrapezoidTorque's ranges) and the head speed
 _RULES = {
     "tmax_nm": (0.0, 5000.0, False, "N m", "Tmax"),
     "tu_s": (0.0, 5.0, True, "s", "Tu"),
@@ -31,9 +61,17 @@ CATALOG_CHUNK_CLUBS = 4       # clubs per chunk of a catalog sweep (default)
 
 # Output columns: the issue's contract first, then the extras.
 # ``warnings``: a swing's validity warnings as simulate gives them, joined by "; " (empty: none).
-GRID_COLUMNS = ("tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s",
-                "status", "theta_im_time_s", "energy_error", "max_tip_deflection_m", "max_tip_slope_rad", "warnings",
-                "swing")
+# A torque sweep's columns: the family's sweep parameters, then RESULT_COLUMNS (grid_columns).
+RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "status", "theta_im_time_s",
+                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad", "warnings", "swing")
+
+
+def grid_columns(family: TorqueFamily | None = None) -> tuple[str, ...]:
+    """A torque sweep's columns: the family's parameter names, then :data:`RESULT_COLUMNS`."""
+    return tuple(sweep_parameters(family)) + RESULT_COLUMNS
+
+
+GRID_COLUMNS = grid_columns(_TRAPEZOID)
 CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad",
                    "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
                    "simulations", "calibration_simulations", "catalog_row", "message")
@@ -65,15 +103,37 @@ class SweepError(ValueError):
 
 
 # --- value lists: START:STOP:STEP, a value, a comma list ------------------------------------------
-def axis_name(text: str, label: str = "grid") -> str:
-    """The column a grid name stands for: tmax -> tmax_nm, tu -> tu_s, te -> te_s (column names too)."""
+def _or(words: Sequence[str]) -> str:
+    return " or ".join([", ".join(words[:-1]), words[-1]]) if len(words) > 1 else "".join(words)
+
+
+def axis_name(text: str, label: str = "grid", family: TorqueFamily | None = None) -> str:
+    """The column a grid name stands for: a sweep parameter of the family, by its name or its
+    short name (the trapezoid's tmax -> tmax_nm, tu -> tu_s, te -> te_s); an unknown name's
+    error lists the family's names."""
+    params = sweep_parameters(family)
     key = str(text).strip().lower().replace("-", "_")
-    if key in SHORT_NAMES:
-        return SHORT_NAMES[key]
-    if key in AXES:
-        return key
-    raise GridSpecError(label, text, "tmax, tu or te",
-                        f"{label}: unknown name {str(text).strip()!r}: use tmax (N m), tu (s) or te (s)")
+    for column in params:
+        if key in (column, short_name(column)):
+            return column
+    shorts = [short_name(c) for c in params]
+    raise GridSpecError(label, text, _or(shorts),
+                        f"{label}: unknown name {str(text).strip()!r}: use "
+                        + _or([f"{short_name(c)} ({p.unit})" for c, p in params.items()]))
+
+
+def _rule(column: str, family: TorqueFamily | None, label: str = "grid") -> tuple:
+    """(low, high, low_open, unit, what) of a column: the trapezoid's and the head speed's from
+    ``_RULES``, another family's parameter from its bounds."""
+    fam = sweep_family(family)
+    params = sweep_parameters(fam)
+    if column in _RULES and (column not in params or isinstance(fam, TrapezoidFamily)):
+        return _RULES[column]
+    if column not in params:
+        raise GridSpecError(label, column, ", ".join(list(params) + ["head_speed_mps"]),
+                            f"{label}: unknown column {column!r}")
+    p = params[column]
+    return (p.low, p.high, False, p.unit, short_name(column))
 
 
 def _float(text: str, where: str, spec: str) -> float:
@@ -94,10 +154,10 @@ def _ms_hint(spec: str, short: str) -> str:
     return f"{short}=" + re.sub(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?", div, spec)
 
 
-def check_values(column: str, values: np.ndarray, where: str, spec: str) -> None:
-    """Every value within the column's range; a Tu or Te beyond 5 s is taken for milliseconds."""
-    lo, hi, lo_open, unit, what = _RULES[column]
-    short = _SHORT_OF.get(column, column)
+def check_values(column: str, values: np.ndarray, where: str, spec: str, family: TorqueFamily | None = None) -> None:
+    """Every value within the column's range; a time beyond its range (up to 5,000 s) is taken for milliseconds."""
+    lo, hi, lo_open, unit, what = _rule(column, family)
+    short = short_name(column) if column in sweep_parameters(family) else column
     for v in np.atleast_1d(values):
         v = float(v)
         if (lo_open and v <= lo) or v < lo:
@@ -114,10 +174,11 @@ def check_values(column: str, values: np.ndarray, where: str, spec: str) -> None
                                 f"{where} {spec!r}: {what} {v:g} {unit} is out of range: at most {hi:g} {unit}")
 
 
-def parse_values(text: str, column: str, *, label: str = "grid", where: str | None = None) -> np.ndarray:
+def parse_values(text: str, column: str, *, label: str = "grid", where: str | None = None,
+                 family: TorqueFamily | None = None) -> np.ndarray:
     """The values a text gives: ``START:STOP:STEP`` (STOP included when it lands on the grid,
     to 1e-9 of a step), one value (``0.05``) or a comma list (``0.1,0.12``), in the column's
-    unit (tmax_nm: N m; tu_s, te_s: s; head_speed_mps: m/s).
+    unit (tmax_nm: N m; tu_s, te_s: s; head_speed_mps: m/s; another ``family``'s parameter: its unit).
 
     A range gives sorted values within [START, STOP], rounded to 12 significant digits (so
     ``0.1:0.3:0.1`` is 0.1, 0.2, 0.3); a list keeps its order. Raises :class:`GridSpecError`
@@ -129,12 +190,10 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
     >>> parse_values("0.1,0.12", "tu_s").tolist()
     [0.1, 0.12]
     """
-    if column not in _RULES:
-        raise GridSpecError(label, column, ", ".join(_RULES), f"{label}: unknown column {column!r}")
+    _rule(column, family, label)
     spec = str(text).strip()
-    short = _SHORT_OF.get(column, column)
     if where is None:
-        where = f"{label} {short}" if column in AXES else label
+        where = f"{label} {short_name(column)}" if column in sweep_parameters(family) else label
     form = "START:STOP:STEP, one value or a comma list"
     if not spec:
         raise GridSpecError(where, spec, form, f"{where}: no values: give {form}")
@@ -144,7 +203,7 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
             raise GridSpecError(where, spec, form, f"{where} {spec!r}: a range is START:STOP:STEP "
                                                    f"(e.g. 20:200:10), not {len(parts)} parts")
         start, stop, step = (_float(p, where, spec) for p in parts)
-        check_values(column, np.array([start, stop]), where, spec)
+        check_values(column, np.array([start, stop]), where, spec, family)
         if not step > 0.0:
             raise GridSpecError(where, spec, "STEP > 0", f"{where} {spec!r}: STEP must be above 0")
         if stop < start:
@@ -163,11 +222,11 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
             raise GridSpecError(where, spec, f"at most {MAX_AXIS_VALUES} values",
                                 f"{where}: more than {MAX_AXIS_VALUES:,} values")
         values = np.array([_float(p, where, spec) for p in pieces])
-    check_values(column, values, where, spec)
+    check_values(column, values, where, spec, family)
     return values
 
 
-def parse_grid_spec(text: str, label: str = "--grid") -> tuple[str, np.ndarray]:
+def parse_grid_spec(text: str, label: str = "--grid", family: TorqueFamily | None = None) -> tuple[str, np.ndarray]:
     """``NAME=VALUES`` (``tmax=20:200:10``, ``tu=0.1,0.12``, ``te=0.05``) -> (column, values).
 
     >>> name, values = parse_grid_spec("tu=0.1:0.12:0.01")
@@ -178,21 +237,22 @@ def parse_grid_spec(text: str, label: str = "--grid") -> tuple[str, np.ndarray]:
     if not eq:
         raise GridSpecError(label, text, "NAME=VALUES",
                             f"{label} {str(text)!r}: give NAME=VALUES, e.g. tmax=20:200:10 or tu=0.1,0.12")
-    column = axis_name(name, label)
-    return column, parse_values(values, column, label=label)
+    column = axis_name(name, label, family)
+    return column, parse_values(values, column, label=label, family=family)
 
 
-def parse_range_spec(text: str, label: str = "--range") -> tuple[str, tuple[float, float]]:
+def parse_range_spec(text: str, label: str = "--range",
+                     family: TorqueFamily | None = None) -> tuple[str, tuple[float, float]]:
     """``NAME=LOW:HIGH`` (``tmax=20:200``) -> (column, (low, high)) with low < high."""
     name, eq, rng = str(text).partition("=")
     if not eq:
         raise GridSpecError(label, text, "NAME=LOW:HIGH", f"{label} {str(text)!r}: give NAME=LOW:HIGH, e.g. tmax=20:200")
-    column = axis_name(name, label)
-    return column, range_pair(rng, column, label)
+    column = axis_name(name, label, family)
+    return column, range_pair(rng, column, label, family)
 
 
-def range_pair(value, column: str, label: str) -> tuple[float, float]:
-    short = _SHORT_OF[column]
+def range_pair(value, column: str, label: str, family: TorqueFamily | None = None) -> tuple[float, float]:
+    short = short_name(column)
     where = f"{label} {short}"
     if isinstance(value, str):
         spec = value.strip()
@@ -209,17 +269,18 @@ def range_pair(value, column: str, label: str) -> tuple[float, float]:
         for v in (lo, hi):
             if not math.isfinite(v):
                 raise GridSpecError(where, value, "finite numbers", f"{where} {value!r}: not finite")
-    check_values(column, np.array([lo, hi]), where, spec)
+    check_values(column, np.array([lo, hi]), where, spec, family)
     if not lo < hi:
         raise GridSpecError(where, spec, "LOW < HIGH", f"{where} {spec!r}: LOW must be below HIGH")
     return lo, hi
 
 
-def axis_values(column: str, value, label: str, where: str | None = None) -> np.ndarray:
+def axis_values(column: str, value, label: str, where: str | None = None,
+                family: TorqueFamily | None = None) -> np.ndarray:
     """A grid axis given as a spec string, a number or numbers (checked the same way)."""
-    where = where or f"{label} {_SHORT_OF[column]}"
+    where = where or f"{label} {short_name(column)}"
     if isinstance(value, str):
-        return parse_values(value, column, label=label, where=where)
+        return parse_values(value, column, label=label, where=where, family=family)
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError):
@@ -228,22 +289,23 @@ def axis_values(column: str, value, label: str, where: str | None = None) -> np.
         raise GridSpecError(where, value, "a list of numbers", f"{where}: give one or more numbers")
     if not np.all(np.isfinite(arr)):
         raise GridSpecError(where, value, "finite numbers", f"{where}: not every value is finite")
-    check_values(column, arr, where, ",".join(f"{v:g}" for v in arr[:6]))
+    check_values(column, arr, where, ",".join(f"{v:g}" for v in arr[:6]), family)
     return arr
 
 
-def _fixed_values(fixed: Mapping[str, Any] | None, skip: Sequence[str]) -> dict[str, float]:
-    """The torque parameters not swept: given, or TrapezoidTorque's defaults (Te 0.05 s)."""
+def _fixed_values(fixed: Mapping[str, Any] | None, skip: Sequence[str],
+                  family: TorqueFamily | None = None) -> dict[str, float]:
+    """The torque parameters not swept: given, or the family's defaults (the trapezoid's Te 0.05 s)."""
     out = {}
-    for column in AXES:
+    for column, p in sweep_parameters(family).items():
         if column in skip:
             continue
         value = (fixed or {}).get(column)
-        value = DEFAULT_TORQUE[column] if value is None else value
+        value = p.sweep_default if value is None else value
         if isinstance(value, str):
-            arr = parse_values(value, column, where=column)
+            arr = parse_values(value, column, where=column, family=family)
         else:
-            arr = axis_values(column, [value], "", where=column)
+            arr = axis_values(column, [value], "", where=column, family=family)
         if arr.size != 1:
             raise GridSpecError(column, value, "one value", f"{column} {value!r}: give one value")
         out[column] = float(arr[0])
@@ -251,7 +313,10 @@ def _fixed_values(fixed: Mapping[str, Any] | None, skip: Sequence[str]) -> dict[
 
 
 def _check_pairs(points: Mapping[str, np.ndarray]) -> None:
-    """Every swing's Tu at least its Te (the trapezoid's plateau fits in it)."""
+    """Every swing's Tu at least its Te (the trapezoid's plateau fits in it); other families' torques are
+    checked as they are built (work.prepare_sweep)."""
+    if "te_s" not in points or "tu_s" not in points:
+        return
     tu, te = points["tu_s"], points["te_s"]
     bad = np.flatnonzero(~(tu >= te))
     if bad.size:
@@ -261,30 +326,31 @@ def _check_pairs(points: Mapping[str, np.ndarray]) -> None:
                             f"be at least Te (set te, or sweep tu from {te.max():g} s)")
 
 
-def _per_column(entries: Mapping[str, Any], label: str, parse) -> dict[str, Any]:
+def _per_column(entries: Mapping[str, Any], label: str, parse, family: TorqueFamily | None = None) -> dict[str, Any]:
     """{column: parse(column, value)} for each (name, value) of ``entries``; each column once."""
     out = {}
     for name, value in entries.items():
-        column = axis_name(name, label)
+        column = axis_name(name, label, family)
         if column in out:
-            raise GridSpecError(label, name, "each name once", f"{label}: {_SHORT_OF[column]} is given twice")
+            raise GridSpecError(label, name, "each name once", f"{label}: {short_name(column)} is given twice")
         out[column] = parse(column, value)
     return out
 
 
-def grid_axes(axes: Mapping[str, Any], label: str = "grid") -> dict[str, np.ndarray]:
-    """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns)."""
+def grid_axes(axes: Mapping[str, Any], label: str = "grid", family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
+    """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns, or ``family``'s)."""
     if not isinstance(axes, Mapping):
         raise GridSpecError(label, axes, "a mapping", f"{label}: give a mapping of names to values, e.g. "
                                                       "{'tmax': '20:200:10', 'tu': [0.1, 0.2]}")
-    values = _per_column(axes, label, lambda column, value: axis_values(column, value, label))
+    values = _per_column(axes, label, lambda column, value: axis_values(column, value, label, family=family), family)
     if not values:
-        raise GridSpecError(label, axes, "at least one axis", f"{label}: give at least one of tmax, tu, te")
+        raise GridSpecError(label, axes, "at least one axis",
+                            f"{label}: give at least one of {', '.join(map(short_name, sweep_parameters(family)))}")
     return values
 
 
 def grid_points(axes: Mapping[str, Any], fixed: Mapping[str, Any] | None = None,
-                label: str = "grid") -> dict[str, np.ndarray]:
+                label: str = "grid", family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
     """Every combination of the axes' values (tmax-major, te fastest), the other parameters ``fixed``.
 
     ``axes`` maps names (tmax/tu/te or the columns) to spec strings or numbers.
@@ -293,19 +359,20 @@ def grid_points(axes: Mapping[str, Any], fixed: Mapping[str, Any] | None = None,
     >>> pts["tmax_nm"].tolist(), pts["tu_s"].tolist(), pts["te_s"].tolist()
     ([80.0, 80.0, 100.0, 100.0], [0.2, 0.3, 0.2, 0.3], [0.05, 0.05, 0.05, 0.05])
     """
-    values = grid_axes(axes, label)
-    consts = _fixed_values(fixed, skip=tuple(values))
-    for column in AXES:
+    names = tuple(sweep_parameters(family))
+    values = grid_axes(axes, label, family)
+    consts = _fixed_values(fixed, skip=tuple(values), family=family)
+    for column in names:
         if column in values and fixed is not None and fixed.get(column) is not None:
             raise GridSpecError(label, column, "a grid or a fixed value",
-                                f"{label}: {_SHORT_OF[column]} is both swept and given a fixed value")
+                                f"{label}: {short_name(column)} is both swept and given a fixed value")
     n = math.prod(len(v) for v in values.values())
     if n > MAX_SWINGS:
         raise GridSpecError(label, n, f"at most {MAX_SWINGS} swings",
                             f"{label}: {n:,} combinations, more than {MAX_SWINGS:,}: split the sweep or take larger steps")
-    axes_in_order = [values.get(c, np.array([consts.get(c, math.nan)])) for c in AXES]
+    axes_in_order = [values.get(c, np.array([consts.get(c, math.nan)])) for c in names]
     mesh = np.meshgrid(*axes_in_order, indexing="ij")
-    points = {c: np.ascontiguousarray(m.ravel()) for c, m in zip(AXES, mesh)}
+    points = {c: np.ascontiguousarray(m.ravel()) for c, m in zip(names, mesh)}
     _check_pairs(points)
     return points
 
@@ -333,20 +400,23 @@ def checked_int(value, name: str, low: int, high: int) -> int:
 
 
 def lhs_points(n: int, ranges: Mapping[str, Any], seed: int = 0, fixed: Mapping[str, Any] | None = None,
-               label: str = "range") -> dict[str, np.ndarray]:
+               label: str = "range", family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
     """A Latin hypercube design of ``n`` swings over ``ranges`` (name -> (low, high) or "LOW:HIGH"),
-    drawn by ``scipy.stats.qmc.LatinHypercube(d, seed=seed)``; dimensions in the order tmax, tu, te.
+    drawn by ``scipy.stats.qmc.LatinHypercube(d, seed=seed)``; dimensions in the family's order
+    (the trapezoid's tmax, tu, te).
     """
     n = checked_int(n, "lhs", 1, MAX_SWINGS)
     seed = checked_int(seed, "seed", 0, 2**63 - 1)
-    bounds = _per_column(ranges, label, lambda column, value: range_pair(value, column, label))
+    names = tuple(sweep_parameters(family))
+    bounds = _per_column(ranges, label, lambda column, value: range_pair(value, column, label, family), family)
     if not bounds:
-        raise GridSpecError(label, ranges, "at least one range", f"{label}: give at least one range (tmax, tu or te)")
-    consts = _fixed_values(fixed, skip=tuple(bounds))
-    columns = [c for c in AXES if c in bounds]
+        raise GridSpecError(label, ranges, "at least one range",
+                            f"{label}: give at least one range ({_or([short_name(c) for c in names])})")
+    consts = _fixed_values(fixed, skip=tuple(bounds), family=family)
+    columns = [c for c in names if c in bounds]
     unit = _lhs_unit(n, len(columns), seed)
     points = {}
-    for c in AXES:
+    for c in names:
         if c in bounds:
             lo, hi = bounds[c]
             points[c] = np.ascontiguousarray(lo + unit[:, columns.index(c)] * (hi - lo))
@@ -360,9 +430,11 @@ def lhs_points(n: int, ranges: Mapping[str, Any], seed: int = 0, fixed: Mapping[
     return points
 
 
-def points_from(points) -> dict[str, np.ndarray]:
-    """Swings given one by one: a mapping or DataFrame with tmax_nm, tu_s and te_s (or some, others default)."""
-    cols = {axis_name(k, "points"): v for k, v in dict(points).items()}
+def points_from(points, family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
+    """Swings given one by one: a mapping or DataFrame with tmax_nm, tu_s and te_s, or the family's
+    parameters (or some, others default)."""
+    params = sweep_parameters(family)
+    cols = {axis_name(k, "points", family): v for k, v in dict(points).items()}
     arrays = {c: np.atleast_1d(np.asarray(v, dtype=float)) for c, v in cols.items()}
     lengths = {len(a) for a in arrays.values()}
     if len(lengths) != 1 or not arrays:
@@ -371,11 +443,11 @@ def points_from(points) -> dict[str, np.ndarray]:
     if n > MAX_SWINGS:
         raise GridSpecError("points", n, f"at most {MAX_SWINGS}", f"points: more than {MAX_SWINGS:,} swings")
     out = {}
-    for c in AXES:
-        a = arrays.get(c, np.full(n, DEFAULT_TORQUE[c]))
+    for c, p in params.items():
+        a = arrays.get(c, np.full(n, p.sweep_default))
         if not np.all(np.isfinite(a)):
             raise GridSpecError(f"points {c}", a, "finite numbers", f"points {c}: not every value is finite")
-        check_values(c, a, f"points {_SHORT_OF[c]}", "values")
+        check_values(c, a, f"points {short_name(c)}", "values", family)
         out[c] = np.ascontiguousarray(a)
     _check_pairs(out)
     return out

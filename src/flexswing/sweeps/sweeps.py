@@ -17,7 +17,7 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
           tmax_nm: float | None = None, tu_s: float | None = None, te_s: float | None = None,
           method: str | None = None, bounds=None, out: str | os.PathLike | None = None,
           chunk_size: int | None = None, force: bool = False, dask_local: int | None = None, scheduler=None,
-          progress="auto"):
+          progress="auto", family=None):
     """Many swings of a club, or a catalog of clubs planned at many speeds, as a pandas DataFrame.
 
     One kind of work:
@@ -26,7 +26,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         name -> values (``"20:200:10"``, ``"0.1,0.12"``, a number or numbers) for tmax
         (N m), tu and te (s); every combination is swung (tmax-major, te fastest). One row
         per swing: ``tmax_nm, tu_s, te_s, head_speed_mps, theta_im_rad, release_time_s,
-        impact_time_s, status, theta_im_time_s, energy_error, swing`` (its index).
+        impact_time_s, status, theta_im_time_s, energy_error, max_tip_deflection_m,
+        max_tip_slope_rad, warnings, swing`` (its index).
     ``lhs=N`` with ``ranges`` (name -> (low, high) or ``"LOW:HIGH"``) and ``seed``
         a Latin hypercube design of N swings (``scipy.stats.qmc.LatinHypercube``).
     ``points``
@@ -42,8 +43,14 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
     parameters not swept are ``tmax_nm``, ``tu_s``, ``te_s`` (default 100 N m, 0.116 s,
-    0.05 s); ``method`` "rk4" (default) or "adaptive". A catalog plans with ``method``
-    "exact" (default) or "paper", plateau ``te_s`` (0.05 s) and ``bounds`` (a PlanBounds).
+    0.05 s); ``method`` "rk4" (default) or "adaptive". ``family`` (a TorqueFamily, default
+    TrapezoidFamily()) is what a torque sweep grids: the names of ``grid``, ``ranges`` and
+    ``points`` are its ``sweep_parameters`` (``TwoStepFamily``: t1_nm, t2_nm, switch_s, tu_s,
+    ramp_s; short names without the unit suffix too), each checked against its bounds; a
+    parameter not swept takes its ``sweep_default`` (a fixed one: its bound); each swing's
+    torque is ``family.sweep_torque(...)``; the rows' first columns are the parameters. A
+    catalog plans with ``method`` "exact" (default) or "paper", plateau ``te_s`` (0.05 s)
+    and ``bounds`` (a PlanBounds).
 
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
     docs/sweeps.md); ``out=None`` keeps everything in memory. ``chunk_size``: swings per
@@ -57,7 +64,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     """
     work = prepare_sweep(grid, lhs=lhs, ranges=ranges, seed=seed, points=points, catalog=catalog,
                          head_speeds_mps=head_speeds_mps, club=club, robot=robot, release=release, options=options,
-                         tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds, chunk_size=chunk_size)
+                         tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds, chunk_size=chunk_size,
+                         family=family)
     return run_sweep(work, out, force=force, dask_local=dask_local, scheduler=scheduler, progress=progress)
 
 

@@ -15,10 +15,11 @@ import numpy as np
 
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
-from flexswing.sweeps.designs import (AXES, CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
-                                      GRID_CHUNK_SWINGS, GRID_COLUMNS, SweepError, axis_name, axis_values,
-                                      check_values, checked_int, grid_axes, grid_points, lhs_points, parse_values,
-                                      points_from, range_pair)
+from flexswing.core.torque import TorqueFamily, TrapezoidFamily
+from flexswing.sweeps.designs import (CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
+                                      GRID_CHUNK_SWINGS, GridSpecError, SweepError, axis_name, axis_values,
+                                      check_values, checked_int, grid_axes, grid_columns, grid_points, lhs_points,
+                                      parse_values, points_from, range_pair, sweep_family, sweep_parameters)
 from flexswing.sweeps.catalogs import read_catalog
 from flexswing.sweeps.chunks import CatalogChunk, TorqueChunk
 
@@ -52,8 +53,9 @@ def _digest(inputs: Mapping[str, Any]) -> str:
 
 
 def _array_digest(points: Mapping[str, np.ndarray]) -> str:
+    """The swings' parameter values, column by column in the family's order."""
     h = hashlib.sha256()
-    for c in AXES:
+    for c in points:
         h.update(c.encode())
         h.update(np.ascontiguousarray(points[c], dtype="<f8").tobytes())
     return h.hexdigest()
@@ -96,7 +98,8 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
                   head_speeds_mps=None, club: Club | None = None, robot: Robot | None = None,
                   release: ReleaseRule | None = None, options: SimulationOptions | None = None,
                   tmax_nm: float | None = None, tu_s: float | None = None, te_s: float | None = None,
-                  method: str | None = None, bounds=None, chunk_size: int | None = None) -> SweepWork:
+                  method: str | None = None, bounds=None, chunk_size: int | None = None,
+                  family: TorqueFamily | None = None) -> SweepWork:
     """The work of a sweep, checked, described and cut into chunks (see :func:`sweep` for the arguments)."""
     kinds = [k for k, v in (("grid", grid), ("lhs", lhs), ("points", points), ("catalog", catalog)) if v is not None]
     if len(kinds) != 1:
@@ -109,6 +112,8 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
             raise SpecError(name, value, f"a {kind.__name__}")
     version = _version()
     if kinds[0] == "catalog":
+        if family is not None:
+            raise SweepError("family= is for a torque sweep: a catalog's plans are trapezoids (te_s=)")
         return _prepare_catalog(catalog, head_speeds_mps, club=club, robot=robot, release=release, options=options,
                                 tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds,
                                 chunk_size=chunk_size, version=version, ranges=ranges)
@@ -128,38 +133,74 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
     from flexswing.simulator.swing import PreparedSwing
 
     PreparedSwing(club, robot, release, options, method)    # the club, options and step checked here, once
-    fixed = {"tmax_nm": tmax_nm, "tu_s": tu_s, "te_s": te_s}
+    family = sweep_family(family)
+    names = tuple(sweep_parameters(family))
+    fixed = _fixed_arguments(family, tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s)
     if grid is not None:
-        pts = grid_points(grid, fixed)
-        axes = grid_axes(grid)
-        design = {"grid": {c: _canon(axes[c]) for c in AXES if c in axes},
-                  "fixed": {c: float(pts[c][0]) for c in AXES if c not in axes}}
+        pts = grid_points(grid, fixed, family=family)
+        axes = grid_axes(grid, family=family)
+        design = {"grid": {c: _canon(axes[c]) for c in names if c in axes},
+                  "fixed": {c: float(pts[c][0]) for c in names if c not in axes}}
     elif lhs is not None:
-        pts = lhs_points(lhs, ranges or {}, seed, fixed)
+        pts = lhs_points(lhs, ranges or {}, seed, fixed, family=family)
         import scipy
 
-        bounds_of = {axis_name(k, "range"): range_pair(v, axis_name(k, "range"), "range") for k, v in (ranges or {}).items()}
-        design = {"lhs": {"n": int(lhs), "seed": int(seed), "ranges": {c: list(bounds_of[c]) for c in AXES
+        bounds_of = {}
+        for k, v in (ranges or {}).items():
+            column = axis_name(k, "range", family)
+            bounds_of[column] = range_pair(v, column, "range", family)
+        design = {"lhs": {"n": int(lhs), "seed": int(seed), "ranges": {c: list(bounds_of[c]) for c in names
                                                                           if c in bounds_of},
                           "sampler": "scipy.stats.qmc.LatinHypercube", "scipy_version": scipy.__version__},
-                  "fixed": {c: float(pts[c][0]) for c in AXES if c not in bounds_of}}
+                  "fixed": {c: float(pts[c][0]) for c in names if c not in bounds_of}}
     else:
-        pts = points_from(points)
-        design = {"points": {"n": len(pts["tmax_nm"])}}
-    from flexswing.simulator.batch import trapezoid_arrays
-
-    trapezoid_arrays(pts["tmax_nm"], pts["tu_s"], pts["te_s"])     # the trapezoids' own checks, all at once
-    n = len(pts["tmax_nm"])
+        pts = points_from(points, family)
+        design = {"points": {"n": len(pts[names[0]])}}
+    _check_torques(family, pts)
+    n = len(pts[names[0]])
     size = _chunk_size(chunk_size, GRID_CHUNK_SWINGS, "swings")
     inputs = {"kind": "torques", "flexswing_version": version, "design": design,
               "points_sha256": _array_digest(pts), "swings": n,
               "club": _canon(club), "robot": _canon(robot), "release": _canon(release), "options": _canon(options),
               "method": method, "chunk_size": size}
+    if not isinstance(family, TrapezoidFamily):   # the trapezoid's inputs (and digest) as before families
+        inputs["family"] = _canon(family.to_dict())
     chunks = [TorqueChunk(index=k, first=lo, club=club, robot=robot, release=release, options=options, method=method,
-                          tmax_nm=pts["tmax_nm"][lo:lo + size].copy(), tu_s=pts["tu_s"][lo:lo + size].copy(),
-                          te_s=pts["te_s"][lo:lo + size].copy())
+                          family=family, values={c: pts[c][lo:lo + size].copy() for c in names})
               for k, lo in enumerate(range(0, n, size))]
-    return SweepWork("torques", inputs, _digest(inputs), chunks, GRID_COLUMNS, n, "swings")
+    return SweepWork("torques", inputs, _digest(inputs), chunks, grid_columns(family), n, "swings")
+
+
+def _fixed_arguments(family: TorqueFamily, **given) -> dict[str, Any]:
+    """sweep(tmax_nm=, tu_s=, te_s=): each a value of the family's parameter of that name."""
+    names = sweep_parameters(family)
+    out = {}
+    for name, value in given.items():
+        if value is None:
+            continue
+        if name not in names:
+            raise SweepError(f"{name}= sets a parameter the {family.name} family does not have (its parameters: "
+                             f"{', '.join(names)}); a parameter not swept takes the family's default, or fix it "
+                             "with equal bounds")
+        out[name] = value
+    return out
+
+
+def _check_torques(family: TorqueFamily, pts: Mapping[str, np.ndarray]) -> None:
+    """Every swing's torque checked before any swing: the trapezoids all at once (their own checks), another
+    family's torques built one by one (a GridSpecError names the first that cannot be built)."""
+    if isinstance(family, TrapezoidFamily):
+        from flexswing.simulator.batch import trapezoid_arrays
+
+        trapezoid_arrays(pts["tmax_nm"], pts["tu_s"], pts["te_s"])
+        return
+    for k, row in enumerate(zip(*pts.values())):
+        try:
+            family.sweep_torque(*(float(v) for v in row))
+        except SpecError as exc:
+            words = ", ".join(f"{c} {v:g}" for c, v in zip(pts, row))
+            raise GridSpecError("torque", words, str(exc.allowed),
+                                f"swing {k} ({words}): not a {family.name} torque: {exc}") from None
 
 
 def _prepare_catalog(catalog, head_speeds_mps, *, club, robot, release, options, tmax_nm, tu_s, te_s, method,
