@@ -18,6 +18,7 @@ from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, CliError, number_
                                 add_model_arguments, add_torque_arguments, announce_compilation,
                                 club_choice_from_args, options_from_args, release_from_args, robot_from_args)
 from flexswing.common.numerics import finite_or_none
+from flexswing.core.torque import TORQUE_FAMILIES
 
 FLAG_FOR_FIELD.update({
     "tmax_nm": ("--tmax", "tmax"),
@@ -29,6 +30,12 @@ FLAG_FOR_FIELD.update({
 })
 
 METHODS = ("rk4", "adaptive", "exact", "paper")
+TORQUES = tuple(name.replace("_", "-") for name in TORQUE_FAMILIES)   # --torque: the torque families, by name
+
+
+def family_from_args(args: argparse.Namespace):
+    """The torque family --torque names (trapezoid, two-step, ...), with its default bounds."""
+    return TORQUE_FAMILIES[args.torque.replace("-", "_")]()
 
 
 def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
@@ -44,9 +51,13 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
                     "See docs/sweeps.md.", allow_abbrev=False)
     w = p.add_argument_group("the work: a grid, a Latin hypercube or a catalog")
     w.add_argument("--grid", action="append", default=[], metavar="NAME=VALUES",
-                   help="a swept torque parameter, NAME tmax [N m], tu or te [s]; VALUES START:STOP:STEP (STOP "
-                        "included when on the grid), one value or a comma list (tu=0.1,0.12). Repeat for each "
-                        "parameter: every combination is swung")
+                   help="a swept torque parameter, NAME tmax [N m], tu or te [s] (--torque two-step: t1, t2 [N m], "
+                        "switch, tu [s]); VALUES START:STOP:STEP (STOP included when on the grid), one value or a "
+                        "comma list (tu=0.1,0.12). Repeat for each parameter: every combination is swung")
+    w.add_argument("--torque", choices=TORQUES, default="trapezoid",
+                   help="the torque family a grid, --lhs or --range sweeps: trapezoid (tmax, tu, te: the default) or "
+                        "two-step (t1 until switch, then t2 until tu; the ramps 1 ms); a parameter not swept takes "
+                        "the family's default")
     w.add_argument("--lhs", metavar="N", help="a Latin hypercube design of N swings over the --range's")
     w.add_argument("--range", action="append", default=[], metavar="NAME=LOW:HIGH",
                    help="a parameter's range for --lhs, e.g. tmax=20:200 or tu=0.1:0.5")
@@ -108,13 +119,18 @@ def _int_flag(text, flag: str, low: int, high: int) -> int | None:
     return int(x)
 
 
-def _fixed(args: argparse.Namespace, sweeps) -> dict:
-    """--tmax, --tu, --te as numbers, each checked as a grid value is (a Tu of 116 is taken for ms)."""
+def _fixed(args: argparse.Namespace, sweeps, family=None) -> dict:
+    """--tmax, --tu, --te as numbers, each checked as a grid value is (a Tu of 116 is taken for ms);
+    each must be a parameter of the swept family."""
     out = {}
+    names = sweeps.sweep_parameters(family)
     for column, dest in (("tmax_nm", "tmax"), ("tu_s", "tu"), ("te_s", "te")):
         value = getattr(args, dest)
         if value is not None:
-            values = sweeps.parse_values(str(value), column, where=f"--{dest}")
+            if column not in names:
+                raise CliError(f"--{dest} is a trapezoid's: --torque {args.torque} sweeps "
+                               f"{', '.join(map(sweeps.short_name, names))} (a parameter not swept takes its default)")
+            values = sweeps.parse_values(str(value), column, where=f"--{dest}", family=family)
             if values.size != 1:
                 raise CliError(f"--{dest} {value}: give one value (sweep it with --grid {dest}=...)")
             out[column] = float(values[0])
@@ -160,6 +176,8 @@ def _run(args: argparse.Namespace, sweeps) -> int:
                   scheduler=args.scheduler,
                   progress="none" if args.no_progress else ("bar" if sys.stderr.isatty() else "lines"))
     if args.catalog is not None:
+        if args.torque != "trapezoid":
+            raise CliError(f"--torque {args.torque} applies to torque sweeps: a catalog's plans are trapezoids")
         given = _club_flags_given(args)
         if given:
             raise CliError(f"{given[0]}: with --catalog the clubs come from the catalog; put club entries in its "
@@ -198,13 +216,14 @@ def _run(args: argparse.Namespace, sweeps) -> int:
                            "'linear' or 'stiffened' (a catalog can plan on the exact engine)")
         club = club_choice_from_args(args, robot).club
         release = release_from_args(args, options)
-        fixed = _fixed(args, sweeps)
+        family = family_from_args(args)
+        fixed = _fixed(args, sweeps, family)
         kw = dict(club=club, robot=robot, release=release, options=options, method=args.method,
-                  chunk_size=common["chunk_size"], **fixed)
+                  chunk_size=common["chunk_size"], family=family, **fixed)
         if args.grid:
             axes = {}
             for text in args.grid:
-                column, values = sweeps.parse_grid_spec(text, "--grid")
+                column, values = sweeps.parse_grid_spec(text, "--grid", family)
                 if column in axes:
                     raise CliError(f"--grid {text}: {column} is swept twice; give each parameter once")
                 if column in fixed:
@@ -215,7 +234,7 @@ def _run(args: argparse.Namespace, sweeps) -> int:
         else:
             ranges = {}
             for text in args.range:
-                column, bounds = sweeps.parse_range_spec(text, "--range")
+                column, bounds = sweeps.parse_range_spec(text, "--range", family)
                 if column in ranges:
                     raise CliError(f"--range {text}: {column} is given twice")
                 ranges[column] = bounds

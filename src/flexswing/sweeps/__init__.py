@@ -3,10 +3,12 @@
 Two kinds of work, one machinery (docs/sweeps.md):
 
 * **Torques** of one club: a parameter *grid* (every combination of the values given for
-  ``tmax_nm``, ``tu_s`` and ``te_s``), a seeded *Latin hypercube* design over ranges, or
-  any list of *points*. Each chunk is one :func:`flexswing.simulator.batch.run_batch` call on one
-  :class:`~flexswing.simulator.swing.PreparedSwing`, so it runs in the batched kernel where that
-  applies. One row per swing.
+  a torque family's parameters: the trapezoid's ``tmax_nm``, ``tu_s`` and ``te_s`` by
+  default, ``family=TwoStepFamily()``'s ``t1_nm``, ``t2_nm``, ``switch_s``, ...), a seeded
+  *Latin hypercube* design over ranges, or any list of *points*. Each chunk is one batched
+  call (:func:`flexswing.simulator.batch.run_batch` for trapezoids, ``run_torques`` for the
+  family's torques) on one :class:`~flexswing.simulator.swing.PreparedSwing`, so it runs in
+  the batched kernel where that applies. One row per swing.
 * A **catalog** of clubs (a CSV, one club per row, the club flags' long names as columns)
   planned at every commanded head speed by :func:`flexswing.planning.planner.plan`; the club's
   calibration is made once (:func:`flexswing.planning.planner.calibrate`, cached) and serves every
@@ -26,7 +28,7 @@ pandas, pyarrow, scipy and Dask are imported only when a sweep needs them.
 
 from flexswing.sweeps.designs import (MAX_AXIS_VALUES, MAX_SWINGS, parse_values, parse_grid_spec, parse_range_spec, axis_name, grid_points,
                                       lhs_points, GridSpecError, SweepError, GRID_COLUMNS, CATALOG_COLUMNS, AXES,
-                                      MANIFEST)
+                                      MANIFEST, grid_columns, short_name, sweep_parameters)
 from flexswing.sweeps.catalogs import CatalogClub, read_catalog
 from flexswing.sweeps.chunks import compute_chunk, TorqueChunk, CatalogChunk
 from flexswing.sweeps.work import prepare_sweep, SweepWork
@@ -59,4 +61,7 @@ __all__ = [
     "CATALOG_COLUMNS",
     "AXES",
     "MANIFEST",
+    "grid_columns",
+    "short_name",
+    "sweep_parameters",
 ]
