@@ -27,6 +27,24 @@ def test_fixed_values_and_club_flags(capsys, tmp_path):
     assert df["head_speed_mps"].iloc[1] == pytest.approx(r.head_speed_mps, rel=1e-9)
 
 
+def test_a_two_step_sweep_from_the_command_line(capsys, tmp_path):
+    """--torque two-step: the grid's names are the family's, --tu sets its Tu, the rows equal simulate."""
+    code, _, err = _run(capsys, "sweep", "--torque", "two-step", "--grid", "t1=80:120:20", "--grid", "t2=40,60",
+                        "--tu", "0.12", "--out", tmp_path / "two", "--no-progress")
+    assert code == 0, err
+    df = pd.read_parquet(tmp_path / "two" / "results.parquet")
+    assert list(df.columns[:5]) == ["t1_nm", "t2_nm", "switch_s", "tu_s", "ramp_s"] and len(df) == 6
+    assert df["t1_nm"].tolist() == [80.0, 80.0, 100.0, 100.0, 120.0, 120.0] and set(df["tu_s"]) == {0.12}
+    row = df.iloc[3]
+    r = fs.simulate(torque=fs.TorqueProfile.two_step(100.0, 60.0, row["switch_s"], 0.12, row["ramp_s"]))
+    assert row["head_speed_mps"] == pytest.approx(r.head_speed_mps, rel=1e-12) and row["status"] == "impact"
+    again = _run(capsys, "sweep", "--torque", "two-step", "--grid", "t1=80:120:20", "--grid", "t2=40,60",
+                 "--tu", "0.12", "--out", tmp_path / "two", "--no-progress")
+    assert again[0] == 0 and "1 reused" in again[1]
+    code, _, err = _run(capsys, "sweep", "--grid", "tmax=80:120:20", "--out", tmp_path / "two", "--no-progress")
+    assert code == 2 and "another sweep" in err                     # a trapezoid sweep is another sweep
+
+
 def test_other_inputs_are_refused_unless_force(tmp_path, capsys):
     out = tmp_path / "refuse"
     assert _run(capsys, "sweep", *GRID_ARGS, "--out", out, "--no-progress")[0] == 0
@@ -84,6 +102,14 @@ def test_a_bad_catalog_names_file_row_and_column(tmp_path, capsys, text, words):
     (["--catalog", "c.csv", "--head-speed", "0:40:10", "--out", "X"], "--head-speed"),
     (["--grid", "tmax=80", "--dask-local", "2", "--scheduler", "tcp://x:1", "--out", "X"], "not allowed with"),
     (["--grid", "tmax=80"], "--out"),
+    (["--torque", "two-step", "--grid", "tmax=80", "--out", "X"],
+     "unknown name 'tmax': use t1 (N m), t2 (N m), switch (s), tu (s) or ramp (s)"),
+    (["--torque", "two-step", "--grid", "t1=80", "--te", "0.04", "--out", "X"], "--te is a trapezoid's"),
+    (["--torque", "two-step", "--grid", "t1=80", "--grid", "t1=90", "--out", "X"], "twice"),
+    (["--torque", "two-step", "--grid", "switch=58", "--out", "X"], "switch=0.058"),
+    (["--torque", "two-step", "--grid", "switch=0.2", "--out", "X"], "not a two_step torque"),
+    (["--torque", "two-step", "--catalog", "c.csv", "--head-speed", "40", "--out", "X"], "catalog"),
+    (["--torque", "square", "--grid", "tmax=80", "--out", "X"], "invalid choice"),
 ])
 def test_bad_command_lines_are_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, words):
     monkeypatch.chdir(tmp_path)
@@ -96,12 +122,13 @@ def test_bad_command_lines_are_one_line_exit_2(tmp_path, capsys, monkeypatch, ar
 
 
 SWEEP_FLAGS = ("--tmax", "--tu", "--te", "--chunk-size", "--modes", "--ei", "--head-mass", "--release", "--lhs",
-               "--seed", "--dask-local")
+               "--seed", "--dask-local", "--torque")
 GRID_VALUES = st.one_of(st.sampled_from(["tmax=80", "tu=0.3", "te=0.04", "tmax=90:100:10", "tu=116", "tmax=1:2",
-                                         "tu=0.2,0.3", "x=1", "tmax=", "=", "tmax=nan", "te=0.5", "tmax=-1:5:1"]),
+                                         "tu=0.2,0.3", "x=1", "tmax=", "=", "tmax=nan", "te=0.5", "tmax=-1:5:1",
+                                         "t1=80", "switch=0.05", "t2=40,60"]),
                       st.text(max_size=12).map(lambda t: "tu=" + t))
 FLAG_VALUES = st.sampled_from(["-1e-3", "-inf", "inf", "nan", "0", "1", "2", "", "abc", "0.2", "7", "1e300",
-                               "zero", "never", "0.3", "100"])
+                               "zero", "never", "0.3", "100", "two-step", "trapezoid"])
 
 
 @pytest.mark.slow   # fuzzing

@@ -100,3 +100,36 @@ def test_range_specs_by_example():
     for bad, words in (("tmax", "NAME=LOW:HIGH"), ("speed=1:2", "unknown name")):
         with pytest.raises(sweeps.GridSpecError, match=words):
             sweeps.parse_range_spec(bad)
+
+
+def test_a_family_names_the_grid_and_an_unknown_name_lists_its_names():
+    two = fs.TwoStepFamily()
+    assert sweeps.axis_name("t1", family=two) == "t1_nm" and sweeps.axis_name("switch_s", family=two) == "switch_s"
+    assert sweeps.axis_name("tmax") == "tmax_nm"                              # the trapezoid by default
+    with pytest.raises(sweeps.GridSpecError) as err:
+        sweeps.parse_grid_spec("tmax=80", "--grid", family=two)
+    assert str(err.value) == "--grid: unknown name 'tmax': use t1 (N m), t2 (N m), switch (s), tu (s) or ramp (s)"
+    with pytest.raises(sweeps.GridSpecError, match="use tmax \\(N m\\), tu \\(s\\) or te \\(s\\)"):
+        sweeps.parse_grid_spec("t1=80")
+    # each value within the family's bounds; a time beyond them is taken for milliseconds
+    with pytest.raises(sweeps.GridSpecError, match="t1 600 N m is out of range: at most 500 N m"):
+        sweeps.grid_points({"t1": [80, 600]}, family=two)
+    with pytest.raises(sweeps.GridSpecError, match="for milliseconds give switch=0.058"):
+        sweeps.parse_grid_spec("switch=58", family=two)
+    with pytest.raises(sweeps.GridSpecError, match="ramp 0.002 s is out of range"):   # fixed at 1 ms
+        sweeps.grid_points({"ramp": [0.002]}, family=two)
+
+
+def test_a_family_grid_is_its_parameters_in_order_the_others_at_their_defaults():
+    two = fs.TwoStepFamily(switch_bounds_s=(0.04, 0.04))                      # a fixed parameter: its bound
+    pts = sweeps.grid_points({"t2": [40.0, 60.0], "t1": [80.0, 100.0]}, family=two)
+    assert list(pts) == ["t1_nm", "t2_nm", "switch_s", "tu_s", "ramp_s"]
+    assert pts["t1_nm"].tolist() == [80.0, 80.0, 100.0, 100.0] and pts["t2_nm"].tolist() == [40.0, 60.0] * 2
+    assert set(pts["switch_s"]) == {0.04} and set(pts["tu_s"]) == {0.116} and set(pts["ramp_s"]) == {0.001}
+    lhs = sweeps.lhs_points(8, {"t1": "80:120", "tu": (0.1, 0.2)}, seed=1, family=two)
+    assert np.all((lhs["t1_nm"] >= 80.0) & (lhs["t1_nm"] <= 120.0)) and set(lhs["t2_nm"]) == {100.0}
+    assert sorted(np.floor((lhs["tu_s"] - 0.1) / 0.1 * 8).astype(int)) == list(range(8))   # stratified
+    one = sweeps.designs.points_from({"t1": [90.0], "switch_s": [0.04]}, family=two)
+    assert {c: v.tolist() for c, v in one.items()} == {"t1_nm": [90.0], "t2_nm": [100.0], "switch_s": [0.04],
+                                                        "tu_s": [0.116], "ramp_s": [0.001]}
+    assert sweeps.grid_columns(two)[:5] == tuple(pts) and sweeps.grid_columns() == sweeps.GRID_COLUMNS

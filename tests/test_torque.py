@@ -107,3 +107,18 @@ def test_two_step_family_names_bounds_and_fixes_its_parameters():
         fs.TwoStepFamily(tu_bounds_s=(0.3, 0.2))
     with pytest.raises(fs.SpecError, match="family.name"):
         fs.TorqueFamily.from_dict({"name": "sine"})
+
+
+def test_a_family_gives_a_sweep_its_parameters_and_their_defaults():
+    """What a sweep grids: the trapezoid's Tmax, Tu and its plateau; a two-step's five; each with the value a
+    sweep takes when it does not sweep it (a fixed one at its bound, a default clipped to the bounds)."""
+    trap = fs.TrapezoidFamily(te_s=0.06)
+    assert [p.name for p in trap.sweep_parameters] == ["tmax_nm", "tu_s", "te_s"]
+    assert [p.sweep_default for p in trap.sweep_parameters] == [100.0, 0.116, 0.06]
+    assert trap.sweep_torque(90.0, 0.2, 0.04) == fs.TrapezoidTorque(90.0, 0.2, 0.04)
+    two = fs.TwoStepFamily(tu_bounds_s=(0.01, 0.1), switch_bounds_s=(0.03, 0.03))
+    assert [p.sweep_default for p in two.sweep_parameters] == [100.0, 100.0, 0.03, 0.1, 0.001]
+    assert two.sweep_torque(80.0, 40.0, 0.03, 0.1, 0.001) == fs.TorqueProfile.two_step(80.0, 40.0, 0.03, 0.1)
+    from flexswing.core.torque import Parameter
+
+    assert Parameter("x_s", "s", 0.0, 2.0).sweep_default == 1.0             # no default: the middle

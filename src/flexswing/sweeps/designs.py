@@ -155,7 +155,7 @@ def _ms_hint(spec: str, short: str) -> str:
 
 
 def check_values(column: str, values: np.ndarray, where: str, spec: str, family: TorqueFamily | None = None) -> None:
-    """Every value within the column's range; a time beyond its range (up to 5,000 s) is taken for milliseconds."""
+    """Every value within the column's range; a time beyond it that is in range as milliseconds is taken for them."""
     lo, hi, lo_open, unit, what = _rule(column, family)
     short = short_name(column) if column in sweep_parameters(family) else column
     for v in np.atleast_1d(values):
@@ -166,7 +166,7 @@ def check_values(column: str, values: np.ndarray, where: str, spec: str, family:
                                 f"{where} {spec!r}: {what} {v:g} {unit} is out of range: it must be {above} "
                                 f"{lo:g} {unit} and at most {hi:g} {unit}")
         if v > hi:
-            if unit == "s" and v <= 5000.0:
+            if unit == "s" and lo <= v / 1000.0 <= hi:   # (the trapezoid: up to 5,000 "s")
                 raise GridSpecError(where, spec, f"at most {hi:g} s",
                                     f"{where} {spec!r}: {short} is in seconds, and {v:g} s is beyond {hi:g} s; "
                                     f"for milliseconds give {_ms_hint(spec, short)}")
