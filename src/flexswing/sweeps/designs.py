@@ -337,7 +337,8 @@ def _per_column(entries: Mapping[str, Any], label: str, parse, family: TorqueFam
     return out
 
 
-def grid_axes(axes: Mapping[str, Any], label: str = "grid", family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
+def grid_axes(axes: Mapping[str, Any], label: str = "grid",
+              family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
     """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns, or ``family``'s)."""
     if not isinstance(axes, Mapping):
         raise GridSpecError(label, axes, "a mapping", f"{label}: give a mapping of names to values, e.g. "
