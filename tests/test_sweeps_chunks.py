@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -50,6 +52,7 @@ def test_a_two_step_sweep_is_its_torques_simulated_one_by_one():
     names = ("t1_nm", "t2_nm", "switch_s", "tu_s", "ramp_s")
     assert work.columns[:5] == names and work.columns[5:] == GRID_COLUMNS[3:]
     frames = [compute_chunk(chunk)[0] for chunk in work.chunks]
+    _same_bits(compute_chunk(pickle.loads(pickle.dumps(work.chunks[1])))[0], frames[1])   # as a Dask task gets it
     frame = pd.concat(frames, ignore_index=True)
     assert frame["t1_nm"].tolist() == [80.0, 80.0, 100.0, 100.0, 120.0, 120.0]     # t1-major, as the grid
     assert frame["t2_nm"].tolist() == [40.0, 60.0] * 3

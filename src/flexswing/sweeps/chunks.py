@@ -11,8 +11,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions)
-from flexswing.core.torque import TorqueFamily, TrapezoidFamily
-from flexswing.sweeps.designs import CATALOG_COLUMNS, INT_COLUMNS, STRING_COLUMNS, grid_columns
+from flexswing.core.torque import TorqueFamily
+from flexswing.sweeps.designs import CATALOG_COLUMNS, INT_COLUMNS, STRING_COLUMNS, grid_columns, trapezoid_sweep
 from flexswing.sweeps.catalogs import CatalogClub
 
 
@@ -88,7 +88,7 @@ def _run_family(prepared, family: TorqueFamily, values, threads: int | None) -> 
     run_torques."""
     from flexswing.simulator.batch import run_batch, run_torques
 
-    if isinstance(family, TrapezoidFamily):
+    if trapezoid_sweep(family):
         return run_batch(prepared, values["tmax_nm"], values["tu_s"], values["te_s"], threads=threads)
     return run_torques(prepared, family_torques(family, values), threads=threads)
 

@@ -38,6 +38,14 @@ def sweep_family(family: TorqueFamily | None = None) -> TorqueFamily:
     return family
 
 
+def trapezoid_sweep(family: TorqueFamily | None) -> bool:
+    """Whether a sweep grids trapezoids: the default family, whose columns are TrapezoidTorque's. Its
+    values are checked by ``_RULES`` and the trapezoids' array checks, its swings run as arrays
+    (``run_batch``: no torque objects), and its inputs (so its digest) name no family, as before
+    sweeps took one."""
+    return isinstance(sweep_family(family), TrapezoidFamily)
+
+
 def sweep_parameters(family: TorqueFamily | None = None) -> dict[str, Parameter]:
     """The family's sweep parameters by name, in the grid's order."""
     return {p.name: p for p in sweep_family(family).sweep_parameters}
@@ -127,7 +135,7 @@ def _rule(column: str, family: TorqueFamily | None, label: str = "grid") -> tupl
     ``_RULES``, another family's parameter from its bounds."""
     fam = sweep_family(family)
     params = sweep_parameters(fam)
-    if column in _RULES and (column not in params or isinstance(fam, TrapezoidFamily)):
+    if column in _RULES and (column not in params or trapezoid_sweep(fam)):
         return _RULES[column]
     if column not in params:
         raise GridSpecError(label, column, ", ".join(list(params) + ["head_speed_mps"]),

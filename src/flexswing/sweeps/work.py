@@ -15,11 +15,12 @@ import numpy as np
 
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
-from flexswing.core.torque import TorqueFamily, TrapezoidFamily
+from flexswing.core.torque import TorqueFamily
 from flexswing.sweeps.designs import (CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
                                       GRID_CHUNK_SWINGS, GridSpecError, SweepError, axis_name, axis_values,
                                       check_values, checked_int, grid_axes, grid_columns, grid_points, lhs_points,
-                                      parse_values, points_from, range_pair, sweep_family, sweep_parameters)
+                                      parse_values, points_from, range_pair, sweep_family, sweep_parameters,
+                                      trapezoid_sweep)
 from flexswing.sweeps.catalogs import read_catalog
 from flexswing.sweeps.chunks import CatalogChunk, TorqueChunk
 
@@ -163,7 +164,7 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
               "points_sha256": _array_digest(pts), "swings": n,
               "club": _canon(club), "robot": _canon(robot), "release": _canon(release), "options": _canon(options),
               "method": method, "chunk_size": size}
-    if not isinstance(family, TrapezoidFamily):   # the trapezoid's inputs (and digest) as before families
+    if not trapezoid_sweep(family):   # the trapezoid's inputs (and digest) as before families
         inputs["family"] = _canon(family.to_dict())
     chunks = [TorqueChunk(index=k, first=lo, club=club, robot=robot, release=release, options=options, method=method,
                           family=family, values={c: pts[c][lo:lo + size].copy() for c in names})
@@ -189,7 +190,7 @@ def _fixed_arguments(family: TorqueFamily, **given) -> dict[str, Any]:
 def _check_torques(family: TorqueFamily, pts: Mapping[str, np.ndarray]) -> None:
     """Every swing's torque checked before any swing: the trapezoids all at once (their own checks), another
     family's torques built one by one (a GridSpecError names the first that cannot be built)."""
-    if isinstance(family, TrapezoidFamily):
+    if trapezoid_sweep(family):
         from flexswing.simulator.batch import trapezoid_arrays
 
         trapezoid_arrays(pts["tmax_nm"], pts["tu_s"], pts["te_s"])
