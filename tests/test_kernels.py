@@ -57,3 +57,12 @@ def test_packed_system_rebuilds_every_term(shaft_model, damping):
             assert a.shape == b.shape and np.array_equal(a, b), name
         else:
             assert a == b, name
+
+
+def test_uncompiled_is_the_python_function_compiled_or_not():
+    """The Python-side callers reach a kernel's own function the same way with and without NUMBA_DISABLE_JIT."""
+    from flexswing.core import kernels as K
+
+    assert K.uncompiled(K.torque_at) is K.torque_at.py_func
+    plain = K.torque_at.py_func
+    assert K.uncompiled(plain) is plain

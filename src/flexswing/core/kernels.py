@@ -49,6 +49,11 @@ import numpy as np
 from numba import njit
 
 
+def uncompiled(kernel):
+    """A kernel's own Python function (``py_func``); the function itself under ``NUMBA_DISABLE_JIT=1``."""
+    return getattr(kernel, "py_func", kernel)
+
+
 class ModalSystem(NamedTuple):
     """The equations of motion of robot + club + torque as named terms (SI units).
 
@@ -275,7 +280,7 @@ COEFFICIENT_FIELDS = ("first_moment", "grip_coupling", "inverse_first_moment", "
 def model_coefficients(s) -> np.ndarray:
     """The flat ``coefficients`` of a ModalSystem's terms (a term that is off, an empty array, gives zeros)."""
     nm = int(s.first_moment.shape[0])
-    offsets = coefficient_offsets.py_func(nm)
+    offsets = uncompiled(coefficient_offsets)(nm)
     out = np.zeros(max(offsets[-1], 1))
     for name, start, end in zip(COEFFICIENT_FIELDS, offsets[:-1], offsets[1:]):
         values = np.asarray(getattr(s, name), dtype=np.float64).ravel()
@@ -1666,7 +1671,7 @@ def _unrolled_twins(names):
 
     space = dict(globals())
     for name in names:
-        f = globals()[name].py_func
+        f = uncompiled(globals()[name])
         twin = types.FunctionType(f.__code__, space, f"{name}_unrolled", f.__defaults__, f.__closure__)
         space[name] = njit(inline="always", error_model="numpy")(twin)
     return {f"{name}_unrolled": space[name] for name in names}

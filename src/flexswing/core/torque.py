@@ -87,7 +87,7 @@ class TorqueProfile:
 
     def __call__(self, t_s: float) -> float:
         """Torque at time t_s [s], in N m (the compiled core's formula)."""
-        return K.torque_at.py_func(float(t_s), np.asarray(self.times_s), np.asarray(self.values_nm))
+        return K.uncompiled(K.torque_at)(float(t_s), np.asarray(self.times_s), np.asarray(self.values_nm))
 
     def to_dict(self) -> dict[str, Any]:
         return {"shape": "profile", "times_s": list(self.times_s), "values_nm": list(self.values_nm)}

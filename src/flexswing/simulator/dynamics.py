@@ -116,7 +116,7 @@ def mass_matrix_and_forces(system: ModalSystem, t: float, y: np.ndarray) -> tupl
     """J(v) and p u - h - g at time t and state y, wrist free."""
     n = n_modes_of(system)
     m = 2 + n
-    J, f = np.zeros((m, m)), np.zeros(K.force_scratch_size.py_func(n))
+    J, f = np.zeros((m, m)), np.zeros(K.uncompiled(K.force_scratch_size)(n))
     call("mass_matrix_and_forces", float(t), np.array(y, dtype=float), system, J, f, single_swing=True)
     return J, f[:m]
 
@@ -125,7 +125,7 @@ def derivatives(system: ModalSystem, t: float, y: np.ndarray, locked: bool) -> n
     """dy/dt; ``locked`` brakes the wrist."""
     dy = np.zeros_like(np.asarray(y, float))
     call("derivatives_call", float(t), np.array(y, dtype=float), bool(locked), system, dy,
-         np.zeros(K.force_scratch_size.py_func(n_modes_of(system))), single_swing=True)
+         np.zeros(K.uncompiled(K.force_scratch_size)(n_modes_of(system))), single_swing=True)
     return dy
 
 

@@ -664,7 +664,7 @@ def _run(model: _Model, torque: TorqueProfile, protocol: Protocol, options: Simu
             model.set_initial(q, np.zeros_like(q))
         stage = "the swing"
         times, values = np.asarray(torque.times_s, dtype=float), np.asarray(torque.values_nm, dtype=float)
-        model.torque = lambda t: K.torque_at.py_func(float(t), times, values)   # TorqueProfile's formula
+        model.torque = lambda t: K.uncompiled(K.torque_at)(float(t), times, values)   # TorqueProfile's formula
         rec.add(0.0, *model.read(), check=False)
         # A clock row at or before the start fires at once (kernels.run_protocol's rule).
         for e in range(protocol.table.shape[0]):

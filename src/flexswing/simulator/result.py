@@ -130,7 +130,7 @@ class DenseOutput:
             raise ValueError(f"t = {t!r} s is outside the swing's [{ts[0]:g}, {ts[-1]:.6g}] s")
         j = min(max(int(np.searchsorted(ts, t, side="right")) - 1, 0), self.step_s.shape[0] - 1)
         out = np.empty(self.coefficients.shape[2])
-        K.interpolate.py_func(self.kind, self.coefficients[j], self.step_s[j], (t - ts[j]) / self.step_s[j], out)
+        K.uncompiled(K.interpolate)(self.kind, self.coefficients[j], self.step_s[j], (t - ts[j]) / self.step_s[j], out)
         return out
 
 

@@ -129,7 +129,7 @@ def energy_error(system, y0: np.ndarray, y: np.ndarray) -> float:
     # (writable copies: a read-only array is another type to numba, another compiled signature)
     e0 = sum(call("energies", np.array(y0, dtype=float), system, single_swing=True))
     kinetic, gravity, strain = call("energies", np.array(y, dtype=float), system, single_swing=True)
-    return float(K.energy_drift.py_func(e0, kinetic, gravity, strain, float(y[-1])))
+    return float(K.uncompiled(K.energy_drift)(e0, kinetic, gravity, strain, float(y[-1])))
 
 
 def events_of_the_swing(events: dict, status: SwingStatus, message: str) -> tuple[dict, SwingStatus, str]:
