@@ -588,35 +588,48 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def lane_event_value(watch, e, t, Y, l, w, params, weights, arm_length_m, head_distance_m, head_deflection,
+                     head_shortening, nm, ng):
+    """Event row e's watched value (its kind ``watch``) for one lane (element r of its state at
+    Y[r * w + l], as the lane kernels take it): a modal signal, theta1 - theta2, t - t_e or the
+    head centre's X (as :func:`head_kinematics` computes it; ``ng``: the modes of the
+    stiffened shortening, 0 in the linear model). The one text of every watch, for both loops:
+    the scalar loop runs it row by row (:func:`lane_event_values`), the batched loop row by row
+    over all lanes, so that the row's kind is one branch outside the loop over the lanes,
+    which then vectorises. Inlined at numba's IR level (in the batched loop the mode count, a
+    literal, then reaches its loops as a constant; and no function of its own to compile)."""
+    if watch == WATCH_MODAL:
+        v = 0.0
+        for i in range(nm):
+            v += weights[e, i] * Y[(2 + i) * w + l]
+    elif watch == WATCH_ARM_MINUS_CLUB:
+        v = Y[l] - Y[w + l]
+    elif watch == WATCH_TIME:
+        v = t - params[e]
+    else:
+        yp = 0.0
+        for i in range(nm):
+            yp += head_deflection[i] * Y[(2 + i) * w + l]
+        lr = head_distance_m
+        for i in range(ng):
+            for j in range(nm):
+                lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
+        c1 = sincos(Y[l])[1]
+        s2, c2 = sincos(Y[w + l])
+        v = arm_length_m * c1 + lr * c2 - yp * s2
+    return v
+
+
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def lane_event_values(t, Y, l, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
                       head_shortening, nm, out, ow):
-    """Every event row's watched value for one lane (element r of its state at Y[r * w + l], as
-    the lane kernels take it) into out[e * ow + l]: a modal signal, theta1 - theta2, t - t_e or
-    the head centre's X (as :func:`head_kinematics` computes it). The one text of every watch,
-    for both loops (one call for all rows: a call per row cost reference counts)."""
-    c1 = sincos(Y[l])[1]
-    s2, c2 = sincos(Y[w + l])
+    """Every event row's watched value (:func:`lane_event_value`) for one lane into out[e * ow + l]
+    (one call for all rows: a call per row cost reference counts)."""
+    ng = head_shortening.shape[0]
     for e in range(table.shape[0]):
-        watch = table[e, EV_WATCH]
-        if watch == WATCH_MODAL:
-            v = 0.0
-            for i in range(nm):
-                v += weights[e, i] * Y[(2 + i) * w + l]
-        elif watch == WATCH_ARM_MINUS_CLUB:
-            v = Y[l] - Y[w + l]
-        elif watch == WATCH_TIME:
-            v = t - params[e]
-        else:
-            yp = 0.0
-            for i in range(nm):
-                yp += head_deflection[i] * Y[(2 + i) * w + l]
-            lr = head_distance_m
-            for i in range(head_shortening.shape[0]):  # stiffened only (empty otherwise: no branch)
-                for j in range(nm):
-                    lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
-            v = arm_length_m * c1 + lr * c2 - yp * s2
-        out[e * ow + l] = v
+        out[e * ow + l] = lane_event_value(table[e, EV_WATCH], e, t, Y, l, w, params, weights, arm_length_m,
+                                           head_distance_m, head_deflection, head_shortening, nm, ng)
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -1342,6 +1355,8 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     n = s.first_moment.shape[0]
     L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
     tip, slope = s.tip_deflection, s.tip_slope
+    PZ = np.zeros((nm, nm))   # the head's shortening, zeros in the linear model (lr - 0.0 is lr)
+    PZ[:P.shape[0], :P.shape[1]] = P
     cf = s.coefficients.copy()   # (its own array, not a view of the buffer: the vectoriser's overlap checks)
     fl = model_floats(s)
     numba.literally(nm)      # one compiled loop per number of modes (see batch_derivatives)
@@ -1365,7 +1380,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     h = np.zeros(lanes)
     LPf = np.zeros(N_LANE_PARAMETERS * lanes)
     LP = LPf.reshape((N_LANE_PARAMETERS, lanes))   # the lanes' parameters, rows LP_*
-    tt, locked, torque = LP[LP_TIME], LP[LP_LOCKED], LP[LP_TORQUE]
+    tt, locked = LP[LP_TIME], LP[LP_LOCKED]
     tstop = np.zeros(lanes)
     tbreak = np.zeros(lanes)
     handled = np.zeros(lanes)
@@ -1493,14 +1508,18 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                     tt[l] = tn[l]
             if st != 1:   # (stages 1 and 2 share their time)
                 for l in range(lanes):
-                    torque[l] = lane_torque(tt[l], LPf, l)
+                    # (the flat array at constant offsets, not LP's row views: LLVM then proves
+                    # the rows apart without runtime overlap checks)
+                    LPf[LP_TORQUE * LANES + l] = lane_torque(LPf[LP_TIME * LANES + l], LPf, l)
             batch_derivatives(TMPf, LPf, cf, fl, stiff, KSf, st, nm)
         for i in range(dim):
             for l in range(lanes):
                 F1[i, l] = KS[3, i, l]
-        for l in range(lanes):
-            lane_event_values_unrolled(tn[l], Y1f, l, LANES, table, ev_params, ev_weights, L1, LR, psi, P, nm, GEf,
-                                       LANES)
+        for e in range(n_ev):     # row by row (the row's kind outside the loop over the lanes: it vectorises)
+            watch_e = table[e, EV_WATCH]
+            for l in range(lanes):
+                GEf[e * LANES + l] = lane_event_value(watch_e, e, tn[l], Y1f, l, LANES, ev_params, ev_weights, L1,
+                                                      LR, psi, PZ, nm, nm)
         # Flag the lanes whose step needs more than moving on (vectorised): a blown-up state,
         # a crossing of a watched row, the stop time, a break next.
         for l in range(lanes):
@@ -1658,7 +1677,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
 # IR level (where the mode count, a literal, reaches their loops as a constant, so that they
 # unroll and the loop over the lanes vectorises), each calling the others' such twins.
 # (LLVM's inlining, which the scalar loop takes, does not carry a literal into the callee.)
-UNROLLED = ("lane_forces", "lane_derivatives", "lane_event_values")
+UNROLLED = ("lane_forces", "lane_derivatives")
 
 
 def _unrolled_twins(names):
