@@ -47,6 +47,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 
 class ModalSystem(NamedTuple):
@@ -588,48 +589,53 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
-@njit(cache=True, inline="always", error_model="numpy")
-def lane_event_value(watch, e, t, Y, l, w, params, weights, arm_length_m, head_distance_m, head_deflection,
-                     head_shortening, nm, ng):
-    """Event row e's watched value (its kind ``watch``) for one lane (element r of its state at
-    Y[r * w + l], as the lane kernels take it): a modal signal, theta1 - theta2, t - t_e or the
-    head centre's X (as :func:`head_kinematics` computes it; ``ng``: the modes of the
-    stiffened shortening, 0 in the linear model). The one text of every watch, for both loops:
-    the scalar loop runs it row by row (:func:`lane_event_values`), the batched loop row by row
-    over all lanes, so that the row's kind is one branch outside the loop over the lanes,
-    which then vectorises. Inlined at numba's IR level (in the batched loop the mode count, a
-    literal, then reaches its loops as a constant; and no function of its own to compile)."""
-    if watch == WATCH_MODAL:
-        v = 0.0
-        for i in range(nm):
-            v += weights[e, i] * Y[(2 + i) * w + l]
-    elif watch == WATCH_ARM_MINUS_CLUB:
-        v = Y[l] - Y[w + l]
-    elif watch == WATCH_TIME:
-        v = t - params[e]
-    else:
-        yp = 0.0
-        for i in range(nm):
-            yp += head_deflection[i] * Y[(2 + i) * w + l]
-        lr = head_distance_m
-        for i in range(ng):
-            for j in range(nm):
-                lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
-        c1 = sincos(Y[l])[1]
-        s2, c2 = sincos(Y[w + l])
-        v = arm_length_m * c1 + lr * c2 - yp * s2
-    return v
+def lane_time(t, l):
+    """Lane l's clock: ``t`` itself for one state (a float: the scalar loop), ``t[l]`` for the
+    batched loop's lanes (an array), so that :func:`lane_event_values` serves both."""
+    return t[l] if isinstance(t, np.ndarray) else t
+
+
+@overload(lane_time, inline="always")
+def _lane_time(t, l):
+    if isinstance(t, numba.types.Float):
+        return lambda t, l: t
+    return lambda t, l: t[l]
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def lane_event_values(t, Y, l, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
-                      head_shortening, nm, out, ow):
-    """Every event row's watched value (:func:`lane_event_value`) for one lane into out[e * ow + l]
-    (one call for all rows: a call per row cost reference counts)."""
-    ng = head_shortening.shape[0]
+def lane_event_values(t, Y, l0, l1, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, nm, ng, out, ow):
+    """Every event row's watched value for lanes l0 .. l1 - 1 (element r of lane l's state at
+    Y[r * w + l], as the lane kernels take it; its clock :func:`lane_time`) into out[e * ow + l]:
+    a modal signal, theta1 - theta2, t - t_e or the head centre's X (as :func:`head_kinematics`
+    computes it; ``ng``: the modes of the stiffened shortening, 0 in the linear model). The one
+    text of every watch, for both loops: the scalar loop takes its one state (l0, l1 = 0, 1),
+    the batched loop every lane. Row by row, so that a row's kind is one branch outside the
+    loop over the lanes, which then vectorises (one call for all rows: a call per row, or per
+    lane, cost reference counts)."""
     for e in range(table.shape[0]):
-        out[e * ow + l] = lane_event_value(table[e, EV_WATCH], e, t, Y, l, w, params, weights, arm_length_m,
-                                           head_distance_m, head_deflection, head_shortening, nm, ng)
+        watch = table[e, EV_WATCH]
+        for l in range(l0, l1):
+            if watch == WATCH_MODAL:
+                v = 0.0
+                for i in range(nm):
+                    v += weights[e, i] * Y[(2 + i) * w + l]
+            elif watch == WATCH_ARM_MINUS_CLUB:
+                v = Y[l] - Y[w + l]
+            elif watch == WATCH_TIME:
+                v = lane_time(t, l) - params[e]
+            else:
+                yp = 0.0
+                for i in range(nm):
+                    yp += head_deflection[i] * Y[(2 + i) * w + l]
+                lr = head_distance_m
+                for i in range(ng):
+                    for j in range(nm):
+                        lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
+                c1 = sincos(Y[l])[1]
+                s2, c2 = sincos(Y[w + l])
+                v = arm_length_m * c1 + lr * c2 - yp * s2
+            out[e * ow + l] = v
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -637,8 +643,8 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
                  out):
     """Every event row's value at (t, y), into out (:func:`lane_event_values` on one state). Takes
     only the terms the watches need: a call with the whole system, once a step, costs more than the values."""
-    lane_event_values(t, y, 0, 1, table, params, weights, arm_length_m, head_distance_m, head_deflection,
-                      head_shortening, head_deflection.shape[0], out, 1)
+    lane_event_values(t, y, 0, 1, 1, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, head_deflection.shape[0], head_shortening.shape[0], out, 1)
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -1515,11 +1521,8 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
         for i in range(dim):
             for l in range(lanes):
                 F1[i, l] = KS[3, i, l]
-        for e in range(n_ev):     # row by row (the row's kind outside the loop over the lanes: it vectorises)
-            watch_e = table[e, EV_WATCH]
-            for l in range(lanes):
-                GEf[e * LANES + l] = lane_event_value(watch_e, e, tn[l], Y1f, l, LANES, ev_params, ev_weights, L1,
-                                                      LR, psi, PZ, nm, nm)
+        lane_event_values_unrolled(tn, Y1f, 0, LANES, LANES, table, ev_params, ev_weights, L1, LR, psi, PZ, nm, nm,
+                                   GEf, LANES)
         # Flag the lanes whose step needs more than moving on (vectorised): a blown-up state,
         # a crossing of a watched row, the stop time, a break next.
         for l in range(lanes):
@@ -1677,7 +1680,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
 # IR level (where the mode count, a literal, reaches their loops as a constant, so that they
 # unroll and the loop over the lanes vectorises), each calling the others' such twins.
 # (LLVM's inlining, which the scalar loop takes, does not carry a literal into the callee.)
-UNROLLED = ("lane_forces", "lane_derivatives")
+UNROLLED = ("lane_forces", "lane_derivatives", "lane_event_values")
 
 
 def _unrolled_twins(names):
