@@ -47,6 +47,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
 
 def uncompiled(kernel):
@@ -593,35 +594,53 @@ def head_kinematics_call(y, s):
 
 
 # --- events ------------------------------------------------------------------------------
+def lane_time(t, l):
+    """Lane l's clock: ``t`` itself for one state (a float: the scalar loop), ``t[l]`` for the
+    batched loop's lanes (an array), so that :func:`lane_event_values` serves both."""
+    return t[l] if isinstance(t, np.ndarray) else t
+
+
+@overload(lane_time, inline="always")
+def _lane_time(t, l):
+    if isinstance(t, numba.types.Float):
+        return lambda t, l: t
+    return lambda t, l: t[l]
+
+
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def lane_event_values(t, Y, l, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
-                      head_shortening, nm, out, ow):
-    """Every event row's watched value for one lane (element r of its state at Y[r * w + l], as
-    the lane kernels take it) into out[e * ow + l]: a modal signal, theta1 - theta2, t - t_e or
-    the head centre's X (as :func:`head_kinematics` computes it). The one text of every watch,
-    for both loops (one call for all rows: a call per row cost reference counts)."""
-    c1 = sincos(Y[l])[1]
-    s2, c2 = sincos(Y[w + l])
+def lane_event_values(t, Y, l0, l1, w, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, nm, ng, out, ow):
+    """Every event row's watched value for lanes l0 .. l1 - 1 (element r of lane l's state at
+    Y[r * w + l], as the lane kernels take it; its clock :func:`lane_time`) into out[e * ow + l]:
+    a modal signal, theta1 - theta2, t - t_e or the head centre's X (as :func:`head_kinematics`
+    computes it; ``ng``: the modes of the stiffened shortening, 0 in the linear model). The one
+    text of every watch, for both loops: the scalar loop takes its one state (l0, l1 = 0, 1),
+    the batched loop every lane. Row by row, so that a row's kind is one branch outside the
+    loop over the lanes, which then vectorises (one call for all rows: a call per row, or per
+    lane, cost reference counts)."""
     for e in range(table.shape[0]):
         watch = table[e, EV_WATCH]
-        if watch == WATCH_MODAL:
-            v = 0.0
-            for i in range(nm):
-                v += weights[e, i] * Y[(2 + i) * w + l]
-        elif watch == WATCH_ARM_MINUS_CLUB:
-            v = Y[l] - Y[w + l]
-        elif watch == WATCH_TIME:
-            v = t - params[e]
-        else:
-            yp = 0.0
-            for i in range(nm):
-                yp += head_deflection[i] * Y[(2 + i) * w + l]
-            lr = head_distance_m
-            for i in range(head_shortening.shape[0]):  # stiffened only (empty otherwise: no branch)
-                for j in range(nm):
-                    lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
-            v = arm_length_m * c1 + lr * c2 - yp * s2
-        out[e * ow + l] = v
+        for l in range(l0, l1):
+            if watch == WATCH_MODAL:
+                v = 0.0
+                for i in range(nm):
+                    v += weights[e, i] * Y[(2 + i) * w + l]
+            elif watch == WATCH_ARM_MINUS_CLUB:
+                v = Y[l] - Y[w + l]
+            elif watch == WATCH_TIME:
+                v = lane_time(t, l) - params[e]
+            else:
+                yp = 0.0
+                for i in range(nm):
+                    yp += head_deflection[i] * Y[(2 + i) * w + l]
+                lr = head_distance_m
+                for i in range(ng):
+                    for j in range(nm):
+                        lr -= 0.5 * Y[(2 + i) * w + l] * head_shortening[i, j] * Y[(2 + j) * w + l]
+                c1 = sincos(Y[l])[1]
+                s2, c2 = sincos(Y[w + l])
+                v = arm_length_m * c1 + lr * c2 - yp * s2
+            out[e * ow + l] = v
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -629,8 +648,8 @@ def event_values(t, y, table, params, weights, arm_length_m, head_distance_m, he
                  out):
     """Every event row's value at (t, y), into out (:func:`lane_event_values` on one state). Takes
     only the terms the watches need: a call with the whole system, once a step, costs more than the values."""
-    lane_event_values(t, y, 0, 1, table, params, weights, arm_length_m, head_distance_m, head_deflection,
-                      head_shortening, head_deflection.shape[0], out, 1)
+    lane_event_values(t, y, 0, 1, 1, table, params, weights, arm_length_m, head_distance_m, head_deflection,
+                      head_shortening, head_deflection.shape[0], head_shortening.shape[0], out, 1)
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -1347,6 +1366,8 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     n = s.first_moment.shape[0]
     L1, LR, psi, P = s.arm_length_m, s.head_distance_m, s.head_deflection, s.head_shortening
     tip, slope = s.tip_deflection, s.tip_slope
+    PZ = np.zeros((nm, nm))   # the head's shortening, zeros in the linear model (lr - 0.0 is lr)
+    PZ[:P.shape[0], :P.shape[1]] = P
     cf = s.coefficients.copy()   # (its own array, not a view of the buffer: the vectoriser's overlap checks)
     fl = model_floats(s)
     numba.literally(nm)      # one compiled loop per number of modes (see batch_derivatives)
@@ -1370,7 +1391,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     h = np.zeros(lanes)
     LPf = np.zeros(N_LANE_PARAMETERS * lanes)
     LP = LPf.reshape((N_LANE_PARAMETERS, lanes))   # the lanes' parameters, rows LP_*
-    tt, locked, torque = LP[LP_TIME], LP[LP_LOCKED], LP[LP_TORQUE]
+    tt, locked = LP[LP_TIME], LP[LP_LOCKED]
     tstop = np.zeros(lanes)
     tbreak = np.zeros(lanes)
     handled = np.zeros(lanes)
@@ -1498,14 +1519,15 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                     tt[l] = tn[l]
             if st != 1:   # (stages 1 and 2 share their time)
                 for l in range(lanes):
-                    torque[l] = lane_torque(tt[l], LPf, l)
+                    # (the flat array at constant offsets, not LP's row views: LLVM then proves
+                    # the rows apart without runtime overlap checks)
+                    LPf[LP_TORQUE * LANES + l] = lane_torque(LPf[LP_TIME * LANES + l], LPf, l)
             batch_derivatives(TMPf, LPf, cf, fl, stiff, KSf, st, nm)
         for i in range(dim):
             for l in range(lanes):
                 F1[i, l] = KS[3, i, l]
-        for l in range(lanes):
-            lane_event_values_unrolled(tn[l], Y1f, l, LANES, table, ev_params, ev_weights, L1, LR, psi, P, nm, GEf,
-                                       LANES)
+        lane_event_values_unrolled(tn, Y1f, 0, LANES, LANES, table, ev_params, ev_weights, L1, LR, psi, PZ, nm, nm,
+                                   GEf, LANES)
         # Flag the lanes whose step needs more than moving on (vectorised): a blown-up state,
         # a crossing of a watched row, the stop time, a break next.
         for l in range(lanes):
