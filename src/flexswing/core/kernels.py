@@ -5,20 +5,21 @@ decorated with numba's ``njit(cache=True)``: nothing compiles at import, the fir
 compiles and caches to disk, and ``NUMBA_DISABLE_JIT=1`` runs the very same code as pure
 Python (the benchmark's reference path; ``kernel.py_func`` runs one kernel uncompiled).
 All kernels live in this one file so that numba's on-disk cache, which is keyed on the
-file, is never stale across a change. The small kernels are inlined by LLVM
+file, is never stale across a change, and the scalar and batched loops share its lane
+kernels: that is why it is the package's one module over 800 lines (tests/test_layers.py). The small kernels are inlined by LLVM
 (``forceinline=True``): a call with many arguments otherwise costs as much as the
-arithmetic it does. (numba's own IR-level inlining, ``inline="always"``, ran as fast but
-re-typed every inlined copy: the first swing compiled for 58 s instead of 28 s.) Kernels that
+arithmetic it does. (numba's own IR-level inlining, ``inline="always"``, runs as fast but
+re-types every inlined copy, which doubled the first swing's compile: docs/performance.md.) Kernels that
 only other kernels call are compiled without a Python entry (``no_cpython_wrapper``,
 ``no_cfunc_wrapper``): numba otherwise builds for each one a wrapper that unboxes every
-argument from Python, the whole ModalSystem included, which cost a fifth of the first
+argument from Python, the whole ModalSystem included, a large part of the first
 swing's compile; ``kernel.py_func`` still runs each in Python. The batched loop takes the
 same lane kernels (below) inlined at numba's IR level instead (``*_unrolled``): there the
 mode count is a numba literal, which reaches their loops as a constant (unrolled) only so. In an inlined kernel, read the fields of the system (``s.field``) into
 locals at its top, never inside a branch, and guard optional terms by zero-trip loops over
 their (empty) arrays or by branches on those locals: a field read inside a branch defeats
 numba's reference-count pruning (each evaluation then pays dozens of atomic reference
-counts; it made every swing 7x slower once). ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
+counts: docs/performance.md). ``error_model="numpy"`` lets a division by zero give inf/NaN (caught
 as divergence) instead of raising, which removes an exception branch from every division.
 
 The model is one :class:`ModalSystem`, a NamedTuple whose fields are the named terms of
