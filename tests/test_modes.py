@@ -263,3 +263,64 @@ def test_bad_profiles_name_the_station(x, ei, mass, needle):
     from flexswing.core.modes import ShaftProfile
     with pytest.raises(ValueError, match=re.escape(needle)):
         ShaftProfile(x, ei, mass)
+
+
+# --- near-duplicate stations (issue 20, item 1) ---------------------------------------------------
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+def _taper_modes(x, ei, mass, n=3):
+    from flexswing.core.modes import ShaftProfile, club_head, profile_shaft_shapes
+    return profile_shaft_shapes(ShaftProfile(tuple(x), tuple(ei), tuple(mass)), club_head(fs.Club()), n).omega_rad_s
+
+
+@pytest.mark.parametrize("extra", [1e-10 * 0.0254, 1e-6, 1e-7 * 0.0254, 0.2e-3])
+@pytest.mark.parametrize("where", ["mid", "tip"])
+def test_a_near_duplicate_station_changes_nothing(extra, where):
+    """The issue's tables: a station a fraction of a micrometre (or 0.2 mm) beside another, on a
+    linear stretch, gives the frequencies of the table without it (it made 4.6 Hz into 70 Hz,
+    put the modes out of order, or ended in a LinAlgError)."""
+    x, ei, mass = [0.0, 0.5, 1.1], [105.0, 80.0, 50.0], [0.065, 0.059, 0.051]
+    base = _taper_modes(x, ei, mass)
+    xs = 1.1 - extra if where == "tip" else 0.5 + extra
+    x2 = np.insert(x, 2, xs)
+    ei2, m2 = np.interp(x2, x, ei), np.interp(x2, x, mass)
+    near = _taper_modes(x2, ei2, m2)
+    assert np.all(np.diff(near) > 0)
+    assert np.abs(near / base - 1.0).max() < 1e-6
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(2, 6), seed=st.integers(0, 2**32 - 1), segment=st.floats(0.0, 1.0),
+       offset=st.sampled_from([None, 1e-15, 1e-12, 1e-9, 1e-6, 1e-4, 1e-3]), side=st.booleans())
+def test_inserting_a_station_on_a_linear_segment_changes_no_frequency(n, seed, segment, offset, side):
+    """Property: a station put on a linear segment of a table (its values interpolated), anywhere,
+    close to a station or not, changes no frequency by more than 1e-6 relative."""
+    rng = np.random.default_rng(seed)
+    x = np.concatenate([[0.0], np.sort(rng.uniform(0.05, 1.0, n - 2)), [1.05]])
+    x = np.unique(np.round(x, 3))
+    ei = np.sort(rng.uniform(30.0, 150.0, x.size))[::-1]
+    mass = rng.uniform(0.04, 0.09, x.size)
+    k = min(int(segment * (x.size - 1)), x.size - 2)
+    if offset is None:
+        xs = x[k] + (segment * (x.size - 1) - k) * (x[k + 1] - x[k])
+    else:
+        xs = x[k + 1] - offset if side else x[k] + offset
+    if not x[k] < xs < x[k + 1]:
+        return
+    base = _taper_modes(x, ei, mass)
+    x2 = np.insert(x, k + 1, xs)
+    more = _taper_modes(x2, np.interp(x2, x, ei), np.interp(x2, x, mass))
+    assert np.all(np.diff(more) > 0)
+    assert np.abs(more / base - 1.0).max() < 1e-6
+
+
+def test_mode_check_refuses_disordered_or_non_rayleigh_frequencies():
+    """The solver's own check: frequencies out of order, or an eigenvalue that is not its
+    shape's Rayleigh quotient (what a micro-element's conditioning gave), raise."""
+    from flexswing.core.modes import ModeSolverError, _check_frequencies
+    _check_frequencies(np.array([1.0, 2.0]), np.array([1.0, 4.0]))
+    with pytest.raises(ModeSolverError, match="not ascending"):
+        _check_frequencies(np.array([2.0, 1.0]), np.array([4.0, 1.0]))
+    with pytest.raises(ModeSolverError, match="Rayleigh quotient by 2e-05"):
+        _check_frequencies(np.array([1.0, 2.0]), np.array([1.0 + 2e-5, 4.0]))

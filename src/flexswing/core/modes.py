@@ -324,24 +324,88 @@ def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarra
     return vals[:n_modes], V[:, :n_modes]
 
 
+MERGE_FRACTION = 0.25   # stations (and mesh nodes) closer than this many elements are not both nodes
+
+
+def _mesh_nodes(stations: np.ndarray, n_elements: int) -> np.ndarray:
+    """The element boundaries of a station table: a uniform mesh, the stations, and no micro-elements.
+
+    Each station is a node unless it lies within ``MERGE_FRACTION`` of an element of the
+    node kept before it (the tip is always kept, and gives way to nobody); a uniform-mesh
+    node within that distance of a kept station gives way to it. Every element is then at
+    least a quarter of the uniform one, so K's conditioning is that of the uniform mesh
+    (a micrometre element made the stiffness matrix singular to rounding). A station that
+    is not a node is not lost: the element integrals split at it (:func:`_element_rule`).
+    """
+    L = float(stations[-1])
+    tol = MERGE_FRACTION * L / n_elements
+    kept, first, last = [0.0], None, None       # the open cluster: its first and last station
+    for s in map(float, stations[1:-1]):
+        if first is not None and s - first < tol:
+            last = s
+            continue
+        if first is not None:
+            kept.append(0.5 * (first + last))
+        first = last = s
+    if first is not None:
+        kept.append(0.5 * (first + last))
+    kept = [k for k in kept if k == 0.0 or (k - 0.0 >= tol and L - k >= tol)]
+    kept = np.array(kept + [L])
+    base = np.linspace(0.0, L, n_elements + 1)
+    gap = np.min(np.abs(base[:, None] - kept[None, :]), axis=1)
+    return np.unique(np.concatenate([base[gap > tol], kept]))
+
+
+def _element_rule(x0: float, h: float, inside: np.ndarray, xi: np.ndarray, wxi: np.ndarray):
+    """Gauss points (as element coordinates t in [0, 1]) and weights [m] on one element.
+
+    4-point Gauss on each piece between the stations inside the element: exact for the
+    piecewise-linear EI and mass times the cubic shape functions (degree 7 on each piece).
+    """
+    if inside.size == 0:
+        return xi, wxi * h
+    cuts = np.concatenate([[0.0], (inside - x0) / h, [1.0]])
+    lengths = np.diff(cuts)
+    t = (cuts[:-1, None] + lengths[:, None] * xi[None, :]).ravel()
+    return t, (lengths[:, None] * (wxi * h)[None, :]).ravel()
+
+
+RAYLEIGH_TOLERANCE = 1e-6   # relative: the eigenvalue against its shape's Rayleigh quotient
+
+
+class ModeSolverError(ArithmeticError):
+    """The finite-element modes failed their own checks (out of order, or not their Rayleigh quotients)."""
+
+
+def _check_frequencies(omega: np.ndarray, eigenvalues: np.ndarray) -> None:
+    """Raise ModeSolverError unless the frequencies ascend and omega^2 equals each eigenvalue."""
+    if omega.size and not (np.all(np.isfinite(omega)) and np.all(np.diff(omega) > 0.0)):
+        raise ModeSolverError(f"the profile's mode frequencies {omega / (2 * math.pi)} Hz are not ascending")
+    gap = np.abs(omega**2 - eigenvalues) / np.maximum(omega**2, np.finfo(float).tiny)
+    if gap.size and not np.all(gap <= RAYLEIGH_TOLERANCE):
+        k = int(np.argmax(gap))
+        raise ModeSolverError(f"mode {k + 1}'s eigenvalue differs from its Rayleigh quotient by {gap[k]:.2g} "
+                              f"(relative; at most {RAYLEIGH_TOLERANCE:g})")
+
+
 def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
                          n_elements: int = FE_ELEMENTS) -> ModeShapes:
     """The first ``n_modes`` modes of a station-table shaft with the head, by finite elements.
 
-    Euler-Bernoulli cubic Hermite elements (the stations are element boundaries too),
-    clamped at x = 0; the head (mass Mp, centre Rp beyond the tip along the tangent, own
-    inertia Ip) adds Mp (w + Rp w')^2 + Ip w'^2 at the tip to the mass. Element integrals by
-    4-point Gauss, exact for the piecewise-linear EI and mass; the same points are the
-    returned quadrature rule, so the modal stiffness is the eigenvalue's exactly.
-    Normalised as the closed form (eq. 7, tip deflection > 0).
+    Euler-Bernoulli cubic Hermite elements, clamped at x = 0; the head (mass Mp, centre Rp
+    beyond the tip along the tangent, own inertia Ip) adds Mp (w + Rp w')^2 + Ip w'^2 at the
+    tip to the mass. The stations are element boundaries where they are at least a quarter
+    element apart; closer stations are merged as nodes (:func:`_mesh_nodes`), and every
+    element integral splits at the stations inside it, 4-point Gauss on each piece, exact
+    for the piecewise-linear EI and mass, so a merged station changes nothing but rounding
+    (merging rather than a station-blind mesh keeps every table's results as they were).
+    The same points are the returned quadrature rule, so the modal stiffness is the
+    eigenvalue's exactly. Normalised as the closed form (eq. 7, tip deflection > 0); the
+    frequencies are checked to ascend and to equal the Rayleigh quotients of their shapes.
     """
     L = profile.length_m
-    base = np.linspace(0.0, L, n_elements + 1)
     stations = np.asarray(profile.x_m)
-    # Stations are nodes; a mesh node within a quarter element of a station gives way to it
-    # (an element much shorter than its neighbours only costs conditioning).
-    gap = np.min(np.abs(base[:, None] - stations[None, :]), axis=1)
-    nodes = np.unique(np.concatenate([base[gap > 0.25 * L / n_elements], stations]))
+    nodes = _mesh_nodes(stations, n_elements)
     ne = nodes.size - 1
     ndof = 2 * (ne + 1)
     K = np.zeros((ndof, ndof))
@@ -350,11 +414,13 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     xi = 0.5 * (gx + 1.0)
     wxi = 0.5 * gw
     xq, wq = [], []
+    lo = np.searchsorted(stations, nodes[:-1], side="right")
+    hi = np.searchsorted(stations, nodes[1:], side="left")
     for e in range(ne):
         x0, h = nodes[e], nodes[e + 1] - nodes[e]
-        x = x0 + h * xi
-        N0, N2 = _hermite(xi, h, 0), _hermite(xi, h, 2)
-        w = wxi * h
+        t, w = _element_rule(x0, h, stations[lo[e]:hi[e]], xi, wxi)
+        x = x0 + h * t
+        N0, N2 = _hermite(t, h, 0), _hermite(t, h, 2)
         ke = (N2 * (w * profile.ei_at(x))) @ N2.T
         me = (N0 * (w * profile.mass_at(x))) @ N0.T
         sl = slice(2 * e, 2 * e + 4)
@@ -392,6 +458,7 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     # no cancellation (K's entries are ~1e9 times the first mode's stiffness), and an
     # eigenvector error eps costs only eps^2.
     omega = np.sqrt((ddphi**2 * (w_all * profile.ei_at(x_all))).sum(axis=1) / shaft_mass)
+    _check_frequencies(omega, vals)
     return ModeShapes(
         length_m=L, x_m=x_all, weights_m=w_all, mass_per_length_kg_m=profile.mass_at(x_all),
         ei_nm2=profile.ei_at(x_all), outboard_mass_kg=mbar, outboard_moment_kgm=sbar,
@@ -441,6 +508,6 @@ def uniform_shaft_modes(club: Club, n_modes: int) -> ShaftModes:
     return shaft_modes(club, n_modes)
 
 
-__all__ = ["ShaftModes", "ModeShapes", "UniformShaft", "ShaftProfile", "Head", "modal_integrals", "shaft_modes",
+__all__ = ["ModeSolverError", "MERGE_FRACTION", "ShaftModes", "ModeShapes", "UniformShaft", "ShaftProfile", "Head", "modal_integrals", "shaft_modes",
            "profile_shaft_shapes", "shaft_shapes", "uniform_profile", "club_shaft", "club_head",
            "uniform_shaft_shapes", "uniform_shaft_modes", "characteristic_function", "characteristic_roots"]
