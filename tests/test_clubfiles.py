@@ -302,3 +302,93 @@ def test_fitting_presets_give_the_frequency_they_state(name):
     assert math.isclose(report["frequency_cpm"], entries["cpm"], rel_tol=1e-6)
     assert abs(report["length_in"] - entries["length_in"]) < 1e-4   # the profile ends at 44.0157 in
     assert math.isclose(report["head_g"], entries["head_g"], rel_tol=1e-9)
+
+
+# --- hostile files (issue 20, items 6 and 11) ---------------------------------------------------
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from flexswing.clubs.files import read_club_file as _read_club  # noqa: E402
+from flexswing.core.specs import MAX_PROFILE_STATIONS  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.binary(min_size=1, max_size=400), prefix=st.sampled_from([b"", b"\xff\xfe", b"\xfe\xff", b"\xef\xbb\xbf"]))
+def test_any_bytes_as_a_profile_give_a_profile_or_an_error_naming_the_file(tmp_path_factory, data, prefix):
+    """Property: whatever bytes a profile CSV holds (binary, UTF-16, NULs, stray quotes), reading
+    it gives a profile or a ProfileFileError naming the file, never a codec or csv error."""
+    path = tmp_path_factory.mktemp("bytes") / "p.csv"
+    path.write_bytes(prefix + data)
+    try:
+        read_profile_csv(path)
+    except ProfileFileError as exc:
+        assert str(exc).startswith(str(path))
+
+
+def test_utf16_and_binary_profiles_name_the_file(tmp_path):
+    path = tmp_path / "u16.csv"
+    path.write_text(HEAD + "0,80,1.5\n10,70,1.5\n", encoding="utf-16")
+    with pytest.raises(ProfileFileError, match=r"u16\.csv: is UTF-16 text.*save it as UTF-8"):
+        read_profile_csv(path)
+    (tmp_path / "b.csv").write_bytes(HEAD.encode() + b"0,80,1.5\n\x89PNG\xff\xfe\n")
+    with pytest.raises(ProfileFileError, match=r"b\.csv, line 3: is not UTF-8 text"):
+        read_profile_csv(tmp_path / "b.csv")
+
+
+@pytest.mark.parametrize("length", [131_073, 600_000])
+def test_a_field_too_long_is_an_error_naming_file_and_line(tmp_path, length):
+    """Over the csv module's 131,072 characters a field raised _csv.Error; a line over four
+    times that is not read at all (no MemoryError from one endless line)."""
+    path = _write(tmp_path, HEAD + "0,80,1.5\n" + "10," + "7" * length + ",1.5\n")
+    with pytest.raises(ProfileFileError, match=r"shaft\.csv, line 3: a (field|line) longer than"):
+        read_profile_csv(path)
+
+
+def test_profile_rows_are_bounded(tmp_path):
+    """2,000 stations read; the 2,001st is an error on its line, before the rest of the file is read."""
+    rows = "".join(f"{k * 0.02!r},80,1.5\n" for k in range(MAX_PROFILE_STATIONS))
+    profile, _ = read_profile_csv(_write(tmp_path, HEAD + rows))
+    assert len(profile.x_m) == MAX_PROFILE_STATIONS == 2000
+    more = "".join(f"{k * 0.02!r},80,1.5\n" for k in range(MAX_PROFILE_STATIONS, 3 * MAX_PROFILE_STATIONS))
+    with pytest.raises(ProfileFileError, match=r"line 2002: more than 2,000 stations"):
+        read_profile_csv(_write(tmp_path, HEAD + rows + more, "long.csv"))
+
+
+@settings(max_examples=30, deadline=None)
+@given(length=st.floats(30.0, 50.0), head=st.floats(150.0, 250.0))
+def test_a_club_file_with_a_bom_reads_as_without(tmp_path_factory, length, head):
+    """Property: a TOML club file saved with a BOM (as Windows editors do) reads as the same file
+    without it, as CSVs with a BOM always did."""
+    folder = tmp_path_factory.mktemp("bom")
+    text = f"length_in = {length!r}\nhead_g = {head!r}\n"
+    (folder / "plain.toml").write_text(text, encoding="utf-8")
+    (folder / "bom.toml").write_text(text, encoding="utf-8-sig")
+    assert _read_club(folder / "bom.toml") == _read_club(folder / "plain.toml") == {"length_in": length,
+                                                                                    "head_g": head}
+
+
+def test_binary_and_utf16_club_files_name_the_file(tmp_path):
+    (tmp_path / "u.toml").write_text("length_in = 45.0\n", encoding="utf-16")
+    with pytest.raises(ClubFileError, match=r"u\.toml: is UTF-16 text"):
+        _read_club(tmp_path / "u.toml")
+    (tmp_path / "b.toml").write_bytes(b"length_in = 45.0\n\xc3\x28\n")
+    with pytest.raises(ClubFileError, match=r"b\.toml: line 2 is not UTF-8 text"):
+        _read_club(tmp_path / "b.toml")
+
+
+_SECRET = st.text(alphabet="abcdefghijklmnopqrstuvwxyz0123456789:/._-$ ", min_size=6, max_size=60)
+
+
+@settings(max_examples=60, deadline=None)
+@given(secret=_SECRET, second=_SECRET)
+def test_a_club_files_profile_never_echoes_another_files_content(tmp_path_factory, secret, second):
+    """Property: a club file's shaft_profile resolves against the club file's folder (even through
+    '..'), and a file there that is not a profile gives an error quoting none of its text."""
+    root = tmp_path_factory.mktemp("echo")
+    (root / "clubs").mkdir()
+    (root / "other.txt").write_text(f"s3{secret}\n{second}\n")
+    (root / "clubs" / "c.toml").write_text('shaft_profile = "../other.txt"\n')
+    with pytest.raises(ProfileFileError) as info:
+        _read_club(root / "clubs" / "c.toml")
+    message = str(info.value)
+    assert message.startswith(str(root / "clubs" / ".." / "other.txt"))
+    assert f"s3{secret}".strip() not in message and (len(second.strip()) < 6 or second.strip() not in message)

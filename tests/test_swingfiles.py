@@ -88,3 +88,33 @@ def test_bad_files_name_the_line_and_the_column(tmp_path, lines, where, what):
     assert what in text, text
     if where is not None:
         assert where in text, text
+
+
+# --- hostile files (issue 20, items 6 and 11) ---------------------------------------------------
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from flexswing.lab.swingfiles import MAX_SAMPLES  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.binary(min_size=1, max_size=400), prefix=st.sampled_from([b"", b"\xff\xfe", b"\xef\xbb\xbf"]))
+def test_any_bytes_as_a_measured_swing_give_a_swing_or_an_error_naming_the_file(tmp_path_factory, data, prefix):
+    """Property: binary, UTF-16 or garbled bytes give a SwingFileError naming the file, never a codec error."""
+    path = tmp_path_factory.mktemp("bytes") / "m.csv"
+    path.write_bytes(prefix + data)
+    try:
+        read_measured_csv(path)
+    except SwingFileError as exc:
+        assert str(exc).startswith(str(path))
+
+
+def test_a_long_field_and_too_many_rows_name_file_and_line(tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text("\n".join([GOOD_HEADER] + _rows(3) + ["0.003," + "1" * 140_000 + ",0.1,10"]) + "\n")
+    with pytest.raises(SwingFileError, match=r"m\.csv, line 5: a field longer than 131,072 characters"):
+        read_measured_csv(path)
+    assert MAX_SAMPLES == 200_000
+    rows = (f"{k * 1e-4!r},1.5,0.1,10\n" for k in range(MAX_SAMPLES + 5))
+    path.write_text(GOOD_HEADER + "\n" + "".join(rows))
+    with pytest.raises(SwingFileError, match=rf"line {MAX_SAMPLES + 2}: more than 200,000 samples"):
+        read_measured_csv(path)

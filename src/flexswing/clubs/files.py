@@ -22,7 +22,6 @@ SI, metadata and ``shaft_profile``, a profile CSV's path relative to the club fi
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -34,8 +33,8 @@ from typing import Any, Mapping
 import tomllib
 
 from flexswing.clubs.entries import ENTRIES, entries_of
-from flexswing.common.files import LocatedFileError, atomic_write
-from flexswing.core.specs import PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
+from flexswing.common.files import LocatedFileError, atomic_write, csv_rows, header_cell, shown, utf8_text
+from flexswing.core.specs import MAX_PROFILE_STATIONS, PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
 from flexswing.clubs.units import (EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor,
                                    gin_from_swingweight, split_header_cell)
 
@@ -58,6 +57,9 @@ _QUANTITY = {"x": "a station from the butt", "from_tip": "a station from the tip
              "mass": "mass per length"}
 
 
+_HEADER_NAMES = {"x", "from_tip", "ei", "mass"}
+
+
 def _accepted_columns() -> str:
     units = lambda table: ", ".join(table)  # noqa: E731
     return (f"the columns are x [{units(LENGTH_UNITS)}] (from the butt) or from_tip [same units] (from the tip), "
@@ -73,7 +75,8 @@ def _parse_header(path, row: list[str], line: int) -> dict[str, tuple[int, str, 
             continue
         kind, unit = split_header_cell(text)
         if kind not in _COLUMNS:
-            raise ProfileFileError(path, f"unknown column: {_accepted_columns()}", line, text)
+            raise ProfileFileError(path, f"unknown column: {_accepted_columns()}", line,
+                                   header_cell(text, k, _HEADER_NAMES))
         if unit is None:
             raise ProfileFileError(path, f"the column needs its unit in brackets, e.g. '{kind} [...]': "
                                    + _accepted_columns(), line, text)
@@ -101,7 +104,7 @@ def _number(path, cell: str, line: int, column: str) -> float:
     except ValueError:
         value = math.nan
     if not math.isfinite(value):
-        raise ProfileFileError(path, f"{cell.strip()!r} is not a finite number", line, column)
+        raise ProfileFileError(path, f"{shown(cell.strip())} is not a finite number", line, column)
     return value
 
 
@@ -109,24 +112,28 @@ def read_profile_csv(path) -> tuple[ShaftProfile, list[str]]:
     """A shaft profile from a CSV with units in its header, sorted butt to tip, and its warnings.
 
     The warnings name each row whose EI lies outside the plausible 1 to 1,000 N m^2. Raises
-    ProfileFileError naming the file, the line (1-based, as in the file) and the column.
+    ProfileFileError naming the file, the line (1-based, as in the file) and the column,
+    also for a file that is not UTF-8 text, a field over 131,072 characters or more than
+    MAX_PROFILE_STATIONS (2,000) stations; no text of a file that is not a profile (no
+    column header) is quoted.
     """
     header, rows = None, []   # rows: (line, station, EI, mass) in the file's units
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        reader = csv.reader(fh)
-        for row in reader:
-            line = reader.line_num
-            if not any(c.strip() for c in row) or row[0].strip().startswith("#"):
-                continue
-            if header is None:
-                header = _parse_header(path, row, line)
-                kind = "x" if "x" in header else "from_tip"
-                columns = (header[kind], header["ei"], header["mass"])   # station, EI, mass
-                width = max(k for k, _, _ in header.values()) + 1
-                continue
-            if len(row) < width or any(c.strip() for c in row[width:]):
-                raise ProfileFileError(path, f"{len(row)} values where the header has {width} columns", line)
-            rows.append((line, *(_number(path, row[k], line, text) for k, text, _ in columns)))
+    for line, row in csv_rows(path, ProfileFileError):
+        if not any(c.strip() for c in row) or row[0].strip().startswith("#"):
+            continue
+        if header is None:
+            header = _parse_header(path, row, line)
+            kind = "x" if "x" in header else "from_tip"
+            columns = (header[kind], header["ei"], header["mass"])   # station, EI, mass
+            width = max(k for k, _, _ in header.values()) + 1
+            continue
+        if len(row) < width or any(c.strip() for c in row[width:]):
+            raise ProfileFileError(path, f"{len(row)} values where the header has {width} columns", line)
+        if len(rows) == MAX_PROFILE_STATIONS:
+            raise ProfileFileError(path, f"more than {MAX_PROFILE_STATIONS:,} stations: a profile has at most "
+                                   f"{MAX_PROFILE_STATIONS:,} (thin the table; the mode solver has 240 elements)",
+                                   line)
+        rows.append((line, *(_number(path, row[k], line, text) for k, text, _ in columns)))
     if header is None:
         raise ProfileFileError(path, "no header row: " + _accepted_columns())
     if len(rows) < 2:
@@ -233,17 +240,26 @@ def _checked(entries: Mapping[str, Any], path, writing: bool = False) -> dict[st
     return out
 
 
+CLUB_FILE_BYTES = 1 << 20   # a club file is a few dozen keys; a larger file is something else
+
+
 def read_club_file(path) -> dict[str, Any]:
     """A club file's entries (numbers as floats); ``shaft_profile`` loaded as a ShaftProfile.
 
-    The profile's warnings are under ``profile_warnings``. Raises ClubFileError naming the
-    file and the key (unknown keys list the accepted ones); a bad profile CSV raises
-    ProfileFileError naming the CSV's line.
+    The profile's warnings are under ``profile_warnings``. UTF-8 with or without a BOM (as
+    the CSVs). Raises ClubFileError naming the file and the key (unknown keys list the
+    accepted ones), also for a file that is not UTF-8 text or over CLUB_FILE_BYTES; a bad
+    profile CSV (``shaft_profile``, relative to the club file's folder) raises
+    ProfileFileError naming the CSV's line, and quotes none of a file that is not a profile.
     """
     path = Path(path)
+    with open(path, "rb") as fh:
+        raw = fh.read(CLUB_FILE_BYTES + 1)
+    if len(raw) > CLUB_FILE_BYTES:
+        raise ClubFileError(path, f"longer than {CLUB_FILE_BYTES:,} bytes: not a club file")
+    text = utf8_text(path, raw, ClubFileError)
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ClubFileError(path, f"not valid TOML: {exc}") from None
     entries = _checked(data, path)

@@ -330,12 +330,13 @@ MERGE_FRACTION = 0.25   # stations (and mesh nodes) closer than this many elemen
 def _mesh_nodes(stations: np.ndarray, n_elements: int) -> np.ndarray:
     """The element boundaries of a station table: a uniform mesh, the stations, and no micro-elements.
 
-    Each station is a node unless it lies within ``MERGE_FRACTION`` of an element of the
-    node kept before it (the tip is always kept, and gives way to nobody); a uniform-mesh
-    node within that distance of a kept station gives way to it. Every element is then at
-    least a quarter of the uniform one, so K's conditioning is that of the uniform mesh
-    (a micrometre element made the stiffness matrix singular to rounding). A station that
-    is not a node is not lost: the element integrals split at it (:func:`_element_rule`).
+    Stations within ``MERGE_FRACTION`` of an element of the first of a run are one cluster,
+    whose node is the cluster's middle (a single station's node is the station itself); a
+    node within that distance of the clamp or the tip gives way to that end, and a
+    uniform-mesh node within it of a kept node gives way to that node. No element is then
+    shorter than an eighth of the uniform one, so K's conditioning stays that of the mesh (a
+    micrometre element made the stiffness matrix singular to rounding). A station that is
+    not a node is not lost: the element integrals split at it (:func:`_element_rule`).
     """
     L = float(stations[-1])
     tol = MERGE_FRACTION * L / n_elements
@@ -349,7 +350,7 @@ def _mesh_nodes(stations: np.ndarray, n_elements: int) -> np.ndarray:
         first = last = s
     if first is not None:
         kept.append(0.5 * (first + last))
-    kept = [k for k in kept if k == 0.0 or (k - 0.0 >= tol and L - k >= tol)]
+    kept = [k for k in kept if k == 0.0 or (k >= tol and L - k >= tol)]
     kept = np.array(kept + [L])
     base = np.linspace(0.0, L, n_elements + 1)
     gap = np.min(np.abs(base[:, None] - kept[None, :]), axis=1)

@@ -64,6 +64,7 @@ class Robot:
 
 PLAUSIBLE_EI_NM2 = (1.0, 1000.0)   # a golf shaft's EI lies well inside this range anywhere along it
 GRIP_EDGE_M = 5.0e-4   # a grip's ends as 0.5 mm ramps in mass per length (a step, kept piecewise linear)
+MAX_PROFILE_STATIONS = 2000   # a profile file's stations at most: 8 per mode-solver element, beyond any shop's table
 
 
 @dataclass(frozen=True)
@@ -590,7 +591,7 @@ def release_from_text(text: str) -> ReleaseRule:
 
 
 __all__ = [
-    "DEFAULT_RELEASE", "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "DeflectionSignal", "ReleaseAtZeroCrossing",
+    "DEFAULT_RELEASE", "SpecError", "Robot", "Club", "ShaftProfile", "PLAUSIBLE_EI_NM2", "MAX_PROFILE_STATIONS", "DeflectionSignal", "ReleaseAtZeroCrossing",
     "ReleaseAtTime", "NeverRelease", "ReleaseRule", "ReleaseWatch", "RELEASE_RULES", "RELEASE_WATCHES", "InitialShaft", "ShaftModel", "SimulationOptions", "shaft_model_from",
     "sphere_inertia_kgm2", "release_from_text", "RK4_STABILITY_LIMIT", "MAX_MODES",
 ]

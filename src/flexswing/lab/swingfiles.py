@@ -19,19 +19,19 @@ robot) and the release then fall between samples.
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 import warnings
 
 import numpy as np
 
-from flexswing.common.files import LocatedFileError, atomic_write
+from flexswing.common.files import LocatedFileError, atomic_write, csv_rows, header_cell, shown
 from flexswing.core.specs import SpecError
 from flexswing.clubs.units import factor, split_header_cell
 from flexswing.lab.measured import MeasuredSwing
 
 MIN_SAMPLE_HZ = 500.0
+MAX_SAMPLES = 200_000    # a record's rows at most: 20 s at 10 kHz, ten times a swing at a fast logger's rate
 
 TIME_UNITS = {"s": 1.0, "ms": 1.0e-3}
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
@@ -74,7 +74,8 @@ def _parse_header(path, row: list[str], line: int) -> dict[str, tuple[int, str, 
         kind, unit = split_header_cell(text)
         kind = _ALIASES.get(kind, kind)
         if kind not in _COLUMNS:
-            raise SwingFileError(path, f"unknown column: {_accepted()}", line, text)
+            raise SwingFileError(path, f"unknown column: {_accepted()}", line,
+                                 header_cell(text, k, set(_COLUMNS) | set(_ALIASES)))
         if unit is None:
             raise SwingFileError(path, f"the column needs its unit in brackets, e.g. '{kind} [...]': {_accepted()}",
                                  line, text)
@@ -98,7 +99,7 @@ def _number(path, cell: str, line: int, column: str) -> float:
     except ValueError:
         value = math.nan
     if not math.isfinite(value):
-        raise SwingFileError(path, f"{cell.strip()!r} is not a finite number", line, column)
+        raise SwingFileError(path, f"{shown(cell.strip())} is not a finite number", line, column)
     return value
 
 
@@ -133,31 +134,33 @@ def sampling_warnings(measured: MeasuredSwing, path=None) -> list[str]:
 def read_measured_csv(path) -> MeasuredSwing:
     """A MeasuredSwing (SI) from a CSV with units in its header; warns (LowSampleRateWarning) below 500 Hz.
 
-    Raises SwingFileError naming the file, the line (1-based, as in the file) and the column.
+    Raises SwingFileError naming the file, the line (1-based, as in the file) and the column,
+    also for a file that is not UTF-8 text, a field over 131,072 characters or more than
+    MAX_SAMPLES rows.
     """
     header, rows, release, release_line = None, [], None, None
-    with open(path, newline="", encoding="utf-8-sig") as fh:
-        reader = csv.reader(fh)
-        for row in reader:
-            line = reader.line_num
-            if not any(c.strip() for c in row):
-                continue
-            first = row[0].strip()
-            if first.startswith("#"):
-                text = ",".join(row)
-                if _RELEASE.match(text.strip()):
-                    if release is not None:
-                        raise SwingFileError(path, f"a second release_time (the first is on line {release_line})",
-                                             line)
-                    release, release_line = _release(path, text, line), line
-                continue
-            if header is None:
-                header = _parse_header(path, row, line)
-                width = max(k for k, _, _ in header.values()) + 1
-                continue
-            if len(row) < width or any(c.strip() for c in row[width:]):
-                raise SwingFileError(path, f"{len(row)} values where the header has {width} columns", line)
-            rows.append((line, {kind: _number(path, row[k], line, text) * f for kind, (k, text, f) in header.items()}))
+    for line, row in csv_rows(path, SwingFileError):
+        if not any(c.strip() for c in row):
+            continue
+        first = row[0].strip()
+        if first.startswith("#"):
+            text = ",".join(row)
+            if _RELEASE.match(text.strip()):
+                if release is not None:
+                    raise SwingFileError(path, f"a second release_time (the first is on line {release_line})",
+                                         line)
+                release, release_line = _release(path, text, line), line
+            continue
+        if header is None:
+            header = _parse_header(path, row, line)
+            width = max(k for k, _, _ in header.values()) + 1
+            continue
+        if len(row) < width or any(c.strip() for c in row[width:]):
+            raise SwingFileError(path, f"{len(row)} values where the header has {width} columns", line)
+        if len(rows) == MAX_SAMPLES:
+            raise SwingFileError(path, f"more than {MAX_SAMPLES:,} samples: a record has at most {MAX_SAMPLES:,}",
+                                 line)
+        rows.append((line, {kind: _number(path, row[k], line, text) * f for kind, (k, text, f) in header.items()}))
     if header is None:
         raise SwingFileError(path, "no header row: " + _accepted())
     if len(rows) < 10:
@@ -203,4 +206,4 @@ def write_measured_csv(measured: MeasuredSwing, path) -> None:
 
 
 __all__ = ["read_measured_csv", "write_measured_csv", "sampling_warnings", "SwingFileError", "LowSampleRateWarning",
-           "MIN_SAMPLE_HZ", "TIME_UNITS", "ANGLE_UNITS", "TORQUE_UNITS", "DEFLECTION_UNITS"]
+           "MIN_SAMPLE_HZ", "MAX_SAMPLES", "TIME_UNITS", "ANGLE_UNITS", "TORQUE_UNITS", "DEFLECTION_UNITS"]
