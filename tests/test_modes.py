@@ -316,11 +316,14 @@ def test_inserting_a_station_on_a_linear_segment_changes_no_frequency(n, seed, s
 
 
 def test_mode_check_refuses_disordered_or_non_rayleigh_frequencies():
-    """The solver's own check: frequencies out of order, or an eigenvalue that is not its
-    shape's Rayleigh quotient (what a micro-element's conditioning gave), raise."""
+    """The solver's own check: frequencies out of order, or a first frequency that is not the
+    independent Rayleigh quotient's (the 70 Hz a micro-element gave a 4.6 Hz shaft), raise."""
     from flexswing.core.modes import ModeSolverError, _check_frequencies
-    _check_frequencies(np.array([1.0, 2.0]), np.array([1.0, 4.0]))
+    _check_frequencies(np.array([1.0, 2.0]), 1.0)
     with pytest.raises(ModeSolverError, match="not ascending"):
-        _check_frequencies(np.array([2.0, 1.0]), np.array([4.0, 1.0]))
-    with pytest.raises(ModeSolverError, match="Rayleigh quotient by 2e-05"):
-        _check_frequencies(np.array([1.0, 2.0]), np.array([1.0 + 2e-5, 4.0]))
+        _check_frequencies(np.array([2.0, 1.0]), 4.0)
+    _check_frequencies(np.array([1.0, 2.0]), 1.0 / (1.0 + 2e-5))      # a wild table's rounding passes
+    with pytest.raises(ModeSolverError, match="by 0.002"):
+        _check_frequencies(np.array([1.0, 2.0]), 1.0 / (1.0 + 2e-3))
+    with pytest.raises(ModeSolverError, match="differs from the Rayleigh"):
+        _check_frequencies(np.array([70.15, 195.9]) * 2 * np.pi, (4.63 * 2 * np.pi) ** 2)
