@@ -70,3 +70,17 @@ def test_a_negative_value_reaches_the_range_check(capsys, argv, needle):
     assert main(["simulate", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("flexswing simulate: error: ") and needle in err and "expected one argument" not in err
+
+
+def test_a_mode_solver_failure_is_one_line_exit_1(monkeypatch, capsys):
+    """A shaft table whose modes fail their own checks ends in one line on stderr, exit status 1, no traceback."""
+    from flexswing.cli.main import main
+    from flexswing.core import modes
+
+    def refuse(*args, **kwargs):
+        raise modes.ModeSolverError("the modes of this shaft table came out of order")
+
+    monkeypatch.setattr("flexswing.simulator.swing.swing_system", refuse)
+    assert main(["simulate"]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == "flexswing simulate: error: the modes of this shaft table came out of order"

@@ -23,6 +23,7 @@ import sys
 from typing import Callable, Sequence
 
 from flexswing.common.version import __version__
+from flexswing.core.modes import ModeSolverError
 from flexswing.core.specs import SpecError
 from flexswing.cli.common import (CliError, OneLineErrorParser, PROG, spec_error_text)
 from flexswing.cli.plan import add_plan_parser
@@ -106,6 +107,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CliError as exc:
         print(f"{args.prog}: error: {exc}", file=sys.stderr)
         return 2
+    except ModeSolverError as exc:   # a shaft table whose modes fail their own checks: no traceback
+        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"{args.prog}: interrupted", file=sys.stderr)
         return 130
