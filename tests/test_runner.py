@@ -27,9 +27,8 @@ from reproduction import _read_csv, _column, _rows_as_dicts, _copy, _significant
 
 
 # --- what the run writes --------------------------------------------------------------------
-def test_quick_run_is_fast_and_complete(quick):
-    out, res, wall = quick
-    assert wall < 90.0  # the paper's reproduction and, for the stiffened section, its pieces again (not drawn)
+def test_quick_run_is_complete(quick):
+    out, res, _ = quick   # (its wall time is a benchmark: benchmarks/bench_reproduce.py)
     assert sorted(res.pieces_computed) == sorted(s.name for s in figures.piece_specs(Grid.quick_grid()))
     assert sorted(res.figures_drawn) == sorted(figures.FIGURE_NAMES)
     for name in ("report.md", "report.html", "summary.json"):
@@ -60,15 +59,12 @@ def test_history_tables_end_on_the_impact_instant(quick):
             assert float(mine[-2]["time [s]"]) < float(s["impact_time [s]"])
 
 def test_second_run_reuses_the_cache(quick, tmp_path):
-    out, _, first_wall = quick
+    out, _, _ = quick
     out = _copy(out, tmp_path)
     before = _mtimes(out)
-    t0 = time.perf_counter()
     res = runner.run_reproduction(out, quick=True, workers=2, progress=False)
-    wall = time.perf_counter() - t0
     assert res.pieces_computed == [] and res.figures_drawn == []
     assert res.stiffened_pieces_computed == [] and len(res.stiffened_pieces_reused) == len(figures.piece_specs(Grid()))
-    assert wall < max(0.3 * first_wall, 1.0) or wall < 2.0
     assert _mtimes(out) == before
 
 def test_stale_partial_files_do_not_break_a_rerun(quick, tmp_path):
