@@ -150,3 +150,29 @@ def test_compare_writes_the_figure_and_the_table(capsys, tmp_path):
     assert (out_dir / "compare.png").stat().st_size > 20_000
     code, _, err = _run(capsys, "compare", "--head-speed", "38")
     assert code == 2 and "--club" in err
+
+
+@pytest.mark.parametrize("kind", ["link_out", "fifo", "dangling_out"])
+def test_compare_never_writes_through_a_link_or_into_a_fifo(capsys, tmp_path, kind):
+    """DIR/compare.csv a FIFO hung compare, a link there overwrote a file outside --out, a dangling-link
+    --out was '[Errno 17] File exists': each is one line, exit 2, before any planning."""
+    import os
+
+    from test_files import no_hang
+
+    out_dir, outside = tmp_path / "cmp", tmp_path / "precious.csv"
+    outside.write_text("keep")
+    if kind == "dangling_out":
+        os.symlink(tmp_path / "gone", out_dir)
+    else:
+        out_dir.mkdir()
+        if kind == "fifo":
+            os.mkfifo(out_dir / "compare.csv")
+        else:
+            os.symlink(outside, out_dir / "compare.csv")
+    with no_hang(20):
+        code, out, err = _run(capsys, "compare", "--club", "driver-L", "--head-speed", "38", "--out", str(out_dir))
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Errno" not in err, err
+    assert err.startswith(f"flexswing compare: error: --out {out_dir}: ")
+    assert ("a folder that does not exist" if kind == "dangling_out" else "never through a link") in err
+    assert outside.read_text() == "keep"

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import argparse
 
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
 import pytest
 
 import flexswing
@@ -17,6 +20,8 @@ from flexswing import Club, SimulationOptions, SpecError
 from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, check_output_path, club_from_args, number_or_text,
                                   spec_error_text)
 from flexswing.cli.main import build_parser, main
+
+from test_files import make_input, no_hang
 
 
 @pytest.mark.parametrize("argv, flag, allowed", [
@@ -126,3 +131,23 @@ def test_check_output_path(tmp_path):
         check_output_path("--csv", str(tmp_path / "no" / "h.csv"))
     with pytest.raises(CliError, match="is a directory"):
         check_output_path("--out-json", str(tmp_path))
+
+
+# --- input files: regular files only (issue 20, item 7) ----------------------------------------------
+INPUT_COMMANDS = (("club", "--club-file"), ("club", "--shaft-profile"), ("identify", "--measured"),
+                  ("plan --head-speed 40", "--trials"), ("sweep --head-speed 40 --out {out}", "--catalog"))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(command=st.sampled_from(INPUT_COMMANDS), kind=st.sampled_from(("fifo", "symlink_to_fifo", "directory", "device")))
+def test_every_input_flag_refuses_a_fifo_or_device_at_once(tmp_path_factory, capsys, command, kind):
+    """A FIFO given as an input file blocked the command for ever: now one line naming the file, exit 2."""
+    base = tmp_path_factory.mktemp("in")
+    path = make_input(kind, base)
+    words, flag = command
+    argv = [w.format(out=base / "out") for w in words.split()] + [flag, str(path)]
+    with no_hang(20):
+        code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert f"{path}: is a" in err and "not a regular file" in err

@@ -149,3 +149,41 @@ def test_random_sweep_command_lines_never_trace_back(tmp_path_factory, capsys, g
     assert "Traceback" not in err
     if code == 2:
         assert err.count("\n") == 1 and err.startswith("flexswing sweep: error: "), (argv, err)
+
+
+@pytest.mark.slow   # a subprocess sweep
+def test_two_writers_in_one_out_the_second_is_refused_naming_the_first(tmp_path, capsys):
+    """Two sweeps with other inputs in one --out both exited 0 and mixed their files (a --force one too):
+    now the second, --force or not, exits 2 in one line naming the first's pid and host, and the
+    first's manifest and results describe it alone."""
+    import json
+    import os
+    import socket
+    import subprocess
+    import sys
+    import time
+
+    from test_sweeps import _env
+
+    out = tmp_path / "shared"
+    first = ["--grid", "tmax=20:200:0.01", "--grid", "tu=0.2,0.3", "--chunk-size", "2000"]   # 36,002 swings
+    proc = subprocess.Popen([sys.executable, "-m", "flexswing", "sweep", *first, "--out", str(out), "--no-progress"],
+                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lock = out / ".flexswing.lock"
+        deadline = time.monotonic() + 120
+        while not (lock.exists() and lock.stat().st_size) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, "the first sweep ended before the second started"
+        for extra in ([], ["--force"]):
+            code, stdout, err = _run(capsys, "sweep", "--grid", "tmax=80,90", "--out", out, "--no-progress", *extra)
+            assert code == 2 and stdout == "" and err.count("\n") == 1, err
+            assert f"is in use: a flexswing sweep (pid {proc.pid} on {socket.gethostname()}, since " in err
+        stdout, err = proc.communicate(timeout=600)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    manifest = json.loads((out / "sweep.json").read_text())
+    table = pd.read_parquet(out / "results.parquet")
+    assert manifest["status"] == "complete" and manifest["rows"] == len(table) == 36002
+    assert manifest["run"]["chunks_reused"] == 0 and not os.path.exists(out / ".flexswing.lock")

@@ -5,6 +5,7 @@ Moved unchanged from tests/test_sweeps.py; the argument checks are new.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import pandas as pd
@@ -69,3 +70,82 @@ def test_a_serial_run_in_memory_reports_its_cost(grid_table):
     assert run["executor"] == "this process"
     assert (run["chunks_computed"], run["chunks_reused"]) == (3, 0)
     assert cost["swings"] == 9 and cost["statuses"] == {"impact": 9}
+
+
+# --- a local cluster's size (issue 20, item 5) --------------------------------------------------------
+from hypothesis import given, settings   # noqa: E402
+from hypothesis import strategies as st   # noqa: E402
+
+from flexswing.sweeps.executors import WORKER_MIN_BYTES, local_workers, machine_resources   # noqa: E402
+
+GIB = 2**30
+
+
+def test_a_thousand_workers_on_two_cores_are_capped_at_two():
+    """--dask-local 1000 on 2 cores and 24 GiB gave each worker 24 MiB, and the nannies restarted them for ever."""
+    workers, limit, note = local_workers(1000, 2, 24 * GIB)
+    assert (workers, limit) == (2, 12 * GIB)
+    assert note == ("a local Dask cluster of 1000 workers capped at 2: this process may use 2 cores "
+                    "(one worker per core, threads_per_worker=1)")
+    workers, limit, note = local_workers(64, 64, 2 * GIB)           # the memory is the bound
+    assert workers == 4 and limit == GIB // 2 and "2.0 GiB of memory, 512 MiB a worker at least" in note
+    assert local_workers(2, 16, 24 * GIB) == (2, 12 * GIB, None)    # nothing capped, nothing said
+    with pytest.raises(sweeps.SweepError, match="needs at least 512 MiB a worker; this process may use 300 MiB"):
+        local_workers(1, 4, 300 * 2**20)
+
+
+@settings(max_examples=200, deadline=None)
+@given(asked=st.integers(1, 1024), cores=st.integers(1, 512), memory=st.integers(WORKER_MIN_BYTES, 2**42))
+def test_every_local_worker_has_a_core_and_its_memory(asked, cores, memory):
+    workers, limit, note = local_workers(asked, cores, memory)
+    assert 1 <= workers <= min(asked, cores) and workers * limit <= memory and limit >= WORKER_MIN_BYTES
+    assert (note is None) == (workers == asked)
+
+
+def test_the_machine_resources_are_this_process_s():
+    cores, memory = machine_resources()
+    assert 1 <= cores <= (os.cpu_count() or 1) and memory > WORKER_MIN_BYTES
+
+
+def test_a_capped_cluster_says_so_in_one_line(monkeypatch, tmp_path, capsys):
+    """The CLI prints the cap as one warning line and the summary names the cluster it ran on; the cluster
+    itself is a stand-in (a real one is test_dask_gives_the_serial_bits', slow)."""
+    pytest.importorskip("dask.distributed")
+    import dask.distributed
+
+    from flexswing.cli.main import main
+
+    made = {}
+
+    class FakeCluster:
+        def __init__(self, n_workers, memory_limit, **kw):
+            made.update(n_workers=n_workers, memory_limit=memory_limit)
+
+        def close(self):
+            pass
+
+    class FakeClient:
+        def __init__(self, cluster):
+            pass
+
+        def submit(self, fn, chunk, threads, **kw):
+            import concurrent.futures
+            f = concurrent.futures.Future()
+            f.set_result(fn(chunk, threads))
+            return f
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(dask.distributed, "LocalCluster", FakeCluster)
+    monkeypatch.setattr(dask.distributed, "Client", FakeClient)
+    monkeypatch.setattr(dask.distributed, "as_completed", lambda futures: futures)
+    monkeypatch.setattr(sweeps.executors, "machine_resources", lambda: (2, 24 * GIB))
+    code = main(["sweep", "--grid", "tmax=80,90", "--dask-local", "1000", "--out", str(tmp_path / "d"),
+                 "--no-progress"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    assert made == {"n_workers": 2, "memory_limit": 12 * GIB}
+    assert out.err == ("flexswing sweep: warning: a local Dask cluster of 1000 workers capped at 2: this process may "
+                       "use 2 cores (one worker per core, threads_per_worker=1)\n")
+    assert "on a local Dask cluster of 2 workers (capped from 1000)" in out.out

@@ -115,3 +115,54 @@ def test_a_folder_of_another_sweep_is_refused_unless_forced(tmp_path):
         open_store(tmp_path, other, force=False)
     open_store(tmp_path, other, force=True)                   # forced: cleared
     assert not (tmp_path / "sweep.json").exists() and (tmp_path / "chunks").is_dir()
+
+
+# --- DIR: one writer, nothing written through a link (issue 20, items 3 and 7) --------------------------
+@pytest.mark.parametrize("name", ["results.csv", "results.parquet", "sweep.json", "chunks", "chunks/chunk-000000.parquet"])
+def test_a_link_inside_the_folder_is_refused_and_what_it_points_to_untouched(tmp_path, name):
+    """A link at DIR/results.csv or DIR/chunks wrote (or, with --force, deleted) outside DIR; now refused
+    before anything is written, --force or not."""
+    out, outside = tmp_path / "out", tmp_path / "outside"
+    outside.mkdir()
+    (outside / "chunk-000000.parquet").write_bytes(b"precious")
+    (out / "chunks").mkdir(parents=True)
+    target = outside if name == "chunks" else outside / "chunk-000000.parquet"
+    if name == "chunks":
+        (out / "chunks").rmdir()
+    if name.startswith("chunks/"):   # a sweep's own chunk replaced by a link: refused when resuming
+        fs.sweep(grid=GRID, out=out, progress="none")
+        (out / name).unlink()
+    os.symlink(target, out / name)
+    with pytest.raises(OSError, match="is a symbolic link .*never through a link"):
+        fs.sweep(grid=GRID, out=out, progress="none")
+    if name.startswith("chunks/"):   # --force removes the link inside DIR (never its target) and writes a file
+        assert len(fs.sweep(grid=GRID, out=out, force=True, progress="none")) == 9
+        assert not (out / name).is_symlink() and (out / name).is_file()
+    else:
+        with pytest.raises(OSError, match="is a symbolic link .*never through a link"):
+            fs.sweep(grid=GRID, out=out, force=True, progress="none")
+    assert (outside / "chunk-000000.parquet").read_bytes() == b"precious"
+    assert sorted(p.name for p in outside.iterdir()) == ["chunk-000000.parquet"]
+    assert not (out / ".flexswing.lock").exists()                 # the lock goes with the refused run
+
+
+def test_a_second_writer_is_refused_naming_the_first(tmp_path):
+    """While DIR is locked (another sweep writing it), a sweep there, --force or not, is refused at once,
+    and the first one's files are untouched."""
+    from flexswing.common.files import folder_lock
+
+    out = tmp_path / "busy"
+    fs.sweep(grid=GRID, out=out, progress="none")
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    with folder_lock(out, "a flexswing sweep"):
+        for force in (False, True):
+            with pytest.raises(sweeps.SweepError, match=rf"is in use: a flexswing sweep \(pid {os.getpid()} on "):
+                fs.sweep(grid={"tmax": "60,70"}, out=out, force=force, progress="none")
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert len(fs.sweep(grid=GRID, out=out, progress="none")) == 9   # free again: resumed
+
+
+def test_a_dangling_symlink_out_is_one_line(tmp_path):
+    os.symlink(tmp_path / "gone", tmp_path / "out")
+    with pytest.raises(sweeps.SweepError, match="is a symbolic link to .*gone.*, a folder that does not exist"):
+        fs.sweep(grid=GRID, out=tmp_path / "out", progress="none")

@@ -131,17 +131,23 @@ def labelled_vline(ax, x: float, text: str, *, color="k", ls=(0, (5, 2)), lw: fl
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
 
 
-def save_figure(fig, path) -> Path:
-    """Write a figure to ``path`` atomically, the format from its suffix (.png, .svg, .pdf), no timestamps."""
+def save_figure(fig, path, folder=None) -> Path:
+    """Write a figure to ``path`` atomically, the format from its suffix (.png, .svg, .pdf), no timestamps.
+
+    With ``folder``, ``path`` is a name inside that output folder, written in place, never
+    through a link out of it (:func:`flexswing.common.files.write_inside`).
+    """
     import matplotlib
 
-    from flexswing.common.files import atomic_write
+    from flexswing.common.files import atomic_write, write_inside
 
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
     buf = io.BytesIO()
     with matplotlib.rc_context({"svg.hashsalt": "flexswing", "svg.fonttype": "path"}):
         fig.savefig(buf, format=fmt, metadata=_METADATA.get(fmt))
+    if folder is not None:
+        return write_inside(folder, path, buf.getvalue())
     atomic_write(path, buf.getvalue())
     return path
 
@@ -377,13 +383,14 @@ def compare_figure(plans: Sequence, labels: Sequence[str]):
     return fig
 
 
-def plot_compare(plans: Sequence, labels: Sequence[str], path) -> Path:
+def plot_compare(plans: Sequence, labels: Sequence[str], path, folder=None) -> Path:
     """Draw the planned swings of several clubs side by side and save the figure to ``path``.
 
     ``plans`` are :class:`~flexswing.SwingPlan` objects (usually one commanded speed),
-    ``labels`` one per plan. Returns the path written; see :func:`compare_figure` for the panels.
+    ``labels`` one per plan; with ``folder``, ``path`` is a name inside it (:func:`save_figure`). Returns
+    the path written; see :func:`compare_figure` for the panels.
     """
-    return save_figure(compare_figure(plans, labels), path)
+    return save_figure(compare_figure(plans, labels), path, folder)
 
 
 # --- an identification: measured against fitted ------------------------------------------

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 import sys
@@ -215,8 +216,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if isinstance(args.head_speed, str):
         raise CliError(f"--head-speed {args.head_speed!r} is not a number: give one speed in m/s")
     out_dir = Path(args.out) if args.out is not None else None
-    if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
-        raise CliError(f"--out {args.out}: exists and is not a directory")
+    if out_dir is not None:   # created now, and nothing in it to be written through a link or into a FIFO
+        from flexswing.common.files import NotARegularFileError, inside, output_folder
+
+        output_folder(out_dir, lambda _, why: CliError(f"--out {args.out}: {why}"))
+        try:
+            for name in ("compare.csv", "compare.png"):
+                inside(out_dir, name)
+        except NotARegularFileError as exc:
+            raise CliError(f"--out {args.out}: {exc}") from None
     robot = robot_from_args(args)
     options = options_from_args(args)
     te = args.te if args.te is not None else DEFAULT_TE_S
@@ -250,17 +258,19 @@ def cmd_compare(args: argparse.Namespace) -> int:
     written = []
     if out_dir is not None:
         try:
-            out_dir.mkdir(parents=True, exist_ok=True)
-            with open(out_dir / "compare.csv", "w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=COMPARE_COLUMNS)
-                w.writeheader()
-                for row in rows:
-                    w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+            from flexswing.common.files import write_inside
+
+            text = io.StringIO(newline="")
+            w = csv.DictWriter(text, fieldnames=COMPARE_COLUMNS)
+            w.writeheader()
+            for row in rows:
+                w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+            write_inside(out_dir, "compare.csv", text.getvalue())
             written.append(f"table written to {out_dir / 'compare.csv'}")
             done = [(p[0], lab) for p, lab in zip(plans, labels) if p is not None]
             if done:
                 from flexswing.plot import plot_compare
-                plot_compare([p for p, _ in done], [lab for _, lab in done], out_dir / "compare.png")
+                plot_compare([p for p, _ in done], [lab for _, lab in done], "compare.png", folder=out_dir)
                 written.append(f"figure written to {out_dir / 'compare.png'}")
         except OSError as exc:
             print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)

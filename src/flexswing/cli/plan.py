@@ -7,6 +7,7 @@ import json
 import math
 import sys
 
+from flexswing.common.files import open_input
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
@@ -107,7 +108,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             import csv
             header = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")
             try:
-                with open(path, newline="", encoding="utf-8-sig") as f:
+                with open_input(path, lambda _, why: CliError(f"--trials {path}: {why}"), text=True) as f:
                     rows = [(n, r) for n, r in enumerate(csv.reader(f), 1) if any(c.strip() for c in r)]
             except (OSError, UnicodeDecodeError, csv.Error) as exc:
                 raise CliError(f"--trials {path}: cannot read the file ({getattr(exc, 'strerror', None) or exc})") from None

@@ -13,6 +13,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 
 from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, CliError, number_or_text, add_club_arguments,
                                 add_model_arguments, add_torque_arguments, announce_compilation,
@@ -246,8 +247,10 @@ def _run(args: argparse.Namespace, sweeps) -> int:
                                         seed=0 if seed is None else seed, **kw)
     if common["dask_local"] is None and common["scheduler"] is None:
         announce_compilation()
-    table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
-                             scheduler=common["scheduler"], progress=common["progress"])
+    with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
+        warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
+        table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
+                                 scheduler=common["scheduler"], progress=common["progress"])
     summary = table.attrs["sweep"]
     if args.json:
         print(json.dumps(finite_or_none(summary), indent=2))

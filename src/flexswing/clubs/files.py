@@ -33,7 +33,8 @@ from typing import Any, Mapping
 import tomllib
 
 from flexswing.clubs.entries import ENTRIES, entries_of
-from flexswing.common.files import LocatedFileError, atomic_write, csv_rows, header_cell, shown, utf8_text
+from flexswing.common.files import (LocatedFileError, atomic_write, csv_rows, header_cell, open_input, shown,
+                                    utf8_text)
 from flexswing.core.specs import MAX_PROFILE_STATIONS, PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
 from flexswing.clubs.units import (EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor,
                                    gin_from_swingweight, split_header_cell)
@@ -253,7 +254,7 @@ def read_club_file(path) -> dict[str, Any]:
     ProfileFileError naming the CSV's line, and quotes none of a file that is not a profile.
     """
     path = Path(path)
-    with open(path, "rb") as fh:
+    with open_input(path, ClubFileError) as fh:
         raw = fh.read(CLUB_FILE_BYTES + 1)
     if len(raw) > CLUB_FILE_BYTES:
         raise ClubFileError(path, f"longer than {CLUB_FILE_BYTES:,} bytes: not a club file")

@@ -1,15 +1,23 @@
 """File helpers shared by the layers that read and write: located errors, text and CSV
 reading that names the file and line of any fault (binary, UTF-16, a line or field too long),
-and atomic writes, so no half-written file is left."""
+inputs opened only when they are regular files (a FIFO or device would block or never end),
+atomic writes, so no half-written file is left, writes inside an output folder that never
+follow a link out of it, and the output folder's lock (one writer at a time)."""
 
 from __future__ import annotations
 
 import codecs
+import contextlib
 import csv
+import errno
+import io
+import json
 import os
 import re
+import socket
 import stat
 import tempfile
+import time
 from pathlib import Path
 
 
@@ -94,7 +102,7 @@ def csv_rows(path, error=LocatedFileError):
     CSV_FIELD_CHARS characters (which raised ``_csv.Error``), so a reader never ends in a
     codec error or a traceback. The caller bounds the number of rows (it stops reading).
     """
-    with open(path, "rb") as fh:
+    with open_input(path, error) as fh:
         reader = csv.reader(_text_lines(path, fh, error))
         while True:
             try:
@@ -163,3 +171,217 @@ def atomic_write(path: str | os.PathLike, data: bytes | str) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+# --- inputs: regular files only -----------------------------------------------------------------
+def open_input(path: str | os.PathLike, error=LocatedFileError, *, text: bool = False):
+    """An input file opened for reading (binary, or ``text``: UTF-8 with or without a BOM, newlines as
+    the csv module wants them); a symlink to a regular file is followed.
+
+    A FIFO, device, socket or directory is ``error(path, message)`` at once, before it is
+    opened: a FIFO would block the reader forever and a device never end. The file is opened
+    without blocking and checked again, so one swapped in after the check is refused too. A
+    missing or unreadable file raises open()'s OSError.
+    """
+    mode = os.stat(path).st_mode
+    if not stat.S_ISREG(mode):
+        raise error(path, f"is {_kind(mode)}, not a regular file: give a file")
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise error(path, f"is {_kind(mode)}, not a regular file: give a file")
+        os.set_blocking(fd, True)
+        fh = os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+    return io.TextIOWrapper(fh, encoding="utf-8-sig", newline="") if text else fh
+
+
+# --- outputs inside a folder: never through a link --------------------------------------------------
+def _link_text(path: Path) -> str:
+    try:
+        return f"a symbolic link (to {os.readlink(path)!r})"
+    except OSError:
+        return "a symbolic link"
+
+
+def inside(folder: str | os.PathLike, relative: str | os.PathLike, *, directory: bool = False) -> Path:
+    """``folder / relative``, checked for writing in place: every part below ``folder`` that exists
+    is a real directory (the last: a regular file, or with ``directory`` a directory), never
+    a symbolic link, so nothing written there lands outside ``folder`` (``folder`` itself may
+    be a link: the user named it). Raises NotARegularFileError naming the part at fault.
+    """
+    folder = Path(folder)
+    parts = Path(relative).parts
+    if not parts or Path(relative).is_absolute() or ".." in parts:
+        raise ValueError(f"not a path inside a folder: {relative!r}")
+    path = folder
+    for k, part in enumerate(parts):
+        path = path / part
+        try:
+            mode = os.lstat(path).st_mode
+        except FileNotFoundError:
+            return folder.joinpath(*parts)
+        last = k == len(parts) - 1
+        want_dir = directory or not last
+        if stat.S_ISLNK(mode):
+            why = _link_text(path)
+        elif want_dir and not stat.S_ISDIR(mode):
+            why = "not a directory" if stat.S_ISREG(mode) else _kind(mode)
+        elif not want_dir and not stat.S_ISREG(mode):
+            why = _kind(mode)
+        else:
+            continue
+        raise NotARegularFileError(f"{str(path)!r} is {why}: what is written inside {str(folder)!r} is "
+                                   "written in place, never through a link or into anything but a "
+                                   f"{'folder' if want_dir else 'regular file'}; remove it or choose another folder")
+    return path
+
+
+def write_inside(folder: str | os.PathLike, relative: str | os.PathLike, data: bytes | str) -> Path:
+    """Write ``data`` to ``folder / relative`` atomically (a temporary in the same directory, then
+    os.replace), creating the directories between, none of them followed through a link
+    (:func:`inside`): a link or a FIFO there is refused (NotARegularFileError), and the
+    replace puts a file in place of the name, never writes a link's target. Returns the path."""
+    path = inside(folder, relative)
+    parent = path.parent
+    for k in range(len(Path(relative).parts) - 1):   # the directories between, each checked, none a link
+        sub = Path(folder).joinpath(*Path(relative).parts[:k + 1])
+        if not os.path.lexists(sub):
+            with contextlib.suppress(FileExistsError):
+                os.mkdir(sub)
+            inside(folder, sub.relative_to(folder), directory=True)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".partial")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(raw)
+        os.chmod(tmp, 0o644)
+        inside(folder, relative)   # checked again just before the replace
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_inside(folder: str | os.PathLike, relative: str | os.PathLike) -> bytes | None:
+    """The bytes of ``folder / relative``, or None when it does not exist; a link or anything but a
+    regular file there is NotARegularFileError (:func:`inside`), a FIFO never opened."""
+    path = inside(folder, relative)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:   # a link put there since the check
+            inside(folder, relative)
+        raise
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            inside(folder, relative)
+            raise NotARegularFileError(f"{str(path)!r} is not a regular file")
+        os.set_blocking(fd, True)
+        return fh.read()
+
+
+def output_folder(path: str | os.PathLike, error=LocatedFileError, *, create: bool = True) -> Path:
+    """The output folder ``path``, created with its parents where missing (unless not ``create``: checked only).
+
+    ``error(path, message)`` (one line) for a path that exists and is not a folder, a parent
+    that is not one, or a symbolic link (the folder or a parent) to nothing, which os.mkdir
+    reports as "[Errno 17] File exists".
+    """
+    path = Path(path)
+    for p in (path, *path.parents):
+        if p.is_symlink() and not p.exists():
+            which = "is" if p == path else f"lies in {str(p)!r}, which is"
+            raise error(path, f"{which} a symbolic link to {os.readlink(p)!r}, a folder that does not exist: "
+                              "create it, or give another folder")
+        if p.exists():
+            if not p.is_dir():
+                raise error(path, "exists and is not a directory" if p == path else f"{str(p)!r} is not a directory")
+            break
+    if create:
+        path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+# --- the output folder's lock: one writer at a time ---------------------------------------------------
+LOCK_NAME = ".flexswing.lock"
+
+
+class FolderInUseError(RuntimeError):
+    """The folder is locked by another process (``holder``: its pid, host, start time and task, as its lock file says)."""
+
+    def __init__(self, folder, holder: dict):
+        self.folder, self.holder = str(folder), holder
+        if holder.get("pid") is not None:
+            who = (f"{holder.get('task', 'another flexswing process')} (pid {holder['pid']} on "
+                   f"{holder.get('host', 'an unknown host')}, since {holder.get('started', 'an unknown time')})")
+        else:
+            who = "another flexswing process (its lock file does not name it yet)"
+        super().__init__(f"{self.folder} is in use: {who} is writing it; wait for it to end, or choose another folder")
+
+
+def _holder(fd: int) -> dict:
+    """What the lock file says of its holder; the holder writes it just after locking, so wait a little for it."""
+    for _ in range(20):
+        try:
+            data = json.loads(os.pread(fd, 4096, 0).decode("utf-8"))
+            if isinstance(data, dict):
+                return data
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.025)
+    return {}
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike, task: str = "flexswing"):
+    """Hold ``folder``'s exclusive lock (``folder/.flexswing.lock``) for the block; the folder must exist.
+
+    The lock is the kernel's (fcntl.flock on the lock file), so it ends with its holder: a
+    lock file left by a killed process is stale and taken over at once. The file holds the
+    holder's pid, host, start time and ``task``, for the message of a second writer, which
+    gets FolderInUseError at once (it does not wait). The file goes when the block ends.
+    """
+    import fcntl
+
+    path = Path(folder) / LOCK_NAME
+    flags = os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(10):
+        inside(folder, LOCK_NAME)   # not a link, a FIFO, a folder
+        fd = os.open(path, flags, 0o644)
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            inside(folder, LOCK_NAME)
+            raise NotARegularFileError(f"{str(path)!r} is not a regular file")
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise FolderInUseError(folder, holder) from None
+        try:   # the last holder may have removed the file between our open and our lock: lock the new one
+            same = os.stat(path, follow_symlinks=False).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    else:
+        raise FolderInUseError(folder, {})
+    try:
+        info = {"pid": os.getpid(), "host": socket.gethostname(), "task": task,
+                "started": time.strftime("%Y-%m-%d %H:%M:%S %z")}
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, (json.dumps(info) + "\n").encode("utf-8"), 0)
+        yield info
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(path)   # while still held: the next writer creates a fresh file
+        os.close(fd)

@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from flexswing.core import kernels as K
-from flexswing.common.files import atomic_write
+from flexswing.common.files import atomic_write, open_input
 from .integrators import RK4, ExactEngine, Integrator, integrator_from_dict
 from flexswing.common.numerics import finite_float, readonly
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
@@ -364,7 +364,7 @@ class SwingResult:
     @classmethod
     def from_json(cls, path: str | os.PathLike) -> "SwingResult":
         """Read a result written by :meth:`to_json` (with histories for a full round trip)."""
-        with open(path, encoding="utf-8") as fh:
+        with open_input(path, text=True) as fh:
             return cls.from_dict(json.load(fh))
 
     def impact_row(self) -> dict[str, float] | None:

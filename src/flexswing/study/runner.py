@@ -45,7 +45,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from flexswing.common.version import __version__
-from flexswing.common.files import atomic_write
+from flexswing.common.files import atomic_write, output_folder
 from flexswing.common.numerics import finite_or_none
 from flexswing.simulator.result import csv_cell
 from .base import FigureData, Piece, PieceSpec
@@ -296,11 +296,7 @@ def check_inputs(out_dir: str | os.PathLike, workers: int | None) -> tuple[Path,
         workers = os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ReproduceError(f"--workers {workers!r}: must be a whole number >= 1")
-    if out.exists() and not out.is_dir():
-        raise ReproduceError(f"--out {out}: exists and is not a directory")
-    for parent in out.parents:
-        if parent.exists() and not parent.is_dir():
-            raise ReproduceError(f"--out {out}: {parent} is not a directory")
+    output_folder(out, lambda path, why: ReproduceError(f"--out {path}: {why}"), create=False)
     return out, workers
 
 

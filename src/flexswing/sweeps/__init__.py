@@ -33,7 +33,7 @@ from flexswing.sweeps.catalogs import CatalogClub, read_catalog
 from flexswing.sweeps.chunks import compute_chunk, TorqueChunk, CatalogChunk
 from flexswing.sweeps.work import prepare_sweep, SweepWork
 from flexswing.sweeps.store import chunk_path
-from flexswing.sweeps.executors import run_sweep
+from flexswing.sweeps.executors import WorkersCappedWarning, run_sweep
 from flexswing.sweeps.sweeps import sweep
 
 __all__ = [
@@ -55,6 +55,7 @@ __all__ = [
     "grid_points",
     "lhs_points",
     "chunk_path",
+    "WorkersCappedWarning",
     "GridSpecError",
     "SweepError",
     "GRID_COLUMNS",

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 
-from flexswing.common.files import LocatedFileError
+from flexswing.common.files import LocatedFileError, open_input
 from flexswing.core.specs import (Club, Robot, SpecError)
 
 
@@ -64,7 +64,7 @@ def _catalog_rows(catalog) -> tuple[str, Path | None, int | None, list[str], lis
 
     path = Path(catalog)
     try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
+        with open_input(path, text=True) as fh:
             lines = [(n, r) for n, r in enumerate(csv.reader(fh), 1)
                      if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:

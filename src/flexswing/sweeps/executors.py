@@ -6,17 +6,18 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 
-from flexswing.common.files import atomic_write
+from flexswing.common.files import write_inside
 from flexswing.core.specs import SpecError
 from flexswing.sweeps.designs import SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
-from flexswing.sweeps.store import (manifest_data, open_store, parquet_bytes, read_chunk, write_chunk,
-                                    write_manifest)
+from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
+                                    write_chunk, write_manifest)
 
 
 # --- progress ---------------------------------------------------------------------------------------
@@ -69,6 +70,59 @@ def _require_dask() -> None:
                          "(or pip install \"dask[distributed]\")") from None
 
 
+# A local Dask worker's least memory: a worker computing a chunk of 5,000 swings peaks at about
+# 300 MiB resident (measured: 158 MiB after importing flexswing, numpy, numba and dask.distributed,
+# 301 MiB at the chunk's end), and Dask's nanny pauses a worker at 80 % of its limit and kills it at
+# 95 %; 512 MiB keeps the pause (410 MiB) above that peak. Below it the nannies restart the workers
+# for ever.
+WORKER_MIN_BYTES = 512 * 2**20
+
+
+class WorkersCappedWarning(UserWarning):
+    """A local Dask cluster was given fewer workers than asked: the cores or the memory this process has."""
+
+
+def machine_resources() -> tuple[int, int]:
+    """(cores this process may run on, bytes of memory it may use): the affinity mask, and the
+    physical memory or the cgroup's limit where that is smaller (a container)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    try:
+        memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        memory = 0
+    for limit in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            with open(limit, encoding="ascii") as fh:   # a kernel file, never a FIFO
+                text = fh.read(64).strip()
+        except OSError:
+            continue
+        if text.isdigit() and (memory <= 0 or 0 < int(text) < memory):
+            memory = int(text)
+    return max(cores, 1), memory
+
+
+def local_workers(asked: int, cores: int, memory: int) -> tuple[int, int, str | None]:
+    """(workers, memory limit of each in bytes, what was capped or None) of a local cluster of ``asked``
+    workers on ``cores`` and ``memory`` bytes: at most one worker per core and one per
+    WORKER_MIN_BYTES. SweepError when even one worker would have less than WORKER_MIN_BYTES."""
+    mib = 2**20
+    if 0 < memory < WORKER_MIN_BYTES:
+        raise SweepError(f"a local Dask cluster needs at least {WORKER_MIN_BYTES // mib} MiB a worker; this process "
+                         f"may use {memory / mib:.0f} MiB in all: run without Dask")
+    by_memory = memory // WORKER_MIN_BYTES if memory > 0 else asked
+    workers = max(1, min(asked, cores, by_memory))
+    note = None
+    if workers < asked:
+        why = (f"{cores} core{'s' if cores != 1 else ''}" if workers == cores else
+               f"{memory / 2**30:.1f} GiB of memory, {WORKER_MIN_BYTES // mib} MiB a worker at least")
+        note = (f"a local Dask cluster of {asked} workers capped at {workers}: this process may use {why} "
+                "(one worker per core, threads_per_worker=1)")
+    return workers, (memory // workers if memory > 0 else 0), note
+
+
 class _DaskExecutor:
     """Chunks as tasks on a Dask cluster: a LocalCluster of N worker processes, or a scheduler's address or Client."""
 
@@ -80,10 +134,15 @@ class _DaskExecutor:
                              "(or pip install \"dask[distributed]\")") from None
         self.cluster, self.own_client = None, True
         if dask_local is not None:
-            n = checked_int(dask_local, "dask_local", 1, 1024)
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            asked = checked_int(dask_local, "dask_local", 1, 1024)
+            n, memory_limit, note = local_workers(asked, *machine_resources())
+            if note is not None:
+                warnings.warn(note, WorkersCappedWarning, stacklevel=2)
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                        memory_limit=memory_limit or "auto")
             self.client = Client(self.cluster)
-            self.name = f"a local Dask cluster of {n} worker{'s' if n != 1 else ''}"
+            self.name = f"a local Dask cluster of {n} worker{'s' if n != 1 else ''}" + (
+                f" (capped from {asked})" if n < asked else "")
         elif isinstance(scheduler, Client):
             self.client, self.own_client = scheduler, False
             self.name = f"the Dask scheduler at {getattr(scheduler.scheduler, 'address', scheduler)}"
@@ -129,16 +188,26 @@ class _SerialExecutor:
 
 def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: bool = False,
               dask_local: int | None = None, scheduler=None, progress="auto"):
-    """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order."""
-    import pandas as pd
+    """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order.
 
+    ``out`` is created and locked for the whole run, --force's clearing included: a second
+    sweep into it meanwhile is a SweepError naming this one's pid and host.
+    """
     if dask_local is not None and scheduler is not None:
         raise SweepError("give dask_local=N (a local cluster) or scheduler=ADDRESS, not both")
     mode = _progress_mode(progress)
     if dask_local is not None or scheduler is not None:
         _require_dask()
+    if out is None:
+        return _run_sweep(work, None, force, dask_local, scheduler, mode)
+    with locked_store(Path(out)):
+        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode)
+
+
+def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str):
+    import pandas as pd
+
     started = time.perf_counter()
-    out_dir = Path(out) if out is not None else None
     frames: list = [None] * len(work.chunks)
     stats: list = [None] * len(work.chunks)
     if out_dir is not None:
@@ -189,8 +258,8 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
                 "wall_seconds": time.perf_counter() - started}
     summary = manifest_data(work, status="complete", run=run_info, cost=cost)
     if out_dir is not None:
-        atomic_write(out_dir / "results.parquet", parquet_bytes(table))
-        atomic_write(out_dir / "results.csv", table.to_csv(index=False, lineterminator="\n"))
+        write_inside(out_dir, "results.parquet", parquet_bytes(table))
+        write_inside(out_dir, "results.csv", table.to_csv(index=False, lineterminator="\n"))
         summary["results"] = ["results.parquet", "results.csv"]
         write_manifest(out_dir, _clean_json(summary))
     table.attrs["sweep"] = {k: v for k, v in summary.items() if k != "inputs"}

@@ -1,7 +1,13 @@
-"""The chunk store: ``DIR/chunks/chunk-NNNNNN.parquet`` written atomically, ``DIR/sweep.json`` (inputs, digest, version), resume, and the refusal of other inputs."""
+"""The chunk store: ``DIR/chunks/chunk-NNNNNN.parquet`` written atomically, ``DIR/sweep.json`` (inputs, digest, version), resume, and the refusal of other inputs.
+
+DIR is locked while a sweep writes it (``DIR/.flexswing.lock``, :func:`locked_store`): a
+second sweep there is refused at once, naming the first. Every file inside DIR is read and
+written in place (``common.files.inside``), never through a symbolic link out of DIR.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -10,16 +16,34 @@ from pathlib import Path
 from typing import Any, Mapping
 
 
-from flexswing.common.files import atomic_write
+from flexswing.common.files import (FolderInUseError, folder_lock, inside, output_folder, read_inside,
+                                    write_inside)
 from flexswing.sweeps.designs import FORMAT, MANIFEST, META_KEY, SweepError
 from flexswing.sweeps.chunks import normalized_frame
 from flexswing.sweeps.work import SweepWork
 
 
 # --- the chunk store ------------------------------------------------------------------------------------
+def chunk_name(index: int) -> str:
+    """``chunks/chunk-000123.parquet``, inside DIR."""
+    return f"chunks/chunk-{index:06d}.parquet"
+
+
 def chunk_path(out: str | os.PathLike, index: int) -> Path:
     """``DIR/chunks/chunk-000123.parquet``."""
-    return Path(out) / "chunks" / f"chunk-{index:06d}.parquet"
+    return Path(out) / chunk_name(index)
+
+
+@contextlib.contextmanager
+def locked_store(out: Path, task: str = "a flexswing sweep"):
+    """DIR created (parents too) and locked for the block; SweepError (one line) for a DIR that is not a
+    folder, a symlink to nothing, or one another sweep is writing (its pid and host named)."""
+    output_folder(out, lambda path, message: SweepError(f"{path}: {message}"))
+    try:
+        with folder_lock(out, task):
+            yield
+    except FolderInUseError as exc:
+        raise SweepError(str(exc)) from None
 
 
 def parquet_bytes(frame, meta: Mapping[str, Any] | None = None) -> bytes:
@@ -37,18 +61,19 @@ def parquet_bytes(frame, meta: Mapping[str, Any] | None = None) -> bytes:
 
 def write_chunk(out: Path, work: SweepWork, frame, stats: Mapping[str, Any]) -> None:
     meta = {"digest": work.digest, **{k: stats[k] for k in ("index", "rows", "swings", "seconds")}}
-    atomic_write(chunk_path(out, stats["index"]), parquet_bytes(frame, meta))
+    write_inside(out, chunk_name(stats["index"]), parquet_bytes(frame, meta))
 
 
 def read_chunk(out: Path, work: SweepWork, index: int):
     """(frame, stats) of a stored chunk of this sweep, or None when it is missing, damaged or another sweep's."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    path = chunk_path(out, index)
-    if not path.is_file():
+    raw = read_inside(out, chunk_name(index))   # a link or FIFO there: NotARegularFileError
+    if raw is None:
         return None
     try:
-        table = pq.read_table(path)
+        table = pq.read_table(pa.BufferReader(raw))
         meta = json.loads((table.schema.metadata or {})[META_KEY])
         if (meta.get("digest") != work.digest or meta.get("index") != index
                 or meta.get("rows") != work.chunks[index].rows or table.num_rows != work.chunks[index].rows
@@ -61,8 +86,9 @@ def read_chunk(out: Path, work: SweepWork, index: int):
 
 
 def _clear(out: Path) -> None:
-    """Remove what a sweep wrote in DIR (chunks, temporaries, results, manifest); nothing else."""
-    chunks = out / "chunks"
+    """Remove what a sweep wrote in DIR (chunks, temporaries, results, manifest); nothing else, nothing
+    outside DIR (a ``chunks`` link is refused, not followed)."""
+    chunks = inside(out, "chunks", directory=True)
     if chunks.is_dir():
         for p in chunks.iterdir():
             if re.fullmatch(r"chunk-\d{6}\.parquet|\.chunk-\d{6}\.parquet\..*\.partial", p.name) and p.is_file():
@@ -78,17 +104,20 @@ def _differences(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
 
 
 def open_store(out: Path, work: SweepWork, force: bool) -> None:
-    """Make DIR ready for this sweep: refuse another sweep's DIR unless ``force`` (which clears it)."""
-    if out.exists() and not out.is_dir():
-        raise SweepError(f"{out}: exists and is not a directory")
+    """Make DIR (created and locked: :func:`locked_store`) ready for this sweep: refuse another sweep's DIR
+    unless ``force`` (which clears it). A link or anything but a regular file where the sweep writes
+    (``chunks/``, its chunks, the results, the manifest) is NotARegularFileError, before anything is written."""
+    for name in ("results.parquet", "results.csv", MANIFEST):
+        inside(out, name)
+    inside(out, "chunks", directory=True)
     manifest = out / MANIFEST
     if force:
         _clear(out)
-    elif manifest.exists():
+    elif os.path.lexists(manifest):
         try:
-            old = json.loads(manifest.read_text(encoding="utf-8"))
+            old = json.loads(read_inside(out, MANIFEST).decode("utf-8"))
             old_digest, old_inputs = old["digest"], old["inputs"]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             raise SweepError(f"{manifest}: cannot read the sweep's manifest ({exc}); give --force (force=True) to "
                              f"start the sweep afresh in {out}") from None
         if old_digest != work.digest:
@@ -99,7 +128,7 @@ def open_store(out: Path, work: SweepWork, force: bool) -> None:
     elif (out / "chunks").is_dir() and any((out / "chunks").glob("chunk-*.parquet")):
         raise SweepError(f"{out}/chunks holds chunk files but {out} has no {MANIFEST}: give --force (force=True) "
                          f"to discard them, or choose another --out")
-    (out / "chunks").mkdir(parents=True, exist_ok=True)
+    (out / "chunks").mkdir(exist_ok=True)
     leftovers = list((out / "chunks").glob(".chunk-*.partial")) + [
         p for name in ("results.parquet", "results.csv", MANIFEST) for p in out.glob(f".{name}.*.partial")]
     for p in leftovers:   # left by a run killed while writing
@@ -114,4 +143,4 @@ def manifest_data(work: SweepWork, **extra) -> dict:
 
 
 def write_manifest(out: Path, data: Mapping[str, Any]) -> None:
-    atomic_write(out / MANIFEST, json.dumps(data, indent=2, allow_nan=False) + "\n")
+    write_inside(out, MANIFEST, json.dumps(data, indent=2, allow_nan=False) + "\n")
