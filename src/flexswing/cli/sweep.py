@@ -4,7 +4,8 @@ clubs planned at many head speeds, written to DIR in resumable chunks, here or o
 A thin layer over :func:`flexswing.sweep` (docs/sweeps.md); the club, robot and
 shaft-model flags are :mod:`flexswing.cli.main`'s, so they read as on ``simulate`` and ``plan``.
 Exit status: 0 when the sweep is complete (whatever each row's status), 2 for a bad flag,
-value or catalog, or a DIR that holds another sweep, 1 when an output file cannot be written.
+value or catalog, a DIR that holds another sweep or that another sweep is writing (named by its
+pid and host), 1 when an output file cannot be written (a link inside DIR included).
 """
 
 from __future__ import annotations

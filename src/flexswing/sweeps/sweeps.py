@@ -55,10 +55,14 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
     docs/sweeps.md); ``out=None`` keeps everything in memory. ``chunk_size``: swings per
     chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4).
-    ``force``: discard what DIR holds. ``dask_local=N`` runs the chunks on a local Dask
-    cluster of N worker processes, ``scheduler`` on an existing one (an address such as
-    ``tcp://host:8786``, or a ``dask.distributed.Client``). ``progress``: "auto" (a bar on
-    a terminal), "bar", "lines" (a line per chunk on stderr), "none".
+    ``force``: discard what DIR holds. DIR is locked while a sweep writes it: a sweep into it
+    meanwhile is a SweepError naming the writer's pid and host; a link inside DIR where the
+    sweep writes is an OSError (nothing is written through it). ``dask_local=N`` runs the
+    chunks on a local Dask cluster of N worker processes (at most one per core and per 512
+    MiB of memory: a WorkersCappedWarning says what was capped), ``scheduler`` on an existing
+    one (an address such as ``tcp://host:8786``, or a ``dask.distributed.Client``).
+    ``progress``: "auto" (a bar on a terminal), "bar", "lines" (a line per chunk on stderr),
+    "none".
 
     The frame's ``attrs["sweep"]`` holds the digest, the chunk counts of this run and the cost.
     """
