@@ -392,3 +392,24 @@ def test_a_club_files_profile_never_echoes_another_files_content(tmp_path_factor
     message = str(info.value)
     assert message.startswith(str(root / "clubs" / ".." / "other.txt"))
     assert f"s3{secret}".strip() not in message and (len(second.strip()) < 6 or second.strip() not in message)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "symlink_to_fifo", "directory"])
+def test_a_club_files_profile_that_is_a_fifo_is_refused_at_once(tmp_path, kind):
+    """A club file's shaft_profile naming a FIFO blocked for ever (--club-file, --shaft-profile: test_cli_common)."""
+    import os
+
+    from test_files import no_hang
+
+    os.mkfifo(tmp_path / "pipe")
+    target = tmp_path / "p.csv"
+    if kind == "fifo":
+        os.replace(tmp_path / "pipe", target)
+    elif kind == "symlink_to_fifo":
+        os.symlink(tmp_path / "pipe", target)
+    else:
+        target.mkdir()
+    (tmp_path / "c.toml").write_text('shaft_profile = "p.csv"\nlength_in = 45.0\nhead_g = 200.0\n')
+    what = "a directory" if kind == "directory" else "a FIFO"
+    with no_hang(5), pytest.raises(ProfileFileError, match=f"p.csv: is {what}, not a regular file"):
+        _read_club(tmp_path / "c.toml")

@@ -266,7 +266,7 @@ def read_club_file(path) -> dict[str, Any]:
     entries = _checked(data, path)
     if "shaft_profile" in entries:
         csv_path = path.parent / entries["shaft_profile"]
-        if not csv_path.is_file():
+        if not csv_path.exists():   # a FIFO or folder there: read_profile_csv says what it is
             raise ClubFileError(path, f"no profile CSV at {csv_path}", "shaft_profile")
         entries["shaft_profile"], entries["profile_warnings"] = read_profile_csv(csv_path)
     return entries
