@@ -9,6 +9,8 @@ import pytest
 
 from flexswing.cli.main import main
 
+from test_files import no_hang
+
 JSON_KEYS = ("shaft_ei_nm2", "natural_frequencies_hz", "frequency_cpm", "swingweight", "swingweight_gin",
              "moi_butt_kgcm2", "balance_point_in", "total_mass_g")
 
@@ -157,8 +159,6 @@ def test_compare_never_writes_through_a_link_or_into_a_fifo(capsys, tmp_path, ki
     """DIR/compare.csv a FIFO hung compare, a link there overwrote a file outside --out, a dangling-link
     --out was '[Errno 17] File exists': each is one line, exit 2, before any planning."""
     import os
-
-    from test_files import no_hang
 
     out_dir, outside = tmp_path / "cmp", tmp_path / "precious.csv"
     outside.write_text("keep")

@@ -12,6 +12,8 @@ from flexswing.clubs.files import (CLUB_KEYS, ClubFileError, ProfileFileError, p
 from flexswing.clubs.fitting import ClubMeasurements, FrequencyMeasurement, club_report, solve_club
 from flexswing.core.specs import Club, ShaftProfile
 
+from test_files import no_hang
+
 REL = 1e-12
 # Hand values of every accepted unit, from the definitions (not from flexswing.clubs.units).
 LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
@@ -398,8 +400,6 @@ def test_a_club_files_profile_never_echoes_another_files_content(tmp_path_factor
 def test_a_club_files_profile_that_is_a_fifo_is_refused_at_once(tmp_path, kind):
     """A club file's shaft_profile naming a FIFO blocked for ever (--club-file, --shaft-profile: test_cli_common)."""
     import os
-
-    from test_files import no_hang
 
     os.mkfifo(tmp_path / "pipe")
     target = tmp_path / "p.csv"

@@ -14,6 +14,8 @@ import sys
 import time
 
 import pandas as pd
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 import pytest
 
 import flexswing as fs
@@ -22,6 +24,7 @@ from flexswing.sweeps.chunks import compute_chunk
 from flexswing.sweeps.store import manifest_data, open_store, read_chunk, write_chunk, write_manifest
 from flexswing.sweeps.work import prepare_sweep
 
+from test_files import no_hang
 from test_sweeps import GRID, _env, _same_bits, grid_table  # noqa: F401 (grid_table: a fixture)
 
 
@@ -166,3 +169,52 @@ def test_a_dangling_symlink_out_is_one_line(tmp_path):
     os.symlink(tmp_path / "gone", tmp_path / "out")
     with pytest.raises(sweeps.SweepError, match="is a symbolic link to .*gone.*, a folder that does not exist"):
         fs.sweep(grid=GRID, out=tmp_path / "out", progress="none")
+
+
+LAYOUT_NAMES = ("results.csv", "results.parquet", "sweep.json", "chunks", "chunks/chunk-000000.parquet",
+                "chunks/chunk-000001.parquet")
+LAYOUT_KINDS = ("link_to_file", "link_to_dir", "dangling_link", "fifo", "directory")
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(layout=st.dictionaries(st.sampled_from(LAYOUT_NAMES), st.sampled_from(LAYOUT_KINDS), max_size=3),
+       force=st.booleans())
+def test_any_hostile_folder_layout_is_written_inside_or_refused(tmp_path_factory, layout, force):
+    """Links, FIFOs and folders where a sweep writes: the sweep completes inside DIR or is refused in one
+    error, never hangs, and nothing outside DIR changes."""
+    base = tmp_path_factory.mktemp("layout")
+    out, outside = base / "out", base / "outside"
+    (outside / "sub").mkdir(parents=True)
+    (outside / "file").write_bytes(b"precious")
+    out.mkdir()
+    for name, kind in sorted(layout.items(), key=lambda item: item[0].count("/")):
+        path = out / name
+        if "/" in name:
+            if (out / "chunks").is_symlink() or ((out / "chunks").exists() and not (out / "chunks").is_dir()):
+                continue
+            (out / "chunks").mkdir(exist_ok=True)
+        target = {"link_to_file": outside / "file", "link_to_dir": outside / "sub",
+                  "dangling_link": outside / "gone"}.get(kind)
+        if target is not None:
+            os.symlink(target, path)
+        elif kind == "fifo":
+            os.mkfifo(path)
+        else:
+            path.mkdir()
+
+    def snapshot():
+        return sorted((str(p.relative_to(outside)), p.read_bytes() if p.is_file() else None)
+                      for p in outside.rglob("*"))
+
+    before = snapshot()
+    with no_hang(60):
+        try:
+            df = fs.sweep(grid=GRID, chunk_size=4, out=out, force=force, progress="none")
+        except (OSError, sweeps.SweepError) as exc:
+            assert "\n" not in str(exc)
+        else:
+            assert len(df) == 9
+            for name in ("results.csv", "results.parquet", "sweep.json"):
+                assert (out / name).is_file() and not (out / name).is_symlink()
+    assert snapshot() == before
+    assert not (out / ".flexswing.lock").exists()

@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 
-from flexswing.common.files import (FolderInUseError, folder_lock, inside, output_folder, read_inside,
-                                    write_inside)
+from flexswing.common.files import (FolderInUseError, NotARegularFileError, folder_lock, inside, output_folder,
+                                    read_inside, write_inside)
 from flexswing.sweeps.designs import FORMAT, MANIFEST, META_KEY, SweepError
 from flexswing.sweeps.chunks import normalized_frame
 from flexswing.sweeps.work import SweepWork
@@ -69,7 +69,12 @@ def read_chunk(out: Path, work: SweepWork, index: int):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    raw = read_inside(out, chunk_name(index))   # a link or FIFO there: NotARegularFileError
+    try:
+        raw = read_inside(out, chunk_name(index))
+    except NotARegularFileError:   # a link or FIFO there: refused, never followed or recomputed over
+        raise
+    except OSError:                # unreadable: computed again, as a damaged chunk is
+        return None
     if raw is None:
         return None
     try:
