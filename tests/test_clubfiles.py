@@ -12,6 +12,8 @@ from flexswing.clubs.files import (CLUB_KEYS, ClubFileError, ProfileFileError, p
 from flexswing.clubs.fitting import ClubMeasurements, FrequencyMeasurement, club_report, solve_club
 from flexswing.core.specs import Club, ShaftProfile
 
+from test_files import no_hang
+
 REL = 1e-12
 # Hand values of every accepted unit, from the definitions (not from flexswing.clubs.units).
 LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
@@ -392,3 +394,22 @@ def test_a_club_files_profile_never_echoes_another_files_content(tmp_path_factor
     message = str(info.value)
     assert message.startswith(str(root / "clubs" / ".." / "other.txt"))
     assert f"s3{secret}".strip() not in message and (len(second.strip()) < 6 or second.strip() not in message)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "symlink_to_fifo", "directory"])
+def test_a_club_files_profile_that_is_a_fifo_is_refused_at_once(tmp_path, kind):
+    """A club file's shaft_profile naming a FIFO blocked for ever (--club-file, --shaft-profile: test_cli_common)."""
+    import os
+
+    os.mkfifo(tmp_path / "pipe")
+    target = tmp_path / "p.csv"
+    if kind == "fifo":
+        os.replace(tmp_path / "pipe", target)
+    elif kind == "symlink_to_fifo":
+        os.symlink(tmp_path / "pipe", target)
+    else:
+        target.mkdir()
+    (tmp_path / "c.toml").write_text('shaft_profile = "p.csv"\nlength_in = 45.0\nhead_g = 200.0\n')
+    what = "a directory" if kind == "directory" else "a FIFO"
+    with no_hang(5), pytest.raises(ProfileFileError, match=f"p.csv: is {what}, not a regular file"):
+        _read_club(tmp_path / "c.toml")

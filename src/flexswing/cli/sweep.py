@@ -4,7 +4,8 @@ clubs planned at many head speeds, written to DIR in resumable chunks, here or o
 A thin layer over :func:`flexswing.sweep` (docs/sweeps.md); the club, robot and
 shaft-model flags are :mod:`flexswing.cli.main`'s, so they read as on ``simulate`` and ``plan``.
 Exit status: 0 when the sweep is complete (whatever each row's status), 2 for a bad flag,
-value or catalog, or a DIR that holds another sweep, 1 when an output file cannot be written.
+value or catalog, a DIR that holds another sweep or that another sweep is writing (named by its
+pid and host), 1 when an output file cannot be written (a link inside DIR included).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 
 from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, CliError, number_or_text, add_club_arguments,
                                 add_model_arguments, add_torque_arguments, announce_compilation,
@@ -246,8 +248,10 @@ def _run(args: argparse.Namespace, sweeps) -> int:
                                         seed=0 if seed is None else seed, **kw)
     if common["dask_local"] is None and common["scheduler"] is None:
         announce_compilation()
-    table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
-                             scheduler=common["scheduler"], progress=common["progress"])
+    with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
+        warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
+        table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
+                                 scheduler=common["scheduler"], progress=common["progress"])
     summary = table.attrs["sweep"]
     if args.json:
         print(json.dumps(finite_or_none(summary), indent=2))
