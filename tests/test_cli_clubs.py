@@ -150,3 +150,32 @@ def test_compare_writes_the_figure_and_the_table(capsys, tmp_path):
     assert (out_dir / "compare.png").stat().st_size > 20_000
     code, _, err = _run(capsys, "compare", "--head-speed", "38")
     assert code == 2 and "--club" in err
+
+
+def test_a_saved_si_club_loads_as_the_same_club_in_the_robot(capsys, tmp_path):
+    """paper-ei80 was saved in fitting units and came back clamped at 3.94 in: 5.981 Hz for 5.107, Ic 0.1894."""
+    path = tmp_path / "F.toml"
+    code, _, err = _run(capsys, "club", "--club", "paper-ei80", "--save", str(path))
+    assert code == 0, err
+    a = _club_json(capsys, "--club", "paper-ei80")
+    b = _club_json(capsys, "--club-file", str(path))
+    assert b["robot_clamp_in"] == a["robot_clamp_in"] == 0.0
+    assert b["natural_frequencies_hz"] == pytest.approx(a["natural_frequencies_hz"], rel=1e-9)
+    assert b["club_ic_kgm2"] == pytest.approx(a["club_ic_kgm2"], rel=1e-9)
+
+
+@pytest.mark.slow   # two plans
+def test_a_saved_club_plans_the_same_torque(capsys, tmp_path):
+    """The 40 m/s plan of paper-ei80 (Tmax 89.03 N m) and of its saved file (91.96 N m before the fix) agree."""
+    import flexswing as fs
+    from flexswing.clubs.entries import club_from_entries
+    from flexswing.clubs.files import read_club_file, read_preset
+
+    path = tmp_path / "F.toml"
+    code, _, err = _run(capsys, "club", "--club", "paper-ei80", "--save", str(path))
+    assert code == 0, err
+    a = fs.plan(club_from_entries(read_preset("paper-ei80")).club, 40.0)
+    b = fs.plan(club_from_entries(read_club_file(path)).club, 40.0)
+    # the same club to rounding (1e-15) and the same deterministic planner: 1e-9 is a wide margin
+    assert b.tmax_nm == pytest.approx(a.tmax_nm, rel=1e-9)
+    assert b.tu_s == pytest.approx(a.tu_s, rel=1e-9)

@@ -128,3 +128,72 @@ def test_each_entry_is_checked_against_its_rows_limits():
             club_from_entries({e.key: 2 * high, **other})
         assert str(info.value) == (f"{e.key} = {2 * high!r} is out of range: allowed "
                                    f"{'(' if e.low_open else '['}{low:g}, {high:g}] {unit}")
+
+
+# --- saved clubs load as the same club (issue 20, item 2) ----------------------------------
+def _robot_figures(choice):
+    """The club as the robot sees it: its first three frequencies and Ic."""
+    from flexswing.core.modes import shaft_modes
+
+    return list(shaft_modes(choice.club, 3).frequencies_hz) + [choice.club.moment_of_inertia_kgm2]
+
+
+def _saved_and_loaded(choice, folder):
+    from flexswing.clubs.entries import saved_entries
+    from flexswing.clubs.files import read_club_file, write_club_file
+
+    path = folder / "saved.toml"
+    write_club_file(saved_entries(choice), path)
+    return club_from_entries(read_club_file(path))
+
+
+def _assert_same_club(a, b):
+    # the saved digits are every digit (repr); a fitted club's EI is solved back from its cpm,
+    # exactly a power of the EI scale, so 1e-9 is rounding with a margin of 1e4
+    assert _robot_figures(b) == pytest.approx(_robot_figures(a), rel=1e-9)
+    assert b.fitting_units == a.fitting_units
+    assert b.club.clamped_mass_kg == pytest.approx(a.club.clamped_mass_kg, rel=1e-9, abs=1e-15)
+
+
+@pytest.mark.parametrize("name", __import__("flexswing.clubs.files", fromlist=["x"]).preset_names())
+def test_every_preset_saved_and_loaded_is_the_same_club_in_the_robot(name, tmp_path):
+    """paper-ei80 saved in fitting units loaded clamped at 3.94 in: 5.981 Hz for 5.107, Ic 0.1894 for 0.2352."""
+    choice = club_from_entries(read_preset(name))
+    _assert_same_club(choice, _saved_and_loaded(choice, tmp_path))
+
+
+@pytest.mark.parametrize("entries", [
+    {"ei": 65.0, "shaft_mass": 0.08, "head_mass": 0.19},                    # SI flags
+    {"ic": 0.25, "ei": 90.0},                                               # SI, the head from Ic
+    {"ei": 70.0, "head_mass": 0.2, "clamp_in": 6.0, "tip_weight_g": 205.0},  # SI with a reading
+    {"length_in": 44.0, "head_g": 198.0, "cpm": 250.0, "tip_weight_g": 205.0, "clamp_in": 5.5},
+    {"shaft_length_in": 44.0, "swingweight": "D3", "cpm": 240.0, "grip_g": 40.0},
+])
+def test_every_entry_form_saved_and_loaded_is_the_same_club(entries, tmp_path):
+    choice = club_from_entries(entries)
+    _assert_same_club(choice, _saved_and_loaded(choice, tmp_path))
+
+
+def test_a_profile_club_saved_and_loaded_is_the_same_club(tmp_path):
+    from flexswing.core.specs import ShaftProfile
+
+    profile = ShaftProfile((0.0, 0.5, 1.1), (110.0, 70.0, 40.0), (0.08, 0.07, 0.06))
+    for entries in ({"shaft_profile": profile, "head_mass": 0.21},                       # SI: flexible from x = 0
+                    {"shaft_profile": profile, "cpm": 260.0, "head_g": 200.0}):          # fitting units
+        choice = club_from_entries(entries)
+        _assert_same_club(choice, _saved_and_loaded(choice, tmp_path))
+
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+
+@pytest.mark.slow   # fuzzing: 25 clubs, a mode solve each
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(si=st.booleans(), ei=st.floats(20.0, 300.0), shaft=st.floats(0.03, 0.12), head=st.floats(0.15, 0.32),
+       length=st.floats(0.8, 1.2), cpm=st.floats(180.0, 330.0), grip=st.floats(0.0, 0.08))
+def test_random_clubs_saved_and_loaded_are_the_same_club(tmp_path, si, ei, shaft, head, length, cpm, grip):
+    entries = ({"ei": ei, "shaft_mass": shaft, "head_mass": head, "shaft_length": length} if si else
+               {"shaft_length_in": length / INCH_M, "shaft_g": shaft / GRAM_KG, "head_g": head / GRAM_KG,
+                "cpm": cpm, "grip_g": grip / GRAM_KG})
+    choice = club_from_entries(entries)
+    _assert_same_club(choice, _saved_and_loaded(choice, tmp_path))

@@ -36,7 +36,8 @@ def add_club_parser(subparsers) -> argparse.ArgumentParser:
     out.add_argument("--list", action="store_true", help="list the presets and exit")
     out.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     out.add_argument("--plot", metavar="PATH", help="plot the EI and mass profiles and the mode shapes to PATH (PNG)")
-    out.add_argument("--save", metavar="PATH", help="write the club as a TOML club file (fitting units)")
+    out.add_argument("--save", metavar="PATH", help="write the club as a TOML club file that loads as the same club in the robot (in "
+                          "fitting units, or in SI for a club given in SI)")
     p.set_defaults(func=cmd_club)
     return p
 
@@ -129,7 +130,8 @@ def cmd_club(args: argparse.Namespace) -> int:
             written.append(f"figure written to {args.plot}")
         if args.save is not None:
             from flexswing.clubs import files as clubfiles
-            clubfiles.write_club_file(build_entries(choice, rep), args.save)
+            from flexswing.clubs.entries import saved_entries
+            clubfiles.write_club_file(saved_entries(choice), args.save)
             written.append(f"club file written to {args.save}")
     except OSError as exc:
         print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
@@ -141,21 +143,6 @@ def cmd_club(args: argparse.Namespace) -> int:
         for line in written:
             print(line)
     return 0
-
-
-def build_entries(choice, rep: dict[str, Any]) -> dict[str, Any]:
-    """The club as fitting-unit entries of a club file (its profile when it has one)."""
-    entries: dict[str, Any] = {"name": choice.name or "club", "source": choice.source or "written by flexswing club",
-                               "length_in": rep["length_in"], "head_g": rep["head_g"], "grip_g": rep["grip_g"],
-                               "grip_length_in": choice.build.grip_length_m / 0.0254,
-                               "head_radius": choice.build.head_radius_m, "head_inertia": choice.build.head_inertia_kgm2}
-    if rep["shaft_uniform"]:
-        entries.update(shaft_g=rep["shaft_g"], cpm=rep["frequency_cpm"], clamp_in=rep["frequency_clamp_in"])
-        if rep["frequency_tip_weight_g"] is not None:
-            entries["tip_weight_g"] = rep["frequency_tip_weight_g"]
-    else:
-        entries["shaft_profile"] = choice.build.shaft
-    return entries
 
 
 # --- flexswing compare ---------------------------------------------------------------------

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from flexswing.clubs.fitting import (ClubBuild, ClubMeasurements, FittedClub, FrequencyMeasurement, DEFAULT_CLAMP_M,
-                                     DEFAULT_GRIP_LENGTH_M, build_from_club, robot_club, solve_club)
+                                     DEFAULT_GRIP_LENGTH_M, build_from_club, clamped_frequency_hz, robot_club,
+                                     solve_club)
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, Robot, ShaftProfile, SpecError
 from flexswing.clubs.units import GRAM_KG, INCH_M, gin_from_swingweight, kgm_from_gin
@@ -274,6 +275,49 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
                       reading=reading or meas.frequency, warnings=warnings, **meta)
 
 
+def saved_entries(choice: ClubChoice) -> dict[str, Any]:
+    """The entries that give ``choice`` back: the same club in the robot (every frequency, Ic, plan).
+
+    What ``flexswing club --save`` writes. A club entered in SI (the paper's convention: the
+    shaft flexible from the clamp) is written in its SI keys (``ei``, ``shaft_mass``,
+    ``shaft_length`` or its ``shaft_profile``, ``head_mass``, ...): in fitting units it would
+    load as a club the robot holds at its grip part, a different club. A club entered in
+    fitting units is written in fitting units (its cpm, or its shaft's profile). How its
+    frequency is read (``clamp_in``, ``tip_weight_g``) is kept either way.
+    """
+    build, club, reading = choice.build, choice.club, choice.reading
+    entries: dict[str, Any] = {"name": choice.name or "club", "source": choice.source or "written by flexswing club"}
+    if not choice.fitting_units:
+        if club.shaft_profile is not None:
+            entries["shaft_profile"] = club.shaft_profile
+        else:
+            entries.update(ei=club.shaft_ei_nm2, shaft_mass=club.shaft_mass_kg, shaft_length=club.shaft_length_m)
+        entries.update(head_mass=club.head_mass_kg, head_radius=club.head_radius_m,
+                       head_inertia=club.head_inertia_kgm2)
+        if reading is not None:
+            entries["clamp_in"] = reading.clamp_m / INCH_M
+            if reading.tip_weight_kg is not None:
+                entries["tip_weight_g"] = reading.tip_weight_kg / GRAM_KG
+        return entries
+    entries.update(length_in=build.length_m / INCH_M, head_g=build.head_mass_kg / GRAM_KG,
+                   grip_g=build.grip_mass_kg / GRAM_KG, grip_length_in=build.grip_length_m / INCH_M,
+                   head_radius=build.head_radius_m, head_inertia=build.head_inertia_kgm2)
+    if build.shaft.is_uniform:
+        clamp = reading.clamp_m if reading is not None else DEFAULT_CLAMP_M
+        tip = reading.tip_weight_kg if reading is not None else None
+        entries.update(shaft_g=build.shaft_mass_kg / GRAM_KG, cpm=60.0 * clamped_frequency_hz(build, clamp, tip),
+                       clamp_in=clamp / INCH_M)
+        if tip is not None:
+            entries["tip_weight_g"] = tip / GRAM_KG
+    else:
+        entries["shaft_profile"] = build.shaft
+        if reading is not None:
+            entries["clamp_in"] = reading.clamp_m / INCH_M
+            if reading.tip_weight_kg is not None:
+                entries["tip_weight_g"] = reading.tip_weight_kg / GRAM_KG
+    return entries
+
+
 def _si_club(e: Mapping[str, Any], profile: ShaftProfile | None) -> Club:
     """Today's SI club: --ei, --shaft-mass, --head-mass or --ic, or a shaft profile on its own."""
     kw: dict[str, Any] = {}
@@ -305,4 +349,5 @@ def _si_club(e: Mapping[str, Any], profile: ShaftProfile | None) -> Club:
 
 
 __all__ = ["ClubChoice", "ClubEntry", "ENTRIES", "EntryError", "club_from_entries", "entries_of", "merge_entries",
+           "saved_entries",
            "FITTING_KEYS", "SI_KEYS", "CLUB_KEYS", "READING_KEYS", "flag"]
