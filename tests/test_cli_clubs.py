@@ -179,3 +179,45 @@ def test_a_saved_club_plans_the_same_torque(capsys, tmp_path):
     # the same club to rounding (1e-15) and the same deterministic planner: 1e-9 is a wide margin
     assert b.tmax_nm == pytest.approx(a.tmax_nm, rel=1e-9)
     assert b.tu_s == pytest.approx(a.tu_s, rel=1e-9)
+
+
+@pytest.mark.parametrize("argv, file_text, needle", [
+    # a derived EI: blamed on --cpm, not on the --ei the user never set
+    (("--cpm", "30"), None, "--cpm 30 gives a club whose shaft EI would be 0.733739"),
+    # metres typed as inches: the length is blamed, with the unit hint, not the --clamp-in default
+    (("--length-in", "1.143"), None, "--length-in 1.143 gives a club whose frequency analyzer's clamp"),
+    (("--length-in", "1.143"), None, "1.143 looks like metres: 45 in?"),
+    (("--cpm", "5"), None, "--cpm = 5.0 is out of range: allowed [30, 3000] cpm; 5 looks like Hz: 300 cpm?"),
+    (("--club-file", "{f}"), "cpm = nan\n", "F.toml, key 'cpm': nan is not a finite number"),
+    (("--club-file", "{f}"), "length_in = 45\ncpm = 5\n", "F.toml, key 'cpm' = 5.0 is out of range"),
+    (("--club-file", "{f}"), "length_in = 1.143\n", "F.toml, key 'length_in' = 1.143 gives a club"),
+    (("--swingweight", "Z9"), None, "--swingweight = 'Z9' is not valid: allowed a swingweight on the Lorythmic "
+                                    "scale, A0 to G9.9"),
+])
+def test_club_errors_name_the_entry_at_fault(capsys, tmp_path, argv, file_text, needle):
+    if file_text is not None:
+        (tmp_path / "F.toml").write_text(file_text)
+    code, _, err = _run(capsys, "club", *(a.format(f=tmp_path / "F.toml") for a in argv))
+    assert code == 2, err
+    assert needle in err
+    assert "(the default)" not in err and len(err.strip().splitlines()) == 1
+
+
+from hypothesis import HealthCheck, example, given, settings, strategies as st  # noqa: E402
+
+
+@pytest.mark.slow   # fuzzing: 60 command lines, a mode solve each
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(entries=st.dictionaries(st.sampled_from(["length_in", "shaft_length_in", "head_g", "shaft_g", "cpm",
+                                                "clamp_in", "grip_length_in", "tip_weight_g"]),
+                               st.floats(0.001, 3000.0), min_size=1, max_size=4))
+@example(entries={"cpm": 30.0})            # the issue's: an EI 0.7337 blamed on the --ei default
+@example(entries={"length_in": 1.143})     # and a clamp blamed on the --clamp-in default
+def test_no_club_error_blames_an_entry_not_given(capsys, entries):
+    argv = [a for k, v in entries.items() for a in ("--" + k.replace("_", "-"), repr(v))]
+    code, _, err = _run(capsys, "club", *argv)
+    assert code in (0, 2), err
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1 and "(the default)" not in err
+        for named in __import__("re").findall(r"--[a-z][a-z-]*(?= |,|$)", err):
+            assert named in argv or f"({named}, not given" in err, (named, err)

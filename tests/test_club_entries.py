@@ -197,3 +197,36 @@ def test_random_clubs_saved_and_loaded_are_the_same_club(tmp_path, si, ei, shaft
                 "cpm": cpm, "grip_g": grip / GRAM_KG})
     choice = club_from_entries(entries)
     _assert_same_club(choice, _saved_and_loaded(choice, tmp_path))
+
+
+# --- errors name the entry at fault (issue 20, item 9) -------------------------------------
+def test_a_derived_value_is_blamed_on_the_entries_it_came_from():
+    from flexswing.clubs.fitting import FittingError
+
+    with pytest.raises(FittingError) as info:                     # not "--ei = 0.7337 (the default)"
+        club_from_entries({"cpm": 30.0})
+    assert str(info.value).startswith("--cpm 30 gives a club whose shaft EI would be 0.733739")
+    with pytest.raises(FittingError) as info:                     # not "--clamp-in = 0.127 (the default)"
+        club_from_entries({"length_in": 1.143}, names={"length_in": "F.toml, key 'length_in'"})
+    assert str(info.value).startswith("F.toml, key 'length_in' = 1.143 gives a club whose frequency analyzer's clamp")
+    assert "(--clamp-in, not given: 5 in)" in str(info.value) and "1.143 looks like metres: 45 in?" in str(info.value)
+
+
+def test_an_entry_out_of_range_is_named_as_entered_with_a_unit_hint():
+    with pytest.raises(SpecError) as info:
+        club_from_entries({"cpm": 5.0, "length_in": 45.0}, names={"cpm": "F.toml, key 'cpm'"})
+    assert str(info.value) == ("F.toml, key 'cpm' = 5.0 is out of range: allowed [30, 3000] cpm; "
+                               "5 looks like Hz: 300 cpm?")
+    with pytest.raises(SpecError) as info:                        # an SI entry: the spec's field, a hint
+        club_from_entries({"head_mass": 200.0})
+    assert info.value.field_name == "Club.head_mass_kg" and "200 looks like grams: 0.2 kg?" in info.value.allowed
+
+
+@pytest.mark.parametrize("key, value, hint", [("length_in", 1.143, "metres: 45 in"), ("head_g", 0.2, "kilograms: 200 g"),
+                                              ("cpm", 5.0, "Hz: 300 cpm"), ("shaft_length", 45.0, "inches: 1.143 m"),
+                                              ("length_in", 45.0, ""), ("head_g", 200.0, ""), ("ei", 0.5, "")])
+def test_a_value_that_looks_like_another_unit_is_hinted(key, value, hint):
+    from flexswing.clubs.entries import ENTRIES
+
+    [entry] = [e for e in ENTRIES if e.key == key]
+    assert (hint in entry.unit_hint(value)) if hint else entry.unit_hint(value) == ""

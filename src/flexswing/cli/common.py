@@ -57,6 +57,11 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
 }
 
 
+# Flags whose values are words, not numbers: a bad one "is not valid" (not "is not a number").
+TEXT_FLAGS = frozenset({"--release", "--initial-shaft", "--method", "--shaft-model"}
+                       | {e.flag for e in entries_of("fitting", "reading", "si", "profile") if e.text})
+
+
 class CliError(Exception):
     """A usage error found after parsing (conflicting flags, an unwritable path): exit status 2."""
 
@@ -169,6 +174,8 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
 
     entries = _file_entries(args)
     flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS}
+    source = f"--club {args.club}" if getattr(args, "club", None) is not None else getattr(args, "club_file", None)
+    names = {k: f"{source}, key '{k}'" for k in entries if flags.get(k) is None}   # errors name the file and key
     if getattr(args, "shaft_profile", None) is not None:
         from flexswing.clubs import files as clubfiles
 
@@ -181,7 +188,7 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         flags["profile_warnings"] = warnings or None
     merged = merge_entries(entries, flags)
     try:
-        return club_from_entries(merged, robot if robot is not None else robot_from_args(args))
+        return club_from_entries(merged, robot if robot is not None else robot_from_args(args), names=names)
     except (EntryError, FittingError) as exc:
         raise CliError(str(exc)) from None
 
@@ -291,7 +298,7 @@ def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> s
     note = ""
     if args is not None and dest is not None and getattr(args, dest, None) is None:
         note = " (the default)"
-    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method", "--shaft-model"):
+    if isinstance(value, str) and flag not in TEXT_FLAGS:
         return f"{flag} = {value!r} is not a number: allowed {allowed}"
     if isinstance(value, str):
         return f"{flag} = {value!r} is not valid: allowed {allowed}"

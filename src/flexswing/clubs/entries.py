@@ -11,15 +11,18 @@ flexible shaft starting at the clamp (the paper's convention).
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from flexswing.clubs.fitting import (ClubBuild, ClubMeasurements, FittedClub, FrequencyMeasurement, DEFAULT_CLAMP_M,
+from flexswing.clubs.fitting import (ClubBuild, ClubMeasurements, FittedClub, FittingError, FrequencyMeasurement,
+                                     DEFAULT_CLAMP_M,
                                      DEFAULT_GRIP_LENGTH_M, build_from_club, clamped_frequency_hz, robot_club,
                                      solve_club)
 from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import Club, Robot, ShaftProfile, SpecError
-from flexswing.clubs.units import GRAM_KG, INCH_M, gin_from_swingweight, kgm_from_gin
+from flexswing.clubs.units import GRAM_KG, INCH_M, SWINGWEIGHT_SCALE, gin_from_swingweight, kgm_from_gin
 
 
 @dataclass(frozen=True)
@@ -54,6 +57,17 @@ class ClubEntry:
     fixes: str = ""
     one_of: str = ""
     part: str = ""
+    looks_like: tuple[float, float, str, float] | None = None
+
+    def unit_hint(self, value: Any) -> str:
+        """'; 1.143 looks like metres: 45 in?' when a value lies where another unit's would, else ''."""
+        if self.looks_like is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+            return ""
+        low, high, other, to_own = self.looks_like
+        if not low <= value <= high:
+            return ""
+        own = self.limits[2] if self.limits else ""
+        return f"; {value:g} looks like {other}: {value * to_own:.4g} {own}?"
 
     @property
     def flag(self) -> str:
@@ -63,23 +77,31 @@ class ClubEntry:
 ENTRIES = (
     ClubEntry("length_in", "fitting", "club length, butt to head centre [in]",
               "club length, butt to the head's centre [in]", "IN", fixes="length",
-              limits=(0.0, 120.0, "in"), low_open=True),
+              limits=(0.0, 120.0, "in"), low_open=True,
+              looks_like=(0.3, 3.0, "metres", 1.0 / INCH_M)),
     ClubEntry("shaft_length_in", "fitting", "shaft length [in]", "shaft length, butt to tip [in]", "IN",
-              fixes="length", limits=(0.0, 118.0, "in"), low_open=True),
+              fixes="length", limits=(0.0, 118.0, "in"), low_open=True,
+              looks_like=(0.3, 3.0, "metres", 1.0 / INCH_M)),
     ClubEntry("head_g", "fitting", "head mass [g]", "head mass [g]", "G", fixes="head",
-              limits=(0.0, 5000.0, "g")),
+              limits=(0.0, 5000.0, "g"),
+              looks_like=(0.05, 1.0, "kilograms", 1.0 / GRAM_KG)),
     ClubEntry("shaft_g", "fitting", "shaft mass [g]", "shaft mass [g]", "G", fixes="shaft mass",
-              limits=(0.0, 5000.0, "g"), low_open=True),
+              limits=(0.0, 5000.0, "g"), low_open=True,
+              looks_like=(0.01, 1.0, "kilograms", 1.0 / GRAM_KG)),
     ClubEntry("grip_g", "fitting", "grip mass [g]", "grip mass [g], spread over the grip's length", "G",
-              limits=(0.0, 1000.0, "g")),
+              limits=(0.0, 1000.0, "g"),
+              looks_like=(0.01, 0.2, "kilograms", 1.0 / GRAM_KG)),
     ClubEntry("grip_length_in", "fitting", "grip length [in]", "grip length from the butt [in] (default {default:g})",
-              "IN", default=DEFAULT_GRIP_LENGTH_M / INCH_M, limits=(0.0, 40.0, "in"), low_open=True),
+              "IN", default=DEFAULT_GRIP_LENGTH_M / INCH_M, limits=(0.0, 40.0, "in"), low_open=True,
+              looks_like=(0.1, 0.5, "metres", 1.0 / INCH_M)),
     ClubEntry("cpm", "fitting", "frequency [cycles per minute]",
               "frequency [cycles/min] in a frequency analyzer: sets the shaft's EI through the exact eigenproblem",
-              "CPM", spec_fields=("frequency_cpm",), fixes="stiffness", limits=(30.0, 3000.0, "cpm")),
+              "CPM", spec_fields=("frequency_cpm",), fixes="stiffness", limits=(30.0, 3000.0, "cpm"),
+              looks_like=(2.0, 29.0, "Hz", 60.0)),
     ClubEntry("clamp_in", "reading", "frequency analyzer's clamp from the butt [in]",
               "the analyzer's clamp length from the butt [in] (default {default:g})", "IN",
-              default=DEFAULT_CLAMP_M / INCH_M, spec_fields=("clamp_m",), limits=(0.0, 20.0, "in")),
+              default=DEFAULT_CLAMP_M / INCH_M, spec_fields=("clamp_m",), limits=(0.0, 20.0, "in"),
+              looks_like=(0.05, 0.5, "metres", 1.0 / INCH_M)),
     ClubEntry("tip_weight_g", "reading", "tip weight of a raw-shaft frequency [g] (absent: the club with its head)",
               "the cpm is the raw shaft's with this tip weight [g] (default: the whole club, head on)", "G",
               spec_fields=("tip_weight_kg",), limits=(0.0, 2000.0, "g")),
@@ -96,10 +118,12 @@ ENTRIES = (
               limits=(0.0, 1.0e5, "N m^2"), low_open=True),
     ClubEntry("shaft_mass", "si", "shaft mass [kg]", "shaft mass M3 [kg] (default {default:g})", "KG",
               default=Club.shaft_mass_kg, spec_fields=("Club.shaft_mass_kg",), fixes="shaft mass", part="shaft",
-              limits=(0.0, 5.0, "kg"), low_open=True),
+              limits=(0.0, 5.0, "kg"), low_open=True,
+              looks_like=(20.0, 1000.0, "grams", GRAM_KG)),
     ClubEntry("head_mass", "si", "head mass [kg]", "head mass Mp [kg] (default {default:g})", "KG",
               default=Club.head_mass_kg, spec_fields=("Club.head_mass_kg",), fixes="head", one_of="head", part="head",
-              limits=(0.0, 5.0, "kg")),
+              limits=(0.0, 5.0, "kg"),
+              looks_like=(50.0, 1000.0, "grams", GRAM_KG)),
     ClubEntry("ic", "si", "club moment of inertia about the clamp [kg m^2]",
               "club moment of inertia Ic about the shaft's grip end [kg m^2]; the (solid-sphere) head mass is "
               "solved for. Instead of --head-mass", "KGM2", spec_fields=("Club.moment_of_inertia_kgm2",),
@@ -113,7 +137,8 @@ ENTRIES = (
               limits=(0.0, 0.5, "m")),
     ClubEntry("shaft_length", "si", "shaft length [m]", "flexible shaft length L3 [m] (default {default:g})", "M",
               default=Club.shaft_length_m, spec_fields=("Club.shaft_length_m",), fixes="length", part="shaft",
-              limits=(0.0, 3.0, "m"), low_open=True),
+              limits=(0.0, 3.0, "m"), low_open=True,
+              looks_like=(10.0, 120.0, "inches", INCH_M)),
     ClubEntry("name", "meta", "the club's name", text=True),
     ClubEntry("source", "meta", "where its numbers come from", text=True),
     ClubEntry("description", "meta", "what the club is", text=True),
@@ -202,16 +227,90 @@ def _num(entries: Mapping[str, Any], key: str) -> float | None:
     return _check(key, value, low, high, low_open=_LIMITS[key].low_open, unit=unit)
 
 
+_BY_KEY = {e.key: e for e in ENTRIES}
+# A SpecError's field -> the entry that gives it; and the unknown a derived value of that field comes from.
+_FIELD_KEY = {field: e.key for e in ENTRIES for field in (e.key,) + e.spec_fields}
+_DERIVED_FROM = {"clamp_m": "length", "ClubBuild.clamp_in_robot_m": "length", "ClubBuild.grip_length_m": "length"}
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether a SpecError's value is the entry's own (not a value derived or converted from it)."""
+    try:
+        return a == b or float(b) == a or (math.isnan(a) and math.isnan(float(b)))
+    except (TypeError, ValueError):
+        return False
+
+
+def _named(key: str, e: Mapping[str, Any], names: Mapping[str, str]) -> str:
+    value = e[key]
+    shown = value if isinstance(value, str) else (f"{value:g}" if isinstance(value, (int, float)) else "")
+    where = names.get(key)
+    return f"{where} = {shown}" if where else f"{flag(key)} {shown}".rstrip()
+
+
+def _unit_hints(e: Mapping[str, Any]) -> str:
+    return "".join(_BY_KEY[k].unit_hint(v) for k, v in e.items() if k in _BY_KEY)
+
+
+def _blamed(exc: SpecError, e: Mapping[str, Any], names: Mapping[str, str]) -> Exception:
+    """A SpecError of the club the entries built, blamed on what the user entered.
+
+    An entry the user gave keeps its own error (named as ``names`` has it, with a unit hint);
+    a value the club derived (an EI from a cpm, a shaft too short for the analyzer's clamp) is
+    a FittingError naming the entries it came from, never the default of an entry not given.
+    """
+    key = _FIELD_KEY.get(exc.field_name)
+    if key is not None and key in e and _same(exc.value, e[key]):
+        return SpecError(names.get(key, exc.field_name), exc.value, exc.allowed + _BY_KEY[key].unit_hint(e[key]))
+    entry = _BY_KEY.get(key) if key else None
+    unknown = _DERIVED_FROM.get(exc.field_name, entry.fixes if entry else "")
+    culprits = [k for k in e if k in _BY_KEY and (k == key or unknown and _BY_KEY[k].fixes == unknown)]
+    if unknown == "stiffness":
+        culprits += [k for k in READING_KEYS + ("shaft_profile",) if k in e]
+    if not culprits:
+        culprits = [k for k in e if k in _BY_KEY and _BY_KEY[k].kind != "meta"]
+    what = re.sub(r"\s*\[.*?\]", "", entry.file_text or entry.key) if entry else exc.field_name
+    if entry is not None and entry.default is not None and entry.kind != "si" and key not in e:
+        what += f" ({flag(key)}, not given: {entry.default:g} {entry.limits[2] if entry.limits else ''})".replace(" )", ")")
+    value = f"{exc.value:.6g}" if isinstance(exc.value, float) else repr(exc.value)
+    given = ", ".join(_named(k, e, names) for k in culprits) or "the defaults"
+    verb = "gives" if len(culprits) == 1 else "give"
+    return FittingError(f"{given} {verb} a club whose {what} would be {value}, out of the allowed {exc.allowed}"
+                        + _unit_hints(e))
+
+
 _LIMITS = {e.key: e for e in ENTRIES if e.limits is not None}
 
 
-def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) -> ClubChoice:
-    """The club of a set of entries (see the module docstring). Raises SpecError, EntryError or FittingError."""
+def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None, *,
+                      names: Mapping[str, str] | None = None) -> ClubChoice:
+    """The club of a set of entries (see the module docstring). Raises SpecError, EntryError or FittingError.
+
+    ``names`` says, by key, where an entry came from (``"F.toml, key 'cpm'"``); an entry not
+    in it is the user's flag (a SpecError keeps the field, which the CLI maps to the flag).
+    An error is blamed on what was entered: a bad entry is a SpecError under its name, with
+    a unit hint where its value looks like another unit's (``--length-in 1.143``: metres); a
+    value the club derived out of range (an EI from ``--cpm 30``) is a FittingError naming the
+    entries it came from, never an entry that was not given.
+    """
     robot = Robot() if robot is None else robot
     unknown = sorted(set(entries) - set(CLUB_KEYS))
     if unknown:
         raise EntryError(f"unknown club entry {unknown[0]!r}: use one of " + ", ".join(CLUB_KEYS))
     e = {k: v for k, v in entries.items() if v is not None}
+    names = dict(names or {})
+    try:
+        return _club_of(e, robot)
+    except SpecError as exc:
+        raise _blamed(exc, e, names) from None
+    except FittingError as exc:
+        hints = _unit_hints(e)
+        if hints and hints not in str(exc):
+            raise FittingError(f"{exc}{hints}") from None
+        raise
+
+
+def _club_of(e: Mapping[str, Any], robot: Robot) -> ClubChoice:
     for group in (("head_g", "head_mass"), ("shaft_g", "shaft_mass"), ("length_in", "shaft_length_in", "shaft_length")):
         _one(e, group)
     profile = e.get("shaft_profile")
@@ -241,7 +340,7 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None) ->
         try:
             sw_moment = kgm_from_gin(gin_from_swingweight(sw))
         except ValueError as exc:
-            raise SpecError("swingweight", sw, "a letter A to G and a digit 0 to 9 (D2, C9.5)") from exc
+            raise SpecError("swingweight", sw, SWINGWEIGHT_SCALE) from exc
     else:
         sw_moment = None
     head_g = _num(e, "head_g")

@@ -236,6 +236,8 @@ def _checked(entries: Mapping[str, Any], path, writing: bool = False) -> dict[st
         else:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ClubFileError(path, f"{value!r} is not a number: {CLUB_KEYS[key]}", key)
+            if not math.isfinite(value):
+                raise ClubFileError(path, f"{value!r} is not a finite number: {CLUB_KEYS[key]}", key)
             out[key] = float(value)
     return out
 

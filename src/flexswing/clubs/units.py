@@ -63,6 +63,8 @@ def swingweight_label(moment_gin: float, decimals: int = 1) -> str:
     return f"{SWINGWEIGHT_LETTERS[letter]}{points - 10 * letter:.{decimals}f}"
 
 
+SWINGWEIGHT_SCALE = ("a swingweight on the Lorythmic scale, A0 to G9.9: a letter A to G and a digit 0 to 9, "
+                     "optionally with decimals (D2, C9.5)")
 _LABEL = re.compile(r"^\s*([A-Ga-g])\s*(\d(?:\.\d*)?)\s*$")
 
 
@@ -70,8 +72,7 @@ def gin_from_swingweight(label: str) -> float:
     """The moment [g in] of a swingweight such as 'D2', 'd2.5' or 'C9'; ValueError otherwise."""
     m = _LABEL.match(str(label))
     if not m:
-        raise ValueError(f"swingweight {label!r} is not a swingweight: a letter A to G and a digit 0 to 9, "
-                         "optionally with decimals (D2, C9.5)")
+        raise ValueError(f"swingweight {label!r} is not {SWINGWEIGHT_SCALE}")
     points = 10 * SWINGWEIGHT_LETTERS.index(m.group(1).upper()) + float(m.group(2))
     return SWINGWEIGHT_A0_GIN + SWINGWEIGHT_POINT_GIN * points
 
@@ -103,6 +104,6 @@ def factor(unit: str, table: dict[str, float], quantity: str) -> float:
 
 
 __all__ = ["INCH_M", "GRAM_KG", "LBF_N", "KGF_N", "CPM_HZ", "SWINGWEIGHT_FULCRUM_M", "SWINGWEIGHT_A0_GIN",
-           "SWINGWEIGHT_POINT_GIN", "LENGTH_UNITS", "MASS_UNITS", "EI_UNITS", "MASS_PER_LENGTH_UNITS",
+           "SWINGWEIGHT_POINT_GIN", "SWINGWEIGHT_SCALE", "LENGTH_UNITS", "MASS_UNITS", "EI_UNITS", "MASS_PER_LENGTH_UNITS",
            "gin_from_kgm", "kgm_from_gin", "swingweight_points", "swingweight_label", "gin_from_swingweight",
            "factor", "split_header_cell"]
