@@ -134,7 +134,7 @@ BAD_PROFILES = {
     "one row": (HEAD + "0,80,1.5\n", None, None, "at least 2"),
     "comments shift the lines": ("# measured 2024\n\n# by hand\n" + HEAD + "0,80,1.5\n\n10,80,x\n", 7,
                                  "mass [g/in]", "not a finite number"),
-    "too long": (HEAD + "0,80,1.5\n200,80,1.5\n", 3, None, "(0, 3] m"),
+    "too long": (HEAD + "0,80,1.5\n200,80,1.5\n", 3, "x [in]", "the shaft's length of 200 in (5.08 m) is out of range"),
 }
 
 
@@ -392,3 +392,27 @@ def test_a_club_files_profile_never_echoes_another_files_content(tmp_path_factor
     message = str(info.value)
     assert message.startswith(str(root / "clubs" / ".." / "other.txt"))
     assert f"s3{secret}".strip() not in message and (len(second.strip()) < 6 or second.strip() not in message)
+
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(unit=st.sampled_from(["in", "m", "mm", "cm"]), kind=st.sampled_from(["x", "from_tip"]),
+       length_m=st.floats(3.0001, 50.0), stations=st.integers(2, 6))
+def test_a_profile_the_spec_refuses_is_told_in_the_files_words(tmp_path, unit, kind, length_m, stations):
+    """'ShaftProfile.x_m[-1] = 3.023' was the message: now the file's line, column and unit."""
+    from flexswing.clubs.files import ProfileFileError, read_profile_csv
+    from flexswing.clubs.units import LENGTH_UNITS
+
+    f = LENGTH_UNITS[unit]
+    xs = [length_m / f * k / (stations - 1) for k in range(stations)]
+    rows = "".join(f"{x!r},{100 - k},1.5\n" for k, x in enumerate(xs))
+    path = tmp_path / "long.csv"
+    path.write_text(f"{kind} [{unit}],EI [N m^2],mass [g/in]\n" + rows)
+    with pytest.raises(ProfileFileError) as info:
+        read_profile_csv(path)
+    text = str(info.value)
+    assert "ShaftProfile" not in text and "x_m" not in text, text
+    line = 2 + (stations - 1 if kind == "x" else stations - 1)   # the last x, or the butt's (largest) from_tip
+    assert f"line {line}, column '{kind} [{unit}]': the shaft's length of {xs[-1]:g} {unit}" in text, text

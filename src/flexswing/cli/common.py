@@ -184,6 +184,7 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         except (OSError, ValueError) as exc:
             raise CliError(str(exc)) from None
         flags["shaft_profile"] = profile
+        names["shaft_profile"] = f"--shaft-profile {args.shaft_profile}"
         entries.pop("profile_warnings", None)
         flags["profile_warnings"] = warnings or None
     merged = merge_entries(entries, flags)

@@ -245,7 +245,9 @@ def _named(key: str, e: Mapping[str, Any], names: Mapping[str, str]) -> str:
     value = e[key]
     shown = value if isinstance(value, str) else (f"{value:g}" if isinstance(value, (int, float)) else "")
     where = names.get(key)
-    return f"{where} = {shown}" if where else f"{flag(key)} {shown}".rstrip()
+    if where:
+        return f"{where} = {shown}" if shown else where
+    return f"{flag(key)} {shown}".rstrip()
 
 
 def _unit_hints(e: Mapping[str, Any]) -> str:

@@ -174,9 +174,22 @@ def read_profile_csv(path) -> tuple[ShaftProfile, list[str]]:
     try:
         profile = ShaftProfile(tuple(r[1] for r in table), tuple(r[2] * fe for r in table),
                                tuple(r[3] * fm for r in table))
-    except SpecError as exc:
-        m = re.search(r"\[(-?\d+)\]", exc.field_name)
-        raise ProfileFileError(path, str(exc), lines[int(m.group(1))] if m else None) from None
+    except SpecError as exc:   # the spec's last word, in the file's words: its line, column and unit
+        m = re.fullmatch(r"ShaftProfile\.(\w+)\[(-?\d+)\]", exc.field_name)
+        columns_of = {"x_m": (station_col, fx), "ei_nm2": (ei_col, fe), "mass_per_length_kg_m": (mass_col, fm)}
+        if m is None or m.group(1) not in columns_of or not isinstance(exc.value, float):
+            raise ProfileFileError(path, str(exc)) from None
+        column, f = columns_of[m.group(1)]
+        unit = split_header_cell(column)[1]
+        si = {"x_m": "m", "ei_nm2": "N m^2", "mass_per_length_kg_m": "kg/m"}[m.group(1)]
+        allowed = re.sub(r"x_m\[\d+\] = (\S+)", lambda g: f"the station before ({float(g.group(1)) / fx:g} {unit})",
+                         exc.allowed)
+        what = "a station" if m.group(1) == "x_m" else "a value"
+        line = lines[int(m.group(2))]
+        if exc.field_name == "ShaftProfile.x_m[-1]":   # the length: the last x, or the butt's from_tip
+            what, line = "the shaft's length", lines[0 if kind == "from_tip" else -1]
+        raise ProfileFileError(path, f"{what} of {exc.value / f:g} {unit} ({exc.value:.6g} {si}) is out of range: "
+                               f"allowed {allowed}", line, column) from None
     lo, hi = PLAUSIBLE_EI_NM2
     warnings = [f"{path}, line {line}: EI {ei:.4g} N m^2 is outside the plausible {lo:g} to {hi:g} N m^2"
                 for line, ei in zip(lines, profile.ei_nm2) if not lo <= ei <= hi]
