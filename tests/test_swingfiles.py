@@ -118,3 +118,43 @@ def test_a_long_field_and_too_many_rows_name_file_and_line(tmp_path):
     path.write_text(GOOD_HEADER + "\n" + "".join(rows))
     with pytest.raises(SwingFileError, match=rf"line {MAX_SAMPLES + 2}: more than 200,000 samples"):
         read_measured_csv(path)
+
+
+def _synthetic(n: int = 200, dt: float = 1e-3) -> MeasuredSwing:
+    t = np.arange(n) * dt
+    return MeasuredSwing(t, math.pi / 2 + 3 * t**2, 2 * t**2, 100 * np.sin(20 * t) ** 2, 1e-3 * t)
+
+
+@settings(max_examples=40, deadline=None)
+@given(pre=st.integers(1, 120), shift=st.floats(0.0, 0.999))
+def test_pre_trigger_samples_are_dropped_and_the_record_starts_at_the_trigger(tmp_path_factory, pre, shift):
+    """A logger's record from -0.1 s: read from t = 0 (it raised 'TorqueProfile.times_s[0]' when identified)."""
+    m, dt = _synthetic(), 1e-3
+    path = tmp_path_factory.mktemp("pre") / "swing.csv"
+    t = np.concatenate([(np.arange(-pre, 0) + shift) * dt, m.time_s + shift * dt])   # the trigger between samples
+    f = lambda a, lead: np.concatenate([np.full(pre, lead), np.interp(t[pre:], m.time_s, a)])  # noqa: E731
+    cols = [t, f(m.theta1_rad, m.theta1_rad[0]), f(m.theta2_rad, 0.0), f(m.torque_nm, 0.0),
+            f(m.tip_deflection_m, 0.0)]
+    rows = "".join(",".join(repr(float(c[k])) for c in cols) + "\n" for k in range(len(t)))
+    path.write_text("t [s],theta1 [rad],theta2 [rad],torque [N m],tip_deflection [m]\n" + rows)
+    back = read_measured_csv(path)
+    assert back.time_s[0] == 0.0 and np.all(back.time_s >= 0.0)
+    kept = t[t >= 0.0]
+    assert len(back.time_s) == len(kept) + (0 if kept[0] == 0.0 else 1)
+    # the sample at the trigger lies on the line between its neighbours (rounding: 1e-15 of the values)
+    for got, col in ((back.theta1_rad, cols[1]), (back.torque_nm, cols[3])):
+        assert got[0] == pytest.approx(np.interp(0.0, t, col), rel=1e-12, abs=1e-12)
+    assert back.time_s[1:] == pytest.approx(kept[1:] if kept[0] == 0.0 else kept, rel=1e-15)
+    assert back.torque_profile().times_s[0] == 0.0            # what an identification swings
+
+
+def test_a_record_only_before_the_trigger_is_an_error_naming_the_file(tmp_path):
+    path = tmp_path / "swing.csv"
+    path.write_text("t [s],theta1 [rad],theta2 [rad],torque [N m]\n"
+                    + "".join(f"{-0.1 + k * 1e-3!r},1.57,0,0\n" for k in range(30)))
+    with pytest.raises(SwingFileError, match="0 sample\\(s\\) from the trigger"):
+        read_measured_csv(path)
+    from flexswing.core.specs import SpecError
+
+    with pytest.raises(SpecError, match="times from the trigger"):
+        MeasuredSwing(np.arange(20) * 1e-3 - 0.005, np.zeros(20), np.zeros(20), np.zeros(20))

@@ -45,6 +45,9 @@ class MeasuredSwing:
             if a.shape != t.shape or not np.all(np.isfinite(a)):
                 raise SpecError(f"MeasuredSwing.{name}", f"{a.size} values", f"{t.size} finite values, one per time")
             object.__setattr__(self, name, a)
+        if t[0] < 0.0:
+            raise SpecError("MeasuredSwing.time_s", float(t[0]), "times from the trigger, t >= 0 s (drop the "
+                            "pre-trigger samples, as read_measured_csv does)")
         object.__setattr__(self, "time_s", t)
         if self.release_time_s is not None:
             object.__setattr__(self, "release_time_s",

@@ -12,7 +12,9 @@ Columns (in any order; names without regard to case): ``t`` (or ``time``) in [s]
 [ms]; ``theta1`` and ``theta2`` in [rad] or [deg]; ``torque`` (the shoulder torque as
 logged) in [N m]; optionally ``tip_deflection`` in [m] or [mm]. The release comment
 takes [s] or [ms]; other comment lines (``#`` first) and blank lines are skipped. Units
-are converted to SI here, once. A record sampled below :data:`MIN_SAMPLE_HZ` is read,
+are converted to SI here, once. A logger's pre-trigger samples (t < 0) are dropped: the
+record starts at the trigger, t = 0 (a sample there, linear between its neighbours, where
+none was logged). A record sampled below :data:`MIN_SAMPLE_HZ` is read,
 with a :class:`LowSampleRateWarning`: the shaft's first mode (about 5 to 10 Hz in the
 robot) and the release then fall between samples.
 """
@@ -170,6 +172,7 @@ def read_measured_csv(path) -> MeasuredSwing:
         if b["t"] <= a["t"]:
             raise SwingFileError(path, f"t {b['t']!r} s after {a['t']!r} s: times must increase strictly",
                                  line, t_col)
+    rows = _from_the_trigger(path, rows)
     t_end = rows[-1][1]["t"]
     if release is not None and release > t_end:
         raise SwingFileError(path, f"release_time {release:g} s is after the record's end at {t_end:g} s",
@@ -183,6 +186,28 @@ def read_measured_csv(path) -> MeasuredSwing:
     for text in sampling_warnings(measured, path):
         warnings.warn(text, LowSampleRateWarning, stacklevel=2)
     return measured
+
+
+def _from_the_trigger(path, rows: list) -> list:
+    """The samples from the trigger on: a logger's pre-trigger samples (t < 0) are dropped.
+
+    When the trigger falls between two samples, the record starts with one at t = 0,
+    linear between them (the swing starts at the trigger, as the model's does).
+    """
+    pre = sum(1 for _, r in rows if r["t"] < 0.0)
+    if not pre:
+        return rows
+    post = rows[pre:]
+    if len(post) < 10:
+        raise SwingFileError(path, f"{len(post)} sample(s) from the trigger (t >= 0; {pre} before it, dropped): a "
+                             "measured swing needs at least 10")
+    if post[0][1]["t"] > 0.0:
+        (_, a), (line, b) = rows[pre - 1], post[0]
+        w = -a["t"] / (b["t"] - a["t"])
+        start = {k: a[k] + w * (b[k] - a[k]) for k in a}
+        start["t"] = 0.0
+        post = [(line, start)] + post
+    return post
 
 
 def write_measured_csv(measured: MeasuredSwing, path) -> None:
