@@ -271,6 +271,24 @@ def test_cli_bad_trials_file_is_one_line_error(capsys, tmp_path, text, where):
     assert str(path) in err and where in err
 
 
+@pytest.mark.parametrize("row, needle", [
+    ("80,327.934,38.1,4.7", "tu_s = 327.934 is out of range: allowed (0, 5] s; 327.934 looks like milliseconds: "
+                            "0.327934 s?"),                      # a trials file in ms, not 'Trial.tu_s = 327.934'
+    ("-80,0.33,38.1,4.7", "tmax_nm = -80.0 is out of range"),
+    ("80,0.33,3000,4.7", "head_speed_mps = 3000.0 is out of range"),
+])
+def test_cli_a_bad_trial_names_the_files_column(capsys, tmp_path, row, needle):
+    path = tmp_path / "lab.csv"
+    path.write_text(HEADER + "\n" + row + "\n")
+    code, out, err = run_plan(capsys, "--trials", str(path))
+    assert code == 2 and needle in err and "Trial." not in err, err
+
+
+def test_a_trial_in_milliseconds_says_so():
+    with pytest.raises(fs.SpecError, match="looks like milliseconds: 0.3 s"):
+        Trial(80.0, 300.0, 38.0, 4.7)
+
+
 def test_cli_missing_trials_file_and_series_are_errors(capsys, tmp_path):
     missing = str(tmp_path / "nope.csv")
     code, out, err = run_plan(capsys, "--trials", missing)

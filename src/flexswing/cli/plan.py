@@ -130,8 +130,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
                         raise CliError(f"{where}: {name} = {cell.strip()!r} is not a finite number")
                 try:
                     trials.append(Trial(*values))
-                except SpecError as exc:
-                    raise CliError(f"{where}: {exc}") from None
+                except SpecError as exc:   # in the file's words: its column (a Trial field's name)
+                    column = exc.field_name.removeprefix("Trial.")
+                    raise CliError(f"{where}: {column} = {exc.value!r} is out of range: allowed {exc.allowed}") from None
             return trials
 
         if len(speeds) != 1:

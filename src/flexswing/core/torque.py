@@ -99,7 +99,7 @@ class TorqueProfile:
 
 
 @contextlib.contextmanager
-def _milliseconds_hint():
+def milliseconds_hint():
     """A time of 5 to 5,000 "seconds" is most likely milliseconds: say so in the SpecError."""
     try:
         yield
@@ -139,7 +139,7 @@ class TrapezoidTorque:
 
     def __post_init__(self):
         object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
-        with _milliseconds_hint():
+        with milliseconds_hint():
             object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
             object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
                                                     low_open=self.te_s == 0.0, unit="s (at least te_s)"))
@@ -419,6 +419,6 @@ class TwoStepFamily(TorqueFamily):
         raise SpecError("torque", torque, "a two-step TorqueProfile (TorqueProfile.two_step)")
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "Torque", "trapezoid_knots", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
            "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]
