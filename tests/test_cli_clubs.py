@@ -221,3 +221,27 @@ def test_no_club_error_blames_an_entry_not_given(capsys, entries):
         assert len(err.strip().splitlines()) == 1 and "(the default)" not in err
         for named in __import__("re").findall(r"--[a-z][a-z-]*(?= |,|$)", err):
             assert named in argv or f"({named}, not given" in err, (named, err)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.text(min_size=1, max_size=30))
+def test_a_club_name_is_printed_with_its_control_characters_escaped(capsys, tmp_path, name):
+    """An ESC or a newline in a club file's name reached the terminal raw."""
+    import json as _json
+
+    path = tmp_path / "named.toml"
+    path.write_text(f"name = {_json.dumps(name)}\nei = 80.0\n", encoding="utf-8")
+    code, out, err = _run(capsys, "club", "--club-file", str(path))
+    if code == 2:   # a name TOML refuses: an error line, itself printable
+        assert err.rstrip("\n").isprintable(), err
+        return
+    assert code == 0, err
+    assert all(line.isprintable() for line in out.splitlines()), out
+    assert out.splitlines()[0].startswith("club")
+
+
+def test_an_implausible_ei_is_warned_once(capsys, tmp_path):
+    path = tmp_path / "imp.csv"
+    path.write_text("x [in],EI [N m^2],mass [g/in]\n0,2000,1.65\n40,50,1.3\n")
+    rep = _club_json(capsys, "--shaft-profile", str(path))
+    assert rep["warnings"] == [f"{path}, line 2: EI 2000 N m^2 is outside the plausible 1 to 1000 N m^2"]

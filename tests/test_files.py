@@ -61,3 +61,14 @@ def test_devices_are_refused_not_replaced():
 def test_an_empty_path_is_refused():
     with pytest.raises(NotARegularFileError, match="empty path"):
         atomic_write("", "x")
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.text(max_size=60))
+def test_printable_text_has_no_control_character_and_keeps_printable_text(text):
+    from flexswing.common.files import printable
+
+    out = printable(text)
+    assert out.isprintable() or out == ""
+    assert (out == text) == text.isprintable()
+    assert printable("driver\x1b[31m\n") == "driver\\x1b[31m\\n"

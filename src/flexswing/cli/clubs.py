@@ -17,6 +17,7 @@ from typing import Any
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.cli.common import (CliError, check_output_path, number_or_text, add_club_arguments, add_model_arguments,
                                 add_robot_arguments, club_choice_from_args, options_from_args, robot_from_args)
+from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none
 
 
@@ -102,7 +103,7 @@ def format_report(rep: dict[str, Any]) -> str:
     for w in rep["warnings"]:
         rows.append(("warning", w))
     width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+    return "\n".join(f"{k:<{width}}  {printable(v)}" for k, v in rows)   # a name's escapes escaped
 
 
 def cmd_club(args: argparse.Namespace) -> int:
@@ -111,7 +112,7 @@ def cmd_club(args: argparse.Namespace) -> int:
 
         for name in clubfiles.preset_names():
             entries = clubfiles.read_preset(name)
-            print(f"{name:<18s} {entries.get('description', '')}")
+            print(f"{name:<18s} {printable(entries.get('description', ''))}")
         return 0
     check_output_path("--plot", args.plot)
     check_output_path("--save", args.save)
@@ -259,23 +260,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
               f"{options.shaft_model.value} shaft model, {options.n_modes} modes; deflection + = lead")
         head = ("club", "Tmax", "Tu", "release", "impact", "defl", "Hv", "theta_im", "cpm", "SW", "MOI")
         units = ("", "[N m]", "[ms]", "[ms]", "[ms]", "[mm]", "[m/s]", "[rad]", "", "", "[kg cm2]")
-        width = max(12, max(len(r["club"]) for r in rows))
+        width = max(12, max(len(printable(r["club"])) for r in rows))
         fmt = f"{{:<{width}s}} {{:>8s}} {{:>7s}} {{:>8s}} {{:>7s}} {{:>7s}} {{:>7s}} {{:>8s}} {{:>6s}} {{:>5s}} {{:>8s}}"
         print(fmt.format(*head))
         print(fmt.format(*units))
         for r in rows:
             if r["status"] == "error":
-                print(f"{r['club']:<{width}s} error")
+                print(f"{printable(r['club']):<{width}s} error")
                 continue
-            print(fmt.format(r["club"], f"{r['tmax [N m]']:.2f}", f"{r['tu [ms]']:.2f}", f"{r['release [ms]']:.2f}",
+            print(fmt.format(printable(r["club"]), f"{r['tmax [N m]']:.2f}", f"{r['tu [ms]']:.2f}", f"{r['release [ms]']:.2f}",
                              f"{r['impact [ms]']:.2f}", f"{r['deflection at impact [mm]']:+.1f}",
                              f"{r['hv [m/s]']:.3f}", f"{r['theta_im [rad]']:.4f}", f"{r['frequency [cpm]']:.0f}",
                              r["swingweight"], f"{r['moi [kg cm^2]']:.0f}"))
         for label, p in zip(labels, plans):
             for w in (p[1].warnings if p is not None else ()):
-                print(f"warning ({label}): {w}")
+                print(printable(f"warning ({label}): {w}"))
         for line in failures:
-            print(f"cannot plan {line}")
+            print(printable(f"cannot plan {line}"))
         for line in written:
             print(line)
     return 1 if failures else 0

@@ -19,6 +19,7 @@ from typing import Any
 from flexswing.clubs import fitting
 from flexswing.clubs.entries import entries_of
 from flexswing.clubs.units import GRAM_KG, INCH_M
+from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                                   SimulationOptions, SpecError, release_from_text)
@@ -399,7 +400,7 @@ def describe_choice(choice) -> str:
     from flexswing.clubs.fitting import club_report
 
     rep = club_report(choice.build, n_modes=1, frequency=choice.reading)
-    name = f"{choice.name}: " if choice.name else ""
+    name = f"{printable(choice.name)}: " if choice.name else ""   # escapes in a club's name escaped
     shaft = "uniform shaft" if rep["shaft_uniform"] else (
         f"profiled shaft, EI {rep['shaft_ei_butt_nm2']:.4g} (butt) to {rep['shaft_ei_tip_nm2']:.4g} N m^2 (tip)")
     reading = (f"{rep['frequency_cpm']:.1f} cpm ({rep['frequency_clamp_in']:g} in clamp, "

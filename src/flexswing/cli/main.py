@@ -22,6 +22,7 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
+from flexswing.common.files import printable
 from flexswing.common.version import __version__
 from flexswing.core.modes import ModeSolverError
 from flexswing.core.specs import SpecError
@@ -102,13 +103,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SpecError as exc:
-        print(f"{args.prog}: error: {spec_error_text(exc, args)}", file=sys.stderr)
+        print(f"{args.prog}: error: {printable(spec_error_text(exc, args))}", file=sys.stderr)
         return 2
-    except CliError as exc:
-        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+    except CliError as exc:   # user text in it (a name, a path) escaped: one line, no terminal escapes
+        print(f"{args.prog}: error: {printable(exc)}", file=sys.stderr)
         return 2
     except ModeSolverError as exc:   # a shaft table whose modes fail their own checks: no traceback
-        print(f"{args.prog}: error: {exc}", file=sys.stderr)
+        print(f"{args.prog}: error: {printable(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"{args.prog}: interrupted", file=sys.stderr)

@@ -318,7 +318,9 @@ def _club_of(e: Mapping[str, Any], robot: Robot) -> ClubChoice:
     profile = e.get("shaft_profile")
     if profile is not None and not isinstance(profile, ShaftProfile):
         raise EntryError("shaft_profile must be a ShaftProfile (read the CSV with flexswing.clubs.files.read_profile_csv)")
-    warnings = tuple(e.get("profile_warnings", ())) + (tuple(profile.implausible_stations()) if profile else ())
+    # a profile read from a CSV brings its warnings, each with its file and line; the same stations
+    # found again on the table would say each one twice
+    warnings = tuple(e.get("profile_warnings") or (profile.implausible_stations() if profile else ()))
     clamp_in = _num(e, "clamp_in")
     tip_g = _num(e, "tip_weight_g")
     reading = None

@@ -32,6 +32,12 @@ CSV_LINE_BYTES = 4 * CSV_FIELD_CHARS             # one line of a CSV file, read 
 _COLUMN_NAME = re.compile(r"[A-Za-z_][\w ]{0,31}\s*\[[^\]\x00-\x1f\x7f]{0,24}\]")
 
 
+def printable(text: str) -> str:
+    """Text as a terminal gets it: every unprintable character (an escape sequence's ESC, a newline,
+    a bidi override) escaped as repr writes it (``\\x1b``, ``\\n``, ``\\u202e``), the rest unchanged."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
 def shown(text: str, limit: int = 40) -> str:
     """A file's text as an error quotes it: printable (escapes as repr), at most ``limit`` characters."""
     text = str(text)
