@@ -176,3 +176,96 @@ def test_compare_never_writes_through_a_link_or_into_a_fifo(capsys, tmp_path, ki
     assert err.startswith(f"flexswing compare: error: --out {out_dir}: ")
     assert ("a folder that does not exist" if kind == "dangling_out" else "never through a link") in err
     assert outside.read_text() == "keep"
+def test_a_saved_si_club_loads_as_the_same_club_in_the_robot(capsys, tmp_path):
+    """paper-ei80 was saved in fitting units and came back clamped at 3.94 in: 5.981 Hz for 5.107, Ic 0.1894."""
+    path = tmp_path / "F.toml"
+    code, _, err = _run(capsys, "club", "--club", "paper-ei80", "--save", str(path))
+    assert code == 0, err
+    a = _club_json(capsys, "--club", "paper-ei80")
+    b = _club_json(capsys, "--club-file", str(path))
+    assert b["robot_clamp_in"] == a["robot_clamp_in"] == 0.0
+    assert b["natural_frequencies_hz"] == pytest.approx(a["natural_frequencies_hz"], rel=1e-9)
+    assert b["club_ic_kgm2"] == pytest.approx(a["club_ic_kgm2"], rel=1e-9)
+
+
+@pytest.mark.slow   # two plans
+def test_a_saved_club_plans_the_same_torque(capsys, tmp_path):
+    """The 40 m/s plan of paper-ei80 (Tmax 89.03 N m) and of its saved file (91.96 N m before the fix) agree."""
+    import flexswing as fs
+    from flexswing.clubs.entries import club_from_entries
+    from flexswing.clubs.files import read_club_file, read_preset
+
+    path = tmp_path / "F.toml"
+    code, _, err = _run(capsys, "club", "--club", "paper-ei80", "--save", str(path))
+    assert code == 0, err
+    a = fs.plan(club_from_entries(read_preset("paper-ei80")).club, 40.0)
+    b = fs.plan(club_from_entries(read_club_file(path)).club, 40.0)
+    # the same club to rounding (1e-15) and the same deterministic planner: 1e-9 is a wide margin
+    assert b.tmax_nm == pytest.approx(a.tmax_nm, rel=1e-9)
+    assert b.tu_s == pytest.approx(a.tu_s, rel=1e-9)
+
+
+@pytest.mark.parametrize("argv, file_text, needle", [
+    # a derived EI: blamed on --cpm, not on the --ei the user never set
+    (("--cpm", "30"), None, "--cpm 30 gives a club whose shaft EI would be 0.733739"),
+    # metres typed as inches: the length is blamed, with the unit hint, not the --clamp-in default
+    (("--length-in", "1.143"), None, "--length-in 1.143 gives a club whose frequency analyzer's clamp"),
+    (("--length-in", "1.143"), None, "1.143 looks like metres: 45 in?"),
+    (("--cpm", "5"), None, "--cpm = 5.0 is out of range: allowed [30, 3000] cpm; 5 looks like Hz: 300 cpm?"),
+    (("--club-file", "{f}"), "cpm = nan\n", "F.toml, key 'cpm': nan is not a finite number"),
+    (("--club-file", "{f}"), "length_in = 45\ncpm = 5\n", "F.toml, key 'cpm' = 5.0 is out of range"),
+    (("--club-file", "{f}"), "length_in = 1.143\n", "F.toml, key 'length_in' = 1.143 gives a club"),
+    (("--swingweight", "Z9"), None, "--swingweight = 'Z9' is not valid: allowed a swingweight on the Lorythmic "
+                                    "scale, A0 to G9.9"),
+])
+def test_club_errors_name_the_entry_at_fault(capsys, tmp_path, argv, file_text, needle):
+    if file_text is not None:
+        (tmp_path / "F.toml").write_text(file_text)
+    code, _, err = _run(capsys, "club", *(a.format(f=tmp_path / "F.toml") for a in argv))
+    assert code == 2, err
+    assert needle in err
+    assert "(the default)" not in err and len(err.strip().splitlines()) == 1
+
+
+from hypothesis import HealthCheck, example, given, settings, strategies as st  # noqa: E402
+
+
+@pytest.mark.slow   # fuzzing: 60 command lines, a mode solve each
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(entries=st.dictionaries(st.sampled_from(["length_in", "shaft_length_in", "head_g", "shaft_g", "cpm",
+                                                "clamp_in", "grip_length_in", "tip_weight_g"]),
+                               st.floats(0.001, 3000.0), min_size=1, max_size=4))
+@example(entries={"cpm": 30.0})            # the issue's: an EI 0.7337 blamed on the --ei default
+@example(entries={"length_in": 1.143})     # and a clamp blamed on the --clamp-in default
+def test_no_club_error_blames_an_entry_not_given(capsys, entries):
+    argv = [a for k, v in entries.items() for a in ("--" + k.replace("_", "-"), repr(v))]
+    code, _, err = _run(capsys, "club", *argv)
+    assert code in (0, 2), err
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1 and "(the default)" not in err
+        for named in __import__("re").findall(r"--[a-z][a-z-]*(?= |,|$)", err):
+            assert named in argv or f"({named}, not given" in err, (named, err)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.text(min_size=1, max_size=30))
+def test_a_club_name_is_printed_with_its_control_characters_escaped(capsys, tmp_path, name):
+    """An ESC or a newline in a club file's name reached the terminal raw."""
+    import json as _json
+
+    path = tmp_path / "named.toml"
+    path.write_text(f"name = {_json.dumps(name)}\nei = 80.0\n", encoding="utf-8")
+    code, out, err = _run(capsys, "club", "--club-file", str(path))
+    if code == 2:   # a name TOML refuses: an error line, itself printable
+        assert err.rstrip("\n").isprintable(), err
+        return
+    assert code == 0, err
+    assert all(line.isprintable() for line in out.splitlines()), out
+    assert out.splitlines()[0].startswith("club")
+
+
+def test_an_implausible_ei_is_warned_once(capsys, tmp_path):
+    path = tmp_path / "imp.csv"
+    path.write_text("x [in],EI [N m^2],mass [g/in]\n0,2000,1.65\n40,50,1.3\n")
+    rep = _club_json(capsys, "--shaft-profile", str(path))
+    assert rep["warnings"] == [f"{path}, line 2: EI 2000 N m^2 is outside the plausible 1 to 1000 N m^2"]

@@ -253,3 +253,12 @@ def test_a_lock_file_that_is_a_link_is_refused(tmp_path):
         with folder_lock(tmp_path):
             pass
     assert (tmp_path / "target").read_text() == "keep"
+@settings(max_examples=50, deadline=None)
+@given(st.text(max_size=60))
+def test_printable_text_has_no_control_character_and_keeps_printable_text(text):
+    from flexswing.common.files import printable
+
+    out = printable(text)
+    assert out.isprintable() or out == ""
+    assert (out == text) == text.isprintable()
+    assert printable("driver\x1b[31m\n") == "driver\\x1b[31m\\n"

@@ -18,6 +18,7 @@ from typing import Any
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.cli.common import (CliError, check_output_path, number_or_text, add_club_arguments, add_model_arguments,
                                 add_robot_arguments, club_choice_from_args, options_from_args, robot_from_args)
+from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none
 
 
@@ -37,7 +38,8 @@ def add_club_parser(subparsers) -> argparse.ArgumentParser:
     out.add_argument("--list", action="store_true", help="list the presets and exit")
     out.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     out.add_argument("--plot", metavar="PATH", help="plot the EI and mass profiles and the mode shapes to PATH (PNG)")
-    out.add_argument("--save", metavar="PATH", help="write the club as a TOML club file (fitting units)")
+    out.add_argument("--save", metavar="PATH", help="write the club as a TOML club file that loads as the same club in the robot (in "
+                          "fitting units, or in SI for a club given in SI)")
     p.set_defaults(func=cmd_club)
     return p
 
@@ -102,7 +104,7 @@ def format_report(rep: dict[str, Any]) -> str:
     for w in rep["warnings"]:
         rows.append(("warning", w))
     width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+    return "\n".join(f"{k:<{width}}  {printable(v)}" for k, v in rows)   # a name's escapes escaped
 
 
 def cmd_club(args: argparse.Namespace) -> int:
@@ -111,7 +113,7 @@ def cmd_club(args: argparse.Namespace) -> int:
 
         for name in clubfiles.preset_names():
             entries = clubfiles.read_preset(name)
-            print(f"{name:<18s} {entries.get('description', '')}")
+            print(f"{name:<18s} {printable(entries.get('description', ''))}")
         return 0
     check_output_path("--plot", args.plot)
     check_output_path("--save", args.save)
@@ -130,7 +132,8 @@ def cmd_club(args: argparse.Namespace) -> int:
             written.append(f"figure written to {args.plot}")
         if args.save is not None:
             from flexswing.clubs import files as clubfiles
-            clubfiles.write_club_file(build_entries(choice, rep), args.save)
+            from flexswing.clubs.entries import saved_entries
+            clubfiles.write_club_file(saved_entries(choice), args.save)
             written.append(f"club file written to {args.save}")
     except OSError as exc:
         print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
@@ -142,21 +145,6 @@ def cmd_club(args: argparse.Namespace) -> int:
         for line in written:
             print(line)
     return 0
-
-
-def build_entries(choice, rep: dict[str, Any]) -> dict[str, Any]:
-    """The club as fitting-unit entries of a club file (its profile when it has one)."""
-    entries: dict[str, Any] = {"name": choice.name or "club", "source": choice.source or "written by flexswing club",
-                               "length_in": rep["length_in"], "head_g": rep["head_g"], "grip_g": rep["grip_g"],
-                               "grip_length_in": choice.build.grip_length_m / 0.0254,
-                               "head_radius": choice.build.head_radius_m, "head_inertia": choice.build.head_inertia_kgm2}
-    if rep["shaft_uniform"]:
-        entries.update(shaft_g=rep["shaft_g"], cpm=rep["frequency_cpm"], clamp_in=rep["frequency_clamp_in"])
-        if rep["frequency_tip_weight_g"] is not None:
-            entries["tip_weight_g"] = rep["frequency_tip_weight_g"]
-    else:
-        entries["shaft_profile"] = choice.build.shaft
-    return entries
 
 
 # --- flexswing compare ---------------------------------------------------------------------
@@ -282,23 +270,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
               f"{options.shaft_model.value} shaft model, {options.n_modes} modes; deflection + = lead")
         head = ("club", "Tmax", "Tu", "release", "impact", "defl", "Hv", "theta_im", "cpm", "SW", "MOI")
         units = ("", "[N m]", "[ms]", "[ms]", "[ms]", "[mm]", "[m/s]", "[rad]", "", "", "[kg cm2]")
-        width = max(12, max(len(r["club"]) for r in rows))
+        width = max(12, max(len(printable(r["club"])) for r in rows))
         fmt = f"{{:<{width}s}} {{:>8s}} {{:>7s}} {{:>8s}} {{:>7s}} {{:>7s}} {{:>7s}} {{:>8s}} {{:>6s}} {{:>5s}} {{:>8s}}"
         print(fmt.format(*head))
         print(fmt.format(*units))
         for r in rows:
             if r["status"] == "error":
-                print(f"{r['club']:<{width}s} error")
+                print(f"{printable(r['club']):<{width}s} error")
                 continue
-            print(fmt.format(r["club"], f"{r['tmax [N m]']:.2f}", f"{r['tu [ms]']:.2f}", f"{r['release [ms]']:.2f}",
+            print(fmt.format(printable(r["club"]), f"{r['tmax [N m]']:.2f}", f"{r['tu [ms]']:.2f}", f"{r['release [ms]']:.2f}",
                              f"{r['impact [ms]']:.2f}", f"{r['deflection at impact [mm]']:+.1f}",
                              f"{r['hv [m/s]']:.3f}", f"{r['theta_im [rad]']:.4f}", f"{r['frequency [cpm]']:.0f}",
                              r["swingweight"], f"{r['moi [kg cm^2]']:.0f}"))
         for label, p in zip(labels, plans):
             for w in (p[1].warnings if p is not None else ()):
-                print(f"warning ({label}): {w}")
+                print(printable(f"warning ({label}): {w}"))
         for line in failures:
-            print(f"cannot plan {line}")
+            print(printable(f"cannot plan {line}"))
         for line in written:
             print(line)
     return 1 if failures else 0
