@@ -350,3 +350,34 @@ def test_a_family_needs_two_free_parameters_and_a_start():
         next_trial(club, 38.0, family=TWO_STEP)
     with pytest.raises(fs.SpecError, match="two-step"):
         next_trial(club, 38.0, family=TWO_STEP, start=fs.TrapezoidTorque())
+
+
+# --- hostile arguments (issue 20, item 8) -------------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(returned=st.one_of(HOSTILE, st.tuples(HOSTILE, HOSTILE), st.tuples(st.floats(), st.floats(), st.floats())))
+def test_a_measure_that_returns_anything_but_two_numbers_is_named(returned):
+    """measure() must return (Hv, theta_im), each a number (NaN: not measured): None, a dict, three
+    values, a string or an infinity is a SpecError naming ``measure`` and what it returned, never an
+    IndexError or TypeError, and never accepted silently."""
+    model = PAIRS["stiffer+hotter"][0]
+    exc = raises_only_package_errors(lambda: fs.correct_plan(model, 38.0, lambda *v: returned, max_trials=2))
+    pair = returned if isinstance(returned, (tuple, list)) else ()
+    numbers = len(pair) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isinf(v)
+                                     and (math.isnan(v) or i == 1 or 0 < v < 1000) for i, v in enumerate(pair))
+    if not numbers:
+        assert isinstance(exc, fs.SpecError) and exc.field_name == "measure", exc
+        assert repr(returned)[:20] in str(exc)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(trials=st.one_of(HOSTILE, st.lists(HOSTILE, min_size=1, max_size=2)))
+def test_hostile_trials_are_spec_errors(trials):
+    exc = raises_only_package_errors(lambda: next_trial(PAIRS["stiffer+hotter"][0], 38.0, trials))
+    if not isinstance(trials, (list, tuple)) or any(not isinstance(t, (list, tuple)) or len(t) != 4 for t in trials):
+        assert isinstance(exc, fs.SpecError) and exc.field_name in ("trials", "trial"), exc

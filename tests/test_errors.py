@@ -9,7 +9,7 @@ import pickle
 import pytest
 
 from flexswing import Club
-from flexswing.common.errors import SpecError, check_number, spec_from_mapping
+from flexswing.common.errors import SpecError, check_number, is_sequence, spec_from_mapping
 
 
 def test_check_number_returns_a_float_inside_the_range():
@@ -58,3 +58,12 @@ def test_spec_from_mapping_builds_the_spec_and_names_an_unknown_key():
     assert err.value.field_name == "Club.shaft_stiffness"           # the first unknown key, sorted
     with pytest.raises(SpecError, match="Club.shaft_ei_nm2"):        # a known key keeps the spec's own check
         spec_from_mapping(Club, {"shaft_ei_nm2": -5.0})
+
+
+def test_is_sequence_takes_ordered_collections_only():
+    import numpy as np
+
+    for value in ((1, 2), [1], [], np.array([1.0, 2.0]), (x for x in "ab"), range(3)):
+        assert is_sequence(value), value
+    for value in (None, 5, 1.5, "ab", b"ab", {"a": 1}, {1, 2}, frozenset(), np.float64(1.0), np.array(3.0)):
+        assert not is_sequence(value), value

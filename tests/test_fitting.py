@@ -608,3 +608,37 @@ def test_exact_engine_carries_the_profiles_mass(exudyn, n_elements):
     model = exact._Model(exact._import_exudyn(), Robot(), club, fs.SimulationOptions(), n_elements,
                          exact.default_axial_stiffness_n(club))
     assert float(np.sum(model.rhoA) * model.le) == pytest.approx(club.shaft_mass_kg, rel=1e-9)
+
+
+# --- hostile measurements (issue 20, item 8) ----------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+NUMBER_FIELDS = tuple(f.name for f in dataclasses.fields(ClubMeasurements)
+                      if f.name not in ("frequency", "shaft_profile", "name"))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(field=st.sampled_from(NUMBER_FIELDS + ("frequency", "shaft_profile", "name")), value=HOSTILE)
+def test_hostile_measurements_are_spec_errors_naming_the_field(field, value):
+    """ClubMeasurements(moi_butt_kgm2=0) ended in a ZeroDivisionError, nan in a LinAlgError: every
+    number is checked where the measurements are made (finite; a length, mass or MOI above zero),
+    so solve_club raises only the package's errors."""
+    exc = raises_only_package_errors(lambda: solve_club_of({field: value}))
+    finite = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value))
+    if value is not None and not (finite and field in NUMBER_FIELDS):
+        assert isinstance(exc, fs.SpecError) and exc.field_name == f"ClubMeasurements.{field}", exc
+
+
+def solve_club_of(given: dict):
+    return fitting.solve_club(ClubMeasurements(**given))
+
+
+@pytest.mark.parametrize("field, value", [("moi_butt_kgm2", 0.0), ("moi_butt_kgm2", math.nan),
+                                          ("length_m", -1.0), ("shaft_mass_kg", 0.0), ("shaft_ei_nm2", math.inf)])
+def test_the_issues_measurements_name_their_field(field, value):
+    with pytest.raises(fs.SpecError) as err:
+        solve_club_of({field: value})
+    assert err.value.field_name == f"ClubMeasurements.{field}"

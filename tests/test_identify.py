@@ -174,3 +174,23 @@ def test_residual_whiteness_separates_noise_from_a_smooth_error():
     assert residual_whiteness(noise) == 0.0
     assert residual_whiteness(smooth) > 0.95
     assert residual_whiteness(smooth + 1.0 * noise) == pytest.approx(0.5 / 1.5, abs=0.15)
+
+
+# --- hostile arguments (issue 20, items 8 and 12) ------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+from flexswing.lab import identify as identify_module  # noqa: E402
+
+
+def _valid_fit(fit) -> bool:
+    return isinstance(fit, (list, tuple)) and all(isinstance(n, str) and n in identify_module.PARAMETERS for n in fit)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(fit=HOSTILE.filter(lambda f: not _valid_fit(f) or not f))
+def test_a_hostile_fit_is_a_spec_error_naming_fit(fit):
+    """identify(fit=None) raised a bare TypeError: any fit but a sequence of known names is a SpecError on fit."""
+    exc = raises_only_package_errors(lambda: identify(measured("A: EI 86.4, stiffened"), Club(), fit))
+    assert isinstance(exc, SpecError) and exc.field_name == "fit", exc

@@ -120,3 +120,17 @@ def test_a_swept_swing_carries_the_warnings_simulate_gives():
         assert row["warnings"] == "; ".join(r.warnings)
     assert table["warnings"].iloc[0].startswith("the tip deflection reached 0.883 m")
     assert table.attrs["sweep"]["cost"]["beyond_validity"] == sum(table["warnings"] != "")
+
+
+# --- hostile arguments (issue 20, item 8) -----------------------------------------------------
+from hypothesis import given, settings  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+
+@settings(max_examples=30, deadline=None)
+@given(out=HOSTILE.filter(lambda v: v is not None and not isinstance(v, str)))
+def test_an_out_that_is_not_a_path_is_a_spec_error(out):
+    """sweep(out=5) raised a bare TypeError from pathlib: a SpecError naming out, before any work."""
+    exc = raises_only_package_errors(lambda: fs.sweep(grid={"tmax": [80.0]}, out=out, progress="none"))
+    assert isinstance(exc, fs.SpecError) and exc.field_name == "out", exc

@@ -133,3 +133,33 @@ def test_a_family_grid_is_its_parameters_in_order_the_others_at_their_defaults()
     assert {c: v.tolist() for c, v in one.items()} == {"t1_nm": [90.0], "t2_nm": [100.0], "switch_s": [0.04],
                                                         "tu_s": [0.116], "ramp_s": [0.001]}
     assert sweeps.grid_columns(two)[:5] == tuple(pts) and sweeps.grid_columns() == sweeps.GRID_COLUMNS
+
+
+# --- hostile arguments (issue 20, item 8) -------------------------------------------------------
+from hypothesis import HealthCheck  # noqa: E402
+
+from flexswing.sweeps.designs import points_from  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(ranges=st.one_of(HOSTILE, st.dictionaries(st.sampled_from(["tmax", "tu", "te", "x"]), HOSTILE, max_size=2)))
+def test_hostile_hypercube_ranges_are_spec_errors(ranges):
+    """A string ``ranges`` raised an AttributeError: ranges and their values give only the package's errors."""
+    exc = raises_only_package_errors(lambda: sweeps.lhs_points(4, ranges, seed=1))
+    if not isinstance(ranges, dict):
+        assert isinstance(exc, fs.SpecError) and exc.field_name == "range", exc
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(points=st.one_of(HOSTILE, st.dictionaries(st.sampled_from(["tmax", "tu", "x"]), HOSTILE, max_size=2)))
+def test_hostile_points_are_spec_errors(points):
+    exc = raises_only_package_errors(lambda: points_from(points))
+    if not isinstance(points, dict):
+        assert isinstance(exc, fs.SpecError) and exc.field_name == "points", exc
+
+
+def test_a_string_of_ranges_for_a_hypercube_says_to_give_a_mapping():
+    with pytest.raises(fs.SpecError, match="range: give a mapping of names to values"):
+        fs.sweep(lhs=4, ranges="tmax=20:200", progress="none")

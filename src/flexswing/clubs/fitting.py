@@ -265,10 +265,34 @@ class ClubMeasurements:
     clamp_in_robot_m: float | None = ROBOT_CLAMP
     name: str = ""
 
+    def __post_init__(self):
+        # Each number given is checked for what it measures (finite, and a length or mass above
+        # zero, ...); whether it fits the rest is solve_club's question.
+        for name, (low, low_open, unit) in _MEASURED.items():
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _check(f"ClubMeasurements.{name}", value, low, low_open=low_open,
+                                                      unit=unit))
+        for name, kind in (("frequency", FrequencyMeasurement), ("shaft_profile", ShaftProfile)):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, kind):
+                raise SpecError(f"ClubMeasurements.{name}", value, f"a {kind.__name__} or None")
+        if not isinstance(self.name, str):
+            raise SpecError("ClubMeasurements.name", self.name, "a string")
+
     def given(self) -> list[str]:
         return [f.name for f in dataclasses.fields(self) if f.name not in ("name", "clamp_in_robot_m")
                 and getattr(self, f.name) is not None]
 
+
+# What each number of ClubMeasurements may be, whatever the rest: field -> (low, low excluded, unit)
+# (None: any finite number; the swingweight's moment about its fulcrum may be negative).
+_MEASURED = {"length_m": (0.0, True, "m"), "shaft_length_m": (0.0, True, "m"), "head_mass_kg": (0.0, False, "kg"),
+             "shaft_mass_kg": (0.0, True, "kg"), "grip_mass_kg": (0.0, False, "kg"),
+             "swingweight_moment_kgm": (None, False, "kg m"), "moi_butt_kgm2": (0.0, True, "kg m^2"),
+             "shaft_ei_nm2": (0.0, True, "N m^2"), "head_radius_m": (0.0, False, "m"),
+             "head_inertia_kgm2": (0.0, False, "kg m^2"), "grip_length_m": (0.0, True, "m"),
+             "clamp_in_robot_m": (0.0, False, "m")}
 
 # Defaults for what a builder did not measure: a generic driver (docs/clubs.md).
 DEFAULT_LENGTH_M = 45.0 * INCH_M

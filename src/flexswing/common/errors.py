@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 
 class SpecError(ValueError):
@@ -45,6 +45,13 @@ def check_number(name: str, value: Any, low: float | None = None, high: float | 
     if high is not None and (x > high or (high_open and x == high)):
         raise SpecError(name, value, allowed)
     return x
+
+
+def is_sequence(value: Any) -> bool:
+    """Whether ``value`` is an ordered collection of items (a tuple, list, 1-d array, generator), as an
+    argument of several values must be: not a string, a mapping, a set or a number."""
+    return (isinstance(value, Iterable) and not isinstance(value, (str, bytes, Mapping, set, frozenset))
+            and getattr(value, "ndim", 1) != 0)
 
 
 def spec_from_mapping(cls, data: Mapping[str, Any]):

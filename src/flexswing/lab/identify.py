@@ -28,6 +28,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from flexswing.common.errors import is_sequence
 from flexswing.common.numerics import readonly
 from flexswing.simulator.result import SwingResult, SwingStatus
 from flexswing.core.specs import (Club, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
@@ -170,9 +171,11 @@ def _finite(x):
 # --- the club and the swing at a parameter vector ----------------------------------------
 def _check_fit(fit: Sequence[str], club_guess: Club, measured: MeasuredSwing,
                options: SimulationOptions) -> tuple[str, ...]:
-    if isinstance(fit, str) or not all(isinstance(n, str) for n in fit):
+    if not is_sequence(fit):
         raise SpecError("fit", fit, "a sequence of names from " + ", ".join(PARAMETERS))
     names = tuple(fit)
+    if not all(isinstance(n, str) for n in names):
+        raise SpecError("fit", fit, "a sequence of names from " + ", ".join(PARAMETERS))
     unknown = [n for n in names if n not in PARAMETERS]
     if unknown:
         raise SpecError("fit", unknown[0], "one of " + ", ".join(PARAMETERS))

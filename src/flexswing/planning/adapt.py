@@ -57,7 +57,7 @@ import numpy as np
 
 from flexswing.common.numerics import broyden_update, finite_float, forward_jacobian
 from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError, SwingPlan, plan
-from flexswing.common.errors import check_number as _check
+from flexswing.common.errors import check_number as _check, is_sequence
 from flexswing.core.specs import Club, Robot, SimulationOptions, SpecError
 from flexswing.simulator.swing import PreparedSwing
 from flexswing.core.torque import DEFAULT_TE_S, TorqueFamily, TrapezoidFamily, TrapezoidTorque
@@ -116,7 +116,7 @@ class Trial:
         """A trial of the family's torque at ``values`` (a trapezoid's as (tmax_nm, tu_s))."""
         if isinstance(family, TrapezoidFamily):
             return cls(*values, head_speed_mps, theta_im_rad, swings)
-        return cls(math.nan, math.nan, head_speed_mps, theta_im_rad, swings, tuple(float(v) for v in values))
+        return cls(math.nan, math.nan, head_speed_mps, theta_im_rad, swings, tuple(values))   # checked there
 
     @classmethod
     def of(cls, trial, family: TorqueFamily | None = None) -> "Trial":
@@ -124,10 +124,13 @@ class Trial:
         (the trapezoid's: (tmax_nm, tu_s, head_speed_mps, theta_im_rad))."""
         if isinstance(trial, Trial):
             return trial
-        values = tuple(trial)
         names = [p.name for p in family.parameters] if family is not None else ["tmax_nm", "tu_s"]
+        allowed = f"a Trial or ({', '.join(names)}, head_speed_mps, theta_im_rad)"
+        if not is_sequence(trial):
+            raise SpecError("trial", trial, allowed)
+        values = tuple(trial)
         if len(values) != len(names) + 2:
-            raise SpecError("trial", trial, f"({', '.join(names)}, head_speed_mps, theta_im_rad)")
+            raise SpecError("trial", trial, allowed)
         if family is None:
             return cls(*values)
         return cls.at(family, values[:-2], values[-2], values[-1])
@@ -360,6 +363,9 @@ class _Corrector:
     def advise(self, trials: Sequence) -> NextTrial:
         """The next torque after ``trials`` (in the order swung), or "converged"; see the module docstring."""
         fam = self.family
+        if not is_sequence(trials):
+            raise SpecError("trials", trials, "a sequence of trials, each a Trial or (*the torque's values, "
+                                              "head_speed_mps, theta_im_rad)")
         trials = _merge_repeats([Trial.of(t, fam) for t in trials])
         common = dict(commanded_speed_mps=self.speed, trials=trials, hv_tolerance=float(self.tol[0]),
                       theta_tolerance_rad=float(self.tol[1]), model_plan=self.plan, family=fam)
@@ -447,6 +453,35 @@ def next_trial(club: Club | None, head_speed_mps: float, trials: Sequence = (), 
                       theta_tolerance_rad, family, start).advise(trials)
 
 
+def _measured(measure: Measure, family: TorqueFamily, values: Sequence[float]) -> tuple[float, float]:
+    """``measure(*values)`` as (Hv, theta_im), or a SpecError naming ``measure`` and what it returned.
+
+    The contract: two numbers, each finite or NaN (not measured: no impact or no catch-up),
+    Hv as a Trial takes it.
+    """
+    got = measure(*values)
+    allowed = "(head_speed_mps, theta_im_rad) from measure(): two numbers, each finite or NaN where not measured"
+    pair = tuple(got) if is_sequence(got) else ()
+    if len(pair) != 2:
+        raise SpecError("measure", got, allowed)
+    out = []
+    for v in pair:
+        if isinstance(v, (bool, np.bool_, str, bytes)):
+            raise SpecError("measure", got, allowed)
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise SpecError("measure", got, allowed) from None
+        if math.isinf(x):
+            raise SpecError("measure", got, allowed)
+        out.append(x)
+    try:
+        Trial.at(family, values, out[0], out[1])   # Hv's range, as a trial takes it
+    except SpecError as exc:
+        raise SpecError("measure", got, f"{allowed} ({exc})") from None
+    return out[0], out[1]
+
+
 def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max_trials: int = 6, *,
                  robot: Robot | None = None, options: SimulationOptions | None = None, te_s: float = DEFAULT_TE_S,
                  hv_tolerance: float = HV_TOLERANCE, theta_tolerance_rad: float = THETA_TOLERANCE_RAD,
@@ -490,7 +525,7 @@ def correct_plan(club: Club | None, head_speed_mps: float, measure: Measure, max
         if trials and _same_torque(values, trials[-1].parameter_values):
             stuck = True   # clipped back onto the last torque: the bounds leave no step
             break
-        measured = np.array([measure(*values) for _ in range(repeats)], dtype=float)
+        measured = np.array([_measured(measure, fam, values) for _ in range(repeats)])
         trials.append(Trial.at(fam, values, float(measured[:, 0].mean()), float(measured[:, 1].mean()), repeats))
         advice = corrector.advise(trials)
     n = len(trials)

@@ -334,8 +334,11 @@ def _check_pairs(points: Mapping[str, np.ndarray]) -> None:
                             f"be at least Te (set te, or sweep tu from {te.max():g} s)")
 
 
-def _per_column(entries: Mapping[str, Any], label: str, parse, family: TorqueFamily | None = None) -> dict[str, Any]:
+def _per_column(entries: Mapping[str, Any], label: str, parse, family: TorqueFamily | None = None,
+                example: str = "{'tmax': '20:200:10', 'tu': [0.1, 0.2]}") -> dict[str, Any]:
     """{column: parse(column, value)} for each (name, value) of ``entries``; each column once."""
+    if not isinstance(entries, Mapping):
+        raise GridSpecError(label, entries, "a mapping", f"{label}: give a mapping of names to values, e.g. {example}")
     out = {}
     for name, value in entries.items():
         column = axis_name(name, label, family)
@@ -348,9 +351,6 @@ def _per_column(entries: Mapping[str, Any], label: str, parse, family: TorqueFam
 def grid_axes(axes: Mapping[str, Any], label: str = "grid",
               family: TorqueFamily | None = None) -> dict[str, np.ndarray]:
     """The values of each axis of a grid, keyed by column (names: tmax/tu/te or the columns, or ``family``'s)."""
-    if not isinstance(axes, Mapping):
-        raise GridSpecError(label, axes, "a mapping", f"{label}: give a mapping of names to values, e.g. "
-                                                      "{'tmax': '20:200:10', 'tu': [0.1, 0.2]}")
     values = _per_column(axes, label, lambda column, value: axis_values(column, value, label, family=family), family)
     if not values:
         raise GridSpecError(label, axes, "at least one axis",
@@ -417,7 +417,8 @@ def lhs_points(n: int, ranges: Mapping[str, Any], seed: int = 0, fixed: Mapping[
     n = checked_int(n, "lhs", 1, MAX_SWINGS)
     seed = checked_int(seed, "seed", 0, 2**63 - 1)
     names = tuple(sweep_parameters(family))
-    bounds = _per_column(ranges, label, lambda column, value: range_pair(value, column, label, family), family)
+    bounds = _per_column(ranges, label, lambda column, value: range_pair(value, column, label, family), family,
+                         example="{'tmax': (20, 200), 'tu': '0.1:0.5'}")
     if not bounds:
         raise GridSpecError(label, ranges, "at least one range",
                             f"{label}: give at least one range ({_or([short_name(c) for c in names])})")
@@ -443,8 +444,16 @@ def points_from(points, family: TorqueFamily | None = None) -> dict[str, np.ndar
     """Swings given one by one: a mapping or DataFrame with tmax_nm, tu_s and te_s, or the family's
     parameters (or some, others default)."""
     params = sweep_parameters(family)
+    if not (isinstance(points, Mapping) or hasattr(points, "columns")):
+        raise GridSpecError("points", points, "a mapping or DataFrame", "points: give a mapping or DataFrame of "
+                                                                        "columns, e.g. {'tmax': [80, 100], 'tu': [0.2, 0.3]}")
     cols = {axis_name(k, "points", family): v for k, v in dict(points).items()}
-    arrays = {c: np.atleast_1d(np.asarray(v, dtype=float)) for c, v in cols.items()}
+    arrays = {}
+    for c, v in cols.items():
+        try:
+            arrays[c] = np.atleast_1d(np.asarray(v, dtype=float))
+        except (TypeError, ValueError):
+            raise GridSpecError(f"points {c}", v, "numbers", f"points {short_name(c)}: {v!r} are not numbers") from None
     lengths = {len(a) for a in arrays.values()}
     if len(lengths) != 1 or not arrays:
         raise GridSpecError("points", sorted(arrays), "columns of one length", "points: give columns of one length")

@@ -6,7 +6,7 @@ import os
 from typing import Any, Mapping
 
 
-from flexswing.core.specs import (Club, ReleaseRule, Robot, SimulationOptions)
+from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.sweeps.work import prepare_sweep
 from flexswing.sweeps.executors import run_sweep
 
@@ -53,7 +53,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     and ``bounds`` (a PlanBounds).
 
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
-    docs/sweeps.md); ``out=None`` keeps everything in memory. ``chunk_size``: swings per
+    docs/sweeps.md); ``out=None`` keeps everything in memory (anything but a str or
+    os.PathLike path, or None, is a SpecError on ``out``). ``chunk_size``: swings per
     chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4).
     ``force``: discard what DIR holds. ``dask_local=N`` runs the chunks on a local Dask
     cluster of N worker processes, ``scheduler`` on an existing one (an address such as
@@ -62,6 +63,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
 
     The frame's ``attrs["sweep"]`` holds the digest, the chunk counts of this run and the cost.
     """
+    if out is not None and not (isinstance(out, os.PathLike) or (isinstance(out, str) and out.strip())):
+        raise SpecError("out", out, "a folder's path (a str or os.PathLike), or None to keep the sweep in memory")
     work = prepare_sweep(grid, lhs=lhs, ranges=ranges, seed=seed, points=points, catalog=catalog,
                          head_speeds_mps=head_speeds_mps, club=club, robot=robot, release=release, options=options,
                          tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds, chunk_size=chunk_size,
