@@ -194,3 +194,15 @@ def test_a_hostile_fit_is_a_spec_error_naming_fit(fit):
     """identify(fit=None) raised a bare TypeError: any fit but a sequence of known names is a SpecError on fit."""
     exc = raises_only_package_errors(lambda: identify(measured("A: EI 86.4, stiffened"), Club(), fit))
     assert isinstance(exc, SpecError) and exc.field_name == "fit", exc
+
+
+def test_an_ei_the_fitted_swing_cannot_show_says_so_without_nan(monkeypatch):
+    """When the fitted swing gives no tip deflection (every model swing lost), the message says so
+    instead of "the shaft bends at most nan mm"."""
+    m = measured("A: EI 86.4, stiffened", False)
+    n = 60
+    short = MeasuredSwing(m.time_s[:n], m.theta1_rad[:n], m.theta2_rad[:n], m.torque_nm[:n])
+    monkeypatch.setattr(identify_module._Model, "sample", lambda self, r: None)
+    rep = identify(short, Club(), ("ei",)).summary()
+    assert rep["status"]["ei_nm2"] == Status.NOT_DETERMINED
+    assert "nan" not in rep["message"] and "no finite tip deflection" in rep["message"], rep["message"]

@@ -407,7 +407,8 @@ def identify(measured: MeasuredSwing, club_guess: Club, fit: Sequence[str] = DEF
             why = (f"{name}'s relative standard uncertainty {sigma_x[i]:.3g} exceeds {RELATIVE_UNCERTAINTY_LIMIT:g}"
                    if math.isfinite(sigma_x[i]) else f"the signals do not depend on {name}")
             if name == "ei":
-                why += (f" (the shaft bends at most {1e3 * tip_max:.3g} mm in this record"
+                why += ((f" (the shaft bends at most {1e3 * tip_max:.3g} mm in this record" if math.isfinite(tip_max)
+                         else " (the fitted swing gives no finite tip deflection to tell how far the shaft bends")
                         + ("" if "tip_deflection_m" in signals else ", and the tip deflection was not measured")
                         + ")")
             reasons[name] = why
