@@ -196,3 +196,24 @@ def test_trapezoid_rows_carry_the_extremes_and_warnings():
                                     options=options)
     assert np.all(stiff["max_tip_deflection_m"] < df["max_tip_deflection_m"])
     assert np.all(df["max_tip_deflection_m"].diff().iloc[1:] > 0)   # more torque, more bending
+
+
+# --- validity (issue 20, item 4) ---------------------------------------------------------------
+from hypothesis import HealthCheck, example, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tmax=st.lists(st.sampled_from([20.0, 100.0, 3000.0]) | st.floats(20.0, 3000.0), min_size=1, max_size=3),
+       tu=st.floats(0.06, 0.5), ei=st.sampled_from([40.0, 80.0, 300.0]), torques=st.booleans())
+@example(tmax=[3000.0, 60.0], tu=0.3, ei=80.0, torques=False)
+@example(tmax=[3000.0, 60.0], tu=0.3, ei=80.0, torques=True)
+def test_simulate_many_never_drops_a_warning_simulate_gives(tmax, tu, ei, torques):
+    """Each simulate_many row (trapezoids or torque profiles) warns exactly as simulate of that swing."""
+    club = flexswing.Club(shaft_ei_nm2=ei)
+    trapezoids = [flexswing.TrapezoidTorque(t, tu) for t in tmax]
+    df = (flexswing.simulate_many(club, torques=[t.profile() for t in trapezoids]) if torques
+          else flexswing.simulate_many(club, tmax_nm=tmax, tu_s=tu))
+    for k, torque in enumerate(trapezoids):
+        r = flexswing.simulate(club, torque)
+        assert tuple(df["warnings"].iloc[k]) == r.warnings, (torque, r.warnings)

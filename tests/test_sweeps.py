@@ -122,8 +122,9 @@ def test_a_swept_swing_carries_the_warnings_simulate_gives():
     assert table.attrs["sweep"]["cost"]["beyond_validity"] == sum(table["warnings"] != "")
 
 
-# --- hostile arguments (issue 20, item 8) -----------------------------------------------------
-from hypothesis import given, settings  # noqa: E402
+# --- hostile arguments (issue 20, item 8) and validity (item 4) ----------------------------------
+from hypothesis import HealthCheck, example, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 
 from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
 
@@ -134,3 +135,21 @@ def test_an_out_that_is_not_a_path_is_a_spec_error(out):
     """sweep(out=5) raised a bare TypeError from pathlib: a SpecError naming out, before any work."""
     exc = raises_only_package_errors(lambda: fs.sweep(grid={"tmax": [80.0]}, out=out, progress="none"))
     assert isinstance(exc, fs.SpecError) and exc.field_name == "out", exc
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tmax=st.lists(st.sampled_from([20.0, 60.0, 100.0, 400.0, 3000.0]) | st.floats(20.0, 3000.0),
+                     min_size=1, max_size=3),
+       tu=st.floats(0.06, 0.5), ei=st.sampled_from([40.0, 80.0, 300.0]))
+@example(tmax=[3000.0, 60.0], tu=0.3, ei=80.0)      # the issue's: 88 % tip deflection, and one in range
+def test_a_grid_row_never_hides_a_warning_simulate_gives(tmax, tu, ei):
+    """Random swings, the extreme Tmax among them (some beyond the shaft model's validity): a grid
+    sweep's row carries the warnings simulate gives for that swing, and the summary counts them."""
+    club = fs.Club(shaft_ei_nm2=ei)
+    table = fs.sweep({"tmax": sorted(set(tmax)), "tu": [tu]}, club=club, progress="none")
+    for _, row in table.iterrows():
+        r = fs.simulate(club=club, torque=fs.TrapezoidTorque(row["tmax_nm"], row["tu_s"], row["te_s"]))
+        if r.warnings:
+            assert row["warnings"] != "", (row["tmax_nm"], r.warnings)
+        assert row["warnings"] == "; ".join(r.warnings)
+    assert table.attrs["sweep"]["cost"]["beyond_validity"] == int((table["warnings"] != "").sum())

@@ -85,3 +85,52 @@ def test_read_catalog_builds_each_row_as_the_club_flags_would(tmp_path):
     assert clubs[2].club.head_mass_kg == pytest.approx(0.205, rel=1e-12)      # head-g 205
     frame = pd.DataFrame({"name": ["a"], "EI": [100.0], "head-mass": [0.2]})
     assert read_catalog(frame)[0].club == fs.Club(shaft_ei_nm2=100.0, head_mass_kg=0.2)
+
+
+# --- validity (issue 20, item 4) ---------------------------------------------------------------
+from hypothesis import HealthCheck, example, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def _assert_rows_warn_as_simulate(df, clubs) -> None:
+    """Each planned row carries its final swing's extremes and warnings, as simulate gives them for that torque."""
+    by_row = {c.row: c.club for c in clubs}
+    for _, row in df.iterrows():
+        if pd.isna(row["tmax_nm"]):
+            assert row["warnings"] == "" and pd.isna(row["max_tip_deflection_m"])
+            continue
+        r = fs.simulate(by_row[row["catalog_row"]], fs.TrapezoidTorque(row["tmax_nm"], row["tu_s"], row["te_s"]))
+        if r.warnings:
+            assert row["warnings"] != "", (row["name"], row["head_speed_cmd_mps"], r.warnings)
+        assert row["warnings"] == "; ".join(r.warnings)
+        assert row["max_tip_deflection_m"] == pytest.approx(r.max_tip_deflection_m, rel=1e-12)
+        assert row["max_tip_slope_rad"] == pytest.approx(r.max_tip_slope_rad, rel=1e-12)
+    assert df.attrs["sweep"]["cost"]["beyond_validity"] == int((df["warnings"] != "").sum())
+
+
+def test_a_catalog_row_carries_the_warnings_simulate_gives(catalog_run, tmp_path, capsys):
+    """A soft club planned fast bends beyond the stiffened model's validated range: its row says so
+    (the grid's columns, from the plan's final swing), the summary counts it, and the CLI warns."""
+    df = pd.read_parquet(catalog_run / "out" / "results.parquet")
+    for col in ("max_tip_deflection_m", "max_tip_slope_rad", "warnings"):
+        assert col in df.columns
+    (tmp_path / "two.csv").write_text("name,ei\nsoft,60\nstiff,300\n")
+    code = main(["sweep", "--catalog", str(tmp_path / "two.csv"), "--head-speed", "36,44", "--out",
+                 str(tmp_path / "out"), "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0 and "warning: 1 of 4 plans left the range where the stiffened shaft model was validated" in out
+    table = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    table.attrs["sweep"] = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    _assert_rows_warn_as_simulate(table, read_catalog(tmp_path / "two.csv"))
+    assert table["warnings"].iloc[0] == "" and table["warnings"].iloc[1].startswith("the tip deflection reached")
+
+
+@pytest.mark.slow
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(ei=st.lists(st.sampled_from([30.0, 60.0, 100.0, 300.0, 1000.0]), min_size=1, max_size=2, unique=True),
+       speeds=st.lists(st.floats(30.0, 50.0), min_size=1, max_size=2, unique=True))
+@example(ei=[30.0, 1000.0], speeds=[48.0, 33.0])
+def test_a_catalog_row_never_hides_a_warning_simulate_gives(ei, speeds):
+    frame = pd.DataFrame({"name": [f"ei{e:g}" for e in ei], "ei": ei})
+    table = fs.sweep(catalog=frame, head_speeds_mps=speeds, progress="none")
+    _assert_rows_warn_as_simulate(table, read_catalog(frame))

@@ -260,7 +260,7 @@ def _run(args: argparse.Namespace, sweeps) -> int:
     statuses = ", ".join(f"{k} {v}" for k, v in cost["statuses"].items())
     print(f"status: {statuses}")
     if cost.get("beyond_validity"):
-        print(f"warning: {cost['beyond_validity']} of {summary['rows']} swings left the range where the "
+        print(f"warning: {cost['beyond_validity']} of {summary['rows']} {summary['unit']} left the range where the "
               f"{work.inputs.get('options', {}).get('shaft_model', 'chosen')} shaft model was validated "
               "(column warnings; docs/validation.md)")
     if work.kind == "catalog":

@@ -183,8 +183,8 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
                     statuses={str(k): int(v) for k, v in table["status"].value_counts().sort_index().items()})
     else:
         cost["statuses"] = {str(k): int(v) for k, v in table["status"].value_counts().sort_index().items()}
-        if "warnings" in table:   # rows beyond the shaft model's validated range (simulate would warn)
-            cost["beyond_validity"] = int((table["warnings"].astype(str) != "").sum())
+    if "warnings" in table:   # rows beyond the shaft model's validated range (simulate would warn)
+        cost["beyond_validity"] = int((table["warnings"].astype(str) != "").sum())
     run_info = {"executor": executor.name, "chunks_computed": len(todo), "chunks_reused": reused,
                 "wall_seconds": time.perf_counter() - started}
     summary = manifest_data(work, status="complete", run=run_info, cost=cost)

@@ -38,7 +38,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         head_speed_cmd_mps, tmax_nm, tu_s, te_s, head_speed_mps, theta_im_rad,
         e_hv_percent, status`` (``ok``, ``posture_not_met``, ``out_of_reach``,
         ``not_converged``), then ``theta_im_error_rad, release_time_s, impact_time_s,
-        simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
+        max_tip_deflection_m, max_tip_slope_rad, warnings`` (the plan's final swing's, as
+        ``simulate`` gives them), ``simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
         ``catalog_row, message``.
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
