@@ -30,10 +30,11 @@ def package_errors():
     """The package's own error types for bad input (SpecError and its subclasses included)."""
     from flexswing.clubs.fitting import FittingError
     from flexswing.common.errors import SpecError
+    from flexswing.common.files import LocatedFileError
     from flexswing.planning.planner import PlanningError
     from flexswing.sweeps.designs import SweepError
 
-    return (SpecError, FittingError, PlanningError, SweepError)
+    return (SpecError, FittingError, PlanningError, SweepError, LocatedFileError)
 
 
 def raises_only_package_errors(call) -> BaseException | None:

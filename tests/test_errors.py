@@ -9,7 +9,7 @@ import pickle
 import pytest
 
 from flexswing import Club
-from flexswing.common.errors import SpecError, check_number, is_sequence, spec_from_mapping
+from flexswing.common.errors import SpecError, check_instance, check_number, is_sequence, spec_from_mapping
 
 
 def test_check_number_returns_a_float_inside_the_range():
@@ -67,3 +67,13 @@ def test_is_sequence_takes_ordered_collections_only():
         assert is_sequence(value), value
     for value in (None, 5, 1.5, "ab", b"ab", {"a": 1}, {1, 2}, frozenset(), np.float64(1.0), np.array(3.0)):
         assert not is_sequence(value), value
+
+
+def test_check_instance_names_the_argument_and_the_kinds():
+    club = Club()
+    assert check_instance("club", club, Club) is club
+    with pytest.raises(SpecError) as err:
+        check_instance("club", "driver", Club)
+    assert err.value.field_name == "club" and err.value.allowed == "a Club"
+    with pytest.raises(SpecError, match="allowed a float or a str"):
+        check_instance("x", None, (float, str))

@@ -206,3 +206,14 @@ def test_an_ei_the_fitted_swing_cannot_show_says_so_without_nan(monkeypatch):
     rep = identify(short, Club(), ("ei",)).summary()
     assert rep["status"]["ei_nm2"] == Status.NOT_DETERMINED
     assert "nan" not in rep["message"] and "no finite tip deflection" in rep["message"], rep["message"]
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(["measured", "club_guess", "robot", "options"]), value=HOSTILE)
+def test_hostile_identify_arguments_are_spec_errors(name, value):
+    """identify(robot=...) of the wrong type ended in an AttributeError: each argument is named."""
+    given = {"measured": measured("A: EI 86.4, stiffened"), "club_guess": Club(), "fit": ("torque_gain",), name: value}
+    if value is None and name in ("robot", "options"):
+        return   # the defaults: a whole identification, not what this test is for
+    exc = raises_only_package_errors(lambda: identify(**given))
+    assert isinstance(exc, SpecError) and exc.field_name == name, exc

@@ -172,3 +172,29 @@ def test_a_two_step_family_is_planned_from_a_start():
         plan(EVALUATION_CLUB, 38.0, method="paper", family=fam, start=start)
     with pytest.raises(fs.SpecError, match="start"):
         plan(EVALUATION_CLUB, 38.0, start=start)
+
+
+# --- hostile arguments (issue 20, item 8) -------------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+SPEC_ARGUMENTS = ("club", "robot", "bounds", "release", "options")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(SPEC_ARGUMENTS + ("te_s", "fit_speed_range_mps")), value=HOSTILE)
+def test_hostile_plan_arguments_are_spec_errors(name, value):
+    """plan(), and correct_plan and next_trial through it, named a bad spec with an AttributeError or a
+    TypeError from the calibration's cache ('unhashable'): each is a SpecError naming its argument."""
+    given = {"club": fs.Club(shaft_ei_nm2=100.0), "head_speed_mps": 38.0, name: value}
+    exc = raises_only_package_errors(lambda: fs.plan(**given))
+    if name in SPEC_ARGUMENTS and value is not None:
+        assert isinstance(exc, fs.SpecError) and exc.field_name == name, exc
+
+
+def test_correct_plan_names_a_bad_robot():
+    with pytest.raises(fs.SpecError) as err:
+        fs.correct_plan(fs.Club(), 38.0, lambda a, b: (38.0, POSTURE_ANGLE_RAD), robot="robot")
+    assert err.value.field_name == "robot"

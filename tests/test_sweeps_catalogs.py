@@ -134,3 +134,13 @@ def test_a_catalog_row_never_hides_a_warning_simulate_gives(ei, speeds):
     frame = pd.DataFrame({"name": [f"ei{e:g}" for e in ei], "ei": ei})
     table = fs.sweep(catalog=frame, head_speeds_mps=speeds, progress="none")
     _assert_rows_warn_as_simulate(table, read_catalog(frame))
+
+
+def test_a_catalog_that_is_neither_a_path_nor_a_frame_is_a_spec_error():
+    """sweep(catalog=5) ended in a TypeError from pathlib."""
+    for value in (5, None, {"ei": [100.0]}, [1, 2], b"clubs.csv"):
+        with pytest.raises(fs.SpecError) as err:
+            read_catalog(value)
+        assert err.value.field_name == "catalog"
+    with pytest.raises(fs.SpecError, match="catalog"):
+        fs.sweep(catalog=5, head_speeds_mps=40.0, progress="none")

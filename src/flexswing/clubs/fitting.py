@@ -38,7 +38,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from flexswing.core.modes import Head, UniformShaft, shaft_shapes
-from flexswing.common.errors import check_number as _check
+from flexswing.common.errors import check_instance, check_number as _check
 from flexswing.core.specs import Club, Robot, ShaftProfile, SpecError, sphere_inertia_kgm2
 from flexswing.clubs.units import (GRAM_KG, INCH_M, SWINGWEIGHT_FULCRUM_M, gin_from_kgm, kgm_from_gin,
                                    swingweight_label)
@@ -275,10 +275,9 @@ class ClubMeasurements:
                                                       unit=unit))
         for name, kind in (("frequency", FrequencyMeasurement), ("shaft_profile", ShaftProfile)):
             value = getattr(self, name)
-            if value is not None and not isinstance(value, kind):
-                raise SpecError(f"ClubMeasurements.{name}", value, f"a {kind.__name__} or None")
-        if not isinstance(self.name, str):
-            raise SpecError("ClubMeasurements.name", self.name, "a string")
+            if value is not None:
+                check_instance(f"ClubMeasurements.{name}", value, kind, f"a {kind.__name__} or None")
+        check_instance("ClubMeasurements.name", self.name, str, "a string")
 
     def given(self) -> list[str]:
         return [f.name for f in dataclasses.fields(self) if f.name not in ("name", "clamp_in_robot_m")

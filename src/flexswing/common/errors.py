@@ -47,6 +47,14 @@ def check_number(name: str, value: Any, low: float | None = None, high: float | 
     return x
 
 
+def check_instance(name: str, value: Any, kind: type | tuple[type, ...], allowed: str | None = None) -> Any:
+    """Return ``value`` if it is a ``kind`` (a spec, a rule, ...), else raise SpecError naming ``name``."""
+    if not isinstance(value, kind):
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        raise SpecError(name, value, allowed or " or ".join(f"a {k.__name__}" for k in kinds))
+    return value
+
+
 def is_sequence(value: Any) -> bool:
     """Whether ``value`` is an ordered collection of items (a tuple, list, 1-d array, generator), as an
     argument of several values must be: not a string, a mapping, a set or a number."""

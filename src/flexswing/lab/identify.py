@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from flexswing.common.errors import is_sequence
+from flexswing.common.errors import check_instance, is_sequence
 from flexswing.common.numerics import readonly
 from flexswing.simulator.result import SwingResult, SwingStatus
 from flexswing.core.specs import (Club, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
@@ -317,14 +317,10 @@ def identify(measured: MeasuredSwing, club_guess: Club, fit: Sequence[str] = DEF
     """
     from scipy.optimize import least_squares
 
-    if not isinstance(measured, MeasuredSwing):
-        raise SpecError("measured", measured, "a MeasuredSwing")
-    if not isinstance(club_guess, Club):
-        raise SpecError("club_guess", club_guess, "a Club")
-    robot = robot if robot is not None else Robot()
-    options = options if options is not None else SimulationOptions()
-    if not isinstance(options, SimulationOptions):
-        raise SpecError("options", options, "a SimulationOptions")
+    check_instance("measured", measured, MeasuredSwing)
+    check_instance("club_guess", club_guess, Club)
+    robot = check_instance("robot", robot if robot is not None else Robot(), Robot)
+    options = check_instance("options", options if options is not None else SimulationOptions(), SimulationOptions)
     if options.shaft_model is ShaftModel.EXACT:
         raise SpecError("SimulationOptions.shaft_model", "exact",
                         "'linear' or 'stiffened': identification samples the modal model's dense output")

@@ -40,7 +40,7 @@ import numpy as np
 from flexswing.common.numerics import (FittedLine, broyden_update, finite_float, first_rising_stretch,
                                        forward_jacobian, scan_roots)
 from flexswing.simulator.result import SwingResult
-from flexswing.common.errors import check_number as _check
+from flexswing.common.errors import check_instance, check_number as _check, is_sequence
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
@@ -346,6 +346,18 @@ def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) 
     return [curve[i] for i in first_rising_stretch(hv, keep=[lo <= v <= hi for v in hv])]
 
 
+def _calibration_arguments(te_s, bounds: PlanBounds, fit_speed_range_mps) -> tuple[float, tuple[float, float]]:
+    """(te_s, (low, high)) checked: the plateau below the largest Tu, and 0 < low < high m/s."""
+    te = _check("te_s", te_s, 0.0, bounds.tu_max_s, high_open=True, unit="s (below the largest Tu)")
+    allowed = "(low, high) with 0 < low < high m/s"
+    if not is_sequence(fit_speed_range_mps) or len(pair := tuple(fit_speed_range_mps)) != 2:
+        raise SpecError("fit_speed_range_mps", fit_speed_range_mps, allowed)
+    lo, hi = (_check("fit_speed_range_mps", v, 0.0, low_open=True, unit="m/s") for v in pair)
+    if not lo < hi:
+        raise SpecError("fit_speed_range_mps", fit_speed_range_mps, allowed)
+    return te, (lo, hi)
+
+
 @functools.lru_cache(maxsize=64)
 def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = DEFAULT_TE_S,
               bounds: PlanBounds | None = None, fit_speed_range_mps: tuple[float, float] = (32.0, 43.0),
@@ -359,10 +371,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     club = club or Club()
     robot = robot or Robot()
     bounds = bounds or PlanBounds()
-    te = _check("te_s", te_s, 0.0, bounds.tu_max_s, high_open=True, unit="s (below the largest Tu)")
-    lo, hi = (float(v) for v in fit_speed_range_mps)
-    if not (0.0 < lo < hi):
-        raise SpecError("fit_speed_range_mps", fit_speed_range_mps, "(low, high) with 0 < low < high m/s")
+    te, (lo, hi) = _calibration_arguments(te_s, bounds, fit_speed_range_mps)
     swing = CountingSwing(PreparedSwing(club, robot, release or DEFAULT_RELEASE,
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
@@ -532,11 +541,11 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     if method not in METHODS:
         raise SpecError("method", method, "'paper' or 'exact'")
     speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
-    club = club or Club()
-    robot = robot or Robot()
-    bounds = bounds or PlanBounds()
-    release = release or DEFAULT_RELEASE
-    options = options or SimulationOptions()
+    club = check_instance("club", Club() if club is None else club, Club)
+    robot = check_instance("robot", Robot() if robot is None else robot, Robot)
+    bounds = check_instance("bounds", PlanBounds() if bounds is None else bounds, PlanBounds)
+    release = check_instance("release", DEFAULT_RELEASE if release is None else release, ReleaseRule)
+    options = check_instance("options", SimulationOptions() if options is None else options, SimulationOptions)
     if family is not None:
         family, start = _family_start(family, start, method)
     elif start is not None:
@@ -549,7 +558,8 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     options, step_note = stable_options(robot, club, options)
     if family is not None:
         return _plan_family(club, speed, robot, release, options, step_note, family, start)
-    cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=tuple(fit_speed_range_mps),
+    te_s, fit_speed_range_mps = _calibration_arguments(te_s, bounds, fit_speed_range_mps)   # hashable for the cache
+    cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
                     release=release, options=options)
     _check_reachable(cal, speed)
     prepared = PreparedSwing(club, robot, release, options)

@@ -25,6 +25,7 @@ from .result import DenseOutput, Keep, SwingEvent, SwingResult, SwingStatus
 from .histories import history_table
 from flexswing.common.numerics import readonly
 from .status import ENERGY_TOLERANCE, classify, release_after_impact, run_divergence  # noqa: F401 (re-exported)
+from flexswing.common.errors import check_instance
 from flexswing.core.specs import (DEFAULT_RELEASE, Club, InitialShaft, NeverRelease, ReleaseRule, Robot, ShaftModel,
                                   SimulationOptions, SpecError, shaft_model_from)
 from flexswing.core.torque import TorqueProfile, TrapezoidTorque
@@ -161,8 +162,7 @@ class PreparedSwing:
         self.options = options if options is not None else SimulationOptions()
         for name, value, kind in (("club", self.club, Club), ("robot", self.robot, Robot),
                                   ("options", self.options, SimulationOptions)):
-            if not isinstance(value, kind):
-                raise SpecError(name, value, f"a {kind.__name__}")
+            check_instance(name, value, kind)
         field = "RK4.dt_s"
         if integrator is None:
             integrator, field = integrator_for(method, self.options), "SimulationOptions.dt_s"

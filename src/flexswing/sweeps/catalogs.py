@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,6 +95,9 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
     from flexswing.clubs.fitting import FittingError
 
     robot = robot if robot is not None else Robot()
+    frame = hasattr(catalog, "columns") and hasattr(catalog, "itertuples")
+    if not (frame or isinstance(catalog, (str, os.PathLike))):
+        raise SpecError("catalog", catalog, "a CSV file's path (a str or os.PathLike) or a pandas DataFrame")
     label, folder, header_line, header, rows = _catalog_rows(catalog)
     keys, text_keys, field_key = _catalog_keys(), _text_keys(), _field_key()
     columns: list[str] = []

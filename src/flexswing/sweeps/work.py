@@ -13,6 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from flexswing.common.errors import check_instance
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
 from flexswing.core.torque import TorqueFamily
@@ -109,8 +110,7 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
     robot = robot if robot is not None else Robot()
     options = options if options is not None else SimulationOptions()
     for name, value, kind in (("robot", robot, Robot), ("options", options, SimulationOptions)):
-        if not isinstance(value, kind):
-            raise SpecError(name, value, f"a {kind.__name__}")
+        check_instance(name, value, kind)
     version = _version()
     if kinds[0] == "catalog":
         if family is not None:
