@@ -217,3 +217,10 @@ def test_simulate_many_never_drops_a_warning_simulate_gives(tmax, tu, ei, torque
     for k, torque in enumerate(trapezoids):
         r = flexswing.simulate(club, torque)
         assert tuple(df["warnings"].iloc[k]) == r.warnings, (torque, r.warnings)
+
+
+def test_torques_that_are_not_a_sequence_are_a_spec_error():
+    for value in (5, 1.5, "two-step", {"a": 1}, True):
+        with pytest.raises(SpecError) as err:
+            flexswing.simulate_many(torques=value)
+        assert err.value.field_name == "torques"

@@ -223,3 +223,21 @@ def test_a_swing_that_breaks_its_energy_balance_is_reported_inaccurate():
     assert fine.head_speed_mps == pytest.approx(3.4898, rel=1e-3)
     base = fs.simulate(keep="events")
     assert base.status is fs.SwingStatus.IMPACT and abs(base.energy_error) < 1e-3
+
+
+# --- hostile arguments (issue 20, item 8) -------------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(["club", "torque", "robot", "release", "options"]),
+       value=HOSTILE.filter(lambda v: v is not None))
+def test_hostile_simulate_arguments_are_spec_errors(name, value):
+    """simulate(options='x') ended in an AttributeError: each argument of the wrong type is a package error."""
+    exc = raises_only_package_errors(lambda: fs.simulate(**{name: value}, keep="events"))
+    assert exc is not None
+    if name != "torque":
+        assert exc.field_name == name, exc

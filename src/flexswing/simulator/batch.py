@@ -21,6 +21,7 @@ from flexswing.core.kernels import BATCH_LOOPS, LANES
 from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
+from flexswing.common.errors import is_sequence
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from .status import classify
 from .swing import PreparedSwing
@@ -243,6 +244,8 @@ def simulate_many(club: Club | None = None, tmax_nm=DEFAULT_TMAX_NM, tu_s=DEFAUL
         names = BATCH_COLUMNS
         torques = _trapezoids(columns["tmax_nm"], columns["tu_s"], columns["te_s"]) if keep == "steps" else ()
     else:
+        if not is_sequence(torques):
+            raise SpecError("torques", torques, "a sequence of TorqueProfile or TrapezoidTorque")
         torques = list(torques)
         columns = run_torques(prepared, torques, engine=engine)
         columns["torque"] = np.empty(len(torques), dtype=object)

@@ -294,6 +294,8 @@ def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
     >>> r.status.value
     'impact'
     """
+    if options is not None:
+        check_instance("options", options, SimulationOptions)
     if shaft_model is not None:
         options = dataclasses.replace(options if options is not None else SimulationOptions(),
                                       shaft_model=shaft_model_from(shaft_model))
