@@ -381,9 +381,9 @@ def lane_derivatives(q1, locked, Y, l, w, cf, nm, nc, ng, fl, stiff, out, o):
     (free) or 1x1 (locked: theta1'' = theta2'', the rows of theta1 and theta2 add up) Schur
     complement S = Jrr - Jrq Minv Jqr is left, Jqr = [a, B] with a = Lc A (+ Ls G q in the
     stiffened model, whose Minv a = Lc MA + Ls (Minv G) q). The modal forces wait in the
-    output's rate rows until the rates overwrite them, last; G q and Minv G q are computed
-    again where needed (the same arithmetic, so the same values) rather than stored. The
-    phase is a select, not a branch (the batched loop's lanes differ in it).
+    output's position rows, and then (Minv G) q does, until the velocities overwrite them,
+    last; G q is computed again where needed (the same arithmetic, so the same values)
+    rather than stored. The phase is a select, not a branch (the batched loop's lanes differ in it).
     """
     oA, oB, oMA, oMB, oN, oK, oC, oG, oH, oMG, oMi, _ = coefficient_offsets(nm)
     c2, c1m, c3m, aa, ab, bb = fl[2], fl[5], fl[6], fl[7], fl[8], fl[9]
@@ -415,6 +415,7 @@ def lane_derivatives(q1, locked, Y, l, w, cf, nm, nc, ng, fl, stiff, out, o):
         for j in range(nm):
             gq += cf[oG + i * nm + j] * Y[(2 + j) * w + l]
             mg += cf[oMG + i * nm + j] * Y[(2 + j) * w + l]
+        out[o + (2 + i) * w + l] = mg   # (Minv G q)_i, kept where the velocities go last
         gu += gq * out[o + (m + 2 + i) * w + l]
         magq += cf[oMA + i] * gq
         mbgq += cf[oMB + i] * gq
@@ -441,10 +442,7 @@ def lane_derivatives(q1, locked, Y, l, w, cf, nm, nc, ng, fl, stiff, out, o):
         out[o + (m + 2 + i) * w + l] -= cf[oMA + i] * lc * a1 + cf[oMB + i] * a2
     if stiff:   # (a uniform condition: the term is absent, not zero times a1, in the linear model)
         for i in range(ng):
-            mg = 0.0
-            for j in range(nm):
-                mg += cf[oMG + i * nm + j] * Y[(2 + j) * w + l]
-            out[o + (m + 2 + i) * w + l] -= ls * mg * a1
+            out[o + (m + 2 + i) * w + l] -= ls * out[o + (2 + i) * w + l] * a1
     out[o + 2 * m * w + l] = q1 * Y[m * w + l]
     for i in range(m):
         out[o + i * w + l] = Y[(m + i) * w + l]
@@ -1072,7 +1070,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     tracking = True
     t = 0.0
     locked = start_events(y, start_locked, table, ev_params, ev_t, ev_y, ev_found)
-    derivatives(t, y, locked, s, f0, f)
+    derivatives_call(t, y, locked, s, f0, f)
     out_t[0] = t
     out_locked[0] = locked
     for i in range(dim):
@@ -1150,7 +1148,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
             ev_t[released] = t
             for i in range(dim):
                 ev_y[released, i] = y[i]
-            derivatives(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
+            derivatives_call(t, y, not ev_found[released], s, f0, f)  # (a bool, not the literal False)
         else:
             for i in range(dim):
                 f0[i] = f1[i]
