@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from flexswing.study.base import Piece, PieceSpec, concat, floats, num_text, rows, tag
+from flexswing.study.base import (BEYOND_MODEL, WITHIN_MODEL, Piece, PieceSpec, concat, floats, num_text, rows, scored,
+                                  scored_flags, swing_validity, tag)
 
 TAB = {"case [-]": ["base", "base", "posture"], "time [s]": [0.0, 0.001, 0.0], "hv [m/s]": [0.0, 1.5, None]}
 
@@ -44,3 +45,15 @@ def test_a_spec_names_its_piece_and_its_function():
     assert spec.function_name == f"{__name__}._piece"     # part of the cache key
     with pytest.raises(Exception):
         spec.name = "other"                                # specs are frozen
+
+
+def test_a_swing_beyond_its_model_or_diverged_is_scored_only_on_the_papers_model():
+    assert swing_validity("impact", ()) == WITHIN_MODEL
+    assert swing_validity("never_released", ()) == WITHIN_MODEL     # an outcome, not a failure of the model
+    assert swing_validity("impact", ("the tip deflection reached 0.5 m",)) == BEYOND_MODEL
+    assert swing_validity("diverged", ("the tip deflection reached 0.5 m",)) == "diverged"
+    assert swing_validity("inaccurate", ()) == "inaccurate"
+    assert scored(WITHIN_MODEL, "stiffened") and not scored(BEYOND_MODEL, "stiffened") and not scored("diverged", "exact")
+    assert scored(BEYOND_MODEL, "linear") and scored("diverged", "linear")   # the paper's model: every swing, as before
+    assert scored_flags(None, 2).tolist() == [True, True]
+    assert scored_flags([{"scored": True}, None, {"scored": False}], 3).tolist() == [True, False, False]

@@ -8,7 +8,9 @@ import re
 
 from flexswing.study import claims as C
 from flexswing.study import figures
+from flexswing.study import stiffened as S
 
+from flexswing.study.grid import Grid
 from reproduction import _rows_as_dicts, _section, _section_rows
 
 
@@ -123,8 +125,9 @@ def test_stiffened_section_lists_every_claim_after_the_claims_table(quick):
         assert len(cells) == 7
         _, _, lin_v, lin_model, st_v, st_model, changed = cells
         assert lin_v == linear[cid]                       # the linear verdict is the claims table's
-        assert st_v in verdicts and st_model and re.search(r"\d", st_model)  # a verdict with its numbers
-        assert changed == ("yes" if st_v != lin_v else "no")
+        # a verdict with its numbers, or not evaluated with the reason (swings beyond the model, a search bound)
+        assert (st_v in verdicts and re.search(r"\d", st_model)) or (st_v == S.NOT_EVALUATED and st_model)
+        assert changed == ("n/a" if st_v == S.NOT_EVALUATED else "yes" if st_v != lin_v else "no")
     n_changed = sum(c[6] == "yes" for c in rows.values())
     text = _section(md, "Under the stiffened shaft model")
     assert (f"{n_changed} of the {len(C.CLAIM_IDS)} verdicts change" in text if n_changed
@@ -136,3 +139,48 @@ def test_stiffened_section_lists_every_claim_after_the_claims_table(quick):
     assert [r["id [-]"] for r in table] == list(C.CLAIM_IDS)
     assert {r["id [-]"]: r["stiffened_verdict [-]"] for r in table} == {k: v[4] for k, v in rows.items()}
     assert [c.stiffened_verdict for c in res.stiffened] == [c.verdict for c in res.stiffened_claims]
+
+
+def _without_images(html: str) -> str:
+    return re.sub(r'src="data:image/png;base64,[^"]*"', "", html)
+
+
+def test_the_stiffened_section_says_beyond_the_model_or_diverged_never_nan(quick):
+    """The stiffened scoring printed "+nan %" for a diverged swing: every swing that left the model's validated
+    range or diverged is named as such, counted, and left out of the scoring."""
+    out, res, _ = quick
+    md = (out / "report.md").read_text()
+    section = _section(md, "Under the stiffened shaft model")
+    html_section = _without_images((out / "report.html").read_text()).split("<h2>Under the stiffened shaft model</h2>")[1]
+    html_section = html_section.split("<h2>Energy budget</h2>")[0]
+    for text in (section, html_section, (out / "stiffened" / "claims.csv").read_text(),
+                 (out / "stiffened" / "validity.csv").read_text()):
+        assert not re.search(r"\bnan\b", text, re.IGNORECASE)
+    assert not re.search(r"\bnan\b", md)          # a printed float NaN anywhere in the report
+    # the count of swings beyond the model is stated, and it is the CSV's
+    counts = _rows_as_dicts(out / "stiffened" / "validity.csv")
+    stiff = [r for r in counts if r["shaft_model [-]"] == "stiffened"]
+    total = sum(int(r["swings [-]"]) for r in stiff)
+    beyond = sum(int(r["swings [-]"]) for r in stiff if r["validity [-]"] == "beyond the model")
+    diverged = sum(int(r["swings [-]"]) for r in stiff if r["validity [-]"] == "diverged")
+    assert beyond > 0 and diverged > 0     # the quick grids' stiffened base case is beyond the model (24 % tip)
+    assert (f"Of the {total} swings the claims' pieces record on the stiffened model, {beyond} went beyond the model"
+            in section and f" and {diverged} diverged" in section)
+    # a claim resting on such swings says which and is not scored on them
+    by_id = {c.id: c for c in res.stiffened_claims}
+    assert by_id["release_timing"].verdict == S.NOT_EVALUATED
+    assert "the release 20 ms later swing diverged" in by_id["release_timing"].reason
+
+
+def test_no_stiffened_claim_quotes_a_search_bound_as_a_finding(quick):
+    """stiffer_shifts_up quoted "Hv up to 107 m/s at Tmax 500 N m", the planner's search bound."""
+    out, res, _ = quick
+    bound = f"{Grid.quick_grid().bounds().tmax_max_nm:g} N m"
+    for c in res.stiffened_claims:
+        for text in (c.model, c.evidence, c.reason):
+            for m in re.finditer(re.escape(bound), text):
+                assert "search bound" in text[max(0, m.start() - 60):m.end() + 5], (c.id, text)
+    c = next(c for c in res.stiffened_claims if c.id == "stiffer_shifts_up")
+    assert c.verdict == S.NOT_EVALUATED and "Hv up to" not in c.model + c.reason and "no top" in c.reason
+    rows = _rows_as_dicts(out / "stiffened" / "claims.csv")
+    assert next(r for r in rows if r["id [-]"] == "stiffer_shifts_up")["stiffened_model [-]"] == c.reason

@@ -147,6 +147,7 @@ def test_the_section_leaves_the_linear_outputs_alone(quick, tmp_path):
 
 def test_a_stiffened_piece_that_fails_leaves_its_claims_unevaluated(quick, tmp_path, monkeypatch):
     out, _, _ = quick
+    before = _section_rows((out / "report.md").read_text())
     out = _copy(out, tmp_path)
     (out / "cache" / "stiffened" / "rigid.json").unlink()
     real = runner._compute_record
@@ -165,8 +166,8 @@ def test_a_stiffened_piece_that_fails_leaves_its_claims_unevaluated(quick, tmp_p
         if cid in fig05_claims:
             assert rows[cid][4] == S.NOT_EVALUATED and rows[cid][6] == "n/a"
             assert "no rigid swing today" in rows[cid][5]
-        else:
-            assert rows[cid][4] != S.NOT_EVALUATED
+        else:   # the other claims as before (some not evaluated there too: their swings are beyond the model)
+            assert rows[cid] == before[cid]
     # the failure is cached with its key: a rerun does not retry it
     monkeypatch.setattr(runner, "_compute_record", real)
     again = runner.run_reproduction(out, quick=True, workers=1, progress=False)

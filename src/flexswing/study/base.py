@@ -112,9 +112,39 @@ def num_text(x: Any, fmt: str = ".3g") -> str:
     return format(x, fmt)
 
 
+# --- the model's validity -------------------------------------------------------------------
+WITHIN_MODEL = "within the model"
+BEYOND_MODEL = "beyond the model"
+# The shaft model whose every swing is scored, as the paper scored them: the paper's own linear model (the
+# reproduction proper; its validated range, flexswing.core.validity, is about how far it departs from the exact
+# engine, which the paper's claims about its model do not rest on). Any other model is scored only within its range.
+SCORED_ON_EVERY_SWING = "linear"
+
+
+def swing_validity(status: str, warnings: Sequence[str]) -> str:
+    """Where a swing stands: ``diverged`` or ``inaccurate`` (its status: its numbers are not to be read),
+    :data:`BEYOND_MODEL` (validity warnings: it left the range the model was validated in,
+    :func:`flexswing.core.validity.validity_warnings`) or :data:`WITHIN_MODEL`."""
+    if status in ("diverged", "inaccurate"):
+        return status
+    return BEYOND_MODEL if warnings else WITHIN_MODEL
+
+
+def scored(validity: str, shaft_model: str) -> bool:
+    """Whether a claim may rest on a swing of this validity on this shaft model (see :data:`SCORED_ON_EVERY_SWING`)."""
+    return shaft_model == SCORED_ON_EVERY_SWING or validity == WITHIN_MODEL
+
+
+def scored_flags(validity: Sequence[Mapping[str, Any]] | None, n: int) -> np.ndarray:
+    """Per row, whether a claim may rest on it, from a piece's per-row validity facts (all rows where none are given)."""
+    if not validity or len(validity) != n:
+        return np.ones(n, bool)
+    return np.array([bool(v and v["scored"]) for v in validity], bool)
+
+
 def tag(x: float) -> str:
     """A number as a piece-name suffix: 0.2525 -> "0p2525"."""
     return f"{x:g}".replace(".", "p")
 
 
-__all__ = ["Table", "Piece", "PieceSpec", "FigureData", "Figure", "rows", "concat", "floats", "num_text", "tag"]
+__all__ = ["WITHIN_MODEL", "BEYOND_MODEL", "SCORED_ON_EVERY_SWING", "swing_validity", "scored", "scored_flags", "Table", "Piece", "PieceSpec", "FigureData", "Figure", "rows", "concat", "floats", "num_text", "tag"]

@@ -198,6 +198,50 @@ if list(CRITERIA_TEXT) != list(CRITERIA):
     raise ValueError("CRITERIA_TEXT must describe every criterion of CRITERIA, in its order")
 
 
+class NotScored(Exception):
+    """A claim with no swing within the model's validated range to rest on, or whose only figure is the planner's
+    search bound: it is not scored (the stiffened section shows it as not evaluated, this message its reason)."""
+
+
+_SWING_WORDS = {"zero_crossing": "zero-crossing release", "early": f"release {_OFFSET} earlier",
+                "late": f"release {_OFFSET} later", "flexible": "flexible shaft's"}
+
+
+def swing_word(facts: Mapping) -> str:
+    """A swing's validity in words, its largest tip deflection with it: "beyond the model (tip deflection 24 % of the
+    shaft)", "diverged"."""
+    d = facts.get("max_tip_deflection_fraction")
+    tip = f" (tip deflection {100 * d:.0f} % of the shaft)" if isinstance(d, (int, float)) and math.isfinite(d) else ""
+    return f"{facts.get('validity', 'not scored')}{tip}"
+
+
+def scored_cases(cases: Mapping[str, Mapping], keys: Sequence[str]) -> tuple[list[tuple[str, Mapping]], list[str]]:
+    """The cases (name, case) whose swings ``keys`` may all be scored (``scored`` in their facts), and one line per
+    case left out saying which of its swings left the model's validated range or diverged. None left: NotScored."""
+    kept, left_out = [], []
+    for name, c in cases.items():
+        bad = [k for k in keys if not c["swings"][k].get("scored", True)]
+        if bad:
+            left_out.append(f"{name} left out: the " + ", the ".join(
+                f"{_SWING_WORDS.get(k, k)} swing {swing_word(c['swings'][k])}" for k in bad))
+        else:
+            kept.append((name, c))
+    if not kept:
+        raise NotScored("every swing it rests on left the model's validated range or diverged: " + "; ".join(left_out))
+    return kept, left_out
+
+
+def require_scored(cases: Mapping[str, Mapping], keys: Sequence[str]) -> None:
+    """NotScored unless every swing ``keys`` of every case may be scored (a claim resting on each of them)."""
+    kept, left_out = scored_cases(cases, keys)
+    if left_out:
+        raise NotScored("a swing it rests on left the model's validated range or diverged: " + "; ".join(left_out))
+
+
+def _with_left_out(text: str, left_out: Sequence[str]) -> str:
+    return "; ".join([text, *left_out]) if left_out else text
+
+
 def _release_cases(figs: Figures) -> tuple[dict, dict]:
     """The base case and the posture-meeting swing of Fig. 4."""
     cases = figs["fig04"].meta["cases"]
@@ -221,6 +265,7 @@ def _fit_window(figs: Figures) -> str:
 def base_release_time(figs: Figures) -> Finding:
     """The first zero crossing of the tip deflection against the paper's release time."""
     base, _ = _release_cases(figs)
+    require_scored({"base": base}, ("zero_crossing",))
     tr = base["swings"]["zero_crossing"]["release_time_s"]
     paper = _ms_g(PAPER_BASE_RELEASE_S)
     rel = abs(tr - PAPER_BASE_RELEASE_S) / PAPER_BASE_RELEASE_S
@@ -240,6 +285,7 @@ def base_release_time(figs: Figures) -> Finding:
 def base_posture(figs: Figures) -> Finding:
     """theta_im of the base case against 3 pi/2, with the energy budget as the reason."""
     base, post = _release_cases(figs)
+    require_scored({"base": base, "posture": post}, ("zero_crossing",))   # the verdict's swing and the numbers quoted
     eb, ep = base["energy"], post["energy"]
     th = base["swings"]["zero_crossing"]["theta_im_rad"]
     err = th - POSTURE_ANGLE_RAD
@@ -262,12 +308,13 @@ def base_posture(figs: Figures) -> Finding:
 @claim("release_timing", "fig04",
        f"Releasing at the zero crossing maximises Hv; releasing {_OFFSET} earlier or later lowers Hv clearly.")
 def release_timing(figs: Figures) -> Finding:
-    """Both fixed releases either side of the zero crossing must lower Hv, in both cases."""
+    """Both fixed releases either side of the zero crossing must lower Hv, in both cases (those within the model)."""
     base, post = _release_cases(figs)
-    eb, ep = base["energy"], post["energy"]
-    share_b, share_p = _locked_strain_shares(figs)
+    shares = dict(zip(("base", "posture"), _locked_strain_shares(figs)))
+    kept, left_out = scored_cases({"base": base, "posture": post}, ("zero_crossing", "early", "late"))
+    labels = {"base": "base", "posture": "posture swing"}
     per_case, texts = [], []
-    for name, c in (("base", base), ("posture", post)):
+    for name, c in kept:
         lower = [c[k] <= -C["clearly_lower_rel"] for k in ("hv_change_early_rel", "hv_change_late_rel")]
         per_case.append(count_verdict(lower))
         texts.append(f"{name}: -{_OFFSET} {_pct(c['hv_change_early_rel'])}, +{_OFFSET} {_pct(c['hv_change_late_rel'])}; "
@@ -275,19 +322,20 @@ def release_timing(figs: Figures) -> Finding:
                      f"{c['swings']['zero_crossing']['head_speed_mps']:.2f} m/s at the zero crossing "
                      f"{_ms(c['swings']['zero_crossing']['release_time_s'])})")
     return Finding(
-        "; ".join(texts), combine(per_case),
+        _with_left_out("; ".join(texts), left_out), combine(per_case),
         f"both +-{_OFFSET} releases lower Hv by >= {C['clearly_lower_rel']:.0%}, in the base case and in the "
         "posture-meeting swing (both: holds; one side or one case: partly)",
         f"Hv depends strongly on the release time (Fig. 4, lower panels) but the first zero crossing is not near its "
-        f"maximum. At the zero crossing the shaft is straight, so it holds almost no strain energy "
-        f"({eb['strain_energy_at_release_j']:.1e} J base, {ep['strain_energy_at_release_j']:.1e} J posture swing); the "
-        f"most it stores while the wrist is locked is {eb['max_strain_energy_locked_j']:.1f} J and "
-        f"{ep['max_strain_energy_locked_j']:.1f} J, {share_b:.0f} % and {share_p:.0f} % of the kinetic energy at "
+        f"maximum. At the zero crossing the shaft is straight, so it holds almost no strain energy ("
+        + ", ".join(f"{c['energy']['strain_energy_at_release_j']:.1e} J {labels[n]}" for n, c in kept) + "); the "
+        "most it stores while the wrist is locked is "
+        + " and ".join(f"{c['energy']['max_strain_energy_locked_j']:.1f} J" for _, c in kept) + ", "
+        + " and ".join(f"{shares[n]:.0f} %" for n, _ in kept) + " of the kinetic energy at "
         "impact: the elastic energy the release can exploit is small beside the swing's, and the zero-crossing "
         "release does not sit at the Hv maximum in this model",
         f"Hv change for a release {_OFFSET} earlier / later: " + "; ".join(
-            f"{n} {_pct(c['hv_change_early_rel'])} / {_pct(c['hv_change_late_rel'])}"
-            for n, c in (("base", base), ("posture", post))))
+            [f"{n} {_pct(c['hv_change_early_rel'])} / {_pct(c['hv_change_late_rel'])}" for n, c in kept]
+            + [f"{n} left out" for n in ("base", "posture") if n not in dict(kept)]))
 
 
 def _rigid_cases(figs: Figures) -> tuple[dict, dict]:
@@ -299,6 +347,7 @@ def _rigid_cases(figs: Figures) -> tuple[dict, dict]:
 def rigid_lower_hv(figs: Figures) -> Finding:
     """The rigid swing's Hv against the flexible one's, same torque and release time, both cases."""
     rb, rp = _rigid_cases(figs)
+    require_scored({"base": rb, "posture": rp}, ("flexible",))
     base, post = _release_cases(figs)
     eb, ep = base["energy"], post["energy"]
     share_b, share_p = _locked_strain_shares(figs)
@@ -325,6 +374,7 @@ def rigid_lower_hv(figs: Figures) -> Finding:
 def rigid_torque_150(figs: Figures) -> Finding:
     """The rigid Tmax that matches the flexible Hv against the paper's 150 N m."""
     rb, rp = _rigid_cases(figs)
+    require_scored({"base": rb, "posture": rp}, ("flexible",))
     tms = [c["matching"]["tmax_nm"] for c in (rb, rp)]
     flags = [abs(t - PAPER_RIGID_TMAX_NM) <= C["rigid_torque_rel"] * PAPER_RIGID_TMAX_NM for t in tms]
     return Finding(
@@ -359,12 +409,20 @@ def rigid_arm_leads(figs: Figures) -> Finding:
 def hv_linear_tmax(figs: Figures) -> Finding:
     """R^2 of the Hv(Tmax) line on the planner's fit points, every EI."""
     per = figs["fig07"].meta["per_ei"]
-    r2 = {ei: d["hv_vs_tmax_fit"]["r_squared"] if d["hv_vs_tmax_fit"] else math.nan for ei, d in per.items()}
+    lines = {ei: d for ei, d in per.items() if d["hv_vs_tmax_fit"]}
+    if not lines:
+        raise NotScored("no EI has three fit points within the model's validated range to fit a line to ("
+                        + ", ".join(f"EI {ei}: {d['fit_points']}" for ei, d in per.items()) + ")")
+    left_out = [f"EI {ei} left out: {d['fit_points']} fit point(s) within the model, too few for a line"
+                for ei, d in per.items() if ei not in lines]
+    per = lines
+    r2 = {ei: d["hv_vs_tmax_fit"]["r_squared"] for ei, d in per.items()}
     lo, hi = next(iter(per.values()))["fit_speed_range_mps"]
     fit_range = f"{lo:g}-{hi:g} m/s"
     return Finding(
-        "; ".join(f"EI {ei}: R^2 {x:.4f} ({per[ei]['fit_points']} points, slope "
-                  f"{per[ei]['hv_vs_tmax_fit']['slope']:.3f} m/s per N m)" for ei, x in r2.items()),
+        _with_left_out("; ".join(f"EI {ei}: R^2 {x:.4f} ({per[ei]['fit_points']} points, slope "
+                                 f"{per[ei]['hv_vs_tmax_fit']['slope']:.3f} m/s per N m)" for ei, x in r2.items()),
+                       left_out),
         count_verdict([x >= C["linear_r2"] for x in r2.values()]),
         f"R^2 >= {C['linear_r2']} of Hv = a Tmax + b on the planner's fit points (first rising stretch, Hv in "
         f"{fit_range}), for every EI (some: partly)",
@@ -374,12 +432,35 @@ def hv_linear_tmax(figs: Figures) -> Finding:
         "R^2 of Hv(Tmax): " + ", ".join(f"EI {ei} {x:.4f}" for ei, x in r2.items()) + f" (linear: >= {C['linear_r2']})")
 
 
+def stretch_top_missing(name: str, d: Mapping) -> str:
+    """Why a posture curve's first rising stretch has no top to quote ('' when it has one): Hv still rises at the
+    planner's search bound (its largest Tmax, a limit of the search, not of the swing), or where the swings leave the
+    model's validated range; either way the last point is a bound, not a finding."""
+    if d.get("stretch_peak_at_search_bound"):
+        return (f"{name}: Hv still rises at the search bound (Tmax {d['tmax_search_bound_nm']:g} N m, the planner's "
+                "largest), so the stretch has no top within the search")
+    if d.get("stretch_peak_at_model_edge"):
+        first = d["first_beyond_model"]
+        return (f"{name}: Hv still rises where the swings leave the model's validated range (the posture point at "
+                f"Tmax {first['tmax_nm']:g} N m is {first['validity']}; {d['curve_points_beyond_model']} of "
+                f"{d['curve_points']} posture points beyond it" + (
+                    f"; beyond it the stretch rises on to the search bound, Tmax {d['tmax_search_bound_nm']:g} N m"
+                    if d.get("whole_stretch_reaches_search_bound") else "")
+                + "), so the stretch has no top within the model")
+    if d.get("stretch_peak_hv_mps") is None or not math.isfinite(d["stretch_peak_hv_mps"]):
+        return f"{name}: no first rising stretch within the model"
+    return ""
+
+
 @claim("stiffer_shifts_up", "fig07",
        "A stiffer shaft shifts the reachable Hv and Tmax ranges up (fast swingers suit stiff shafts).")
 def stiffer_shifts_up(figs: Figures) -> Finding:
     """The top of the first rising stretch (Hv and Tmax) rises strictly with EI."""
     per = figs["fig07"].meta["per_ei"]
     eis = sorted(per, key=float)
+    no_top = [stretch_top_missing(f"EI {e}", per[e]) for e in eis]
+    if any(no_top):
+        raise NotScored("no top of the first rising stretch to compare: " + "; ".join(t for t in no_top if t))
     peaks = [per[e]["stretch_peak_hv_mps"] for e in eis]
     ptm = [per[e]["stretch_peak_tmax_nm"] for e in eis]
     flags = [all(b > a for a, b in zip(peaks, peaks[1:])), all(b > a for a, b in zip(ptm, ptm[1:]))]
@@ -396,6 +477,10 @@ def stiffer_shifts_up(figs: Figures) -> Finding:
 def ic_little_effect(figs: Figures) -> Finding:
     """The spread of the Tmax the three Ic need at a common Hv."""
     f8 = figs["fig08"].meta
+    beyond = {ic: d["fit_points_beyond_model"] for ic, d in f8["per_ic"].items() if d.get("fit_points_beyond_model")}
+    if beyond:
+        raise NotScored("the planner's Tmax(Hv) lines rest on posture points beyond the model's validated range ("
+                        + ", ".join(f"Ic {ic}: {n} fit point(s)" for ic, n in beyond.items()) + ")")
     sp = f8["tmax_spread"]
     criterion = (f"(max - min)/mean of the Tmax the three Ic need at a common Hv <= {C['ic_spread_holds_rel']:.0%} "
                  f"holds, <= {C['ic_spread_partly_rel']:.0%} partly")
@@ -428,6 +513,11 @@ def ic_little_effect(figs: Figures) -> Finding:
 def theta_im_sensitive(figs: Figures) -> Finding:
     """The Tu change that moves theta_im by the paper's tolerance, relative to Tu, at each EI's posture root."""
     per = figs["fig09"].meta["per_ei"]
+    left_out = [f"EI {ei} left out: the swings at its posture root are beyond the model's validated range or diverged"
+                for ei, d in per.items() if not d.get("posture_root_scored", True)]
+    per = {ei: d for ei, d in per.items() if d.get("posture_root_scored", True)}
+    if not per:
+        raise NotScored("; ".join(left_out))
     vs, texts = [], []
     for ei, d in per.items():
         if "tu_change_for_tolerance_rel" not in d:
@@ -439,8 +529,9 @@ def theta_im_sensitive(figs: Figures) -> Finding:
         texts.append(f"EI {ei}: d theta_im/d Tu = {d['slope_rad_per_s'] * 1e-3:.4f} rad/ms at Tu {_ms(d['posture_tu_s'])}; "
                      f"{_TOL} per {_ms(d['tu_change_for_tolerance_s'])} ({100 * r:.1f} % of Tu)")
     return Finding(
-        "; ".join(texts) + f"; at the paper's Tu {_ms_g(PAPER_BASE_TU_S)} theta_im is "
-        + ", ".join(f"{d['theta_im_at_paper_tu_rad']:.2f}" for d in per.values()) + " rad", combine(vs),
+        _with_left_out("; ".join(texts) + f"; at the paper's Tu {_ms_g(PAPER_BASE_TU_S)} theta_im is "
+                       + ", ".join(f"{d['theta_im_at_paper_tu_rad']:.2f}" for d in per.values()) + " rad", left_out),
+        combine(vs),
         f"the Tu change that moves theta_im by the paper's tolerance {_TOL} is <= {C['theta_sensitive_holds_rel']:.0%} "
         f"of Tu (holds) or <= {C['theta_sensitive_partly_rel']:.0%} (partly), at the posture root of each EI",
         "theta_im changes smoothly with Tu, by " + ", ".join(f"{abs(d['slope_rad_per_s']) * 1e-3:.4f}" for d in per.values()
@@ -457,7 +548,17 @@ def theta_im_sensitive(figs: Figures) -> Finding:
 def hv_linear_tu(figs: Figures) -> Finding:
     """R^2 and elasticity of the Hv(Tu) line near the posture root; the posture-curve reading is reported."""
     f10 = figs["fig10"].meta
-    per = f10["per_ic"]
+    left_out = [f"Ic {ic} left out: {d['window_points_beyond_model']} swing(s) of its fit window beyond the model's "
+                "validated range" + (f" and {d['posture_curve_fit_points_beyond_model']} of its posture-curve fit "
+                                     "points" if d.get("posture_curve_fit_points_beyond_model") else "")
+                for ic, d in f10["per_ic"].items() if d.get("window_points_beyond_model")]
+    left_out += [f"Ic {ic} left out: {d['posture_curve_fit_points_beyond_model']} of its posture-curve fit points "
+                 "beyond the model's validated range" for ic, d in f10["per_ic"].items()
+                 if d.get("posture_curve_fit_points_beyond_model") and not d.get("window_points_beyond_model")]
+    per = {ic: d for ic, d in f10["per_ic"].items()
+           if not d.get("window_points_beyond_model") and not d.get("posture_curve_fit_points_beyond_model")}
+    if not per:
+        raise NotScored("; ".join(left_out))
     base, post = _release_cases(figs)
     eb, ep = base["energy"], post["energy"]
     window = _fit_window(figs)
@@ -481,7 +582,7 @@ def hv_linear_tu(figs: Figures) -> Finding:
     els = [d["elasticity"] for d in per.values() if "elasticity" in d]
     mean_el = float(np.mean(els)) if els else math.nan
     return Finding(
-        "; ".join(texts), combine(vs),
+        _with_left_out("; ".join(texts), left_out), combine(vs),
         f"at Tmax {f10['tmax_nm']:g} N m, within {window} of the posture root: R^2 >= {C['linear_r2']} (linear) and "
         f"elasticity (Tu/Hv) dHv/dTu <= {C['small_slope_elasticity']} (very small); both: holds, one: partly. The "
         f"posture-curve reading (Tu changing <= {C['small_tu_change_rel']:.0%} over {_SPEEDS}) is reported, not scored",
@@ -506,6 +607,10 @@ def planner_3pct(figs: Figures) -> Finding:
     """Every speed planned by the paper's method within the band and with the posture met."""
     f11 = figs["fig11"].meta
     m = f11["methods"]["paper"]
+    beyond = m.get("n_beyond_model", 0)
+    left_out = [f"{beyond} planned swing(s) beyond the model's validated range left out"] if beyond else []
+    if beyond and m["n"] == 0:
+        raise NotScored(left_out[0] + ": none left")
     n_planned = m["n"] - m["n_planning_error"]
     if m["n_planning_error"] == 0 and m["n_within_band"] == m["n"] and m["n_ok"] == m["n"]:
         v = HOLDS
@@ -520,7 +625,7 @@ def planner_3pct(figs: Figures) -> Finding:
              f"{_ms(m['tu_range_s'][1])}; exact method: max |e_hv| {ex['max_abs_e_hv_percent']:.3f} %"
              if m["tu_range_s"] else f"paper's method: {m['n_planning_error']} planning errors")
     return Finding(
-        model, v,
+        _with_left_out(model, left_out), v,
         f"every commanded speed planned with |e_hv| <= {_BAND} and the posture met (status ok): holds; all planned "
         f"within {_BAND} but some posture_not_met or some not planned: partly; any planned speed outside {_BAND}: "
         "does not hold", "see Fig. 11",
@@ -532,6 +637,9 @@ def planner_3pct(figs: Figures) -> Finding:
 def planned_35_posture(figs: Figures) -> Finding:
     """The exact plan's theta_im error within the paper's tolerance and its e_hv within the band."""
     pl = figs["fig12"].meta["plan"]
+    validity = figs["fig12"].meta.get("plan_validity") or {"scored": True}
+    if not validity["scored"]:
+        raise NotScored(f"the planned swing is {swing_word(validity)}")
     err = pl["theta_im_error_rad"] if pl["theta_im_error_rad"] is not None else math.nan
     ok = abs(err) <= C["posture_tol_rad"] and abs(pl["e_hv_percent"]) <= PAPER_E_HV_BAND_PERCENT
     return Finding(

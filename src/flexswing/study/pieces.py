@@ -22,7 +22,7 @@ from flexswing.simulator.result import SwingResult, SwingStatus
 from flexswing.core.specs import Club, DeflectionSignal, ReleaseAtTime, ReleaseAtZeroCrossing
 from flexswing.core.torque import TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing
-from .base import Piece, PieceSpec, tag
+from .base import Piece, PieceSpec, scored, swing_validity, tag
 from .clubs import club_by_ic, club_by_masses, club_info, make_club
 from .grid import Grid
 
@@ -97,10 +97,20 @@ def energy(r: SwingResult) -> dict[str, float]:
     }
 
 
+def validity_facts(r: SwingResult) -> dict[str, Any]:
+    """Where a swing stands against its model's validated range: ``validity`` (:func:`~flexswing.study.base.swing_validity`),
+    whether a claim may rest on it (``scored``) and its largest tip deflection."""
+    v = swing_validity(r.status.value, r.warnings)
+    return {"validity": v, "scored": scored(v, r.shaft_model), "shaft_model": r.shaft_model,
+            "max_tip_deflection_m": r.max_tip_deflection_m,
+            "max_tip_deflection_fraction": r.max_tip_deflection_m / r.club.shaft_length_m}
+
+
 def swing_facts(r: SwingResult) -> dict[str, Any]:
-    """The headline figures of one swing, JSON-able."""
+    """The headline figures of one swing and its validity (:func:`validity_facts`), JSON-able."""
     th1, th2 = impact_angles(r)
-    return {"status": r.status.value, "head_speed_mps": r.head_speed_mps, "theta_im_rad": r.theta_im_rad,
+    return {**validity_facts(r), "status": r.status.value, "head_speed_mps": r.head_speed_mps,
+            "theta_im_rad": r.theta_im_rad,
             "release_time_s": r.release_time_s, "impact_time_s": r.impact_time_s,
             "theta1_impact_rad": th1, "theta2_impact_rad": th2,
             "arm_leads_at_impact": bool(th1 > th2) if math.isfinite(th1) else None,
@@ -144,6 +154,7 @@ def release_piece(grid: Grid) -> Piece:
         # Hv against a fixed release time, from one step up to the zero-crossing swing's impact.
         t_end = r0.impact_time_s
         times = np.round(np.arange(grid.release_sweep_step_s, t_end, grid.release_sweep_step_s), 9)
+        sweep_validity = []
         for t in times:
             r = PreparedSwing(club, release=ReleaseAtTime(float(t)), options=grid.options()).simulate(torque)
             ok = r.status is SwingStatus.IMPACT
@@ -152,6 +163,7 @@ def release_piece(grid: Grid) -> Piece:
             sweep["head_speed [m/s]"].append(r.head_speed_mps if ok else math.nan)
             sweep["theta_im [rad]"].append(r.theta_im_rad if ok else math.nan)
             sweep["status [-]"].append(r.status.value)
+            sweep_validity.append(validity_facts(r))
         head = PreparedSwing(club, release=ReleaseAtZeroCrossing(DeflectionSignal.HEAD),
                              options=grid.options()).simulate(torque)
         meta["cases"][case] = {
@@ -160,6 +172,7 @@ def release_piece(grid: Grid) -> Piece:
             "head_signal_release_time_s": head.release_time_s,
             "head_signal_head_speed_mps": head.head_speed_mps,
             "natural_frequencies_hz": list(r0.natural_frequencies_hz),
+            "sweep_validity": sweep_validity,   # per row of the case's fixed-release sweep
         }
     return Piece("release", {"history": hist, "summary": summ, "sweep": sweep}, meta)
 
@@ -182,7 +195,13 @@ def calibration_piece(grid: Grid, club: dict) -> Piece:
         for col, v in (("tmax [N m]", p.tmax_nm), ("tu [s]", p.tu_s), ("head_speed [m/s]", p.head_speed_mps),
                        ("theta_im [rad]", p.theta_im_rad), ("rising [-]", bool(p.rising))):
             roots[col].append(v)
+    # each posture point's swing, for its validity (the calibration keeps only Hv and theta_im)
+    prep = PreparedSwing(c, options=grid.options())
+    validity = [validity_facts(prep.simulate(TrapezoidTorque(p.tmax_nm, p.tu_s, grid.te_s), keep="events"))
+                for p in cal.curve]
+    b = grid.bounds()
     meta = {"club": club_info(c), "club_spec": dict(club), "tmax_line": line_dict(cal.tmax_line),
+            "curve_validity": validity, "tmax_search_bounds_nm": [b.tmax_min_nm, b.tmax_max_nm],
             "tu_line": line_dict(cal.tu_line), "fit_speed_range_mps": list(cal.fit_speed_range_mps),
             "reachable_speed_mps": list(cal.reachable_speed_mps) if cal.curve else [math.nan, math.nan],
             "simulations": cal.simulations}
@@ -194,12 +213,16 @@ def tu_sweep_piece(grid: Grid, club: dict) -> Piece:
     c = make_club(club)
     prep = PreparedSwing(c, options=grid.options())
     tab = {"tu [s]": [], "head_speed [m/s]": [], "theta_im [rad]": []}
+    validity = []
     for tu in grid.tu_values_s():
-        hv, th = prep.head_speed_and_theta_im(TrapezoidTorque(grid.tmax_nm, float(tu), grid.te_s))
+        torque = TrapezoidTorque(grid.tmax_nm, float(tu), grid.te_s)
+        hv, th = prep.head_speed_and_theta_im(torque)
         tab["tu [s]"].append(float(tu))
         tab["head_speed [m/s]"].append(hv)
         tab["theta_im [rad]"].append(th)
-    return Piece("tu_sweep", {"sweep": tab}, {"club": club_info(c), "club_spec": dict(club), "tmax_nm": grid.tmax_nm})
+        validity.append(validity_facts(prep.simulate(torque, keep="events")))
+    return Piece("tu_sweep", {"sweep": tab}, {"club": club_info(c), "club_spec": dict(club), "tmax_nm": grid.tmax_nm,
+                                              "sweep_validity": validity})
 
 
 
@@ -235,6 +258,6 @@ def ic_tu_sweep_specs(grid: Grid) -> list[PieceSpec]:
             for ic in grid.ic_values_kgm2]
 
 
-__all__ = ["posture_point", "cases", "up_to_impact", "swing_facts", "line_dict", "release_piece", "calibration_piece",
+__all__ = ["posture_point", "cases", "up_to_impact", "validity_facts", "swing_facts", "line_dict", "release_piece", "calibration_piece",
            "tu_sweep_piece", "release_specs", "ei_calibration_specs", "ic_calibration_specs", "ei_tu_sweep_specs",
            "ic_tu_sweep_specs"]

@@ -19,7 +19,7 @@ from .claims import CRITERIA, CRITERIA_TEXT, HOLDS, NOT, PARTLY, Claim
 from .figures import FIGURES
 from .grid import Grid
 from .paper import PAPER_BASE_TU_S, PAPER_SPEED_RANGE_MPS, PAPER_TE_S, PAPER_TMAX_NM
-from .stiffened import VerdictChange, changes_sentence, diverged_sentence
+from .stiffened import VerdictChange, changes_sentence, validity_sentence
 
 VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da"}
 
@@ -244,7 +244,7 @@ def stiffened_blocks(changes: Sequence[VerdictChange], run: Mapping[str, Any] | 
            "bends: every piece the claims read is computed again with `Grid(shaft_model='stiffened')`" + done
            + "; nothing of that run is drawn. Its table is also in [stiffened/claims.csv](stiffened/claims.csv)."),
         _p(changes_sentence(changes)),
-        *([_p(diverged_sentence(run["diverged_linear"], run["diverged_stiffened"]))] if "diverged_stiffened" in run
+        *([_p(validity_sentence(run["validity_linear"], run["validity_stiffened"]))] if "validity_stiffened" in run
           else []),
         _table(["id", "the paper says", "linear verdict", "linear model gives", "stiffened verdict",
                 "stiffened model gives", "changed"],

@@ -8,6 +8,7 @@ Layout of the output folder::
     cache/<piece>.json          one computed piece: its key, parameters, tables and facts
     cache/<figure>.figure.json  the key its CSVs and images were made from
     stiffened/claims.csv        the claims on the linear and on the stiffened shaft model, side by side
+    stiffened/validity.csv      per model and piece, its swings within the model's validated range, beyond, diverged
     cache/stiffened/<piece>.json  a piece computed on the stiffened shaft model
 
 After the reproduction proper (the paper's linear shaft model), the pieces of the figures
@@ -52,8 +53,8 @@ from .base import FigureData, Piece, PieceSpec
 from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
 from .grid import Grid
-from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, diverged_swings,
-                        evaluate_available, figures_read, stiffened_grid)
+from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, evaluate_available, figures_read,
+                        stiffened_grid, validity_counts, validity_table)
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
 SUBDIRS = ("cache", "figures", "data")
@@ -521,9 +522,12 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
     s_run = {"pieces_computed": len(result.stiffened_pieces_computed),
              "pieces_reused": len(result.stiffened_pieces_reused),
              "pieces_failed": dict(result.stiffened_pieces_failed),
-             "diverged_linear": diverged_swings({n: pieces[n] for n in s_specs}),
-             "diverged_stiffened": diverged_swings({n: s_pieces[n] for n in s_specs if n in s_pieces}),
+             "validity_linear": validity_counts({n: pieces[n] for n in s_specs}),
+             "validity_stiffened": validity_counts({n: s_pieces[n] for n in s_specs if n in s_pieces}),
              } if stiffened else None
+    if s_run is not None:
+        write_if_changed(out / "stiffened" / "validity.csv",
+                         csv_text(validity_table(s_run["validity_linear"], s_run["validity_stiffened"])))
     md, html = report.build_report(out, figs, claims, grid, run_info, result.files,
                                    stiffened=result.stiffened if stiffened else None, stiffened_run=s_run)
     write_if_changed(out / "report.md", md)

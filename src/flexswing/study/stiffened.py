@@ -11,7 +11,8 @@ the second-order stiffened model (``SimulationOptions(shaft_model="stiffened")``
                             ``not evaluated``, with the reason, instead of stopping the run
 ``compare``                 one :class:`VerdictChange` per claim: both verdicts and their numbers
 ``changes_table``, ``changes_sentence``  the CSV table and the report's one-line summary
-``diverged_swings``, ``diverged_sentence``  the swings of the pieces whose state blew up, by model
+``validity_counts``, ``validity_table``, ``validity_sentence``  the swings of the pieces within the model's
+                            validated range, beyond it, diverged, by model (pieces.validity_facts)
 
 Pure: no files, no plotting, no clocks.
 """
@@ -20,11 +21,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Iterator, Mapping, Sequence
+from typing import Any, Iterator, Mapping, Sequence
 
-from flexswing.simulator.result import SwingStatus
-from .base import FigureData, Piece, Table
-from .claims import CLAIMS, Claim, Figures, evaluate_claims
+from flexswing.core.specs import ShaftModel
+from flexswing.core.validity import VALID_RANGES
+from .base import BEYOND_MODEL, WITHIN_MODEL, FigureData, Piece, Table
+from .claims import CLAIMS, Claim, Figures, NotScored, evaluate_claims
 from .grid import Grid
 
 STIFFENED = "stiffened"
@@ -80,6 +82,8 @@ def evaluate_available(figs: Figures, missing: Mapping[str, str] | None = None) 
     for c in CLAIMS:
         try:
             out.append(c.evaluate(_Figures(figs)))
+        except NotScored as exc:   # nothing within the model's range to score it on: the reason says why
+            out.append(Claim(c.id, c.paper, "", NOT_EVALUATED, "", str(exc), c.figure))
         except MissingFigure as exc:
             name = exc.args[0]
             out.append(Claim(c.id, c.paper, "", NOT_EVALUATED, "", f"{name}: {missing.get(name, 'not computed')}",
@@ -152,27 +156,67 @@ def changes_sentence(changes: Sequence[VerdictChange]) -> str:
     return s + "."
 
 
-def diverged_swings(pieces: Mapping[str, Piece]) -> list[tuple[str, int, int]]:
-    """("piece/table", diverged, swings) for each piece table with a column of swing statuses (SwingStatus)."""
-    statuses = {s.value for s in SwingStatus}
-    out = []
+def _validity_facts(obj: Any) -> Iterator[Mapping]:
+    """Every swing's validity facts (a mapping with ``validity`` and ``scored``, pieces.validity_facts) in a piece's meta."""
+    if isinstance(obj, Mapping):
+        if "validity" in obj and "scored" in obj:
+            yield obj
+            return
+        obj = list(obj.values())
+    if isinstance(obj, (list, tuple)):
+        for v in obj:
+            yield from _validity_facts(v)
+
+
+def validity_counts(pieces: Mapping[str, Piece]) -> dict[str, dict[str, int]]:
+    """Per piece, how many of the swings it records (pieces.validity_facts) are within the model, beyond it, diverged."""
+    out: dict[str, dict[str, int]] = {}
     for name, piece in pieces.items():
-        for tname, tab in piece.tables.items():
-            for col, values in tab.items():
-                if col.startswith("status ") and values and all(v in statuses for v in values):
-                    out.append((f"{name}/{tname}", sum(v == "diverged" for v in values), len(values)))
+        counts: dict[str, int] = {}
+        for f in _validity_facts(piece.meta):
+            counts[f["validity"]] = counts.get(f["validity"], 0) + 1
+        if counts:
+            out[name] = dict(sorted(counts.items()))
     return out
 
 
-def diverged_sentence(linear: Sequence[tuple[str, int, int]], stiffened: Sequence[tuple[str, int, int]]) -> str:
-    """How many swings of the pieces (those with a recorded status) blew up, on each model."""
-    def text(rows: Sequence[tuple[str, int, int]]) -> str:
-        n, total = sum(r[1] for r in rows), sum(r[2] for r in rows)
-        where = ", ".join(f"{r[0]} {r[1]} of {r[2]}" for r in rows if r[1])
-        return f"{n} of {total}" + (f" ({where})" if where else "")
-    return (f"Swings whose state blew up (status diverged), among those the pieces record with a status: stiffened "
-            f"model {text(stiffened)}; linear model {text(linear)}. A figure that rests on such a swing reads nan.")
+def validity_table(linear: Mapping[str, Mapping[str, int]], stiffened: Mapping[str, Mapping[str, int]]) -> Table:
+    """The counts of both models as a CSV table: one row per model, piece and validity."""
+    tab: Table = {"shaft_model [-]": [], "piece [-]": [], "validity [-]": [], "swings [-]": []}
+    for model, counts in (("linear", linear), (STIFFENED, stiffened)):
+        for piece, by in counts.items():
+            for word, n in by.items():
+                for col, v in zip(tab, (model, piece, word, n)):
+                    tab[col].append(v)
+    return tab
 
 
-__all__ = ["diverged_swings", "diverged_sentence", "STIFFENED", "NOT_EVALUATED", "MissingFigure", "VerdictChange", "stiffened_grid", "figures_read",
+def _total(counts: Mapping[str, Mapping[str, int]], word: str | None = None) -> int:
+    return sum(n for by in counts.values() for w, n in by.items() if word is None or w == word)
+
+
+def validity_sentence(linear: Mapping[str, Mapping[str, int]], stiffened: Mapping[str, Mapping[str, int]]) -> str:
+    """How many of the swings the claims' pieces record left the stiffened model's validated range or diverged, where,
+    and what the scoring does with them; the linear model's count beside it."""
+    rng = VALID_RANGES[ShaftModel.STIFFENED]
+    total = _total(stiffened)
+    beyond, div = _total(stiffened, BEYOND_MODEL), _total(stiffened, "diverged")
+    inacc = _total(stiffened, "inaccurate")
+    # where the failed swings are (those beyond the model are in nearly every piece: by piece in the CSV)
+    where = "; ".join(f"{name} " + ", ".join(f"{n} {w}" for w, n in by.items() if w not in (WITHIN_MODEL, BEYOND_MODEL))
+                      for name, by in stiffened.items() if any(w not in (WITHIN_MODEL, BEYOND_MODEL) for w in by))
+    lin_beyond = _total(linear, BEYOND_MODEL)
+    return (f"Of the {total} swings the claims' pieces record on the stiffened model, {beyond} went beyond the model "
+            f"(their largest tip deflection above {100 * rng.max_tip_deflection_fraction:g} % of the shaft or tip slope "
+            f"above {rng.max_tip_slope_rad:g} rad, the range it was validated in against the exact engine) and {div} "
+            f"diverged" + (f", {inacc} inaccurate (the energy balance off)" if inacc else "")
+            + (f" ({where})" if where else "")
+            + ". A stiffened claim is scored only on the swings within the model: one whose swings left it says which "
+            "and leaves them out, or is not evaluated, with the reason; a figure that is the planner's search bound "
+            "(Tmax at its largest) is not taken as a finding. The linear model, the paper's own, is scored on every "
+            f"swing, as in the paper ({lin_beyond} of its {_total(linear)} beyond its own validated range). The counts "
+            "by piece are in [stiffened/validity.csv](stiffened/validity.csv).")
+
+
+__all__ = ["validity_counts", "validity_table", "validity_sentence", "STIFFENED", "NOT_EVALUATED", "MissingFigure", "VerdictChange", "stiffened_grid", "figures_read",
            "evaluate_available", "compare", "changes_table", "changes_sentence"]

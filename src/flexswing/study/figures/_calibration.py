@@ -9,7 +9,7 @@ import numpy as np
 
 from ... import plot
 from flexswing.common.numerics import fit_line
-from ..base import FigureData, Piece, Table, concat, floats, rows
+from ..base import WITHIN_MODEL, FigureData, Piece, Table, concat, floats, rows
 from ..paper import PAPER_SPEED_RANGE_MPS
 from ..pieces import line_dict
 
@@ -30,10 +30,31 @@ def calibration_table(pieces: Sequence[Piece], label_col: str, values: Sequence[
                      else {label_col: v, "ei [N m^2]": piece.meta["club"]["shaft_ei_nm2"],
                            "head_mass [kg]": piece.meta["club"]["head_mass_kg"]})
         tm, hv = np.asarray(c["tmax [N m]"], float), np.asarray(c["head_speed [m/s]"], float)
-        infit = np.asarray(c["in_fit [-]"], bool)
-        stretch = np.asarray(c["in_first_rising_stretch [-]"], bool)
+        # the posture points a claim may rest on (base.scored): every point of the paper's linear model; on another
+        # model those within its validated range (the piece records each point's swing)
+        validity = piece.meta.get("curve_validity") or [{"scored": True, "validity": WITHIN_MODEL}] * tm.size
+        ok = np.array([bool(x["scored"]) for x in validity], bool)
+        whole_stretch = np.asarray(c["in_first_rising_stretch [-]"], bool)
+        infit = np.asarray(c["in_fit [-]"], bool) & ok
+        cut = [i for i in np.flatnonzero(whole_stretch) if not ok[i]]   # where the stretch leaves the model's range
+        stretch = whole_stretch & (np.arange(tm.size) < cut[0]) if cut else whole_stretch
         peak = int(np.argmax(np.where(stretch, hv, -np.inf))) if stretch.any() else None
+        search_top = piece.meta.get("tmax_search_bounds_nm", [math.nan, math.inf])[1]
+        beyond = [i for i, x in enumerate(validity) if not x["scored"]]
         per[f"{v:g}"] = {
+            # where the top of the stretch is no finding: Hv still rising at the planner's largest Tmax (the search
+            # bound), or at the last point before the swings leave the model's validated range
+            "stretch_peak_at_search_bound": bool(peak is not None and tm[peak] >= search_top),
+            "whole_stretch_reaches_search_bound": bool(whole_stretch.any() and tm[whole_stretch].max() >= search_top),
+            "stretch_peak_at_model_edge": bool(peak is not None and cut),
+            "tmax_search_bound_nm": search_top,
+            "curve_points": int(tm.size), "curve_points_beyond_model": len(beyond),
+            # the planner's own lines (tmax_line, tu_line) are fitted to every fit point, these included
+            "fit_points_beyond_model": int((np.asarray(c["in_fit [-]"], bool) & ~ok).sum()),
+            "curve_validity_counts": {w: sum(x["validity"] == w for x in validity)
+                                      for w in sorted({x["validity"] for x in validity})},
+            "first_beyond_model": ({"tmax_nm": float(tm[beyond[0]]), "head_speed_mps": float(hv[beyond[0]]),
+                                    "validity": validity[beyond[0]]["validity"]} if beyond else None),
             "club": piece.meta["club"],
             "hv_vs_tmax_fit": line_dict(fit_line(tm[infit], hv[infit])),  # Hv [m/s] = slope * Tmax [N m] + intercept
             "hv_vs_tmax_stretch_fit": line_dict(fit_line(tm[stretch], hv[stretch])),

@@ -39,6 +39,10 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         hv0 = sw["zero_crossing"]["head_speed_mps"]
         sweep = rows(rel.tables["sweep"], **{"case [-]": case})
         hv = np.asarray(sweep["head_speed [m/s]"], float)
+        # a fixed release whose swing left the model's validated range is no candidate (base.scored)
+        ok = [v["scored"] for v in m.get("sweep_validity", ())]
+        if len(ok) == hv.size:
+            hv = np.where(ok, hv, np.nan)
         best = int(np.nanargmax(hv)) if np.isfinite(hv).any() else None
         meta["cases"][case] = {
             **m,

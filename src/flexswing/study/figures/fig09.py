@@ -9,7 +9,7 @@ import numpy as np
 
 from ... import plot
 from flexswing.common.numerics import crossing
-from ..base import Figure, FigureData, Piece, concat, floats, rows
+from ..base import Figure, FigureData, Piece, concat, floats, rows, scored_flags
 from ..grid import Grid
 from ..paper import PAPER_BASE_TU_S, PAPER_THETA_TOLERANCE_RAD, POSTURE_ANGLE_RAD
 from ..pieces import ei_tu_sweep_specs
@@ -27,7 +27,11 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         th = np.asarray(s["theta_im [rad]"], float)
         info = {"club": piece.meta["club"], "reached_fraction": float(np.isfinite(th).mean()),
                 "theta_im_at_paper_tu_rad": float(np.interp(grid.base_tu_s, s["tu [s]"], th))}
+        ok = scored_flags(piece.meta.get("sweep_validity"), th.size)
         if cr is not None:
+            # the two swings either side of the root: within the model's validated range (base.scored)?
+            near = np.argsort(np.abs(np.asarray(s["tu [s]"], float) - cr["x"]))[:2]
+            info["posture_root_scored"] = bool(ok[near].all())
             slope_per_s = cr["slope"]
             dtu = PAPER_THETA_TOLERANCE_RAD / abs(slope_per_s) if slope_per_s else math.inf
             info.update({"posture_tu_s": cr["x"], "slope_rad_per_s": slope_per_s,

@@ -8,7 +8,7 @@ import numpy as np
 
 from ... import plot
 from flexswing.common.numerics import crossing, fit_line
-from ..base import Figure, FigureData, Piece, PieceSpec, Table, concat, floats, num_text, rows
+from ..base import Figure, FigureData, Piece, PieceSpec, Table, concat, floats, num_text, rows, scored_flags
 from ..grid import Grid
 from ..paper import PAPER_SPEED_RANGE_MPS, POSTURE_ANGLE_RAD
 from ..pieces import ic_calibration_specs, ic_tu_sweep_specs, line_dict
@@ -80,6 +80,9 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         if cr is not None:
             t0 = cr["x"]
             window = np.abs(tu - t0) <= half + 1e-12
+            # swings of the window beyond the model's validated range (base.scored): the fit rests on them
+            info["window_points_beyond_model"] = int((window & ~scored_flags(piece.meta.get("sweep_validity"),
+                                                                              tu.size)).sum())
             fit = line_dict(fit_line(tu[window], hv[window]))
             hv0 = float(np.interp(t0, tu, hv))
             info.update({"posture_tu_s": t0, "posture_hv_mps": hv0, "window_fit": fit,
@@ -98,6 +101,8 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         info["fit_speed_range_mps"] = cal.meta["fit_speed_range_mps"]
         info.update(second_branch(c))
         tl = cal.meta["tu_line"]
+        info["posture_curve_fit_points_beyond_model"] = int((np.asarray(c["in_fit [-]"], bool) & ~scored_flags(
+            cal.meta.get("curve_validity"), len(c["in_fit [-]"]))).sum())
         if tl:
             lo, hi = PAPER_SPEED_RANGE_MPS
             tu_lo, tu_hi = tl["slope"] * lo + tl["intercept"], tl["slope"] * hi + tl["intercept"]

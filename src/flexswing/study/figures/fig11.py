@@ -12,11 +12,11 @@ import numpy as np
 
 from ... import plot
 from flexswing.planning.planner import PlanningError, calibrate, plan
-from ..base import Figure, FigureData, Piece, PieceSpec, floats, num_text, rows
+from ..base import Figure, FigureData, Piece, PieceSpec, floats, num_text, rows, scored_flags
 from ..clubs import club_by_masses, club_info, make_club
 from ..grid import Grid
 from ..paper import PAPER_E_HV_BAND_PERCENT, PAPER_THETA_TOLERANCE_RAD
-from ..pieces import line_dict
+from ..pieces import line_dict, validity_facts
 
 METHODS = ("paper", "exact")
 
@@ -29,7 +29,7 @@ def planner_piece(grid: Grid, club: dict) -> Piece:
     cols = ("commanded_speed [m/s]", "method [-]", "status [-]", "head_speed [m/s]", "e_hv [%]", "tmax [N m]",
             "tu [s]", "theta_im [rad]", "theta_im_error [rad]", "simulations [-]")
     tab = {k: [] for k in cols}
-    messages = []
+    messages, validity = [], []
     for v in grid.speeds_mps:
         for method in METHODS:
             try:
@@ -37,14 +37,16 @@ def planner_piece(grid: Grid, club: dict) -> Piece:
                 row = (v, method, p.status, p.head_speed_mps, p.e_hv_percent, p.tmax_nm, p.tu_s, p.theta_im_rad,
                        p.theta_im_error_rad, p.simulations)
                 messages.append(p.message)
+                validity.append(validity_facts(p.swing))
             except PlanningError as exc:
                 row = (v, method, "planning_error", math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, 0)
                 messages.append(str(exc))
+                validity.append(None)
             for col, x in zip(cols, row):
                 tab[col].append(x)
     meta = {"club": club_info(c), "tmax_line": line_dict(cal.tmax_line), "tu_line": line_dict(cal.tu_line),
             "reachable_speed_mps": list(cal.reachable_speed_mps) if cal.curve else [math.nan, math.nan],
-            "messages": messages}
+            "messages": messages, "plan_validity": validity}
     return Piece("planner", {"plans": tab}, meta)
 
 
@@ -56,12 +58,18 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
     pl = p["planner"]
     tab = pl.tables["plans"]
     per = {}
+    # a planned swing beyond the model's validated range (base.scored) is left out of the figures the claims read
+    validity = pl.meta.get("plan_validity")
+    n_rows = len(tab["method [-]"])
+    ok = scored_flags([v or {"scored": True} for v in validity] if validity else None, n_rows)
     for method in METHODS:
-        r = rows(tab, **{"method [-]": method})
+        mine = [m == method for m in tab["method [-]"]]
+        r = {k: [x for x, a, b in zip(col, mine, ok) if a and b] for k, col in tab.items()}
+        n_beyond = sum(a and not b for a, b in zip(mine, ok))
         e = np.asarray(r["e_hv [%]"], float)
         st = r["status [-]"]
         per[method] = {"max_abs_e_hv_percent": float(np.nanmax(np.abs(e))) if np.isfinite(e).any() else math.nan,
-                       "n": len(st), "n_ok": sum(s == "ok" for s in st),
+                       "n": len(st), "n_ok": sum(s == "ok" for s in st), "n_beyond_model": n_beyond,
                        "n_posture_not_met": sum(s == "posture_not_met" for s in st),
                        "n_planning_error": sum(s == "planning_error" for s in st),
                        "n_within_band": int(np.sum(np.abs(e) <= PAPER_E_HV_BAND_PERCENT)),

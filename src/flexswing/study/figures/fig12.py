@@ -16,6 +16,7 @@ from flexswing.planning.planner import plan
 from ..base import Figure, FigureData, Piece, PieceSpec, Table, floats
 from ..clubs import club_by_masses, club_info, make_club
 from ..grid import Grid
+from ..pieces import validity_facts
 
 
 def stick_piece(grid: Grid, club: dict, speed_mps: float) -> Piece:
@@ -34,7 +35,7 @@ def stick_piece(grid: Grid, club: dict, speed_mps: float) -> Piece:
                            ("x [m]", float(xy[0])), ("y [m]", float(xy[1]))):
                 tab[col].append(v)
     meta = {"club": club_info(c), "plan": {k: v for k, v in p.summary().items() if k != "message"},
-            "plan_message": p.message, "head_radius_m": c.head_radius_m,
+            "plan_message": p.message, "plan_validity": validity_facts(r), "head_radius_m": c.head_radius_m,
             "head_position_at_impact_m": list(r.head_position_m)}
     return Piece("stick", {"frames": tab}, meta)
 
