@@ -19,9 +19,10 @@ from .claims import CRITERIA, CRITERIA_TEXT, HOLDS, NOT, PARTLY, Claim
 from .figures import FIGURES
 from .grid import Grid
 from .paper import PAPER_BASE_TU_S, PAPER_SPEED_RANGE_MPS, PAPER_TE_S, PAPER_TMAX_NM
-from .stiffened import VerdictChange, changes_sentence, validity_sentence
+from .stiffened import NOT_EVALUATED, VerdictChange, changes_sentence, validity_sentence
 
-VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da"}
+# (grey: a claim not evaluated, its swings beyond the model's validated range or its piece failed)
+VERDICT_COLOUR = {HOLDS: "#d9f2d9", PARTLY: "#fff2cc", NOT: "#f8d7da", NOT_EVALUATED: "#e6e6e6"}
 
 
 # --- blocks --------------------------------------------------------------------------------
