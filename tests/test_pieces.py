@@ -54,3 +54,16 @@ def test_the_posture_case_meets_the_posture_condition():
     r = fs.simulate(club2, torque2, options=grid.options())
     assert r.theta_im_rad == pytest.approx(POSTURE_ANGLE_RAD, abs=1e-6)
     assert pieces.line_dict(None) is None
+
+
+def test_validity_facts_say_where_a_swing_stands_against_its_model(base_rk4):
+    """The stiffened base case bends its tip by some 24 % of the shaft, beyond the 15 % that model was validated to:
+    a claim on the stiffened model may not rest on it; on the paper's linear model every swing is scored."""
+    from flexswing.study.base import BEYOND_MODEL
+    lin = pieces.validity_facts(base_rk4)
+    assert lin["scored"] is True and lin["shaft_model"] == "linear" and lin["validity"] == BEYOND_MODEL
+    assert lin["max_tip_deflection_fraction"] == base_rk4.max_tip_deflection_m / base_rk4.club.shaft_length_m
+    r = fs.simulate(options=fs.SimulationOptions(shaft_model="stiffened"))
+    st = pieces.swing_facts(r)
+    assert (st["validity"], st["scored"], st["shaft_model"]) == (BEYOND_MODEL, False, "stiffened")
+    assert st["max_tip_deflection_fraction"] == pytest.approx(0.24, abs=0.01)   # as the report quotes it, to 1 %

@@ -12,7 +12,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ... import plot
-from ..base import Figure, FigureData, Piece, floats, num_text, rows
+from ..base import Figure, FigureData, Piece, floats, num_text, rows, scored_flags
 from ..grid import Grid
 from ..pieces import release_specs
 
@@ -40,9 +40,7 @@ def assemble(p: Mapping[str, Piece], grid: Grid) -> FigureData:
         sweep = rows(rel.tables["sweep"], **{"case [-]": case})
         hv = np.asarray(sweep["head_speed [m/s]"], float)
         # a fixed release whose swing left the model's validated range is no candidate (base.scored)
-        ok = [v["scored"] for v in m.get("sweep_validity", ())]
-        if len(ok) == hv.size:
-            hv = np.where(ok, hv, np.nan)
+        hv = np.where(scored_flags(m.get("sweep_validity"), hv.size), hv, np.nan)
         best = int(np.nanargmax(hv)) if np.isfinite(hv).any() else None
         meta["cases"][case] = {
             **m,
