@@ -6,6 +6,13 @@ the paper says; the function returns a :class:`Finding`: what the model gives (n
 verdict, the criterion and, where it does not hold, the reason. Every verdict is computed
 from the data with the thresholds in :data:`CRITERIA`. Adding a claim is one function here;
 the claims table lists them in the order they are defined.
+
+A claim rests only on swings a claim may be scored on (``scored`` in the pieces' validity
+facts, :func:`flexswing.study.base.scored`: on a model other than the paper's linear one,
+those within its validated range): it leaves out the cases whose swings are beyond the model
+or diverged, naming them (:func:`scored_cases`), or raises :class:`NotScored` with the reason
+when nothing is left, or when its figure is a bound of the search (a posture curve still
+rising at the planner's largest Tmax) rather than a finding.
 """
 
 from __future__ import annotations
@@ -659,4 +666,5 @@ def evaluate_claims(figs: Figures) -> list[Claim]:
 
 
 __all__ = ["HOLDS", "PARTLY", "NOT", "CRITERIA", "CRITERIA_TEXT", "CriterionText", "Claim", "Finding", "ClaimCheck", "CLAIMS", "CLAIM_IDS", "claim",
-           "combine", "count_verdict", "evaluate_claims"]
+           "combine", "count_verdict", "evaluate_claims", "NotScored", "scored_cases", "require_scored", "swing_word",
+           "stretch_top_missing"]
