@@ -54,6 +54,47 @@ def test_python_dash_m_in_a_subprocess():
 
 
 
+# Parsing imports no heavy module: the command line answers --help, --version and a bad flag at
+# once (issue 21, item 2: 2.6 s when every command imported numba and scipy before parsing).
+_HEAVY_MODULES = ("numba", "scipy", "pandas", "matplotlib", "flexswing.simulator", "flexswing.planning",
+                  "flexswing.sweeps")
+_PARSE_ONLY = """
+import contextlib, io, json, sys
+from flexswing.cli.main import main
+codes = []
+for argv in (["--help"], ["--version"], ["--bogus"], ["club", "--lenght-in", "45"], ["simulate", "--help"],
+             ["plan", "--help"], ["club", "--help"], ["compare", "--help"], ["identify", "--help"],
+             ["sweep", "--help"], ["reproduce", "--help"]):
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        codes.append(main(argv))
+print(json.dumps({"codes": codes, "loaded": [m for m in %r if m in sys.modules]}))
+""" % (_HEAVY_MODULES,)
+
+
+@pytest.mark.slow
+def test_parsing_imports_neither_numba_nor_scipy():
+    """In a fresh interpreter: every parser, its help and its one-line errors, without numba, scipy, pandas
+    or the simulator (they are imported where a command runs)."""
+    done = subprocess.run([sys.executable, "-c", _PARSE_ONLY], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0]
+    assert out["loaded"] == []
+
+
+def test_the_public_api_is_imported_on_first_use():
+    """``import flexswing`` is cheap, and every public name still resolves (to the defining module's object)."""
+    import importlib
+
+    for name in flexswing.__all__:
+        module = importlib.import_module("flexswing." + flexswing.PUBLIC_NAMES[name])
+        assert getattr(flexswing, name) is getattr(module, name)
+    assert set(flexswing.__all__) == set(flexswing.PUBLIC_NAMES)
+    assert set(flexswing.__all__) <= set(dir(flexswing))
+    with pytest.raises(AttributeError):
+        flexswing.no_such_name
+
+
 def test_every_subcommand_is_registered():
     parser = build_parser()
     choices = parser._subparsers._group_actions[0].choices

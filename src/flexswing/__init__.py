@@ -60,26 +60,45 @@ if not any(isinstance(f, _MovedModuleFinder) for f in _sys.meta_path):
     _sys.meta_path.append(_MovedModuleFinder())
 
 
+# The public API: name -> the module that defines it. Each is imported on first use
+# (``flexswing.simulate``, ``from flexswing import plan``), so that ``import flexswing`` and the
+# command line, which parses its flags before it runs anything, import neither numba nor scipy.
+PUBLIC_NAMES = {
+    **{name: "core.specs" for name in ("Club", "DeflectionSignal", "InitialShaft", "NeverRelease", "ReleaseAtTime",
+                                       "ReleaseAtZeroCrossing", "Robot", "ShaftModel", "SimulationOptions",
+                                       "SpecError")},
+    **{name: "core.torque" for name in ("TorqueFamily", "TorqueProfile", "TrapezoidFamily", "TrapezoidTorque",
+                                        "TwoStepFamily")},
+    **{name: "core.modes" for name in ("ShaftModes", "UniformShaft", "shaft_modes", "uniform_shaft_modes")},
+    **{name: "simulator.integrators" for name in ("DOP853", "RK4", "ExactEngine")},
+    **{name: "simulator.protocol" for name in ("EventRule", "Protocol", "swing_protocol")},
+    **{name: "simulator.result" for name in ("Keep", "SwingEvent", "SwingResult", "SwingStatus")},
+    **{name: "simulator.swing" for name in ("PreparedSwing", "largest_stable_step", "simulate")},
+    **{name: "planning.planner" for name in ("Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate",
+                                             "plan")},
+    "correct_plan": "planning.adapt",
+    "simulate_many": "simulator.batch",
+    "sweep": "sweeps",
+}
+
+
 def __getattr__(name):
-    """``flexswing.kernels`` and the other old module attributes: the moved module (imported on first use)."""
+    """A public name (imported from its module on first use), or an old module path (``flexswing.kernels``)."""
+    if name in PUBLIC_NAMES:
+        value = getattr(_importlib.import_module("flexswing." + PUBLIC_NAMES[name]), name)
+        globals()[name] = value
+        return value
     if name in MOVED_MODULES:
         return _importlib.import_module("flexswing." + name)
+    if name == "__version__":   # importlib.metadata costs a tenth of a second: read on first use
+        from flexswing.common.version import __version__ as value
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'flexswing' has no attribute {name!r}")
 
-from flexswing.core.specs import (Club, DeflectionSignal, InitialShaft, NeverRelease, ReleaseAtTime,
-                                  ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions, SpecError)
-from flexswing.core.torque import TorqueFamily, TorqueProfile, TrapezoidFamily, TrapezoidTorque, TwoStepFamily
-from flexswing.core.modes import ShaftModes, UniformShaft, shaft_modes, uniform_shaft_modes
-from flexswing.simulator.integrators import DOP853, RK4, ExactEngine
-from flexswing.simulator.protocol import EventRule, Protocol, swing_protocol
-from flexswing.simulator.result import Keep, SwingEvent, SwingResult, SwingStatus
-from flexswing.simulator.swing import PreparedSwing, largest_stable_step, simulate
-from flexswing.planning.planner import Calibration, PlanBounds, PlanningError, SwingPlan, calibrate, plan
-from flexswing.planning.adapt import correct_plan
-from flexswing.simulator.batch import simulate_many
-from flexswing.sweeps import sweep
 
-from flexswing.common.version import __version__  # noqa: E402
+def __dir__():
+    return sorted(set(globals()) | set(PUBLIC_NAMES) | {"__version__"})
 
 __all__ = [
     "Club", "DeflectionSignal", "InitialShaft", "NeverRelease", "ReleaseAtTime", "ReleaseAtZeroCrossing",

@@ -22,7 +22,6 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from flexswing.common.version import __version__
 from flexswing.core.modes import ModeSolverError
 from flexswing.core.specs import SpecError
 from flexswing.cli.common import (CliError, OneLineErrorParser, PROG, spec_error_text)
@@ -60,10 +59,22 @@ SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_pa
                                add_identify_parser, add_sweep_parser, add_reproduce_parser]
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the package's version, read (importlib.metadata) only when asked for."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from flexswing.common.version import __version__
+        print(f"{PROG} {__version__}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineErrorParser(prog=PROG, allow_abbrev=False,
                      description="Simulate a golf swing robot with a flexible shaft (Suzuki & Inooka).")
-    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    parser.add_argument("--version", action=_VersionAction, help="show program's version number and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineErrorParser)
     sub.required = True
     for register in SUBCOMMANDS:

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 # --- strict JSON ----------------------------------------------------------------------------
@@ -89,6 +88,8 @@ def scan_roots(f: Callable[[float], float], x: Sequence[float], *, xtol: float, 
     >>> [round(r.x, 9) for r in scan_roots(lambda t: t * t - 2.0, [-2.0, 0.0, 2.0], xtol=1e-12)]
     [-1.414213562, 1.414213562]
     """
+    from scipy.optimize import brentq   # here, not at the top: the command line parses without scipy
+
     xs = list(x)
     values = np.array([f(v) for v in xs]) if values is None else np.asarray(values, dtype=float)
     for i in sign_changes(values):

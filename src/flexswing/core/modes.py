@@ -27,14 +27,20 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from flexswing.core.specs import Club, ShaftProfile
 
-# Gauss-Legendre nodes on [0, 1]: exact enough (1e-15) for modes up to lambda ~ 30.
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(128)
-_XI = 0.5 * (_GL_NODES + 1.0)
-_WXI = 0.5 * _GL_WEIGHTS
+CLOSED_FORM_POINTS = 128   # Gauss-Legendre points of the closed form's rule: exact enough (1e-15) up to lambda ~ 30
+FE_GAUSS_POINTS = 4        # per element piece of the finite-element solver
+
+
+@functools.cache
+def _gauss_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The n-point Gauss-Legendre nodes and weights on [0, 1] (computed on first use, not at import)."""
+    nodes, weights = np.polynomial.legendre.leggauss(n)
+    xi, wxi = 0.5 * (nodes + 1.0), 0.5 * weights
+    xi.flags.writeable = wxi.flags.writeable = False
+    return xi, wxi
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,6 +156,8 @@ def characteristic_function(lam: float, mu: float, r: float, kappa: float) -> fl
 
 def characteristic_roots(n: int, mu: float, r: float, kappa: float) -> np.ndarray:
     """The first n positive roots of the characteristic equation, by scanning and Brent's method."""
+    from scipy.optimize import brentq   # here, not at the top: the command line parses without scipy
+
     roots: list[float] = []
     step = 0.02
     lo = 1.0e-3
@@ -257,6 +265,7 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
     L, m3, ei = shaft.length_m, shaft.mass_kg, shaft.ei_nm2
     mu, r, kappa = head.mass_kg / m3, head.radius_m / L, head.inertia_kgm2 / (m3 * L**2)
     lams = characteristic_roots(n_modes, mu, r, kappa) if n_modes else np.zeros(0)
+    xq, wq = _gauss_rule(CLOSED_FORM_POINTS)
     coefs = np.zeros((n_modes, 4))
     rp, mp, ip = head.radius_m, head.mass_kg, head.inertia_kgm2
     one = np.array([1.0])
@@ -265,8 +274,8 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
         c = vt[-1]
         # Normalise by eq. (7) in dimensionless form, then fix the sign: tip deflection > 0.
         p0, p1 = _basis(lam, one, 0)[:, 0] @ c, _basis(lam, one, 1)[:, 0] @ c
-        phi = _basis(lam, _XI, 0).T @ c
-        mass = m3 * np.sum(_WXI * phi * phi) + mp * (p0 + rp * p1 / L) ** 2 + ip * (p1 / L) ** 2
+        phi = _basis(lam, xq, 0).T @ c
+        mass = m3 * np.sum(wq * phi * phi) + mp * (p0 + rp * p1 / L) ** 2 + ip * (p1 / L) ** 2
         coefs[i] = c * math.sqrt(m3 / mass) * (1.0 if p0 >= 0 else -1.0)
 
     def shape(x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -276,10 +285,10 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
             out[i] = _basis(lam, xi, derivative).T @ coef / L**derivative
         return out
 
-    x = L * _XI
+    x = L * xq
     tip_values = shape(np.array([L]), 0)[:, 0], shape(np.array([L]), 1)[:, 0]
     return ModeShapes(
-        length_m=L, x_m=x, weights_m=L * _WXI, mass_per_length_kg_m=np.full(x.size, m3 / L),
+        length_m=L, x_m=x, weights_m=L * wq, mass_per_length_kg_m=np.full(x.size, m3 / L),
         ei_nm2=np.full(x.size, ei), outboard_mass_kg=m3 / L * (L - x), outboard_moment_kgm=0.5 * m3 / L * (L**2 - x**2),
         phi=shape(x, 0), dphi=shape(x, 1), ddphi=shape(x, 2),
         tip=tip_values[0], tip_slope_per_m=tip_values[1],
@@ -288,7 +297,6 @@ def uniform_shaft_shapes(shaft: UniformShaft, head: Head, n_modes: int) -> ModeS
 
 
 FE_ELEMENTS = 240       # Hermite beam elements of the profile solver (frequencies converged to ~1e-10)
-_FE_GAUSS = np.polynomial.legendre.leggauss(4)
 
 
 def _hermite(xi: np.ndarray, h: float, derivative: int) -> np.ndarray:
@@ -430,9 +438,7 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     ndof = 2 * (ne + 1)
     K = np.zeros((ndof, ndof))
     M = np.zeros((ndof, ndof))
-    gx, gw = _FE_GAUSS
-    xi = 0.5 * (gx + 1.0)
-    wxi = 0.5 * gw
+    xi, wxi = _gauss_rule(FE_GAUSS_POINTS)
     xq, wq = [], []
     lo = np.searchsorted(stations, nodes[:-1], side="right")
     hi = np.searchsorted(stations, nodes[1:], side="left")

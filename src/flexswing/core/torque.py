@@ -19,7 +19,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from flexswing.core import kernels as K
 from flexswing.common.errors import check_number as _check, spec_from_mapping as _from_mapping
 from flexswing.common.errors import SpecError
 
@@ -87,6 +86,8 @@ class TorqueProfile:
 
     def __call__(self, t_s: float) -> float:
         """Torque at time t_s [s], in N m (the compiled core's formula)."""
+        from flexswing.core import kernels as K   # numba: imported on first use, not by the command line
+
         return K.uncompiled(K.torque_at)(float(t_s), np.asarray(self.times_s), np.asarray(self.values_nm))
 
     def to_dict(self) -> dict[str, Any]:

@@ -24,15 +24,17 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
 from flexswing.common.numerics import readonly
-from flexswing.simulator.result import SwingResult, SwingStatus
 from flexswing.core.specs import (Club, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
 from flexswing.lab.measured import MeasuredSwing
+
+if TYPE_CHECKING:   # the simulator is imported where a swing runs: the command line parses without it
+    from flexswing.simulator.result import SwingResult
 
 # name -> (summary key, unit, what it is)
 PARAMETERS: Mapping[str, tuple[str, str, str]] = MappingProxyType({
@@ -253,6 +255,8 @@ class _Model:
 
     def sample(self, r: SwingResult) -> dict[str, np.ndarray] | None:
         """theta1, theta2 and the tip deflection at the sample times; past the run's end, extended along its rates."""
+        from flexswing.simulator.result import SwingStatus
+
         if r.dense is None or r.status is SwingStatus.DIVERGED:
             return None
         t = self.measured.time_s

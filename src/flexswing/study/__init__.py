@@ -21,9 +21,19 @@ Example
 
 from __future__ import annotations
 
-from .base import FigureData, Piece
-from .claims import CLAIM_IDS, Claim
-from .grid import Grid
+import importlib as _importlib
+
+# name -> the module that defines it, imported on first use: ``flexswing reproduce --help``
+# (which imports cli_reproduce, so this package) parses without the simulator.
+_LAZY = {"FigureData": "base", "Piece": "base", "CLAIM_IDS": "claims", "Claim": "claims", "Grid": "grid"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(_importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["CLAIM_IDS", "Claim", "FigureData", "Grid", "Piece", "run_reproduction"]
 
