@@ -327,3 +327,98 @@ def test_mode_check_refuses_disordered_or_non_rayleigh_frequencies():
         _check_frequencies(np.array([1.0, 2.0]), 1.0 / (1.0 + 2e-3))
     with pytest.raises(ModeSolverError, match="differs from the Rayleigh"):
         _check_frequencies(np.array([70.15, 195.9]) * 2 * np.pi, (4.63 * 2 * np.pi) ** 2)
+
+
+# --- issue 21, item 1: one BLAS thread in the profile solver's dense solves; each shaft solved once ---
+_TAPER = ((0.0, 0.4, 1.0), (150.0, 90.0, 50.0), (0.09, 0.075, 0.06))
+
+
+def test_the_profile_solver_runs_its_dense_solves_on_one_blas_thread(monkeypatch):
+    """Every eigh and Cholesky factorisation of the profile solver runs inside threadpoolctl's limit of
+    one BLAS thread (a stand-in threadpoolctl records the limit, so the test needs neither the package
+    nor an unset OPENBLAS_NUM_THREADS, which tests/conftest.py sets to 1)."""
+    import sys
+    import types
+
+    import scipy.linalg
+
+    from flexswing.core.modes import ShaftProfile, club_head, profile_shaft_shapes
+
+    active: list[dict] = []
+    seen: list[tuple[str, list]] = []
+
+    class Limit:
+        def __init__(self, limits=None, user_api=None):
+            self.limits = {"limits": limits, "user_api": user_api}
+
+        def __enter__(self):
+            active.append(self.limits)
+            return self
+
+        def __exit__(self, *exc):
+            active.pop()
+
+    monkeypatch.setitem(sys.modules, "threadpoolctl", types.SimpleNamespace(threadpool_limits=Limit))
+    for name in ("eigh", "cho_factor"):
+        real = getattr(scipy.linalg, name)
+        monkeypatch.setattr(scipy.linalg, name,
+                            lambda *a, _real=real, _name=name, **k: (seen.append((_name, list(active))), _real(*a, **k))[1])
+    shapes = profile_shaft_shapes(ShaftProfile(*_TAPER), club_head(fs.Club()), 2)
+    assert shapes.omega_rad_s.size == 2 and not active
+    assert {name for name, _ in seen} == {"eigh", "cho_factor"}
+    assert all(limits == [{"limits": 1, "user_api": "blas"}] for _, limits in seen), seen
+
+
+def test_one_blas_thread_limits_the_real_blas_where_threadpoolctl_is_installed():
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from flexswing.core.modes import SMALL_DENSE_DOFS, one_blas_thread
+
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        with one_blas_thread(500):
+            inside = [lib["num_threads"] for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
+        with one_blas_thread(SMALL_DENSE_DOFS + 1):   # a large solve keeps its threads
+            large = [lib["num_threads"] for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
+    assert inside and set(inside) == {1}
+    assert large == [min(2, n) for n in large]
+
+
+def test_a_shaft_is_solved_once_and_its_cached_modes_are_read_only(monkeypatch):
+    """Equal descriptions (new objects with the same numbers) share one solve; a different head, mode
+    count or table does not; the cached arrays cannot be written; the cache is bounded; a failed solve
+    is not kept. The cached modes are the solver's, bit for bit."""
+    from flexswing.core import modes
+    from flexswing.core.modes import Head, ShaftProfile, UniformShaft, profile_shaft_shapes, shaft_shapes
+
+    calls = []
+    real = modes.profile_shaft_shapes
+    monkeypatch.setattr(modes, "profile_shaft_shapes", lambda *a, **k: (calls.append(a), real(*a, **k))[1])
+    monkeypatch.setattr(modes, "_shapes_cache", type(modes._shapes_cache)())
+    head = Head(0.2, 0.03, 1.5e-4)
+    first = shaft_shapes(ShaftProfile(*_TAPER), head, 2)
+    again = shaft_shapes(ShaftProfile(*(tuple(v) for v in _TAPER)), Head(0.2, 0.03, 1.5e-4), 2)
+    assert again is first and len(calls) == 1
+    fresh = real(ShaftProfile(*_TAPER), head, 2)
+    for name in ("x_m", "weights_m", "phi", "dphi", "ddphi", "tip", "tip_slope_per_m", "omega_rad_s"):
+        assert np.array_equal(getattr(first, name), getattr(fresh, name)), name
+        assert not getattr(first, name).flags.writeable, name
+    with pytest.raises(ValueError):
+        first.omega_rad_s[0] = 0.0
+    shaft_shapes(ShaftProfile(*_TAPER), Head(0.2, 0.03, 1.6e-4), 2)
+    shaft_shapes(ShaftProfile(*_TAPER), head, 3)
+    assert len(calls) == 3
+    # a station table with the same values as a UniformShaft is another description (another key)
+    assert modes._shapes_key(UniformShaft(1.0, 0.075, 50.0), head, 2) != modes._shapes_key(
+        ShaftProfile.uniform(1.0, 0.075, 50.0), head, 2)
+    monkeypatch.setattr(modes, "SHAPES_CACHE_SIZE", 2)
+    shaft_shapes(UniformShaft(1.0, 0.075, 50.0), head, 1)
+    assert len(modes._shapes_cache) == 2
+
+    kept = list(modes._shapes_cache)
+
+    def refuse(*a, **k):
+        raise modes.ModeSolverError("refused")
+    monkeypatch.setattr(modes, "profile_shaft_shapes", refuse)
+    for _ in range(2):
+        with pytest.raises(modes.ModeSolverError):
+            shaft_shapes(ShaftProfile((0.0, 1.0), (60.0, 61.0), (0.07, 0.07)), head, 1)
+    assert list(modes._shapes_cache) == kept

@@ -21,13 +21,19 @@ translation and head rotation) of mode i with mode j equals M3 * delta_ij.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import functools
+import hashlib
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
+from flexswing.common.numerics import readonly
 from flexswing.core.specs import Club, ShaftProfile
 
 CLOSED_FORM_POINTS = 128   # Gauss-Legendre points of the closed form's rule: exact enough (1e-15) up to lambda ~ 30
@@ -246,7 +252,7 @@ def modal_integrals(shapes: ModeShapes, head: Head) -> "ShaftModes":
         length_m=L, head_mass_kg=mp, head_radius_m=rp, head_inertia_kgm2=ip,
         shaft_mass_kg=float(w_mass.sum()), shaft_first_moment_kgm=float(w_mass @ x),
         shaft_second_moment_kgm2=float(w_mass @ x**2),
-        omega_rad_s=shapes.omega_rad_s, tip_deflection=shapes.tip, tip_slope_per_m=slope,
+        omega_rad_s=np.array(shapes.omega_rad_s), tip_deflection=np.array(shapes.tip), tip_slope_per_m=np.array(slope),
         head_deflection=head_defl,
         first_moment_kg=(phi * w_mass).sum(axis=1) + mp * head_defl,
         axial_moment_kgm=(phi * (w_mass * x)).sum(axis=1) + mp * (L + rp) * head_defl + ip * slope,
@@ -310,6 +316,27 @@ def _hermite(xi: np.ndarray, h: float, derivative: int) -> np.ndarray:
     return np.array([-6 + 12 * xi, h * (-4 + 6 * xi), 6 - 12 * xi, h * (-2 + 6 * xi)]) / h**2
 
 
+SMALL_DENSE_DOFS = 4096   # a dense solve this small runs on one BLAS thread (the profile solver's: at most ~2,000)
+
+
+def one_blas_thread(n_dofs: int):
+    """A context in which BLAS (numpy's and scipy's OpenBLAS) runs on one thread, for a dense solve of
+    ``n_dofs`` unknowns up to :data:`SMALL_DENSE_DOFS` (otherwise, and without threadpoolctl, no change).
+
+    OpenBLAS starts a thread per core even for the profile solver's few-hundred-unknown matrices; on a
+    busy machine the threads spin against other processes (``flexswing club --club driver-R`` ran 4.7
+    times slower than on one thread, with the same result). Only these solves are limited: numpy elsewhere
+    keeps its threads.
+    """
+    if n_dofs > SMALL_DENSE_DOFS:
+        return contextlib.nullcontext()
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:    # a dependency (pyproject.toml); an environment without it solves as before
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
     """The lowest eigenpairs of K v = w^2 M v, accurate to rounding for the low modes.
 
@@ -323,12 +350,13 @@ def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarra
     if n_modes == 0:
         return np.zeros(0), np.zeros((K.shape[0], 0))
     m = min(n_modes + 4, K.shape[0])
-    _, V = eigh(K, M, subset_by_index=[0, m - 1])
-    factor = cho_factor(K)
-    for _ in range(4):
-        V = cho_solve(factor, M @ V)
-        vals, Q = eigh(V.T @ K @ V, V.T @ M @ V)
-        V = V @ Q
+    with one_blas_thread(K.shape[0]):
+        _, V = eigh(K, M, subset_by_index=[0, m - 1])
+        factor = cho_factor(K)
+        for _ in range(4):
+            V = cho_solve(factor, M @ V)
+            vals, Q = eigh(V.T @ K @ V, V.T @ M @ V)
+            V = V @ Q
     return vals[:n_modes], V[:, :n_modes]
 
 
@@ -395,12 +423,13 @@ def _rayleigh_first(K: np.ndarray, M: np.ndarray) -> float:
     """
     from scipy.linalg import cho_factor, cho_solve
 
-    factor = cho_factor(K)
-    u0 = np.zeros(K.shape[0])
-    u0[0::2] = 1.0                      # w = 1, w' = 0 at every node
-    u0 = cho_solve(factor, M @ u0)
-    u = cho_solve(factor, M @ u0)
-    return float((u @ M @ u0) / (u @ M @ u))
+    with one_blas_thread(K.shape[0]):
+        factor = cho_factor(K)
+        u0 = np.zeros(K.shape[0])
+        u0[0::2] = 1.0                      # w = 1, w' = 0 at every node
+        u0 = cho_solve(factor, M @ u0)
+        u = cho_solve(factor, M @ u0)
+        return float((u @ M @ u0) / (u @ M @ u))
 
 
 def _check_frequencies(omega: np.ndarray, rayleigh: float) -> None:
@@ -505,14 +534,58 @@ def uniform_profile(shaft: UniformShaft) -> ShaftProfile:
     return ShaftProfile.uniform(shaft.length_m, shaft.mass_kg, shaft.ei_nm2)
 
 
+SHAPES_CACHE_SIZE = 64   # shaft descriptions whose modes are kept (a catalog's clubs, each in its clamps)
+_shapes_cache: OrderedDict[tuple, ModeShapes] = OrderedDict()
+_shapes_lock = threading.Lock()
+
+
+def _shapes_key(shaft: UniformShaft | ShaftProfile, head: Head, n_modes: int) -> tuple:
+    """The cache key of a solve: the description's kind, the mode count and a digest of every number's
+    bytes (a station table's arrays, the head), so equal inputs, and only they, share their modes."""
+    if isinstance(shaft, ShaftProfile):
+        arrays = (shaft.x_m, shaft.ei_nm2, shaft.mass_per_length_kg_m)
+    elif isinstance(shaft, UniformShaft):
+        arrays = ((shaft.length_m, shaft.mass_kg, shaft.ei_nm2),)
+    else:
+        raise TypeError(f"no mode solver for {type(shaft).__name__}")
+    digest = hashlib.sha256()
+    for values in arrays + ((head.mass_kg, head.radius_m, head.inertia_kgm2),):
+        data = np.asarray(values, dtype=float).tobytes()
+        digest.update(len(data).to_bytes(8, "little") + data)
+    return type(shaft).__name__, int(n_modes), digest.digest()
+
+
+def _readonly_shapes(shapes: ModeShapes) -> ModeShapes:
+    """The same modes with read-only copies of every array: a cached solve that no caller can change."""
+    return dataclasses.replace(shapes, **{f.name: readonly(getattr(shapes, f.name))
+                                          for f in dataclasses.fields(shapes)
+                                          if isinstance(getattr(shapes, f.name), np.ndarray)})
+
+
 def shaft_shapes(shaft: UniformShaft | ShaftProfile, head: Head, n_modes: int) -> ModeShapes:
     """The modes of any shaft description with the head: the closed form for a uniform
-    shaft, finite elements (:func:`profile_shaft_shapes`) for a station table."""
+    shaft, finite elements (:func:`profile_shaft_shapes`) for a station table.
+
+    Cached (the last :data:`SHAPES_CACHE_SIZE` descriptions, keyed by :func:`_shapes_key`), with
+    read-only arrays: a club is solved once however often a command asks (its clamp frequency when
+    fitted and when reported, its modes in the robot; ``compare``, a catalog sweep, ``identify``).
+    A solve that raises is not kept.
+    """
+    key = _shapes_key(shaft, head, n_modes)
+    with _shapes_lock:
+        if key in _shapes_cache:
+            _shapes_cache.move_to_end(key)
+            return _shapes_cache[key]
     if isinstance(shaft, UniformShaft):
-        return uniform_shaft_shapes(shaft, head, n_modes)
-    if isinstance(shaft, ShaftProfile):
-        return profile_shaft_shapes(shaft, head, n_modes)
-    raise TypeError(f"no mode solver for {type(shaft).__name__}")
+        shapes = uniform_shaft_shapes(shaft, head, n_modes)
+    else:
+        shapes = profile_shaft_shapes(shaft, head, n_modes)
+    shapes = _readonly_shapes(shapes)
+    with _shapes_lock:
+        _shapes_cache[key] = shapes
+        while len(_shapes_cache) > SHAPES_CACHE_SIZE:
+            _shapes_cache.popitem(last=False)
+    return shapes
 
 
 def club_head(club: Club) -> Head:
