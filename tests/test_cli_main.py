@@ -80,6 +80,11 @@ def test_parsing_imports_neither_numba_nor_scipy():
     out = json.loads(done.stdout)
     assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0]
     assert out["loaded"] == []
+    # --version alone builds no parser and loads not even numpy
+    version = subprocess.run([sys.executable, "-c", "import sys; from flexswing.cli.main import main; "
+                              "code = main(['--version']); print(code, 'numpy' in sys.modules)"],
+                             capture_output=True, text=True, timeout=120)
+    assert version.stdout.splitlines() == [f"flexswing {flexswing.__version__}", "0 False"], version.stderr
 
 
 def test_the_public_api_is_imported_on_first_use():

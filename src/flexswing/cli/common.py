@@ -24,8 +24,6 @@ from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, 
                                   SimulationOptions, SpecError, release_from_text)
 from flexswing.core.torque import TrapezoidTorque
 
-PROG = "flexswing"
-
 # The club flags, from the one table of club entries (flexswing.clubs.entries.ENTRIES): the SI
 # group (the profile, then the shaft's entries before the head's) and the fitting-unit group.
 SI_FLAG_ENTRIES = entries_of("profile") + tuple(sorted(entries_of("si"), key=lambda e: e.part != "shaft"))

@@ -22,11 +22,19 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from flexswing.core.modes import ModeSolverError
-from flexswing.core.specs import SpecError
-from flexswing.cli.common import (CliError, OneLineErrorParser, PROG, spec_error_text)
-from flexswing.cli.plan import add_plan_parser
-from flexswing.cli.simulate import add_simulate_parser
+# Nothing here imports numpy at the top: ``flexswing --version`` answers before any of it loads, and the
+# sub-commands' modules import numba, scipy and the simulator only where a command runs.
+PROG = "flexswing"
+
+
+def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
+    from flexswing.cli.simulate import add_simulate_parser as add
+    return add(subparsers)
+
+
+def add_plan_parser(subparsers) -> argparse.ArgumentParser:
+    from flexswing.cli.plan import add_plan_parser as add
+    return add(subparsers)
 
 
 def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
@@ -68,10 +76,13 @@ class _VersionAction(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from flexswing.common.version import __version__
         print(f"{PROG} {__version__}")
-        parser.exit()
+        if parser is not None:
+            parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from flexswing.cli.common import OneLineErrorParser
+
     parser = OneLineErrorParser(prog=PROG, allow_abbrev=False,
                      description="Simulate a golf swing robot with a flexible shaft (Suzuki & Inooka).")
     parser.add_argument("--version", action=_VersionAction, help="show program's version number and exit")
@@ -104,8 +115,15 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 output failure, 2 bad usage)."""
-    parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
+    if argv[:1] == ["--version"]:   # what argparse does with it, without building every sub-command's parser
+        _VersionAction(["--version"])(None, None, None)
+        return 0
+    from flexswing.cli.common import CliError, spec_error_text
+    from flexswing.common.errors import SpecError
+    from flexswing.core.modes import ModeSolverError
+
+    parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version and argparse errors
