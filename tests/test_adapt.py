@@ -271,6 +271,24 @@ def test_cli_bad_trials_file_is_one_line_error(capsys, tmp_path, text, where):
     assert str(path) in err and where in err
 
 
+@pytest.mark.parametrize("row, needle", [
+    ("80,327.934,38.1,4.7", "tu_s = 327.934 is out of range: allowed (0, 5] s; 327.934 looks like milliseconds: "
+                            "0.327934 s?"),                      # a trials file in ms, not 'Trial.tu_s = 327.934'
+    ("-80,0.33,38.1,4.7", "tmax_nm = -80.0 is out of range"),
+    ("80,0.33,3000,4.7", "head_speed_mps = 3000.0 is out of range"),
+])
+def test_cli_a_bad_trial_names_the_files_column(capsys, tmp_path, row, needle):
+    path = tmp_path / "lab.csv"
+    path.write_text(HEADER + "\n" + row + "\n")
+    code, out, err = run_plan(capsys, "--trials", str(path))
+    assert code == 2 and needle in err and "Trial." not in err, err
+
+
+def test_a_trial_in_milliseconds_says_so():
+    with pytest.raises(fs.SpecError, match="looks like milliseconds: 0.3 s"):
+        Trial(80.0, 300.0, 38.0, 4.7)
+
+
 def test_cli_missing_trials_file_and_series_are_errors(capsys, tmp_path):
     missing = str(tmp_path / "nope.csv")
     code, out, err = run_plan(capsys, "--trials", missing)
@@ -350,3 +368,34 @@ def test_a_family_needs_two_free_parameters_and_a_start():
         next_trial(club, 38.0, family=TWO_STEP)
     with pytest.raises(fs.SpecError, match="two-step"):
         next_trial(club, 38.0, family=TWO_STEP, start=fs.TrapezoidTorque())
+
+
+# --- hostile arguments (issue 20, item 8) -------------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(returned=st.one_of(HOSTILE, st.tuples(HOSTILE, HOSTILE), st.tuples(st.floats(), st.floats(), st.floats())))
+def test_a_measure_that_returns_anything_but_two_numbers_is_named(returned):
+    """measure() must return (Hv, theta_im), each a number (NaN: not measured): None, a dict, three
+    values, a string or an infinity is a SpecError naming ``measure`` and what it returned, never an
+    IndexError or TypeError, and never accepted silently."""
+    model = PAIRS["stiffer+hotter"][0]
+    exc = raises_only_package_errors(lambda: fs.correct_plan(model, 38.0, lambda *v: returned, max_trials=2))
+    pair = returned if isinstance(returned, (tuple, list)) else ()
+    numbers = len(pair) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isinf(v)
+                                     and (math.isnan(v) or i == 1 or 0 < v < 1000) for i, v in enumerate(pair))
+    if not numbers:
+        assert isinstance(exc, fs.SpecError) and exc.field_name == "measure", exc
+        assert repr(returned)[:20] in str(exc)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(trials=st.one_of(HOSTILE, st.lists(HOSTILE, min_size=1, max_size=2)))
+def test_hostile_trials_are_spec_errors(trials):
+    exc = raises_only_package_errors(lambda: next_trial(PAIRS["stiffer+hotter"][0], 38.0, trials))
+    if not isinstance(trials, (list, tuple)) or any(not isinstance(t, (list, tuple)) or len(t) != 4 for t in trials):
+        assert isinstance(exc, fs.SpecError) and exc.field_name in ("trials", "trial"), exc

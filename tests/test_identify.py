@@ -174,3 +174,46 @@ def test_residual_whiteness_separates_noise_from_a_smooth_error():
     assert residual_whiteness(noise) == 0.0
     assert residual_whiteness(smooth) > 0.95
     assert residual_whiteness(smooth + 1.0 * noise) == pytest.approx(0.5 / 1.5, abs=0.15)
+
+
+# --- hostile arguments (issue 20, items 8 and 12) ------------------------------------------------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from hostile import HOSTILE, raises_only_package_errors  # noqa: E402
+from flexswing.lab import identify as identify_module  # noqa: E402
+
+
+def _valid_fit(fit) -> bool:
+    return isinstance(fit, (list, tuple)) and all(isinstance(n, str) and n in identify_module.PARAMETERS for n in fit)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(fit=HOSTILE.filter(lambda f: not _valid_fit(f) or not f))
+def test_a_hostile_fit_is_a_spec_error_naming_fit(fit):
+    """identify(fit=None) raised a bare TypeError: any fit but a sequence of known names is a SpecError on fit."""
+    exc = raises_only_package_errors(lambda: identify(measured("A: EI 86.4, stiffened"), Club(), fit))
+    assert isinstance(exc, SpecError) and exc.field_name == "fit", exc
+
+
+def test_an_ei_the_fitted_swing_cannot_show_says_so_without_nan(monkeypatch):
+    """When the fitted swing gives no tip deflection (every model swing lost), the message says so
+    instead of "the shaft bends at most nan mm"."""
+    m = measured("A: EI 86.4, stiffened", False)
+    n = 60
+    short = MeasuredSwing(m.time_s[:n], m.theta1_rad[:n], m.theta2_rad[:n], m.torque_nm[:n])
+    monkeypatch.setattr(identify_module._Model, "sample", lambda self, r: None)
+    rep = identify(short, Club(), ("ei",)).summary()
+    assert rep["status"]["ei_nm2"] == Status.NOT_DETERMINED
+    assert "nan" not in rep["message"] and "no finite tip deflection" in rep["message"], rep["message"]
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(["measured", "club_guess", "robot", "options"]), value=HOSTILE)
+def test_hostile_identify_arguments_are_spec_errors(name, value):
+    """identify(robot=...) of the wrong type ended in an AttributeError: each argument is named."""
+    given = {"measured": measured("A: EI 86.4, stiffened"), "club_guess": Club(), "fit": ("torque_gain",), name: value}
+    if value is None and name in ("robot", "options"):
+        return   # the defaults: a whole identification, not what this test is for
+    exc = raises_only_package_errors(lambda: identify(**given))
+    assert isinstance(exc, SpecError) and exc.field_name == name, exc

@@ -19,6 +19,7 @@ from typing import Any
 from flexswing.clubs import fitting
 from flexswing.clubs.entries import entries_of
 from flexswing.clubs.units import GRAM_KG, INCH_M
+from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                                   SimulationOptions, SpecError, release_from_text)
@@ -53,6 +54,11 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "Robot.grip_inertia_kgm2": ("--grip-part-inertia", "grip_part_inertia"),
     **{key: (e.flag, e.key) for e in ENTRY_FLAG_ENTRIES for key in (e.key,) + e.spec_fields},
 }
+
+
+# Flags whose values are words, not numbers: a bad one "is not valid" (not "is not a number").
+TEXT_FLAGS = frozenset({"--release", "--initial-shaft", "--method", "--shaft-model"}
+                       | {e.flag for e in entries_of("fitting", "reading", "si", "profile") if e.text})
 
 
 class CliError(Exception):
@@ -167,6 +173,8 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
 
     entries = _file_entries(args)
     flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS}
+    source = f"--club {args.club}" if getattr(args, "club", None) is not None else getattr(args, "club_file", None)
+    names = {k: f"{source}, key '{k}'" for k in entries if flags.get(k) is None}   # errors name the file and key
     if getattr(args, "shaft_profile", None) is not None:
         from flexswing.clubs import files as clubfiles
 
@@ -175,11 +183,12 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         except (OSError, ValueError) as exc:
             raise CliError(str(exc)) from None
         flags["shaft_profile"] = profile
+        names["shaft_profile"] = f"--shaft-profile {args.shaft_profile}"
         entries.pop("profile_warnings", None)
         flags["profile_warnings"] = warnings or None
     merged = merge_entries(entries, flags)
     try:
-        return club_from_entries(merged, robot if robot is not None else robot_from_args(args))
+        return club_from_entries(merged, robot if robot is not None else robot_from_args(args), names=names)
     except (EntryError, FittingError) as exc:
         raise CliError(str(exc)) from None
 
@@ -289,7 +298,7 @@ def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> s
     note = ""
     if args is not None and dest is not None and getattr(args, dest, None) is None:
         note = " (the default)"
-    if isinstance(value, str) and flag not in ("--release", "--initial-shaft", "--method", "--shaft-model"):
+    if isinstance(value, str) and flag not in TEXT_FLAGS:
         return f"{flag} = {value!r} is not a number: allowed {allowed}"
     if isinstance(value, str):
         return f"{flag} = {value!r} is not valid: allowed {allowed}"
@@ -389,7 +398,7 @@ def describe_choice(choice) -> str:
     from flexswing.clubs.fitting import club_report
 
     rep = club_report(choice.build, n_modes=1, frequency=choice.reading)
-    name = f"{choice.name}: " if choice.name else ""
+    name = f"{printable(choice.name)}: " if choice.name else ""   # escapes in a club's name escaped
     shaft = "uniform shaft" if rep["shaft_uniform"] else (
         f"profiled shaft, EI {rep['shaft_ei_butt_nm2']:.4g} (butt) to {rep['shaft_ei_tip_nm2']:.4g} N m^2 (tip)")
     reading = (f"{rep['frequency_cpm']:.1f} cpm ({rep['frequency_clamp_in']:g} in clamp, "

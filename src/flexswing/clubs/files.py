@@ -33,7 +33,8 @@ from typing import Any, Mapping
 import tomllib
 
 from flexswing.clubs.entries import ENTRIES, entries_of
-from flexswing.common.files import LocatedFileError, atomic_write, csv_rows, header_cell, shown, utf8_text
+from flexswing.common.files import (LocatedFileError, atomic_write, csv_rows, header_cell, open_input, shown,
+                                    utf8_text)
 from flexswing.core.specs import MAX_PROFILE_STATIONS, PLAUSIBLE_EI_NM2, ShaftProfile, SpecError
 from flexswing.clubs.units import (EI_UNITS, INCH_M, LENGTH_UNITS, MASS_PER_LENGTH_UNITS, factor,
                                    gin_from_swingweight, split_header_cell)
@@ -174,9 +175,22 @@ def read_profile_csv(path) -> tuple[ShaftProfile, list[str]]:
     try:
         profile = ShaftProfile(tuple(r[1] for r in table), tuple(r[2] * fe for r in table),
                                tuple(r[3] * fm for r in table))
-    except SpecError as exc:
-        m = re.search(r"\[(-?\d+)\]", exc.field_name)
-        raise ProfileFileError(path, str(exc), lines[int(m.group(1))] if m else None) from None
+    except SpecError as exc:   # the spec's last word, in the file's words: its line, column and unit
+        m = re.fullmatch(r"ShaftProfile\.(\w+)\[(-?\d+)\]", exc.field_name)
+        columns_of = {"x_m": (station_col, fx), "ei_nm2": (ei_col, fe), "mass_per_length_kg_m": (mass_col, fm)}
+        if m is None or m.group(1) not in columns_of or not isinstance(exc.value, float):
+            raise ProfileFileError(path, str(exc)) from None
+        column, f = columns_of[m.group(1)]
+        unit = split_header_cell(column)[1]
+        si = {"x_m": "m", "ei_nm2": "N m^2", "mass_per_length_kg_m": "kg/m"}[m.group(1)]
+        allowed = re.sub(r"x_m\[\d+\] = (\S+)", lambda g: f"the station before ({float(g.group(1)) / fx:g} {unit})",
+                         exc.allowed)
+        what = "a station" if m.group(1) == "x_m" else "a value"
+        line = lines[int(m.group(2))]
+        if exc.field_name == "ShaftProfile.x_m[-1]":   # the length: the last x, or the butt's from_tip
+            what, line = "the shaft's length", lines[0 if kind == "from_tip" else -1]
+        raise ProfileFileError(path, f"{what} of {exc.value / f:g} {unit} ({exc.value:.6g} {si}) is out of range: "
+                               f"allowed {allowed}", line, column) from None
     lo, hi = PLAUSIBLE_EI_NM2
     warnings = [f"{path}, line {line}: EI {ei:.4g} N m^2 is outside the plausible {lo:g} to {hi:g} N m^2"
                 for line, ei in zip(lines, profile.ei_nm2) if not lo <= ei <= hi]
@@ -236,6 +250,8 @@ def _checked(entries: Mapping[str, Any], path, writing: bool = False) -> dict[st
         else:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ClubFileError(path, f"{value!r} is not a number: {CLUB_KEYS[key]}", key)
+            if not math.isfinite(value):
+                raise ClubFileError(path, f"{value!r} is not a finite number: {CLUB_KEYS[key]}", key)
             out[key] = float(value)
     return out
 
@@ -253,7 +269,7 @@ def read_club_file(path) -> dict[str, Any]:
     ProfileFileError naming the CSV's line, and quotes none of a file that is not a profile.
     """
     path = Path(path)
-    with open(path, "rb") as fh:
+    with open_input(path, ClubFileError) as fh:
         raw = fh.read(CLUB_FILE_BYTES + 1)
     if len(raw) > CLUB_FILE_BYTES:
         raise ClubFileError(path, f"longer than {CLUB_FILE_BYTES:,} bytes: not a club file")
@@ -265,7 +281,7 @@ def read_club_file(path) -> dict[str, Any]:
     entries = _checked(data, path)
     if "shaft_profile" in entries:
         csv_path = path.parent / entries["shaft_profile"]
-        if not csv_path.is_file():
+        if not csv_path.exists():   # a FIFO or folder there: read_profile_csv says what it is
             raise ClubFileError(path, f"no profile CSV at {csv_path}", "shaft_profile")
         entries["shaft_profile"], entries["profile_warnings"] = read_profile_csv(csv_path)
     return entries

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
+from flexswing.common.errors import check_instance, is_sequence
 from flexswing.common.numerics import readonly
 from flexswing.core.specs import (Club, ReleaseAtTime, ReleaseAtZeroCrossing, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
@@ -172,9 +173,11 @@ def _finite(x):
 # --- the club and the swing at a parameter vector ----------------------------------------
 def _check_fit(fit: Sequence[str], club_guess: Club, measured: MeasuredSwing,
                options: SimulationOptions) -> tuple[str, ...]:
-    if isinstance(fit, str) or not all(isinstance(n, str) for n in fit):
+    if not is_sequence(fit):
         raise SpecError("fit", fit, "a sequence of names from " + ", ".join(PARAMETERS))
     names = tuple(fit)
+    if not all(isinstance(n, str) for n in names):
+        raise SpecError("fit", fit, "a sequence of names from " + ", ".join(PARAMETERS))
     unknown = [n for n in names if n not in PARAMETERS]
     if unknown:
         raise SpecError("fit", unknown[0], "one of " + ", ".join(PARAMETERS))
@@ -318,14 +321,10 @@ def identify(measured: MeasuredSwing, club_guess: Club, fit: Sequence[str] = DEF
     """
     from scipy.optimize import least_squares
 
-    if not isinstance(measured, MeasuredSwing):
-        raise SpecError("measured", measured, "a MeasuredSwing")
-    if not isinstance(club_guess, Club):
-        raise SpecError("club_guess", club_guess, "a Club")
-    robot = robot if robot is not None else Robot()
-    options = options if options is not None else SimulationOptions()
-    if not isinstance(options, SimulationOptions):
-        raise SpecError("options", options, "a SimulationOptions")
+    check_instance("measured", measured, MeasuredSwing)
+    check_instance("club_guess", club_guess, Club)
+    robot = check_instance("robot", robot if robot is not None else Robot(), Robot)
+    options = check_instance("options", options if options is not None else SimulationOptions(), SimulationOptions)
     if options.shaft_model is ShaftModel.EXACT:
         raise SpecError("SimulationOptions.shaft_model", "exact",
                         "'linear' or 'stiffened': identification samples the modal model's dense output")
@@ -408,7 +407,8 @@ def identify(measured: MeasuredSwing, club_guess: Club, fit: Sequence[str] = DEF
             why = (f"{name}'s relative standard uncertainty {sigma_x[i]:.3g} exceeds {RELATIVE_UNCERTAINTY_LIMIT:g}"
                    if math.isfinite(sigma_x[i]) else f"the signals do not depend on {name}")
             if name == "ei":
-                why += (f" (the shaft bends at most {1e3 * tip_max:.3g} mm in this record"
+                why += ((f" (the shaft bends at most {1e3 * tip_max:.3g} mm in this record" if math.isfinite(tip_max)
+                         else " (the fitted swing gives no finite tip deflection to tell how far the shaft bends")
                         + ("" if "tip_deflection_m" in signals else ", and the tip deflection was not measured")
                         + ")")
             reasons[name] = why

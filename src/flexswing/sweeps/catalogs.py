@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 
-from flexswing.common.files import LocatedFileError
+from flexswing.common.files import LocatedFileError, open_input
 from flexswing.core.specs import (Club, Robot, SpecError)
 
 
@@ -64,7 +65,7 @@ def _catalog_rows(catalog) -> tuple[str, Path | None, int | None, list[str], lis
 
     path = Path(catalog)
     try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
+        with open_input(path, text=True) as fh:
             lines = [(n, r) for n, r in enumerate(csv.reader(fh), 1)
                      if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
@@ -94,6 +95,9 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
     from flexswing.clubs.fitting import FittingError
 
     robot = robot if robot is not None else Robot()
+    frame = hasattr(catalog, "columns") and hasattr(catalog, "itertuples")
+    if not (frame or isinstance(catalog, (str, os.PathLike))):
+        raise SpecError("catalog", catalog, "a CSV file's path (a str or os.PathLike) or a pandas DataFrame")
     label, folder, header_line, header, rows = _catalog_rows(catalog)
     keys, text_keys, field_key = _catalog_keys(), _text_keys(), _field_key()
     columns: list[str] = []

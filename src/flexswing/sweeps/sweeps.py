@@ -6,7 +6,7 @@ import os
 from typing import Any, Mapping
 
 
-from flexswing.core.specs import (Club, ReleaseRule, Robot, SimulationOptions)
+from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.sweeps.work import prepare_sweep
 from flexswing.sweeps.executors import run_sweep
 
@@ -38,7 +38,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         head_speed_cmd_mps, tmax_nm, tu_s, te_s, head_speed_mps, theta_im_rad,
         e_hv_percent, status`` (``ok``, ``posture_not_met``, ``out_of_reach``,
         ``not_converged``), then ``theta_im_error_rad, release_time_s, impact_time_s,
-        simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
+        max_tip_deflection_m, max_tip_slope_rad, warnings`` (the plan's final swing's, as
+        ``simulate`` gives them), ``simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
         ``catalog_row, message``.
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
@@ -53,15 +54,22 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     and ``bounds`` (a PlanBounds).
 
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
-    docs/sweeps.md); ``out=None`` keeps everything in memory. ``chunk_size``: swings per
+    docs/sweeps.md); ``out=None`` keeps everything in memory (anything but a str or
+    os.PathLike path, or None, is a SpecError on ``out``). ``chunk_size``: swings per
     chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4).
-    ``force``: discard what DIR holds. ``dask_local=N`` runs the chunks on a local Dask
-    cluster of N worker processes, ``scheduler`` on an existing one (an address such as
-    ``tcp://host:8786``, or a ``dask.distributed.Client``). ``progress``: "auto" (a bar on
-    a terminal), "bar", "lines" (a line per chunk on stderr), "none".
+    ``force``: discard what DIR holds. DIR is locked while a sweep writes it: a sweep into it
+    meanwhile is a SweepError naming the writer's pid and host; a link inside DIR where the
+    sweep writes is an OSError (nothing is written through it). ``dask_local=N`` runs the
+    chunks on a local Dask cluster of N worker processes (at most one per core and per 512
+    MiB of memory: a WorkersCappedWarning says what was capped), ``scheduler`` on an existing
+    one (an address such as ``tcp://host:8786``, or a ``dask.distributed.Client``).
+    ``progress``: "auto" (a bar on a terminal), "bar", "lines" (a line per chunk on stderr),
+    "none".
 
     The frame's ``attrs["sweep"]`` holds the digest, the chunk counts of this run and the cost.
     """
+    if out is not None and not (isinstance(out, os.PathLike) or (isinstance(out, str) and out.strip())):
+        raise SpecError("out", out, "a folder's path (a str or os.PathLike), or None to keep the sweep in memory")
     work = prepare_sweep(grid, lhs=lhs, ranges=ranges, seed=seed, points=points, catalog=catalog,
                          head_speeds_mps=head_speeds_mps, club=club, robot=robot, release=release, options=options,
                          tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s, method=method, bounds=bounds, chunk_size=chunk_size,
