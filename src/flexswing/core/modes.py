@@ -325,8 +325,9 @@ def one_blas_thread(n_dofs: int):
 
     OpenBLAS starts a thread per core even for the profile solver's few-hundred-unknown matrices; on a
     busy machine the threads spin against other processes (``flexswing club --club driver-R`` ran 4.7
-    times slower than on one thread, with the same result). Only these solves are limited: numpy elsewhere
-    keeps its threads.
+    times slower than on one thread). One thread rounds differently from several (the presets' figures
+    move by at most 1.3e-13 relative) and gives what the test suite computes (tests/conftest.py runs on
+    one thread). Only these solves are limited: numpy elsewhere keeps its threads.
     """
     if n_dofs > SMALL_DENSE_DOFS:
         return contextlib.nullcontext()
