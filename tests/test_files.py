@@ -262,3 +262,27 @@ def test_printable_text_has_no_control_character_and_keeps_printable_text(text):
     assert out.isprintable() or out == ""
     assert (out == text) == text.isprintable()
     assert printable("driver\x1b[31m\n") == "driver\\x1b[31m\\n"
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from(["\x1b[2J", "\x07", "\u202e", "\x9b"]))
+def test_a_header_cell_with_a_control_character_is_named_escaped_by_every_reader(tmp_path_factory, control):
+    """The fuzz's last class (issue 20, item 12): a column the reader names in its error is shown
+    escaped, by the profile, measured-swing and catalog readers alike."""
+    from flexswing.clubs.files import read_profile_csv
+    from flexswing.lab.swingfiles import read_measured_csv
+    from flexswing.sweeps.catalogs import read_catalog
+
+    folder = tmp_path_factory.mktemp("control")
+    files = {
+        read_profile_csv: ("shaft.csv", f"x [in],EI [N m^2],mass [g/in]{control}\n0,80,1.3\n44,80,1.3\n"),
+        read_measured_csv: ("swing.csv", f"t [s],theta1 [rad]{control},theta2 [rad]\n0,0,0\n0.1,0.1,0.1\n"),
+        read_catalog: ("clubs.csv", f"name,shaft-profile{control}\na,x.csv\n"),
+    }
+    for reader, (name, text) in files.items():
+        path = folder / name
+        path.write_text(text, encoding="utf-8", newline="")
+        with pytest.raises(ValueError) as err:
+            reader(path)
+        assert str(err.value).isprintable(), (reader.__name__, str(err.value))
+        assert repr(control)[1:-1] in str(err.value), (reader.__name__, str(err.value))

@@ -1,8 +1,8 @@
 """scripts/fuzz_files.py, the hostile-files fuzzer of issue 20, run small: its core on some 50 to 100 cases.
 
 The classes already fixed on main (a traceback or a hang from a binary, UTF-16, BOM or huge-field file, a table
-of too many rows, near-duplicate profile stations: items 1, 6 and 11) must count 0; the whole run's zero
-defects waits on the items fixed in parallel (2, 3, 7, 9, 10, 12) and is xfail until then.
+of too many rows, near-duplicate profile stations: items 1, 6 and 11) must count 0, and so must every
+class of defect in a whole run (items 2, 3, 7, 9, 10 and 12 landed too).
 """
 from __future__ import annotations
 
@@ -40,8 +40,6 @@ def test_binary_utf16_huge_and_near_duplicate_files_give_no_traceback_or_hang(sc
     assert not unordered, f.report()   # item 1: a near-duplicate station never wrecks the modes
 
 
-@pytest.mark.xfail(strict=False, reason="issue 20 items 2 (--save round trip), 3 (two writers), 7 (FIFOs, devices, "
-                                        "symlinks in --out), 11/12 (control characters, 'nan'): fixed in parallel")
 def test_no_defect_of_any_class(script):
     f = script.fuzz(150, seed=11, concurrent=1, log=None)
     assert sum(f.defects().values()) == 0, f.report()

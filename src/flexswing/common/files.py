@@ -26,8 +26,10 @@ class LocatedFileError(ValueError):
 
     def __init__(self, path, message: str, line: int | None = None, column: str | None = None):
         self.path, self.line, self.column = str(path), line, column
-        where = self.path + (f", line {line}" if line is not None else "") + (
-            f", column '{column}'" if column is not None else "")
+        # the file's name and the column as a terminal may show them: a header cell's escape
+        # sequence is escaped here, once, for every reader that names a column
+        where = printable(self.path) + (f", line {line}" if line is not None else "") + (
+            f", column '{printable(column)}'" if column is not None else "")
         super().__init__(f"{where}: {message}")
 
 
