@@ -440,7 +440,7 @@ class Fuzzer:
         clubfiles.write_profile_csv(profile, tmp / "p-m.csv", "m")
         measured = VirtualRobot(sample_hz=1000.0, angle_noise_rad=1e-4, deflection_noise_m=1e-4,
                                 seed=1).measure(fs.TrapezoidTorque(80.0, 0.3, 0.05))
-        write_measured_csv(measured, tmp / "m.csv")
+        write_measured_csv(tmp / "m.csv", measured)
         m_lines = (tmp / "m.csv").read_text().splitlines()
         # a lighter record for identify through main: every 2nd sample (500 Hz), fewer rows to fit
         head = [ln for ln in m_lines if ln.startswith("#") or ln.startswith("t [")]

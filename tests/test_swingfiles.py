@@ -19,13 +19,13 @@ from test_identify import measured
 def test_csv_round_trip_is_exact(tmp_path):
     m = measured("A: EI 86.4, stiffened")
     path = tmp_path / "swing.csv"
-    write_measured_csv(m, path)
+    write_measured_csv(path, m)
     back = read_measured_csv(path)
     for name in ("time_s", "theta1_rad", "theta2_rad", "torque_nm", "tip_deflection_m"):
         np.testing.assert_array_equal(getattr(back, name), getattr(m, name))
     assert back.release_time_s == m.release_time_s
     bare = MeasuredSwing(m.time_s, m.theta1_rad, m.theta2_rad, m.torque_nm)
-    write_measured_csv(bare, path)
+    write_measured_csv(path, bare)
     again = read_measured_csv(path)
     assert again.tip_deflection_m is None and again.release_time_s is None
     assert "release_time" not in path.read_text()
@@ -64,7 +64,8 @@ def _rows(n=12, start=0):
 
 
 @pytest.mark.parametrize("lines, where, what", [
-    (["t [s],theta1 [rad],theta2 [rad],force [N]"] + _rows(), "line 1, column 'force [N]'", "unknown column"),
+    (["t [s],theta1 [rad],theta2 [rad],force [N]"] + _rows(), "line 1", "no torque column"),
+    (["t [s],theta1 [rad],theta2 [rad],force [N]"] + _rows(), "line 1", "(the others, 'force [N]', are not read)"),
     (["t [s],theta1,theta2 [rad],torque [N m]"] + _rows(), "line 1, column 'theta1'", "unit in brackets"),
     (["t [min],theta1 [rad],theta2 [rad],torque [N m]"] + _rows(), "line 1, column 't [min]'", "unknown unit"),
     (["t [s],theta1 [rad],theta2 [rad]"] + [r.rsplit(",", 1)[0] for r in _rows()], "line 1", "no torque column"),
@@ -158,3 +159,96 @@ def test_a_record_only_before_the_trigger_is_an_error_naming_the_file(tmp_path):
 
     with pytest.raises(SpecError, match="times from the trigger"):
         MeasuredSwing(np.arange(20) * 1e-3 - 0.005, np.zeros(20), np.zeros(20), np.zeros(20))
+
+
+# --- the way into identify and implausible files (issue 21, items 4 and 5) -----------------------
+from flexswing.core.specs import SpecError  # noqa: E402
+from flexswing.lab.swingfiles import IgnoredColumnsWarning  # noqa: E402
+
+
+def _write(path, header: str, columns) -> None:
+    """A CSV of ``columns`` (one array each) under ``header``, every digit."""
+    rows = "".join(",".join(repr(float(c[k])) for c in columns) + "\n" for k in range(len(columns[0])))
+    path.write_text(header + "\n" + rows)
+
+
+def test_extra_columns_are_ignored_with_a_note_naming_them(tmp_path):
+    """simulate --csv's histories (omega1, head_speed, ...) around the measured columns: read, with a note."""
+    m = _synthetic()
+    path = tmp_path / "sim.csv"
+    _write(path, "time [s],theta1 [rad],theta2 [rad],omega1 [rad/s],omega2 [rad/s],tip_deflection [m],"
+                 "head_speed [m/s],head_x [m],torque [N m],wrist_locked [-]",
+           [m.time_s, m.theta1_rad, m.theta2_rad, 6 * m.time_s, 4 * m.time_s, m.tip_deflection_m, 3 * m.time_s,
+            m.time_s, m.torque_nm, np.ones(m.time_s.size)])
+    with pytest.warns(IgnoredColumnsWarning) as caught:
+        back = read_measured_csv(path)
+    note = str(caught[0].message)
+    assert note.startswith(f"{path}: ignored 5 column(s)") and "'omega1 [rad/s]'" in note and "\n" not in note
+    assert "'wrist_locked [-]'" not in note and "and 1 more" in note     # at most four named
+    for name in ("time_s", "theta1_rad", "theta2_rad", "torque_nm", "tip_deflection_m"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(m, name))
+
+
+def test_the_path_comes_first_as_in_to_csv_and_the_old_order_still_works(tmp_path):
+    m = measured("A: EI 86.4, stiffened")
+    new, old = tmp_path / "new.csv", tmp_path / "old.csv"
+    write_measured_csv(new, m, notes=["a note", "another\nline"])
+    write_measured_csv(m, old)
+    text = new.read_text()
+    assert "# a note\n" in text and "# another\\nline\n" in text    # a note is one comment line
+    assert text.replace("# a note\n", "").replace("# another\\nline\n", "") == old.read_text()
+    np.testing.assert_array_equal(read_measured_csv(new).theta2_rad, m.theta2_rad)
+    with pytest.raises(SpecError, match="a MeasuredSwing"):
+        write_measured_csv(new, "not a swing")
+
+
+def _implausible(path, unit_t="s", unit_angle="rad", t=1.0, th1=1.0, th2=1.0, torque=1.0, swap=None):
+    """The synthetic swing written with its numbers scaled (another unit than the header's) or two rows swapped."""
+    m = _synthetic()
+    club = 120.0 * m.time_s ** 2          # the club turns 4.75 rad, as a swing's does
+    cols = [m.time_s * t, m.theta1_rad * th1, club * th2, m.torque_nm * torque]
+    if swap is not None:
+        cols[0] = cols[0].copy()
+        cols[0][[swap, swap + 1]] = cols[0][[swap + 1, swap]]
+    _write(path, f"t [{unit_t}],theta1 [{unit_angle}],theta2 [{unit_angle}],torque [N m]", cols)
+
+
+DEG = 180.0 / math.pi
+
+
+@pytest.mark.parametrize("change, line, column, what", [
+    (dict(th1=DEG, th2=DEG), 2, "theta1 [rad]", "the swing starts at theta1 = 90 rad, where the robot starts at "
+                                                "1.571 rad (within 0.2 rad); 90 looks like degrees: 1.571 rad?"),
+    (dict(th2=DEG), None, "theta2 [rad]", "more than two turns (12.57 rad) in a swing; "),
+    (dict(unit_angle="deg"), 2, "theta1 [deg]", "1.5708 looks like radians: 1.571 rad?"),
+    (dict(t=1000.0), 201, "t [s]", "the record lasts 199 s from the trigger, where a swing lasts a fraction of a "
+                                   "second (0.005 to 5 s); 199 looks like milliseconds: 0.199 s?"),
+    (dict(unit_t="ms"), 201, "t [ms]", "0.199 looks like seconds: 0.199 s?"),
+    (dict(swap=50), 53, "t [s]", "t 0.05 s after 0.051 s: times must increase strictly"),
+    (dict(torque=100.0), None, "torque [N m]", "beyond the drive's range (the most the planner commands, 500 N m); "),
+])
+def test_implausible_files_name_the_file_the_column_and_the_likely_cause(tmp_path, change, line, column, what):
+    """Degrees under [rad], milliseconds under [s], ...: one line naming the file, the line and the column."""
+    path = tmp_path / "lab.csv"
+    _implausible(path, **change)
+    with pytest.raises(SwingFileError) as err:
+        read_measured_csv(path)
+    text = str(err.value)
+    where = f"{path}, line {line if line is not None else ''}"
+    assert text.startswith(where) and f", column '{column}': " in text and what in text and "\n" not in text, text
+    if column == "theta2 [rad]":
+        assert "looks like degrees" in text, text
+    if column == "torque [N m]":
+        assert "looks like N cm" in text, text
+
+
+def test_the_start_posture_is_the_robots(tmp_path):
+    """A robot that starts elsewhere says so (start_posture_rad): the check is against its start."""
+    m = _synthetic()
+    path = tmp_path / "low.csv"
+    _write(path, "t [s],theta1 [rad],theta2 [rad],torque [N m]",
+           [m.time_s, m.theta1_rad - 1.0, m.theta2_rad, m.torque_nm])
+    with pytest.raises(SwingFileError, match="where the robot starts at 1.571 rad"):
+        read_measured_csv(path)
+    back = read_measured_csv(path, start_posture_rad=(math.pi / 2 - 1.0, 0.0))
+    assert back.theta1_rad[0] == pytest.approx(math.pi / 2 - 1.0)
