@@ -53,3 +53,16 @@ def test_noise_has_the_stated_size_and_the_seed_repeats_it():
 def test_bad_settings_name_the_field(kwargs, field):
     with pytest.raises(SpecError, match=field):
         VirtualRobot(**kwargs)
+
+
+def test_the_example_swing_states_its_hidden_errors_against_the_guess():
+    """identify --example-file's swing: the truth is the guess off by EXAMPLE_ERRORS, and its notes say so."""
+    from flexswing.lab.virtual_robot import EXAMPLE_ERRORS, example_swing
+
+    guess = fs.Club(shaft_ei_nm2=100.0, head_mass_kg=0.2)
+    measured, notes = example_swing(guess)
+    ei = guess.shaft_ei_nm2 * EXAMPLE_ERRORS["ei"]
+    assert f"hidden truth: EI {ei:.4g} N m^2 (the guess's 100 +8 %), head 210 g (200 g +5 %), torque gain 1.06" \
+        in notes[1]
+    assert measured.release_time_s is not None and measured.tip_deflection_m is not None
+    assert f"{measured.time_s.size} samples at 1000 Hz" in notes[2] and all("\n" not in n for n in notes)

@@ -14,10 +14,12 @@ import warnings
 from typing import Any
 
 from flexswing.cli.common import (FLAG_FOR_FIELD, CliError, check_output_path, add_club_arguments,
-                                add_model_arguments, club_choice_from_args, options_from_args, robot_from_args)
+                                add_model_arguments, club_choice_from_args, describes_more, options_from_args,
+                                robot_from_args)
 from flexswing.common.numerics import finite_or_none
 
-FLAG_FOR_FIELD.update({"fit": ("--fit", "fit"), "measured": ("--measured", "measured")})
+FLAG_FOR_FIELD.update({"fit": ("--fit", "fit"), "measured": ("--measured", "measured"),
+                       "example_file": ("--example-file", "example_file")})
 
 # summary key -> (label, display factor, display unit)
 _SHOWN = {"ei_nm2": ("EI", 1.0, "N m^2"), "head_mass_kg": ("head mass", 1e3, "g"),
@@ -34,11 +36,19 @@ def add_identify_parser(subparsers) -> argparse.ArgumentParser:
         description="Fit the club's EI, head mass (or Ic) and the motor's torque gain so that the model swings as "
                     "the measured swing did: the logged torque times the gain, the logged release time, the angles "
                     "(and the tip deflection, when the file has it) compared sample by sample. The club flags give "
-                    "the starting guess; parameters not fitted stay at it. See docs/identification.md.",
+                    "the starting guess; parameters not fitted stay at it. No measured swing yet? --example-file PATH "
+                    "writes one from the virtual robot, with stated hidden errors, to try it on. Exit status 1 "
+                    "when the swing determines none of the fitted parameters. See docs/identification.md.",
         allow_abbrev=False)
-    p.add_argument("--measured", required=True, metavar="CSV",
-                   help="the measured swing: a CSV with t [s], theta1 [rad], theta2 [rad], torque [N m] and "
-                        "optionally tip_deflection [m] (units in the header; '# release_time [s] = ...' as a comment)")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--measured", metavar="CSV",
+                        help="the measured swing: a CSV with t [s], theta1 [rad], theta2 [rad], torque [N m] and "
+                             "optionally tip_deflection [m] (units in the header; '# release_time [s] = ...' as a "
+                             "comment; other columns, such as simulate --csv's, are ignored with a note)")
+    source.add_argument("--example-file", metavar="PATH",
+                        help="write a sample measured swing to PATH and stop: the virtual robot swinging the club "
+                             "flags' club with hidden errors (EI +8 %%, head mass +5 %%, torque gain 1.06; the file's "
+                             "comments say so) for 'identify --measured PATH' with the same club flags to find")
     p.add_argument("--fit", default=",".join(DEFAULT_FIT), metavar="NAMES",
                    help="the parameters to fit, comma-separated, from " + ", ".join(PARAMETERS)
                         + f" (default {','.join(DEFAULT_FIT)}; head_mass or ic, not both)")
@@ -109,13 +119,16 @@ def format_identification(rep: dict[str, Any], guess: dict[str, float]) -> str:
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
-    from flexswing.lab.identify import identify
+    from flexswing.lab.identify import Status, identify
     from flexswing.lab.swingfiles import read_measured_csv
 
     check_output_path("--plot", args.plot)
+    check_output_path("--example-file", args.example_file)
     names = parse_fit(args.fit)
     robot = robot_from_args(args)
     choice = club_choice_from_args(args, robot)
+    if args.example_file is not None:
+        return _write_example(args, choice, robot)
     options = options_from_args(args)
     if options.shaft_model.value == "exact":
         raise CliError("--shaft-model exact: identification runs on the modal models ('stiffened' or 'linear'); "
@@ -123,7 +136,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            measured = read_measured_csv(args.measured)
+            measured = read_measured_csv(args.measured,
+                                         start_posture_rad=(options.start_theta1_rad, options.start_theta2_rad))
         except FileNotFoundError:
             raise CliError(f"--measured {args.measured}: no such file") from None
         except (OSError, ValueError) as exc:
@@ -153,6 +167,33 @@ def cmd_identify(args: argparse.Namespace) -> int:
             print(f"warning: {line}")
         for line in written:
             print(line)
+    fitted = [name for name in names if ident.status[name] == Status.OK]
+    if not fitted:   # a success only where the swing determines something
+        print(f"{args.prog}: error: {args.measured}: the swing determines none of " + ", ".join(names)
+              + " (see the message)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _write_example(args: argparse.Namespace, choice, robot) -> int:
+    """--example-file PATH: the virtual robot's sample swing of the guess, its hidden errors as comments."""
+    import shlex
+
+    from flexswing.core.specs import Club
+    from flexswing.lab.swingfiles import write_measured_csv
+    from flexswing.lab.virtual_robot import example_swing
+
+    measured, notes = example_swing(choice.club, robot)
+    try:
+        write_measured_csv(args.example_file, measured, notes=notes)
+    except OSError as exc:
+        print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
+        return 1
+    print(f"sample measured swing written to {args.example_file}")
+    for line in notes[1:]:
+        print(line)
+    same = " [the same club flags]" if describes_more(choice) or choice.club != Club() else ""
+    print(f"identify it: {args.prog} --measured {shlex.quote(args.example_file)}{same}")
     return 0
 
 

@@ -128,4 +128,45 @@ class VirtualRobot:
         return MeasuredSwing(t, th1, th2, logged, tip, release)
 
 
-__all__ = ["MeasuredSwing", "VirtualRobot"]
+# The sample measured swing (``flexswing identify --example-file``): the hidden truth against the guess,
+# as in docs/identification.md's club A. The motor gives 6 % more torque than it logs.
+EXAMPLE_ERRORS = {"ei": 1.08, "head_mass": 1.05, "torque_gain": 1.06}
+EXAMPLE_ANGLE_NOISE_RAD = 1.0e-4
+EXAMPLE_TIP_NOISE_M = 1.0e-4
+EXAMPLE_SEED = 1
+
+
+def example_swing(guess: Club | None = None, robot: Robot | None = None) -> tuple[MeasuredSwing, list[str]]:
+    """A sample measured swing and the lines that state its hidden errors.
+
+    The virtual robot swings ``guess`` (``Club()`` unless given) with EI, head mass and
+    torque gain off by :data:`EXAMPLE_ERRORS`, the paper's trapezoid (logged as commanded),
+    at 1 kHz with :data:`EXAMPLE_ANGLE_NOISE_RAD` on each angle and
+    :data:`EXAMPLE_TIP_NOISE_M` on the tip deflection. An identification from ``guess``
+    should find the truth the lines name.
+    """
+    from flexswing.lab.identify import club_with
+
+    guess = Club() if guess is None else guess
+    robot = Robot() if robot is None else robot
+    e = EXAMPLE_ERRORS
+    truth = club_with(guess, e["ei"], guess.head_mass_kg * e["head_mass"])
+    torque = TrapezoidTorque()
+    vr = VirtualRobot(club=truth, robot=robot, torque_gain=e["torque_gain"], angle_noise_rad=EXAMPLE_ANGLE_NOISE_RAD,
+                      deflection_noise_m=EXAMPLE_TIP_NOISE_M, seed=EXAMPLE_SEED)
+    measured = vr.measure(torque)
+    pct = lambda f: f"{100 * (f - 1):+.0f} %"  # noqa: E731
+    notes = [
+        "a sample measured swing from flexswing's virtual robot (flexswing identify --example-file)",
+        f"hidden truth: EI {truth.shaft_ei_nm2:.4g} N m^2 (the guess's {guess.shaft_ei_nm2:.4g} {pct(e['ei'])}), "
+        f"head {1e3 * truth.head_mass_kg:.4g} g ({1e3 * guess.head_mass_kg:.4g} g {pct(e['head_mass'])}), "
+        f"torque gain {e['torque_gain']:g} (the motor applies {e['torque_gain']:g} times the torque it logs)",
+        f"the swing: Tmax {torque.tmax_nm:g} N m, Tu {1e3 * torque.tu_s:g} ms, Te {1e3 * torque.te_s:g} ms, "
+        f"{measured.time_s.size} samples at {vr.sample_hz:g} Hz up to the impact; noise "
+        f"{1e3 * EXAMPLE_ANGLE_NOISE_RAD:g} mrad on each angle, {1e3 * EXAMPLE_TIP_NOISE_M:g} mm on the tip deflection",
+    ]
+    return measured, notes
+
+
+__all__ = ["MeasuredSwing", "VirtualRobot", "example_swing", "EXAMPLE_ERRORS", "EXAMPLE_ANGLE_NOISE_RAD",
+           "EXAMPLE_TIP_NOISE_M", "EXAMPLE_SEED"]
