@@ -44,14 +44,18 @@ def _blocks() -> list[tuple[str, str, str]]:
     return out
 
 
-def _console_commands() -> list[tuple[str, str]]:
+def _console_commands() -> list[tuple[str, str, tuple[str, ...]]]:
+    """(command, its output, the commands before it in its block): a block's commands run in one folder, in
+    order, as a user types them (``identify --example-file swing.csv``, then ``identify --measured swing.csv``)."""
     cmds = []
     for lang, body, _ in _blocks():
         if lang != "console":
             continue
+        before: list[str] = []
         for chunk in re.split(r"^\$ ", body, flags=re.M)[1:]:
             command, _, output = chunk.partition("\n")
-            cmds.append((command.strip(), output))
+            cmds.append((command.strip(), output, tuple(before)))
+            before.append(command.strip())
     return cmds
 
 
@@ -67,9 +71,9 @@ def _python_blocks() -> list[tuple[str, str | None]]:
     return out
 
 
-# README commands and blocks that take some seconds each (planning fitting clubs, a sweep, a DOP853 swing at
-# 1e-10 with its JSON): they run in the full suite, marked slow. Matched on their text, not their place.
-SLOW_README = ("flexswing compare ", "flexswing.sweep(", "integrator=DOP853(rtol=1e-10")
+# README commands and blocks that take some seconds each (planning fitting clubs, a sweep, an identification, a
+# DOP853 swing at 1e-10 with its JSON): they run in the full suite, marked slow. Matched on their text, not their place.
+SLOW_README = ("flexswing compare ", "flexswing.sweep(", "integrator=DOP853(rtol=1e-10", "flexswing identify --measured")
 
 
 def _cases(items, text=lambda item: item):
@@ -93,14 +97,18 @@ def test_example_runs(script, tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-@pytest.mark.parametrize("command, expected", _cases(_console_commands(), lambda c: c[0]),
-                         ids=[c for c, _ in _console_commands()])
-def test_readme_console_command(command, expected, tmp_path, monkeypatch, capsys):
-    """Each command through ``flexswing.cli.main`` in this process: the output is what is checked
-    (test_cli_main.py's test_python_dash_m_in_a_subprocess runs ``python -m flexswing`` as a user does)."""
+@pytest.mark.parametrize("command, expected, before", _cases(_console_commands(), lambda c: c[0]),
+                         ids=[c for c, _, _ in _console_commands()])
+def test_readme_console_command(command, expected, before, tmp_path, monkeypatch, capsys):
+    """Each command through ``flexswing.cli.main`` in this process, after the commands before it in its
+    block: the output is what is checked (test_cli_main.py's test_python_dash_m_in_a_subprocess runs
+    ``python -m flexswing`` as a user does)."""
     argv = shlex.split(command)
     assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
     monkeypatch.chdir(tmp_path)
+    for earlier in before:
+        main(shlex.split(earlier)[1:])
+    capsys.readouterr()
     code = main(argv[1:])
     out = capsys.readouterr()
     _assert_shown(expected, code, out.out + out.err, out.err)
