@@ -61,6 +61,13 @@ def test_cli_identify_bad_flags_are_one_line_errors(tmp_path, capsys, argv, what
     assert what in err and err.count("\n") == 1, err
 
 
+def test_example_file_refuses_the_flags_of_an_identification(tmp_path, capsys):
+    for flag in (["--plot", str(tmp_path / "fit.png")], ["--json"]):
+        code, out, err = _run(capsys, "identify", "--example-file", str(tmp_path / "s.csv"), *flag)
+        assert code == 2 and out == "" and err.count("\n") == 1 and f"{flag[0]}: --example-file writes" in err, err
+    assert not (tmp_path / "s.csv").exists()
+
+
 def test_cli_identify_bad_files_are_one_line_errors(tmp_path, capsys):
     code, _, err = _run(capsys, "identify", "--measured", str(tmp_path / "missing.csv"))
     assert code == 2 and "no such file" in err and err.count("\n") == 1

@@ -128,6 +128,10 @@ def cmd_identify(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     choice = club_choice_from_args(args, robot)
     if args.example_file is not None:
+        for flag, given in (("--plot", args.plot is not None), ("--json", args.json)):
+            if given:
+                raise CliError(f"{flag}: --example-file writes a sample swing and identifies nothing; give {flag} "
+                               "with --measured")
         return _write_example(args, choice, robot)
     options = options_from_args(args)
     if options.shaft_model.value == "exact":
