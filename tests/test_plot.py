@@ -114,3 +114,18 @@ def test_importing_plot_and_study_loads_no_matplotlib():
             "flexswing.study.runner, flexswing.study.report, flexswing.study.cli_reproduce; "
             "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_a_line_label_near_the_edge_stays_inside_the_axes(side):
+    """Issue 21, item 8: fig04 and fig04b clipped "Tu 324.7 ms" at the right edge (a fixed 4 % of the
+    axis was taken as the label's room). On a narrow right-hand axes, the label of a line just inside
+    either edge goes to the side with room: its box lies within the axes, off the spine."""
+    fig = plot.new_figure(4.0, 3.0)
+    ax = fig.subplots(1, 2)[1]
+    ax.plot([0.0, 100.0], [0.0, 1.0])
+    x = 97.0 if side == "right" else 3.0
+    plot.labelled_vline(ax, x, "Tu 324.7 ms", side=side)
+    fig.canvas.draw()
+    box = ax.texts[0].get_bbox_patch().get_window_extent()
+    assert ax.bbox.x0 + 1.0 < box.x0 and box.x1 < ax.bbox.x1 - 1.0, (box, ax.bbox)

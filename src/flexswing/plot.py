@@ -111,10 +111,13 @@ def labelled_vline(ax, x: float, text: str, *, color="k", ls=(0, (5, 2)), lw: fl
                    zorder: float = 5, fontsize: float = 8):
     """A vertical line at ``x`` drawn above the curves, its label written along it at the top of
     the axes on ``side`` ("left" or "right") on a white ground, so that it stays legible beside
-    another line a few units away; a label that would leave the axes goes to the other side.
-    Returns the line (give it a legend label with ``set_label``)."""
+    another line a few units away; a label without its own width and a margin between the line
+    and the axes' edge (in points, on the axes' width before the layout, which only widens
+    them) goes to the other side. Returns the line (give it a legend label with ``set_label``)."""
     lo, hi = ax.get_xlim()
-    room = 0.04 * (hi - lo)
+    width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72.0
+    label_pt = 2.0 + 1.5 * fontsize + 6.0   # the offset, the rotated text on its ground, a margin to the edge
+    room = label_pt / width_pt * (hi - lo)
     if side == "right" and x > hi - room:
         side = "left"
     elif side == "left" and x < lo + room:
