@@ -151,3 +151,55 @@ def test_every_input_flag_refuses_a_fifo_or_device_at_once(tmp_path_factory, cap
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
     assert f"{path}: is a" in err and "not a regular file" in err
+
+
+# --- issue 21, item 8: small things a newcomer met (each a command line, run as a user runs it) ---------
+def _flexswing(*argv: str):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    return subprocess.run([sys.executable, "-m", "flexswing", *argv], capture_output=True, text=True, env=env,
+                          timeout=300)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command, adaptive", [("plan", False), ("identify", False), ("compare", False),
+                                               ("simulate", True), ("sweep", True)])
+def test_dt_help_names_method_adaptive_only_where_the_command_has_it(command, adaptive):
+    done = _flexswing(command, "--help")
+    assert done.returncode == 0, done.stderr
+    text = " ".join(done.stdout.split())
+    dt = text.split("--dt S ", 1)[1].split(" --initial-shaft", 1)[0]
+    assert "the exact engine" in dt
+    assert ("--method adaptive" in dt) == adaptive, dt
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv, needle", [
+    (["club", "--club-file", "missing.toml"], "--club-file missing.toml: no such file"),
+    (["club", "--shaft-profile", "missing.csv"], "--shaft-profile missing.csv: no such file"),
+    (["identify", "--measured", "missing.csv"], "--measured missing.csv: no such file"),
+])
+def test_a_missing_input_file_is_named_with_its_flag(tmp_path, argv, needle):
+    done = _flexswing(*argv)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and needle in done.stderr and "Errno" not in done.stderr, done.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv, flag", [
+    (["club", "--length-in", "45", "--length-in", "46"], "--length-in"),
+    (["simulate", "--ei=80", "--ei", "90"], "--ei"),
+    (["plan", "--head-speed", "38", "--head-speed", "40"], "--head-speed"),
+])
+def test_a_flag_given_twice_is_refused_not_the_last_kept(argv, flag):
+    done = _flexswing(*argv)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and f"{flag} is given twice" in done.stderr, done.stderr
+
+
+def test_a_flag_given_once_leaves_no_trace_in_the_namespace():
+    args = build_parser().parse_args(["club", "--length-in", "45"])
+    assert args.length_in == 45.0 and not any(k.startswith("_") for k in vars(args))

@@ -65,8 +65,34 @@ class CliError(Exception):
     """A usage error found after parsing (conflicting flags, an unwritable path): exit status 2."""
 
 
+_GIVEN = "_flexswing_flags_given"   # the namespace's record of the flags given, removed after the parse
+
+
+class _StoreOnce(argparse._StoreAction):
+    """argparse's store, refusing a flag given twice (argparse would keep the last, silently)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = namespace.__dict__.setdefault(_GIVEN, {})
+        shown = f"{option_string} {values:g}" if isinstance(values, float) else f"{option_string} {values}"
+        if self.dest in given:
+            parser.error(f"{option_string} is given twice ({given[self.dest]}, then {shown}): give it once")
+        given[self.dest] = shown
+        super().__call__(parser, namespace, values, option_string)
+
+
 class OneLineErrorParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2."""
+    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2; a
+    flag that takes one value may be given once (a second ``--length-in`` is an error)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 (argparse API)
+        namespace, extras = super().parse_known_args(args, namespace)
+        namespace.__dict__.pop(_GIVEN, None)
+        return namespace, extras
 
     def error(self, message: str):  # noqa: D102 (argparse API)
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
@@ -148,6 +174,17 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     return Robot(**{name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None})
 
 
+def input_file_error(flag: str, path, exc: Exception) -> CliError:
+    """The one-line error for an input file a flag names that could not be read: ``--club-file F: no
+    such file``; an OSError's own words, never a bare ``[Errno 2]``; a ValueError (a file at
+    fault, naming itself) as it is."""
+    if isinstance(exc, FileNotFoundError):
+        return CliError(f"{flag} {path}: no such file")
+    if isinstance(exc, OSError) and exc.strerror:
+        return CliError(f"{flag} {path}: cannot read it ({exc.strerror.lower()})")
+    return CliError(str(exc))
+
+
 def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
     """The entries of --club or --club-file (not both)."""
     if getattr(args, "club", None) is not None and getattr(args, "club_file", None) is not None:
@@ -156,14 +193,15 @@ def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
         return {}
     from flexswing.clubs import files as clubfiles
 
-    try:
-        if getattr(args, "club", None) is not None:
+    if getattr(args, "club", None) is not None:
+        try:
             return clubfiles.read_preset(args.club)
-        if getattr(args, "club_file", None) is not None:
-            return clubfiles.read_club_file(args.club_file)
+        except (OSError, ValueError) as exc:
+            raise CliError(str(exc)) from None
+    try:
+        return clubfiles.read_club_file(args.club_file)
     except (OSError, ValueError) as exc:
-        raise CliError(str(exc)) from None
-    return {}
+        raise input_file_error("--club-file", args.club_file, exc) from None
 
 
 def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
@@ -181,7 +219,7 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         try:
             profile, warnings = clubfiles.read_profile_csv(args.shaft_profile)
         except (OSError, ValueError) as exc:
-            raise CliError(str(exc)) from None
+            raise input_file_error("--shaft-profile", args.shaft_profile, exc) from None
         flags["shaft_profile"] = profile
         names["shaft_profile"] = f"--shaft-profile {args.shaft_profile}"
         entries.pop("profile_warnings", None)
@@ -219,9 +257,10 @@ def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
 SHAFT_MODELS = tuple(m.value for m in ShaftModel)
 
 
-def add_model_arguments(g, *, rigid: bool) -> None:
-    """Add the shaft-model flags both commands share: --shaft-model, --modes (and --rigid), --dt,
-    --initial-shaft, --damping-ratio, to the argument group ``g``."""
+def add_model_arguments(g, *, rigid: bool, adaptive: bool = False) -> None:
+    """Add the shaft-model flags the commands share: --shaft-model, --modes (and --rigid), --dt,
+    --initial-shaft, --damping-ratio, to the argument group ``g``; ``adaptive``: the command has
+    ``--method adaptive`` (which --dt's help then names)."""
     g.add_argument("--shaft-model", choices=SHAFT_MODELS, default=None,
                    help="how the shaft bends: 'stiffened' (second order in the deflection: the default), "
                         "'linear' (the paper's model) or 'exact' (geometrically exact finite elements on "
@@ -236,8 +275,8 @@ def add_model_arguments(g, *, rigid: bool) -> None:
         g.add_argument("--modes", type=number_or_text, metavar="N",
                        help=f"number of shaft bending modes, 1 to 6 (default {_default(SimulationOptions, 'n_modes')})")
     g.add_argument("--dt", type=number_or_text, metavar="S",
-                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive "
-                        "and the exact engine")
+                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by "
+                        + ("--method adaptive and " if adaptive else "") + "the exact engine")
     g.add_argument("--initial-shaft", choices=("straight", "static"),
                    help="shaft at t = 0: straight, or statically bent by gravity (default "
                         f"{_default(SimulationOptions, 'initial_shaft').value})")
@@ -252,7 +291,7 @@ def add_options_arguments(parser: argparse.ArgumentParser) -> None:
                    help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
                         "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
                         "'never', or a time in seconds")
-    add_model_arguments(g, rigid=True)
+    add_model_arguments(g, rigid=True, adaptive=True)
     g.add_argument("--end-time", type=number_or_text, metavar="S",
                    help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
     g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",

@@ -14,7 +14,8 @@ import warnings
 from typing import Any
 
 from flexswing.cli.common import (FLAG_FOR_FIELD, CliError, check_output_path, add_club_arguments,
-                                add_model_arguments, club_choice_from_args, options_from_args, robot_from_args)
+                                add_model_arguments, club_choice_from_args, input_file_error, options_from_args,
+                                robot_from_args)
 from flexswing.common.numerics import finite_or_none
 
 FLAG_FOR_FIELD.update({"fit": ("--fit", "fit"), "measured": ("--measured", "measured")})
@@ -124,10 +125,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         warnings.simplefilter("always")
         try:
             measured = read_measured_csv(args.measured)
-        except FileNotFoundError:
-            raise CliError(f"--measured {args.measured}: no such file") from None
         except (OSError, ValueError) as exc:
-            raise CliError(str(exc)) from None
+            raise input_file_error("--measured", args.measured, exc) from None
     notes = [str(w.message) for w in caught] + list(choice.warnings)
     ident = identify(measured, choice.club, names, robot=robot, options=options)
     rep = finite_or_none(ident.summary())
