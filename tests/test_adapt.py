@@ -399,3 +399,30 @@ def test_hostile_trials_are_spec_errors(trials):
     exc = raises_only_package_errors(lambda: next_trial(PAIRS["stiffer+hotter"][0], 38.0, trials))
     if not isinstance(trials, (list, tuple)) or any(not isinstance(t, (list, tuple)) or len(t) != 4 for t in trials):
         assert isinstance(exc, fs.SpecError) and exc.field_name in ("trials", "trial"), exc
+
+
+UNITS_HEADER = "tmax [N m],tu [s],head_speed [m/s],theta_im [rad]"
+
+
+@pytest.mark.slow
+def test_cli_trials_file_with_units_in_brackets_as_every_other_csv(tmp_path):
+    """Issue 21, item 8: the trials CSV took only 'tu_s' where every other CSV has 'name [unit]'; both are read."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+
+    def plan_with(text):
+        path = tmp_path / "trials.csv"
+        path.write_text(text)
+        return subprocess.run([sys.executable, "-m", "flexswing", "plan", "--head-speed", "38", "--ei", "100",
+                               "--trials", str(path), "--json"], capture_output=True, text=True, env=env, timeout=600)
+
+    done = plan_with(UNITS_HEADER + "\n")
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["status"] == "next"
+    bad = plan_with(UNITS_HEADER + "\n80,327.934,38.1,4.7\n")   # a bad cell is named by the file's own column
+    assert bad.returncode == 2 and "tu [s] = 327.934 is out of range" in bad.stderr, bad.stderr
+    wrong = plan_with("tmax,tu,hv,theta\n")
+    assert wrong.returncode == 2 and UNITS_HEADER in wrong.stderr and HEADER in wrong.stderr, wrong.stderr
