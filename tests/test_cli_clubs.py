@@ -269,3 +269,19 @@ def test_an_implausible_ei_is_warned_once(capsys, tmp_path):
     path.write_text("x [in],EI [N m^2],mass [g/in]\n0,2000,1.65\n40,50,1.3\n")
     rep = _club_json(capsys, "--shaft-profile", str(path))
     assert rep["warnings"] == [f"{path}, line 2: EI 2000 N m^2 is outside the plausible 1 to 1000 N m^2"]
+
+
+@pytest.mark.slow
+def test_an_inconsistent_club_names_the_defaults_and_their_flags():
+    """Issue 21, item 8: the error says which inputs were the generic driver's and which flags enter them."""
+    import os
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "flexswing", "club", "--head-g", "195", "--swingweight", "D0",
+                           "--length-in", "45.5"], capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, PYTHONWARNINGS="ignore"))
+    assert done.returncode == 2 and done.stdout == "" and done.stderr.count("\n") == 1, done.stderr
+    assert "inconsistent measurements" in done.stderr
+    assert ("not entered, so the generic driver's: shaft mass 65 g, grip mass 50 g (enter the club's own: "
+            "--shaft-g, --grip-g)") in done.stderr, done.stderr

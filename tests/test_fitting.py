@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -450,6 +451,21 @@ def test_inconsistent_cpm_and_ei_are_named():
         fitting.solve_club(ClubMeasurements(length_m=45 * IN, frequency=reading, shaft_ei_nm2=1.1 * ei))
     text = str(err.value)
     assert "frequency 250.0 cpm" in text and "EI" in text, text
+
+
+def test_inconsistent_measurements_name_the_defaults_they_rest_on():
+    """Issue 21, item 8: a club rejected as inconsistent said nothing of the inputs it took from the
+    generic driver (the 50 g grip, a 65 g shaft), which are the ones to enter."""
+    with pytest.raises(FittingError) as err:
+        fitting.solve_club(ClubMeasurements(length_m=45.5 * IN, head_mass_kg=0.195,
+                                            swingweight_moment_kgm=units.kgm_from_gin(units.gin_from_swingweight("D0"))))
+    assert err.value.defaults == ("shaft mass", "grip mass")
+    assert str(err.value).endswith("not entered, so the generic driver's: shaft mass 65 g, grip mass 50 g"), err.value
+    with pytest.raises(FittingError) as err:   # the stiffness too; what was entered is not a default
+        fitting.solve_club(ClubMeasurements(length_m=45.5 * IN, head_mass_kg=0.2, shaft_mass_kg=0.06,
+                                            frequency=FrequencyMeasurement(250.0), shaft_ei_nm2=40.0))
+    assert err.value.defaults == ("grip mass",) and "grip mass 50 g" in str(err.value)
+    assert pickle.loads(pickle.dumps(err.value)).defaults == ("grip mass",)
 
 
 # --- 6. the club in the robot ---------------------------------------------------------------

@@ -282,6 +282,9 @@ def _blamed(exc: SpecError, e: Mapping[str, Any], names: Mapping[str, str]) -> E
 
 
 _LIMITS = {e.key: e for e in ENTRIES if e.limits is not None}
+# A quantity solve_club took from the generic driver (FittingError.defaults) -> the entry that gives it.
+_DEFAULTED_KEY = {"shaft length": "length_in", "shaft mass": "shaft_g", "grip mass": "grip_g", "head mass": "head_g",
+                  "EI": "cpm"}
 
 
 def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None, *,
@@ -307,8 +310,10 @@ def club_from_entries(entries: Mapping[str, Any], robot: Robot | None = None, *,
         raise _blamed(exc, e, names) from None
     except FittingError as exc:
         hints = _unit_hints(e)
-        if hints and hints not in str(exc):
-            raise FittingError(f"{exc}{hints}") from None
+        given = [flag(_DEFAULTED_KEY[d]) for d in exc.defaults if d in _DEFAULTED_KEY]
+        entries_text = f" (enter the club's own: {', '.join(given)})" if given else ""
+        if (hints and hints not in str(exc)) or entries_text:
+            raise FittingError(f"{exc}{entries_text}{hints if hints not in str(exc) else ''}", exc.defaults) from None
         raise
 
 

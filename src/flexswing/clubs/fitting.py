@@ -49,7 +49,29 @@ ROBOT_CLAMP = None                       # ClubBuild.clamp_in_robot_m: at the ro
 
 
 class FittingError(ValueError):
-    """A club's measurements cannot be met: they disagree, or no club has them."""
+    """A club's measurements cannot be met: they disagree, or no club has them.
+
+    ``defaults``: the quantities not entered that took the generic driver's value (``"grip
+    mass"``, ``"shaft mass"``, ... as :attr:`FittedClub.fixed_by` names them) where the
+    disagreement rests on them too: the message names them, and a layer that knows its
+    flags can name those.
+    """
+
+    def __init__(self, message: str, defaults: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.defaults = tuple(defaults)
+
+    def __reduce__(self):   # picklable whole, as SpecError
+        return type(self), (str(self), self.defaults)
+
+
+def _inconsistent(message: str, fixed: dict[str, str]) -> FittingError:
+    """A FittingError for measurements that disagree, naming the inputs that were defaults (not entered)."""
+    defaults = tuple(k for k, v in fixed.items() if v.startswith("default"))
+    if defaults:
+        message += ("; not entered, so the generic driver's: "
+                    + ", ".join(f"{k} {fixed[k].removeprefix('default').strip(' ()')}" for k in defaults))
+    return FittingError(message, defaults)
 
 
 @dataclass(frozen=True)
@@ -422,8 +444,8 @@ def solve_club(meas: ClubMeasurements) -> FittedClub:
     if any(abs(a + b * mh - e) > s for _, e, a, b, s in rows):
         lines = [f"{_describe(n, e, meas)} entered, {_describe(n, a + b * mh, meas)} on the best club "
                  f"(off by {abs(a + b * mh - e) / s:.1f} x its tolerance)" for n, e, a, b, s in rows]
-        raise FittingError(f"inconsistent measurements: {fixed['head mass'].replace(' (least squares)', '')} "
-                           f"disagree (least-squares head {_text_mass(mh)}): " + "; ".join(lines))
+        raise _inconsistent(f"inconsistent measurements: {fixed['head mass'].replace(' (least squares)', '')} "
+                            f"disagree (least-squares head {_text_mass(mh)}): " + "; ".join(lines), fixed)
     build = with_head(mh)
     # 4. EI level: log-linear in the scale k (frequency ~ k^1/2, EI ~ k).
     erows = []   # (name, entered, value at k = 1, power, relative sigma)
@@ -453,12 +475,12 @@ def solve_club(meas: ClubMeasurements) -> FittedClub:
                 value = v1 * k**p
                 residuals[name] = value - e
                 if abs(math.log(value / e)) > s:
-                    raise FittingError(
+                    raise _inconsistent(
                         "inconsistent stiffness: " + " and ".join(_describe(n, ee, meas) for n, ee, *_ in erows)
                         + f" entered; the least-squares shaft gives " + " and ".join(
                             _describe(n, vv * k**pp, meas) for n, _, vv, pp, _ in erows)
                         + f" ({100 * abs(value / e - 1):.1f} % off the {_describe(name, e, meas)}, tolerance "
-                          f"{100 * s:g} %)")
+                          f"{100 * s:g} %)", fixed)
     over = tuple(what for what, n in (("head mass", len(rows)), ("EI", len(erows))) if n > 1)
     return FittedClub(build=build, fixed_by=fixed, residuals=residuals, over_determined=over)
 
