@@ -203,3 +203,24 @@ def test_a_flag_given_twice_is_refused_not_the_last_kept(argv, flag):
 def test_a_flag_given_once_leaves_no_trace_in_the_namespace():
     args = build_parser().parse_args(["club", "--length-in", "45"])
     assert args.length_in == 45.0 and not any(k.startswith("_") for k in vars(args))
+
+
+@pytest.mark.slow
+def test_the_robot_club_line_says_what_its_mass_is_at_four_digits():
+    """Issue 21, item 8: "shaft 0.0859459 kg, EI 52.6548" did not say that the mass is the shaft's and
+    the grip's beyond the clamp (and the EI a profile's tip-equivalent), at excess precision."""
+    import re
+
+    from flexswing.clubs.entries import club_from_entries
+
+    entries = {"length_in": 45.5, "head_g": 200.0, "shaft_g": 60.0, "cpm": 250.0}
+    club = club_from_entries(entries).club
+    done = _flexswing("simulate", *[f"--{k.replace('_', '-')}={v:g}" for k, v in entries.items()], "--end-time", "0.01")
+    assert done.returncode == 0, done.stderr
+    line = next(x for x in done.stdout.splitlines() if x.startswith("inputs"))
+    found = re.search(r"EI (\S+) N m\^2 \(tip-equivalent\), flexible part (\S+) kg \(shaft and grip beyond the "
+                      r"robot's clamp\), head", line)
+    assert found, line
+    assert found.groups() == (f"{club.shaft_ei_nm2:.4g}", f"{club.shaft_mass_kg:.4g}")
+    paper = _flexswing("simulate", "--end-time", "0.01")   # the paper's club reads as it did
+    assert "inputs               EI 80 N m^2, shaft 0.075 kg, head 0.2 kg;" in paper.stdout

@@ -364,6 +364,20 @@ def _clean(x: float) -> float:
     return 0.0 if abs(x) < 5e-7 else x
 
 
+def robot_club_text(club) -> str:
+    """The club as the robot swings it, in one clause: EI, the flexible mass, the head (4 digits).
+
+    A club held beyond its butt (fitting units: the part inside the robot's clamp is rigid)
+    swings a flexible part that is the shaft and the grip beyond the clamp, not the shaft
+    alone, and a profiled one an EI that is its tip-equivalent; both are said. The paper's
+    club reads as before: ``EI 80 N m^2, shaft 0.075 kg, head 0.2 kg``.
+    """
+    ei = f"EI {club.shaft_ei_nm2:.4g} N m^2" + (" (tip-equivalent)" if club.shaft_profile is not None else "")
+    mass = (f"flexible part {club.shaft_mass_kg:.4g} kg (shaft and grip beyond the robot's clamp)"
+            if club.clamped_mass_kg > 0.0 else f"shaft {club.shaft_mass_kg:.4g} kg")
+    return f"{ei}, {mass}, head {club.head_mass_kg:.4g} kg"
+
+
 def format_summary(result) -> str:
     """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
     club, torque, opts = result.club, result.torque, result.options
@@ -375,8 +389,7 @@ def format_summary(result) -> str:
         shaft = "exact shaft"
     damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
     rows = [
-        ("inputs", f"EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, "
-                   f"head {club.head_mass_kg:.4g} kg; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
+        ("inputs", f"{robot_club_text(club)}; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
                    f"Te {torque.te_s * 1e3:g} ms"),
         ("", f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
              f"{opts.initial_shaft.value} initial shaft{damping}"),

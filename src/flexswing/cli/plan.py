@@ -13,7 +13,7 @@ from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
 from flexswing.cli.common import (CliError, describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
-                                  number_or_text, options_from_args, robot_from_args)
+                                  number_or_text, options_from_args, robot_club_text, robot_from_args)
 
 
 def parse_speeds(text: str) -> list[float]:
@@ -153,7 +153,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(json.dumps(_finite_or_none(advice.summary()), indent=2))
             return 0
         mp = advice.model_plan
-        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+        print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model")
         print(f"model plan for {mp.commanded_speed_mps:g} m/s: Tmax {mp.tmax_nm:.3f} N m, Tu {mp.tu_s * 1e3:.3f} ms, "
               f"Te {mp.te_s * 1e3:.1f} ms (the model: Hv {mp.head_speed_mps:.3f} m/s, theta_im {mp.theta_im_rad:.4f} rad)")
@@ -209,7 +209,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     else:
         if describes_more(choice):
             print(f"club: {describe_choice(choice)}")
-        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+        print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model, "
               f"{options.n_modes} modes")
         print(PLAN_HEADER)
