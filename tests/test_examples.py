@@ -138,6 +138,17 @@ def test_readme_setup_commands_are_what_ci_runs():
     assert 'python -m pytest -m "not slow"' in README            # the fast set is named beside them
 
 
+def test_readme_says_how_to_install_the_engine_its_first_warning_suggests():
+    """Issue 21, item 8: every default case warns "try --shaft-model exact", which the set-up lines do
+    not install: the text after the first output that warns says how, once, and pyproject has the extra."""
+    blocks = _blocks()
+    first = next(i for i, (lang, body, _) in enumerate(blocks) if lang == "console" and "--shaft-model exact" in body)
+    after = blocks[first][2]
+    assert 'python -m pip install -e ".[exact]"' in after, after
+    assert README.count('pip install -e ".[exact]"') == 1
+    assert "exact = [" in (ROOT / "pyproject.toml").read_text()
+
+
 @pytest.mark.slow   # the benchmark, in a subprocess
 def test_readme_benchmark_command(tmp_path):
     commands = [line for lang, body, _ in _blocks() if lang == "bash" for line in body.splitlines()
