@@ -67,6 +67,31 @@ def test_second_run_reuses_the_cache(quick, tmp_path):
     assert res.stiffened_pieces_computed == [] and len(res.stiffened_pieces_reused) == len(figures.piece_specs(Grid()))
     assert _mtimes(out) == before
 
+def test_the_count_of_done_tasks_has_its_total_from_the_start(quick, tmp_path):
+    """Issue 21, item 3: the log's counter jumped from "(16 of 25)" to "(17 of 41)" when the stiffened
+    pieces were added after the figures; now every line has the same total and the last reaches it."""
+    out = _copy(quick[0], tmp_path)
+    linear = figures.piece_specs(Grid.quick_grid())[0].name
+    (out / "cache" / f"{linear}.json").unlink()                           # a piece, so its figures redraw
+    for path in sorted((out / "cache" / "stiffened").glob("*.json"))[:2]:  # and two stiffened pieces
+        path.unlink()
+    lines = []
+    runner.run_reproduction(out, quick=True, workers=1, progress=False, log=lines.append)
+    counts = [tuple(map(int, m.groups())) for m in (re.search(r"\((\d+) of (\d+)\)$", x) for x in lines) if m]
+    assert len(counts) >= 3, lines
+    assert {total for _, total in counts} == {counts[-1][1]}, lines
+    assert [n for n, _ in counts] == sorted(n for n, _ in counts) and counts[-1][0] == counts[-1][1], lines
+
+
+def test_the_figures_asked_for_up_front_are_those_the_claims_read(quick):
+    """The stiffened pieces are counted from :func:`figures_asked` before any figure exists; the figures
+    the claims read once assembled add none (or the count would grow during the run)."""
+    from reproduction import _assembled
+
+    _, read = S.figures_read(_assembled(quick[0]))
+    assert S.figures_asked() == read
+
+
 def test_stale_partial_files_do_not_break_a_rerun(quick, tmp_path):
     out, _, _ = quick
     out = _copy(out, tmp_path)

@@ -53,7 +53,8 @@ from .base import FigureData, Piece, PieceSpec
 from .claims import CRITERIA, Claim
 from .figures import FIGURES, piece_specs, render
 from .grid import Grid
-from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, evaluate_available, figures_read,
+from .stiffened import (VerdictChange, changes_sentence, changes_table, compare, evaluate_available, figures_asked,
+                        figures_read,
                         stiffened_grid, validity_counts, validity_table)
 
 DEFAULT_OUT = Path("flexswing-output") / "reproduction"
@@ -380,9 +381,47 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
             return False
         return all(rec["digests"].get(f) is not None and rec["digests"].get(f) == file_digest(out / f) for f in files)
 
+    # The stiffened pieces of the figures the claims ask for, counted before the bar starts (its total
+    # known up front: "(16 of 25)" once jumped to "(17 of 41)" when they were added after the figures).
+    s_specs: dict[str, PieceSpec] = {}
+    s_pieces: dict[str, Piece] = {}
+    s_todo: list[PieceSpec] = []
+    s_figures: list = []
+    if stiffened:
+        sgrid = stiffened_grid(grid)
+        for d in STIFFENED_SUBDIRS:
+            (out / d).mkdir(parents=True, exist_ok=True)
+
+    def add_stiffened(names: set[str]) -> list[PieceSpec]:
+        """The stiffened pieces of the figures ``names`` not yet counted, those from the cache loaded."""
+        new = []
+        for f in FIGURES:
+            if f.name not in names or f in s_figures:
+                continue
+            s_figures.append(f)
+            for s in f.pieces(sgrid):
+                if s.name in s_specs:
+                    continue
+                s_specs[s.name] = s
+                rec = _load_record(out / "cache" / "stiffened" / f"{s.name}.json", piece_key(s, sgrid))
+                if rec is None:
+                    new.append(s)
+                    continue
+                if "error" in rec:
+                    result.stiffened_pieces_failed[s.name] = rec["error"]
+                else:
+                    s_pieces[s.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
+                result.stiffened_pieces_reused.append(s.name)
+        new.sort(key=lambda s: -s.cost)
+        s_todo.extend(new)
+        return new
+
+    if stiffened:
+        add_stiffened(figures_asked())
+
     n_workers = max(1, min(workers, len(todo) or 1))
     executor = _Executor(n_workers)
-    bar = _progress(len(todo) + len(FIGURES), progress)
+    bar = _progress(len(todo) + len(FIGURES) + len(s_todo), progress)
 
     finished = [0]
 
@@ -413,6 +452,7 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
             result.files[f.name] = files
             if figure_current(f.name, files):
                 result.figures_reused.append(f.name)
+                finished[0] += 1   # counted as the bar counts it, so that the count ends at the total
                 bar.update(1)
             else:
                 to_draw.append(data)
@@ -432,33 +472,13 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
         claims, read = figures_read(figs)
         s_tasks: list[tuple[Callable, tuple, Any]] = []
         if stiffened:
-            sgrid = stiffened_grid(grid)
-            s_figures = [f for f in FIGURES if f.name in read]
-            s_specs: dict[str, PieceSpec] = {}
-            for f in s_figures:
-                for s in f.pieces(sgrid):
-                    s_specs.setdefault(s.name, s)
-            s_pieces: dict[str, Piece] = {}
-            for d in STIFFENED_SUBDIRS:
-                (out / d).mkdir(parents=True, exist_ok=True)
-            s_cache = out / "cache" / "stiffened"
-            s_todo = []
-            for s in s_specs.values():
-                rec = _load_record(s_cache / f"{s.name}.json", piece_key(s, sgrid))
-                if rec is None:
-                    s_todo.append(s)
-                    continue
-                if "error" in rec:
-                    result.stiffened_pieces_failed[s.name] = rec["error"]
-                else:
-                    s_pieces[s.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
-                result.stiffened_pieces_reused.append(s.name)
-            s_todo.sort(key=lambda s: -s.cost)
+            extra = add_stiffened(read)   # a figure a claim reads after its first: counted now (none today)
+            if extra:
+                bar.total += len(extra)
+                bar.refresh()
             if s_todo:
                 say(f"stiffened shaft model: computing {len(s_todo)} piece(s) for the claims; "
                     f"{len(result.stiffened_pieces_reused)} from the cache")
-                bar.total += len(s_todo)
-                bar.refresh()
             s_tasks = [(_compute_record_or_error, (s, sgrid, piece_key(s, sgrid)), ("piece", s)) for s in s_todo]
 
         def task_done(tag: tuple, value: Any) -> None:

@@ -6,6 +6,7 @@ the second-order stiffened model (``SimulationOptions(shaft_model="stiffened")``
 
 ``stiffened_grid(grid)``    the same grids with ``shaft_model="stiffened"`` (a separate cache key)
 ``figures_read(figs)``      the figures the claims read, so that only their pieces are recomputed
+``figures_asked()``         the figures they ask for first, before any is assembled (the run's total up front)
 ``evaluate_available``      the claims on the figures that could be assembled; a claim whose
                             figure is missing (a piece failed) or whose check fails is
                             ``not evaluated``, with the reason, instead of stopping the run
@@ -61,6 +62,20 @@ class _Figures(Mapping):
 
     def __len__(self) -> int:
         return len(self._figs)
+
+
+def figures_asked() -> set[str]:
+    """The figures the claims ask for, known before any figure is assembled (so that a run can count
+    the stiffened pieces up front): each claim run on no figures records the one it asks for first.
+    :func:`figures_read` on the assembled figures gives the whole set (a claim may read a second
+    figure after its first)."""
+    rec = _Figures({})
+    for c in CLAIMS:
+        try:
+            c.check(rec)
+        except Exception:   # MissingFigure at its first figure: the name is recorded
+            pass
+    return set(rec.read)
 
 
 def figures_read(figs: Figures) -> tuple[list[Claim], set[str]]:
