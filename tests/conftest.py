@@ -30,6 +30,22 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.slow)
 
 
+@pytest.fixture(autouse=True)
+def progress_lines(monkeypatch) -> list[str]:
+    """The progress lines (flexswing.common.progress) a test's commands printed, kept apart from stderr.
+
+    In this process stderr is no terminal, so a long command prints a line per stage there (a
+    user's log); what the tests read on stderr is the command's own output and its errors, the
+    same whatever a cache saved (a calibration made by an earlier test prints nothing). A test
+    that checks the progress reads this list; a subprocess test sees the real stderr.
+    """
+    from flexswing.common.progress import Progress
+
+    lines: list[str] = []
+    monkeypatch.setattr(Progress, "_say", staticmethod(lines.append))
+    return lines
+
+
 # The paper's model: the physics tests that quote the paper's or the linear model's figures use it.
 PAPER_OPTIONS = fs.SimulationOptions(shaft_model="linear")
 

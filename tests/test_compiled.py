@@ -127,3 +127,41 @@ def test_a_long_swing_is_not_interpreted(interpreted, monkeypatch):
     fs.simulate(options=options, keep="events")
     assert not interpreted
     assert fs_swing.PreparedSwing()._interpretable     # the base case is short enough
+
+
+def test_a_kernel_about_to_compile_in_this_process_is_detected():
+    """A signature neither loaded nor in numba's cache compiles on the call; one loaded does not."""
+    import numba
+
+    fresh = numba.njit(cache=False)(lambda x: x + 1.0)
+    assert compiled._compiles_here(fresh, (1.0,))
+    fresh(1.0)
+    assert not compiled._compiles_here(fresh, (1.0,))
+    assert compiled._compiles_here(fresh, (1,))          # another signature: compiled again
+
+
+def test_a_compile_in_this_process_says_so_once(monkeypatch):
+    """Issue 21, item 3: the first DOP853 swing from Python compiled for some 35 s without a word (its
+    coefficients make run_protocol's second signature, which the background compile does not make)."""
+    monkeypatch.setattr(compiled, "_state", dict(compiled._state, compile_noticed=False, kinds_seen=set()))
+    monkeypatch.setattr(compiled, "_compiles_here", lambda dispatcher, args: True)
+    with pytest.warns(compiled.CompileNotice, match="compiling the numerical kernel run_protocol"):
+        compiled._notice_compile("run_protocol", (1.0, None))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compiled._notice_compile("run_protocol", (1.0, 2.0))   # once per process
+
+
+def test_a_dop853_swing_is_checked_and_once_loaded_says_nothing(monkeypatch, recwarn):
+    asked = []
+    real = compiled._compiles_here
+    options = fs.SimulationOptions(end_time_s=0.05)
+    fs.simulate(method="adaptive", options=options)          # loaded (or compiled) in this process
+    monkeypatch.setattr(compiled, "_state", dict(compiled._state, compile_noticed=False, kinds_seen=set()))
+    monkeypatch.setattr(compiled, "_compiles_here", lambda d, a: asked.append(d) or real(d, a))
+    recwarn.clear()
+    fs.simulate(method="adaptive", options=options)
+    assert compiled.K.run_protocol in asked                  # the adaptive swing's kernel is checked
+    assert not [w for w in recwarn if issubclass(w.category, compiled.CompileNotice)]

@@ -101,7 +101,7 @@ def test_readme_console_command(command, expected, tmp_path, monkeypatch, capsys
     argv = shlex.split(command)
     assert argv[0] == "flexswing", "README console blocks run flexswing commands only"
     monkeypatch.chdir(tmp_path)
-    code = main(argv[1:])
+    code = main(argv[1:])   # (progress lines, a bar on a terminal, are not shown: conftest's progress_lines)
     out = capsys.readouterr()
     _assert_shown(expected, code, out.out + out.err, out.err)
 

@@ -87,12 +87,13 @@ def test_the_batched_call_gives_the_same_rows(grid_table):
         assert df[col].to_numpy().tobytes() == grid_table[col].to_numpy().tobytes()
 
 
-def test_cli_grid_writes_the_three_files(tmp_path, capsys, grid_table):
+def test_cli_grid_writes_the_three_files(tmp_path, capsys, grid_table, progress_lines):
     out = tmp_path / "grid"
     code, stdout, err = _run(capsys, "sweep", *GRID_ARGS, "--out", out, "--chunk-size", 4)
     assert code == 0, err
     assert "9 swings" in stdout
-    assert "chunk 3/3 done: 1 swings" in err and "Traceback" not in err     # a line per chunk off a terminal
+    assert "Traceback" not in err
+    assert "chunk 3/3 done: 1 swings" in progress_lines[-1]    # a line per chunk off a terminal (on stderr)
     table = pd.read_parquet(out / "results.parquet")
     for col in GRID_CONTRACT:
         assert col in table.columns

@@ -166,6 +166,8 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
     out = p.add_argument_group("output")
     out.add_argument("--out", metavar="DIR", help="write compare.png and compare.csv into DIR (created if needed)")
     out.add_argument("--json", action="store_true", help="print the table as JSON")
+    out.add_argument("--no-progress", action="store_true",
+                     help="no progress on stderr (a bar on a terminal, else a line per club built and planned)")
     p.set_defaults(func=cmd_compare)
     return p
 
@@ -194,9 +196,7 @@ def impact_deflection_m(swing) -> float:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from flexswing.clubs.fitting import club_report
-    from flexswing.planning.planner import PlanningError, plan
-    from flexswing.simulator.swing import simulate
+    from flexswing.common.progress import Progress
 
     clubs = [("club", c) for c in args.club] + [("club_file", c) for c in args.club_file]
     if len(clubs) < 1:
@@ -216,33 +216,52 @@ def cmd_compare(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     options = options_from_args(args)
     te = args.te if args.te is not None else DEFAULT_TE_S
-    choices = [club_choice_from_args(_club_args(kind, value), robot) for kind, value in clubs]
+    choices = [club_choice_from_args(_club_args(kind, value), robot) for kind, value in clubs]   # errors first
     labels = [c.name or Path(v).stem for c, (_, v) in zip(choices, clubs)]
     rows, plans, failures = [], [], []
-    for label, choice in zip(labels, choices):
-        rep = club_report(choice.build, robot, 1, frequency=choice.reading)
-        try:
-            pl = plan(choice.club, float(args.head_speed), robot, te_s=te, options=options)
-        except PlanningError as exc:
-            failures.append(f"{label}: {exc}")
-            rows.append({"club": label, "status": "error"})
-            plans.append(None)
-            continue
-        swing = pl.swing
-        if swing.stored_histories is None and swing.history_source is None:
-            swing = simulate(club=choice.club, torque=pl.torque, robot=robot, release=swing.release,
-                             options=swing.options)
-        defl = impact_deflection_m(swing)
-        plans.append((pl, swing))
-        rows.append({
-            "club": label, "status": pl.status, "tmax [N m]": pl.tmax_nm, "tu [ms]": pl.tu_s * 1e3,
-            "te [ms]": pl.te_s * 1e3, "release [ms]": swing.release_time_s * 1e3,
-            "impact [ms]": swing.impact_time_s * 1e3, "deflection at impact [mm]": defl * 1e3,
-            "lead or lag": "lead" if defl > 0 else "lag", "hv [m/s]": pl.head_speed_mps,
-            "e_hv [%]": pl.e_hv_percent, "theta_im [rad]": pl.theta_im_rad,
-            "frequency [cpm]": rep["frequency_cpm"], "swingweight": rep["swingweight"],
-            "moi [kg cm^2]": rep["moi_butt_kgcm2"], "max tip deflection [mm]": swing.max_tip_deflection_m * 1e3,
-            "warnings": " | ".join(swing.warnings)})
+    # Each club's plan is a calibration and a solve, seconds each: a step a club, the total known up front.
+    with Progress("none" if args.no_progress else True, len(choices), desc="compare", unit="club",
+                  intro=f"{args.prog}: planning {len(choices)} club{'s' if len(choices) != 1 else ''} for "
+                        f"{float(args.head_speed):g} m/s") as progress:
+        for label, choice in zip(labels, choices):
+            _compare_one(args, label, choice, robot, te, options, rows, plans, failures)
+            progress.step(lambda k, total: f"{args.prog}: planned {printable(label)} ({k} of {total})")
+    return _compare_output(args, out_dir, te, options, labels, rows, plans, failures)
+
+
+def _compare_one(args, label, choice, robot, te, options, rows, plans, failures) -> None:
+    """Plan one club of ``compare`` and append its row (or its failure)."""
+    from flexswing.clubs.fitting import club_report
+    from flexswing.planning.planner import PlanningError, plan
+    from flexswing.simulator.swing import simulate
+
+    rep = club_report(choice.build, robot, 1, frequency=choice.reading)
+    try:
+        pl = plan(choice.club, float(args.head_speed), robot, te_s=te, options=options)
+    except PlanningError as exc:
+        failures.append(f"{label}: {exc}")
+        rows.append({"club": label, "status": "error"})
+        plans.append(None)
+        return
+    swing = pl.swing
+    if swing.stored_histories is None and swing.history_source is None:
+        swing = simulate(club=choice.club, torque=pl.torque, robot=robot, release=swing.release,
+                         options=swing.options)
+    defl = impact_deflection_m(swing)
+    plans.append((pl, swing))
+    rows.append({
+        "club": label, "status": pl.status, "tmax [N m]": pl.tmax_nm, "tu [ms]": pl.tu_s * 1e3,
+        "te [ms]": pl.te_s * 1e3, "release [ms]": swing.release_time_s * 1e3,
+        "impact [ms]": swing.impact_time_s * 1e3, "deflection at impact [mm]": defl * 1e3,
+        "lead or lag": "lead" if defl > 0 else "lag", "hv [m/s]": pl.head_speed_mps,
+        "e_hv [%]": pl.e_hv_percent, "theta_im [rad]": pl.theta_im_rad,
+        "frequency [cpm]": rep["frequency_cpm"], "swingweight": rep["swingweight"],
+        "moi [kg cm^2]": rep["moi_butt_kgcm2"], "max tip deflection [mm]": swing.max_tip_deflection_m * 1e3,
+        "warnings": " | ".join(swing.warnings)})
+
+
+def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -> int:
+    """Write compare's files and print its table (or JSON); the exit status."""
     written = []
     if out_dir is not None:
         try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -80,6 +81,39 @@ PLAN_HEADER = (f"{'Hvs':>8s} {'method':>6s} {'status':>16s} {'Tmax':>9s} {'Tu':>
                f"{'[%]':>8s} {'[rad]':>9s} {'':>6s}")
 
 
+@contextlib.contextmanager
+def calibration_progress(args: argparse.Namespace | None):
+    """Within the block, a club's calibration (:func:`flexswing.planning.planner.calibrate`, the long part of
+    one plan) shows a bar over its Tmax values on a terminal, else a line as it starts and as it ends;
+    nothing with ``--no-progress``, with ``args`` None, or for a calibration already made (cached)."""
+    from flexswing.common.progress import Progress, listening
+    from flexswing.planning.planner import CALIBRATION_STAGE
+
+    if args is None or args.no_progress:
+        yield
+        return
+    shown: list = []
+
+    def listen(stage: str, done: int, total: int) -> None:
+        if stage != CALIBRATION_STAGE:
+            return
+        if done == 0:   # it starts: the total is known before the bar
+            shown[:] = [Progress(True, total, desc="calibrating", unit="Tmax",
+                                 intro=f"{args.prog}: calibrating the club: posture roots at {total} Tmax values")]
+            return
+        if shown:
+            shown[0].step(f"{args.prog}: calibrated ({done} of {total} Tmax values)" if done == total else None)
+            if done == total:
+                shown.pop().close()
+
+    try:
+        with listening(listen):
+            yield
+    finally:
+        for bar in shown:
+            bar.close()
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from flexswing.planning.planner import PlanBounds, PlanningError, plan
 
@@ -142,7 +176,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             raise CliError("--trials corrects the exact plan: drop --method paper")
         trials = read_trials(args.trials)
         try:
-            advice = next_trial(club, speeds[0], trials, robot=robot, options=options, te_s=te, bounds=bounds)
+            with calibration_progress(args):
+                advice = next_trial(club, speeds[0], trials, robot=robot, options=options, te_s=te, bounds=bounds)
         except ImportError as exc:
             print(f"{args.prog}: error: {exc}", file=sys.stderr)
             return 2
@@ -175,27 +210,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"  {advice.message}")
             print(f"  then add the row {tq.tmax_nm:.3f},{tq.tu_s:.6f},HV,THETA_IM to {args.trials}")
         return 0
-    progress = None
-    if len(speeds) > 1 and not args.no_progress and sys.stderr.isatty():
-        from tqdm import tqdm
-        progress = tqdm(total=len(speeds), unit="speed", desc="planning", file=sys.stderr)
+    from flexswing.common.progress import Progress
+
+    # Several speeds: a step each (the first calibrates the club); one speed: its calibration's steps.
+    several = len(speeds) > 1
     plans, failures = [], []
-    for speed in speeds:
-        try:
-            plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
-        except ImportError as exc:
-            print(f"{args.prog}: error: {exc}", file=sys.stderr)
-            return 2
-        except PlanningError as exc:
-            if len(speeds) == 1:
-                print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
-                return 1
-            failures.append((speed, str(exc)))
-            plans.append(None)
-        if progress is not None:
-            progress.update(1)
-    if progress is not None:
-        progress.close()
+    with Progress("none" if args.no_progress or not several else True, len(speeds), desc="planning", unit="speed",
+                  intro=f"{args.prog}: planning {len(speeds)} speeds") as progress, \
+            calibration_progress(args if not several else None):
+        for speed in speeds:
+            try:
+                plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
+            except ImportError as exc:
+                print(f"{args.prog}: error: {exc}", file=sys.stderr)
+                return 2
+            except PlanningError as exc:
+                if not several:
+                    print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
+                    return 1
+                failures.append((speed, str(exc)))
+                plans.append(None)
+            progress.step(lambda k, total, v=speed: f"{args.prog}: planned {v:g} m/s ({k} of {total})")
     written = _write_planned_swing(args, plans[0] if len(plans) == 1 else None, robot)
     if written is None:
         return 1

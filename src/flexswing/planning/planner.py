@@ -41,6 +41,7 @@ from flexswing.common.numerics import (FittedLine, broyden_update, finite_float,
                                        forward_jacobian, scan_roots)
 from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_instance, check_number as _check, is_sequence
+from flexswing.common.progress import report
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
@@ -358,6 +359,10 @@ def _calibration_arguments(te_s, bounds: PlanBounds, fit_speed_range_mps) -> tup
     return te, (lo, hi)
 
 
+# The stage :func:`calibrate` reports (flexswing.common.progress.report): one step per Tmax of its grid.
+CALIBRATION_STAGE = "calibration"
+
+
 @functools.lru_cache(maxsize=64)
 def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: float = DEFAULT_TE_S,
               bounds: PlanBounds | None = None, fit_speed_range_mps: tuple[float, float] = (32.0, 43.0),
@@ -376,9 +381,11 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
                                          options or SimulationOptions()), bounds.family(te))
     grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
     curve, every = [], []
+    report(CALIBRATION_STAGE, 0, len(grid))   # the total known before the first swing (a bar's total)
     scan = scan_errors_batched(swing, grid, bounds)
     for k, tmax in enumerate(grid):
         roots = posture_roots(swing, float(tmax), bounds, None if scan is None else scan[k])
+        report(CALIBRATION_STAGE, k + 1, len(grid))
         every.extend(roots)
         chosen = choose_root(roots)
         if chosen is not None:

@@ -201,6 +201,43 @@ def kernels(single_swing: bool = False):
     return K
 
 
+class CompileNotice(UserWarning):
+    """A kernel is about to compile in this process (a new signature, none in numba's cache): a wait of
+    some 30 s, once per installation, said once per process (the first DOP853 swing from Python was silent)."""
+
+
+def _compiles_here(dispatcher, args) -> bool:
+    """Whether calling ``dispatcher`` with ``args`` compiles it now: the call's signature is neither
+    loaded in this process nor in numba's cache (or there is no cache)."""
+    try:
+        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if signature in dispatcher.overloads:
+            return False
+        index = getattr(dispatcher._cache, "_cache_file", None)
+        return index is None or all(key[0] != signature for key in index._load_index())
+    except Exception:   # numba's cache layout is private: say nothing rather than fail
+        return False
+
+
+def _notice_compile(name: str, args) -> None:
+    """Say once per process, as a :class:`CompileNotice` warning, that kernel ``name`` compiles now.
+
+    Checked once per kernel and kind of argument (the Python types: a DOP853 swing passes its
+    coefficients where RK4 passes None), so the signature is typed only on a first call.
+    """
+    if _state.get("compile_noticed"):
+        return
+    seen = _state.setdefault("kinds_seen", set())
+    kind = (name, tuple(type(a) for a in args))
+    if kind in seen or _jit_disabled():
+        return
+    seen.add(kind)
+    if _compiles_here(getattr(K, name), args):
+        _state["compile_noticed"] = True
+        warnings.warn(f"flexswing: compiling the numerical kernel {name} for this kind of swing (once per "
+                      "installation, some 30 s) ...", CompileNotice, stacklevel=3)
+
+
 def call(name: str, *args, single_swing: bool = False):
     """Call the kernel ``name`` from :func:`kernels`; an interpreted call that fails is rerun compiled.
 
@@ -210,6 +247,7 @@ def call(name: str, *args, single_swing: bool = False):
     """
     space = kernels(single_swing)
     if space is K:
+        _notice_compile(name, args)
         return getattr(K, name)(*args)
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():

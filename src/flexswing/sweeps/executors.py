@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
 import warnings
 from pathlib import Path
@@ -12,7 +11,7 @@ from typing import Any, Callable, Mapping
 
 
 from flexswing.common.files import write_inside
-from flexswing.core.specs import SpecError
+from flexswing.common.progress import Progress, progress_mode
 from flexswing.sweeps.designs import SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
@@ -21,44 +20,12 @@ from flexswing.sweeps.store import (locked_store, manifest_data, open_store, par
 
 
 # --- progress ---------------------------------------------------------------------------------------
-class _Progress:
-    """A tqdm bar over chunks ("bar"), a line per finished chunk on stderr ("lines"), or nothing ("none")."""
-
-    def __init__(self, mode: str, work: SweepWork, done: int, label: str):
-        self.mode, self.work, self.done, self.total = mode, work, done, len(work.chunks)
-        self.bar = None
-        if mode == "bar":
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=self.total, initial=done, unit="chunk", desc=label, file=sys.stderr)
-        elif mode == "lines":
-            reused = f"; {done} already done" if done else ""
-            print(f"{label}: {self.total} chunk{'s' if self.total != 1 else ''}, {work.rows} {work.unit}{reused}",
-                  file=sys.stderr, flush=True)
-
-    def chunk_done(self, stats: Mapping[str, Any]) -> None:
-        self.done += 1
-        if self.bar is not None:
-            self.bar.update(1)
-        elif self.mode == "lines":
-            print(f"chunk {self.done}/{self.total} done: {self.work.describe_chunk(stats)} in {stats['seconds']:.1f} s",
-                  file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
-def _progress_mode(progress) -> str:
-    if progress in (None, False, "none"):
-        return "none"
-    if progress == "auto":
-        return "bar" if sys.stderr.isatty() else "none"
-    if progress is True:
-        return "bar" if sys.stderr.isatty() else "lines"
-    if progress in ("bar", "lines"):
-        return progress
-    raise SpecError("progress", progress, "'auto', 'bar', 'lines', 'none', True or False")
+def _chunk_progress(mode: str, work: SweepWork, done: int, label: str) -> Progress:
+    """The sweep's chunks on the shared progress helper: a bar, or a line per finished chunk."""
+    reused = f"; {done} already done" if done else ""
+    total = len(work.chunks)
+    return Progress(mode, total, desc=label, unit="chunk", done=done,
+                    intro=f"{label}: {total} chunk{'s' if total != 1 else ''}, {work.rows} {work.unit}{reused}")
 
 
 # --- executors --------------------------------------------------------------------------------------
@@ -195,7 +162,7 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
     """
     if dask_local is not None and scheduler is not None:
         raise SweepError("give dask_local=N (a local cluster) or scheduler=ADDRESS, not both")
-    mode = _progress_mode(progress)
+    mode = progress_mode(progress)
     if dask_local is not None or scheduler is not None:
         _require_dask()
     if out is None:
@@ -224,13 +191,13 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
         if out_dir is not None:
             run_info = {"executor": executor.name, "chunks_computed": 0, "chunks_reused": reused}
             write_manifest(out_dir, manifest_data(work, status="running", run=run_info))
-        bar = _Progress(mode, work, reused, f"sweep {out_dir}" if out_dir is not None else "sweep")
+        bar = _chunk_progress(mode, work, reused, f"sweep {out_dir}" if out_dir is not None else "sweep")
 
         def done(frame, st):
             if out_dir is not None:
                 write_chunk(out_dir, work, frame, st)
             frames[st["index"]], stats[st["index"]] = frame, st
-            bar.chunk_done(st)
+            bar.step(lambda n, total: f"chunk {n}/{total} done: {work.describe_chunk(st)} in {st['seconds']:.1f} s")
 
         try:
             executor.run(work, todo, done)
