@@ -53,7 +53,8 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
     g.add_argument("--trials", metavar="CSV",
                    help="correct the plan from trial swings on the robot: a CSV with the header "
-                        "tmax_nm,tu_s,head_speed_mps,theta_im_rad, one row per trial in the order swung (just the "
+                        "'tmax [N m],tu [s],head_speed [m/s],theta_im [rad]' (or tmax_nm,tu_s,head_speed_mps,"
+                        "theta_im_rad), one row per trial in the order swung (just the "
                         "header: none yet); prints the next torque to try, or that the last trial met the command "
                         "(docs/plan-correction.md). One --head-speed only")
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
@@ -140,16 +141,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
         def read_trials(path: str) -> list:
             """The trials of a CSV file; a bad file is a CliError naming the file and the line."""
             import csv
-            header = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")
+
+            from flexswing.simulator.result import csv_column
+            fields = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")   # Trial's fields, its first four
+            header = tuple(csv_column(f, u) for f, u in zip(fields, ("N m", "s", "m/s", "rad")))
             try:
                 with open_input(path, lambda _, why: CliError(f"--trials {path}: {why}"), text=True) as f:
                     rows = [(n, r) for n, r in enumerate(csv.reader(f), 1) if any(c.strip() for c in r)]
             except (OSError, UnicodeDecodeError, csv.Error) as exc:
                 raise CliError(f"--trials {path}: cannot read the file ({getattr(exc, 'strerror', None) or exc})") from None
-            if not rows or tuple(c.strip() for c in rows[0][1]) != header:
+            given = tuple(c.strip() for c in rows[0][1]) if rows else ()
+            if given not in (header, fields):   # "name [unit]" as every CSV, or the SI names of old
                 found = f"not {','.join(rows[0][1])!r}" if rows else "the file is empty"
                 raise CliError(f"--trials {path}, line {rows[0][0] if rows else 1}: the header must be "
-                               f"{','.join(header)} ({found})")
+                               f"{','.join(header)} (or {','.join(fields)}; {found})")
+            header, column_of = given, dict(zip(fields, given))   # errors name the file's own columns
             trials = []
             for line, row in rows[1:]:
                 where = f"--trials {path}, line {line} (trial {len(trials) + 1})"
@@ -166,7 +172,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 try:
                     trials.append(Trial(*values))
                 except SpecError as exc:   # in the file's words: its column (a Trial field's name)
-                    column = exc.field_name.removeprefix("Trial.")
+                    column = column_of.get(exc.field_name.removeprefix("Trial."), exc.field_name)
                     raise CliError(f"{where}: {column} = {exc.value!r} is out of range: allowed {exc.allowed}") from None
             return trials
 
