@@ -65,8 +65,34 @@ class CliError(Exception):
     """A usage error found after parsing (conflicting flags, an unwritable path): exit status 2."""
 
 
+_GIVEN = "_flexswing_flags_given"   # the namespace's record of the flags given, removed after the parse
+
+
+class _StoreOnce(argparse._StoreAction):
+    """argparse's store, refusing a flag given twice (argparse would keep the last, silently)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = namespace.__dict__.setdefault(_GIVEN, {})
+        shown = f"{option_string} {values:g}" if isinstance(values, float) else f"{option_string} {values}"
+        if self.dest in given:
+            parser.error(f"{option_string} is given twice ({given[self.dest]}, then {shown}): give it once")
+        given[self.dest] = shown
+        super().__call__(parser, namespace, values, option_string)
+
+
 class OneLineErrorParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2."""
+    """An ArgumentParser whose errors are one line on stderr (no usage block), exit status 2; a
+    flag that takes one value may be given once (a second ``--length-in`` is an error)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 (argparse API)
+        namespace, extras = super().parse_known_args(args, namespace)
+        namespace.__dict__.pop(_GIVEN, None)
+        return namespace, extras
 
     def error(self, message: str):  # noqa: D102 (argparse API)
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
@@ -148,6 +174,17 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     return Robot(**{name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None})
 
 
+def input_file_error(flag: str, path, exc: Exception) -> CliError:
+    """The one-line error for an input file a flag names that could not be read: ``--club-file F: no
+    such file``; an OSError's own words, never a bare ``[Errno 2]``; a ValueError (a file at
+    fault, naming itself) as it is."""
+    if isinstance(exc, FileNotFoundError):
+        return CliError(f"{flag} {path}: no such file")
+    if isinstance(exc, OSError) and exc.strerror:
+        return CliError(f"{flag} {path}: cannot read it ({exc.strerror.lower()})")
+    return CliError(str(exc))
+
+
 def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
     """The entries of --club or --club-file (not both)."""
     if getattr(args, "club", None) is not None and getattr(args, "club_file", None) is not None:
@@ -156,14 +193,15 @@ def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
         return {}
     from flexswing.clubs import files as clubfiles
 
-    try:
-        if getattr(args, "club", None) is not None:
+    if getattr(args, "club", None) is not None:
+        try:
             return clubfiles.read_preset(args.club)
-        if getattr(args, "club_file", None) is not None:
-            return clubfiles.read_club_file(args.club_file)
+        except (OSError, ValueError) as exc:
+            raise CliError(str(exc)) from None
+    try:
+        return clubfiles.read_club_file(args.club_file)
     except (OSError, ValueError) as exc:
-        raise CliError(str(exc)) from None
-    return {}
+        raise input_file_error("--club-file", args.club_file, exc) from None
 
 
 def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
@@ -181,7 +219,7 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         try:
             profile, warnings = clubfiles.read_profile_csv(args.shaft_profile)
         except (OSError, ValueError) as exc:
-            raise CliError(str(exc)) from None
+            raise input_file_error("--shaft-profile", args.shaft_profile, exc) from None
         flags["shaft_profile"] = profile
         names["shaft_profile"] = f"--shaft-profile {args.shaft_profile}"
         entries.pop("profile_warnings", None)
@@ -219,9 +257,10 @@ def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
 SHAFT_MODELS = tuple(m.value for m in ShaftModel)
 
 
-def add_model_arguments(g, *, rigid: bool) -> None:
-    """Add the shaft-model flags both commands share: --shaft-model, --modes (and --rigid), --dt,
-    --initial-shaft, --damping-ratio, to the argument group ``g``."""
+def add_model_arguments(g, *, rigid: bool, adaptive: bool = False) -> None:
+    """Add the shaft-model flags the commands share: --shaft-model, --modes (and --rigid), --dt,
+    --initial-shaft, --damping-ratio, to the argument group ``g``; ``adaptive``: the command has
+    ``--method adaptive`` (which --dt's help then names)."""
     g.add_argument("--shaft-model", choices=SHAFT_MODELS, default=None,
                    help="how the shaft bends: 'stiffened' (second order in the deflection: the default), "
                         "'linear' (the paper's model) or 'exact' (geometrically exact finite elements on "
@@ -236,8 +275,8 @@ def add_model_arguments(g, *, rigid: bool) -> None:
         g.add_argument("--modes", type=number_or_text, metavar="N",
                        help=f"number of shaft bending modes, 1 to 6 (default {_default(SimulationOptions, 'n_modes')})")
     g.add_argument("--dt", type=number_or_text, metavar="S",
-                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by --method adaptive "
-                        "and the exact engine")
+                   help=f"RK4 step [s] (default {_default(SimulationOptions, 'dt_s'):g}); ignored by "
+                        + ("--method adaptive and " if adaptive else "") + "the exact engine")
     g.add_argument("--initial-shaft", choices=("straight", "static"),
                    help="shaft at t = 0: straight, or statically bent by gravity (default "
                         f"{_default(SimulationOptions, 'initial_shaft').value})")
@@ -252,7 +291,7 @@ def add_options_arguments(parser: argparse.ArgumentParser) -> None:
                    help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
                         "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
                         "'never', or a time in seconds")
-    add_model_arguments(g, rigid=True)
+    add_model_arguments(g, rigid=True, adaptive=True)
     g.add_argument("--end-time", type=number_or_text, metavar="S",
                    help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
     g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
@@ -325,6 +364,20 @@ def _clean(x: float) -> float:
     return 0.0 if abs(x) < 5e-7 else x
 
 
+def robot_club_text(club) -> str:
+    """The club as the robot swings it, in one clause: EI, the flexible mass, the head (4 digits).
+
+    A club held beyond its butt (fitting units: the part inside the robot's clamp is rigid)
+    swings a flexible part that is the shaft and the grip beyond the clamp, not the shaft
+    alone, and a profiled one an EI that is its tip-equivalent; both are said. The paper's
+    club reads as before: ``EI 80 N m^2, shaft 0.075 kg, head 0.2 kg``.
+    """
+    ei = f"EI {club.shaft_ei_nm2:.4g} N m^2" + (" (tip-equivalent)" if club.shaft_profile is not None else "")
+    mass = (f"flexible part {club.shaft_mass_kg:.4g} kg (shaft and grip beyond the robot's clamp)"
+            if club.clamped_mass_kg > 0.0 else f"shaft {club.shaft_mass_kg:.4g} kg")
+    return f"{ei}, {mass}, head {club.head_mass_kg:.4g} kg"
+
+
 def format_summary(result) -> str:
     """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
     club, torque, opts = result.club, result.torque, result.options
@@ -336,8 +389,7 @@ def format_summary(result) -> str:
         shaft = "exact shaft"
     damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
     rows = [
-        ("inputs", f"EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, "
-                   f"head {club.head_mass_kg:.4g} kg; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
+        ("inputs", f"{robot_club_text(club)}; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
                    f"Te {torque.te_s * 1e3:g} ms"),
         ("", f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
              f"{opts.initial_shaft.value} initial shaft{damping}"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -13,7 +14,7 @@ from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
 from flexswing.cli.common import (CliError, describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
-                                  number_or_text, options_from_args, robot_from_args)
+                                  number_or_text, options_from_args, robot_club_text, robot_from_args)
 
 
 def parse_speeds(text: str) -> list[float]:
@@ -52,7 +53,8 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
     g.add_argument("--trials", metavar="CSV",
                    help="correct the plan from trial swings on the robot: a CSV with the header "
-                        "tmax_nm,tu_s,head_speed_mps,theta_im_rad, one row per trial in the order swung (just the "
+                        "'tmax [N m],tu [s],head_speed [m/s],theta_im [rad]' (or tmax_nm,tu_s,head_speed_mps,"
+                        "theta_im_rad), one row per trial in the order swung (just the "
                         "header: none yet); prints the next torque to try, or that the last trial met the command "
                         "(docs/plan-correction.md). One --head-speed only")
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
@@ -78,6 +80,39 @@ PLAN_HEADER = (f"{'Hvs':>8s} {'method':>6s} {'status':>16s} {'Tmax':>9s} {'Tu':>
                f"{'e_hv':>8s} {'theta_im':>9s} {'swings':>6s}\n"
                f"{'[m/s]':>8s} {'':>6s} {'':>16s} {'[N m]':>9s} {'[ms]':>8s} {'[ms]':>6s} {'[m/s]':>8s} "
                f"{'[%]':>8s} {'[rad]':>9s} {'':>6s}")
+
+
+@contextlib.contextmanager
+def calibration_progress(args: argparse.Namespace | None):
+    """Within the block, a club's calibration (:func:`flexswing.planning.planner.calibrate`, the long part of
+    one plan) shows a bar over its Tmax values on a terminal, else a line as it starts and as it ends;
+    nothing with ``--no-progress``, with ``args`` None, or for a calibration already made (cached)."""
+    from flexswing.common.progress import Progress, listening
+    from flexswing.planning.planner import CALIBRATION_STAGE
+
+    if args is None or args.no_progress:
+        yield
+        return
+    shown: list = []
+
+    def listen(stage: str, done: int, total: int) -> None:
+        if stage != CALIBRATION_STAGE:
+            return
+        if done == 0:   # it starts: the total is known before the bar
+            shown[:] = [Progress(True, total, desc="calibrating", unit="Tmax",
+                                 intro=f"{args.prog}: calibrating the club: posture roots at {total} Tmax values")]
+            return
+        if shown:
+            shown[0].step(f"{args.prog}: calibrated ({done} of {total} Tmax values)" if done == total else None)
+            if done == total:
+                shown.pop().close()
+
+    try:
+        with listening(listen):
+            yield
+    finally:
+        for bar in shown:
+            bar.close()
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -106,16 +141,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
         def read_trials(path: str) -> list:
             """The trials of a CSV file; a bad file is a CliError naming the file and the line."""
             import csv
-            header = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")
+
+            from flexswing.simulator.result import csv_column
+            fields = ("tmax_nm", "tu_s", "head_speed_mps", "theta_im_rad")   # Trial's fields, its first four
+            header = tuple(csv_column(f, u) for f, u in zip(fields, ("N m", "s", "m/s", "rad")))
             try:
                 with open_input(path, lambda _, why: CliError(f"--trials {path}: {why}"), text=True) as f:
                     rows = [(n, r) for n, r in enumerate(csv.reader(f), 1) if any(c.strip() for c in r)]
             except (OSError, UnicodeDecodeError, csv.Error) as exc:
                 raise CliError(f"--trials {path}: cannot read the file ({getattr(exc, 'strerror', None) or exc})") from None
-            if not rows or tuple(c.strip() for c in rows[0][1]) != header:
+            given = tuple(c.strip() for c in rows[0][1]) if rows else ()
+            if given not in (header, fields):   # "name [unit]" as every CSV, or the SI names of old
                 found = f"not {','.join(rows[0][1])!r}" if rows else "the file is empty"
                 raise CliError(f"--trials {path}, line {rows[0][0] if rows else 1}: the header must be "
-                               f"{','.join(header)} ({found})")
+                               f"{','.join(header)} (or {','.join(fields)}; {found})")
+            header, column_of = given, dict(zip(fields, given))   # errors name the file's own columns
             trials = []
             for line, row in rows[1:]:
                 where = f"--trials {path}, line {line} (trial {len(trials) + 1})"
@@ -132,7 +172,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 try:
                     trials.append(Trial(*values))
                 except SpecError as exc:   # in the file's words: its column (a Trial field's name)
-                    column = exc.field_name.removeprefix("Trial.")
+                    column = column_of.get(exc.field_name.removeprefix("Trial."), exc.field_name)
                     raise CliError(f"{where}: {column} = {exc.value!r} is out of range: allowed {exc.allowed}") from None
             return trials
 
@@ -142,7 +182,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             raise CliError("--trials corrects the exact plan: drop --method paper")
         trials = read_trials(args.trials)
         try:
-            advice = next_trial(club, speeds[0], trials, robot=robot, options=options, te_s=te, bounds=bounds)
+            with calibration_progress(args):
+                advice = next_trial(club, speeds[0], trials, robot=robot, options=options, te_s=te, bounds=bounds)
         except ImportError as exc:
             print(f"{args.prog}: error: {exc}", file=sys.stderr)
             return 2
@@ -153,7 +194,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(json.dumps(_finite_or_none(advice.summary()), indent=2))
             return 0
         mp = advice.model_plan
-        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+        print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model")
         print(f"model plan for {mp.commanded_speed_mps:g} m/s: Tmax {mp.tmax_nm:.3f} N m, Tu {mp.tu_s * 1e3:.3f} ms, "
               f"Te {mp.te_s * 1e3:.1f} ms (the model: Hv {mp.head_speed_mps:.3f} m/s, theta_im {mp.theta_im_rad:.4f} rad)")
@@ -175,27 +216,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"  {advice.message}")
             print(f"  then add the row {tq.tmax_nm:.3f},{tq.tu_s:.6f},HV,THETA_IM to {args.trials}")
         return 0
-    progress = None
-    if len(speeds) > 1 and not args.no_progress and sys.stderr.isatty():
-        from tqdm import tqdm
-        progress = tqdm(total=len(speeds), unit="speed", desc="planning", file=sys.stderr)
+    from flexswing.common.progress import Progress
+
+    # Several speeds: a step each (the first calibrates the club); one speed: its calibration's steps.
+    several = len(speeds) > 1
     plans, failures = [], []
-    for speed in speeds:
-        try:
-            plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
-        except ImportError as exc:
-            print(f"{args.prog}: error: {exc}", file=sys.stderr)
-            return 2
-        except PlanningError as exc:
-            if len(speeds) == 1:
-                print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
-                return 1
-            failures.append((speed, str(exc)))
-            plans.append(None)
-        if progress is not None:
-            progress.update(1)
-    if progress is not None:
-        progress.close()
+    with Progress("none" if args.no_progress or not several else True, len(speeds), desc="planning", unit="speed",
+                  intro=f"{args.prog}: planning {len(speeds)} speeds") as progress, \
+            calibration_progress(args if not several else None):
+        for speed in speeds:
+            try:
+                plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
+            except ImportError as exc:
+                print(f"{args.prog}: error: {exc}", file=sys.stderr)
+                return 2
+            except PlanningError as exc:
+                if not several:
+                    print(f"{args.prog}: cannot plan: {exc}", file=sys.stderr)
+                    return 1
+                failures.append((speed, str(exc)))
+                plans.append(None)
+            progress.step(lambda k, total, v=speed: f"{args.prog}: planned {v:g} m/s ({k} of {total})")
     written = _write_planned_swing(args, plans[0] if len(plans) == 1 else None, robot)
     if written is None:
         return 1
@@ -209,7 +250,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     else:
         if describes_more(choice):
             print(f"club: {describe_choice(choice)}")
-        print(f"club: EI {club.shaft_ei_nm2:g} N m^2, shaft {club.shaft_mass_kg:g} kg, head {club.head_mass_kg:.4g} kg, "
+        print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model, "
               f"{options.n_modes} modes")
         print(PLAN_HEADER)
