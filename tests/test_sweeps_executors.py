@@ -149,3 +149,46 @@ def test_a_capped_cluster_says_so_in_one_line(monkeypatch, tmp_path, capsys):
     assert out.err == ("flexswing sweep: warning: a local Dask cluster of 1000 workers capped at 2: this process may "
                        "use 2 cores (one worker per core, threads_per_worker=1)\n")
     assert "on a local Dask cluster of 2 workers (capped from 1000)" in out.out
+
+
+# --- the folder's sweep compared before the club is built (issue 21, item 6) -----------------------------
+def _no_club(monkeypatch):
+    """Make building a club's swing (modes, the step's stability, the kernels) fail the test."""
+    from flexswing.simulator import swing
+
+    def built(*_, **__):
+        raise AssertionError("the club's swing was built")
+
+    monkeypatch.setattr(swing.PreparedSwing, "__init__", built)
+
+
+def test_a_refused_sweep_builds_no_club(tmp_path, monkeypatch):
+    """A folder holding another sweep is refused from the inputs' digest alone (it took 22-26 s: the club
+    was built before the comparison)."""
+    from flexswing.sweeps.store import manifest_data, open_store, write_manifest
+
+    held = sweeps.prepare_sweep(grid=GRID, chunk_size=4)
+    open_store(tmp_path, held, force=False)
+    write_manifest(tmp_path, manifest_data(held, status="running"))
+    _no_club(monkeypatch)
+    with pytest.raises(sweeps.SweepError, match="holds another sweep.*they differ in: design"):
+        fs.sweep(grid={"tmax": [90.0], "tu": [0.2]}, out=tmp_path, chunk_size=4)
+
+
+def test_a_rerun_with_nothing_to_do_builds_no_club(tmp_path, monkeypatch, grid_table):
+    fs.sweep(grid=GRID, out=tmp_path, chunk_size=4)
+    _no_club(monkeypatch)
+    again = fs.sweep(grid=GRID, out=tmp_path, chunk_size=4)
+    assert again.attrs["sweep"]["run"]["chunks_computed"] == 0
+    _same_bits(again, grid_table)
+
+
+def test_a_bad_step_is_still_refused_before_any_swing_or_file(tmp_path):
+    """The club's swing, built when the sweep runs, still refuses an unstable step before DIR is made, and in
+    a folder of this sweep before a chunk is computed."""
+    unstable = fs.SimulationOptions(dt_s=0.005)
+    with pytest.raises(fs.SpecError, match="dt_s.*unstable"):
+        fs.sweep(grid=GRID, options=unstable, out=tmp_path / "new")
+    assert not (tmp_path / "new").exists()
+    with pytest.raises(fs.SpecError, match="dt_s.*unstable"):
+        fs.sweep(grid=GRID, options=unstable)

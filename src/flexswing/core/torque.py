@@ -119,6 +119,26 @@ def trapezoid_knots(tmax_nm, tu_s, te_s) -> tuple[tuple, tuple]:
     return (0.0, r, r + te_s, tu_s), (0.0, tmax_nm, tmax_nm, 0.0)
 
 
+def trapezoid_arrays(tmax_nm, tu_s, te_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three torque parameters broadcast to one length, each checked as TrapezoidTorque checks it (numpy
+    only: a sweep checks its trapezoids with it before loading the batched loop)."""
+    try:
+        tmax, tu, te = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (tmax_nm, tu_s, te_s)))
+    except (TypeError, ValueError) as err:
+        raise SpecError("tmax_nm, tu_s, te_s", "arrays", f"numbers or arrays of one length ({err})") from None
+    if tmax.ndim != 1:
+        raise SpecError("tmax_nm", f"an array of shape {tmax.shape}", "one-dimensional arrays")
+    bad_t = ~((tmax >= 0.0) & (tmax <= 5000.0))
+    bad_e = ~((te >= 0.0) & (te <= 5.0))
+    bad_u = ~((tu >= te) & (tu <= 5.0) & ((tu > 0.0) | (te > 0.0) | (tu > te)))
+    for name, bad, allowed, values in (("tmax_nm", bad_t, "0 to 5000 N m", tmax), ("te_s", bad_e, "0 to 5 s", te),
+                                       ("tu_s", bad_u, "te_s to 5 s (and above 0)", tu)):
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise SpecError(name, float(values[k]), f"{allowed} (swing {k} of {len(tmax)})")
+    return (np.ascontiguousarray(tmax), np.ascontiguousarray(tu), np.ascontiguousarray(te))
+
+
 # The paper's trapezoid: Tmax 100 N m, Tu 116 ms, Te 50 ms. Every default Te in the package is DEFAULT_TE_S.
 DEFAULT_TMAX_NM = 100.0
 DEFAULT_TU_S = 0.116
@@ -420,6 +440,6 @@ class TwoStepFamily(TorqueFamily):
         raise SpecError("torque", torque, "a two-step TorqueProfile (TorqueProfile.two_step)")
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
            "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]

@@ -26,7 +26,7 @@ from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, Sp
 from .status import classify
 from .swing import PreparedSwing
 from flexswing.core.torque import (DEFAULT_TE_S, DEFAULT_TMAX_NM, DEFAULT_TU_S, TorqueProfile, TrapezoidTorque,
-                                   trapezoid_knots)
+                                   trapezoid_arrays, trapezoid_knots)
 from flexswing.core.validity import validity_warnings
 
 # The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values,
@@ -36,25 +36,6 @@ RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_ti
 BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s") + RESULT_COLUMNS + ("warnings",)
 TORQUE_COLUMNS = ("torque",) + RESULT_COLUMNS + ("warnings",)   # simulate_many(torques=[...])
 STATUS_CODES = tuple(s.value for s in SwingStatus)   # the batched kernel's status codes index this
-
-
-def trapezoid_arrays(tmax_nm, tu_s, te_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The three torque parameters broadcast to one length, each checked as TrapezoidTorque checks it."""
-    try:
-        tmax, tu, te = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (tmax_nm, tu_s, te_s)))
-    except (TypeError, ValueError) as err:
-        raise SpecError("tmax_nm, tu_s, te_s", "arrays", f"numbers or arrays of one length ({err})") from None
-    if tmax.ndim != 1:
-        raise SpecError("tmax_nm", f"an array of shape {tmax.shape}", "one-dimensional arrays")
-    bad_t = ~((tmax >= 0.0) & (tmax <= 5000.0))
-    bad_e = ~((te >= 0.0) & (te <= 5.0))
-    bad_u = ~((tu >= te) & (tu <= 5.0) & ((tu > 0.0) | (te > 0.0) | (tu > te)))
-    for name, bad, allowed, values in (("tmax_nm", bad_t, "0 to 5000 N m", tmax), ("te_s", bad_e, "0 to 5 s", te),
-                                       ("tu_s", bad_u, "te_s to 5 s (and above 0)", tu)):
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise SpecError(name, float(values[k]), f"{allowed} (swing {k} of {len(tmax)})")
-    return (np.ascontiguousarray(tmax), np.ascontiguousarray(tu), np.ascontiguousarray(te))
 
 
 def _run_scalar(prepared: PreparedSwing, torques) -> dict[str, np.ndarray]:

@@ -13,7 +13,7 @@ from typing import Any, Callable, Mapping
 
 from flexswing.common.files import write_inside
 from flexswing.core.specs import SpecError
-from flexswing.sweeps.designs import SweepError, checked_int
+from flexswing.sweeps.designs import MANIFEST, SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
 from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
@@ -198,26 +198,32 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
     mode = _progress_mode(progress)
     if dask_local is not None or scheduler is not None:
         _require_dask()
+    # The club's swing is built (SweepWork.check) before DIR is made or cleared for a new sweep, and only
+    # after the comparison where DIR holds a sweep: a rerun with nothing to do, or a refusal, answers at once.
+    checked = out is None or force or not os.path.lexists(Path(out) / MANIFEST)
+    if checked:
+        work.check()
     if out is None:
-        return _run_sweep(work, None, force, dask_local, scheduler, mode)
+        return _run_sweep(work, None, force, dask_local, scheduler, mode, checked)
     with locked_store(Path(out)):
-        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode)
+        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode, checked)
 
 
-def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str):
-    import pandas as pd
-
+def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str,
+               checked: bool):
     started = time.perf_counter()
     frames: list = [None] * len(work.chunks)
     stats: list = [None] * len(work.chunks)
     if out_dir is not None:
-        open_store(out_dir, work, force)
+        open_store(out_dir, work, force)   # the folder's sweep compared first: a refusal costs no club
         for k in range(len(work.chunks)):
             found = read_chunk(out_dir, work, k)
             if found is not None:
                 frames[k], stats[k] = found
     todo = [c for c in work.chunks if frames[c.index] is None]
     reused = len(work.chunks) - len(todo)
+    if todo and not checked:   # DIR held this sweep: checked only when a chunk is left (the rest came from these inputs)
+        work.check()
     use_dask = (dask_local is not None or scheduler is not None) and bool(todo)   # no cluster for nothing to do
     executor = _DaskExecutor(dask_local, scheduler) if use_dask else _SerialExecutor()
     try:
@@ -238,6 +244,8 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
             bar.close()
     finally:
         executor.close()
+    import pandas as pd
+
     table = (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(work.columns)))
     table = normalized_frame(table, work.columns)
     cost = {"swings": int(sum(s["swings"] for s in stats)), "compute_seconds": float(sum(s["seconds"] for s in stats))}

@@ -82,6 +82,17 @@ class SweepWork:
     unit: str                       # what a row is: "swings" or "plans"
     about: dict = dataclasses.field(default_factory=dict)   # shown in the manifest, not digested
 
+    def check(self) -> None:
+        """The checks that build the club's swing (its modes, the step's stability: SpecError): made by
+        :func:`~flexswing.sweeps.run_sweep` once, before the first chunk runs and after the folder's sweep
+        was compared with this one, so that a rerun with nothing to do, or a refused one, pays nothing for
+        them. A catalog's clubs were checked as they were read."""
+        if self.kind == "torques" and self.chunks:
+            from flexswing.simulator.swing import PreparedSwing
+
+            c = self.chunks[0]   # every chunk swings the same club, robot, release, options and method
+            PreparedSwing(c.club, c.robot, c.release, c.options, c.method)
+
     def describe_chunk(self, stats: Mapping[str, Any]) -> str:
         if self.kind == "catalog":
             clubs = len(self.chunks[stats["index"]].clubs)
@@ -102,7 +113,12 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
                   tmax_nm: float | None = None, tu_s: float | None = None, te_s: float | None = None,
                   method: str | None = None, bounds=None, chunk_size: int | None = None,
                   family: TorqueFamily | None = None) -> SweepWork:
-    """The work of a sweep, checked, described and cut into chunks (see :func:`sweep` for the arguments)."""
+    """The work of a sweep, checked, described and cut into chunks (see :func:`sweep` for the arguments).
+
+    Every input is checked here but the club's swing (its modes and the step's stability), which
+    :meth:`SweepWork.check` builds when the sweep runs: the digest comes first, so that a folder
+    holding this sweep or another answers at once.
+    """
     kinds = [k for k, v in (("grid", grid), ("lhs", lhs), ("points", points), ("catalog", catalog)) if v is not None]
     if len(kinds) != 1:
         raise SweepError("give one kind of work: grid=, lhs= (with ranges=), points= or catalog="
@@ -131,9 +147,6 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
         raise SpecError("SimulationOptions.shaft_model", "exact",
                         "'linear' or 'stiffened' for a torque sweep (the exact engine swings one at a time: "
                         "flexswing simulate --shaft-model exact)")
-    from flexswing.simulator.swing import PreparedSwing
-
-    PreparedSwing(club, robot, release, options, method)    # the club, options and step checked here, once
     family = sweep_family(family)
     names = tuple(sweep_parameters(family))
     fixed = _fixed_arguments(family, tmax_nm=tmax_nm, tu_s=tu_s, te_s=te_s)
@@ -191,7 +204,7 @@ def _check_torques(family: TorqueFamily, pts: Mapping[str, np.ndarray]) -> None:
     """Every swing's torque checked before any swing: the trapezoids all at once (their own checks), another
     family's torques built one by one (a GridSpecError names the first that cannot be built)."""
     if trapezoid_sweep(family):
-        from flexswing.simulator.batch import trapezoid_arrays
+        from flexswing.core.torque import trapezoid_arrays
 
         trapezoid_arrays(pts["tmax_nm"], pts["tu_s"], pts["te_s"])
         return
