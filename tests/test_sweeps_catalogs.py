@@ -144,3 +144,35 @@ def test_a_catalog_that_is_neither_a_path_nor_a_frame_is_a_spec_error():
         assert err.value.field_name == "catalog"
     with pytest.raises(fs.SpecError, match="catalog"):
         fs.sweep(catalog=5, head_speeds_mps=40.0, progress="none")
+
+
+def test_catalog_rows_carry_the_clubs_figures_as_club_json_names_them(catalog_run, capsys):
+    """EI, cpm, swingweight and MOI of each row's club, under `flexswing club --json`'s keys and values
+    (issue 21, item 6)."""
+    from flexswing.clubs.fitting import SHOP_KEYS
+
+    df = pd.read_parquet(catalog_run / "out" / "results.parquet")
+    csv = pd.read_csv(catalog_run / "out" / "results.csv")
+    assert list(df.columns[-len(SHOP_KEYS):]) == list(SHOP_KEYS) == [
+        "shaft_ei_nm2", "frequency_cpm", "swingweight", "swingweight_gin", "moi_butt_kgcm2"]
+    flags = {"stiff": ["--ei", "100", "--shaft-mass", "0.075", "--head-mass", "0.2"],
+             "soft": ["--ei", "60", "--head-mass", "0.21"],
+             "fitted": ["--club", "driver-R", "--cpm", "250", "--head-g", "205"]}
+    for name, argv in flags.items():
+        assert main(["club", *argv, "--json"]) == 0
+        report = json.loads(capsys.readouterr().out)
+        for rows in (df[df["name"] == name], csv[csv["name"] == name]):
+            assert len(rows) == 2
+            for key in SHOP_KEYS:
+                assert rows[key].tolist() == [report[key]] * 2, (name, key)
+    assert df["swingweight"].dtype == df["name"].dtype and df["frequency_cpm"].dtype == "float64"   # a label, a number
+
+
+def test_a_catalog_club_given_without_its_build_reports_the_si_clubs_figures():
+    from flexswing.clubs.fitting import SHOP_KEYS, build_from_club, club_report
+    from flexswing.sweeps.catalogs import CatalogClub
+
+    club = fs.Club(shaft_ei_nm2=80.0)
+    shop = CatalogClub(row=1, name="a", club=club).shop_quantities()
+    report = club_report(build_from_club(club))
+    assert shop == {k: report[k] for k in SHOP_KEYS}

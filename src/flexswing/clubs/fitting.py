@@ -477,6 +477,22 @@ def measurements_of(build: ClubBuild, frequency: FrequencyMeasurement | None = N
                             clamp_in_robot_m=build.clamp_in_robot_m, name=build.name)
 
 
+SHOP_KEYS = ("shaft_ei_nm2", "frequency_cpm", "swingweight", "swingweight_gin", "moi_butt_kgcm2")
+
+
+def shop_quantities(build: ClubBuild, frequency: FrequencyMeasurement | None = None) -> dict[str, Any]:
+    """The figures a fitter sorts clubs by, under ``club --json``'s keys (:data:`SHOP_KEYS`): the shaft's
+    EI (a profile's uniform equivalent) [N m^2], the frequency [cpm] read as ``frequency`` says (default:
+    5 in clamp, head on), the swingweight (its label, e.g. "D2", and its moment [g in] about the 14 in
+    fulcrum) and the MOI about the butt [kg cm^2]. No mode of the club in the robot: one eigenproblem,
+    the analyzer's."""
+    clamp = frequency.clamp_m if frequency is not None else DEFAULT_CLAMP_M
+    tip = frequency.tip_weight_kg if frequency is not None else None
+    sw = gin_from_kgm(swingweight_moment_kgm(build))
+    return {"shaft_ei_nm2": build.shaft_ei_nm2, "frequency_cpm": 60.0 * clamped_frequency_hz(build, clamp, tip),
+            "swingweight": swingweight_label(sw), "swingweight_gin": sw, "moi_butt_kgcm2": moi_butt_kgm2(build) * 1e4}
+
+
 def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
                 frequency: FrequencyMeasurement | None = None) -> dict[str, Any]:
     """Every fitting-shop quantity of a club and its natural frequencies in the robot (SI and shop units).
@@ -488,10 +504,10 @@ def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
 
     clamp = frequency.clamp_m if frequency is not None else DEFAULT_CLAMP_M
     tip = frequency.tip_weight_kg if frequency is not None else None
-    cpm = 60.0 * clamped_frequency_hz(build, clamp, tip)
+    shop = shop_quantities(build, frequency)
+    cpm = shop["frequency_cpm"]
     head_on_cpm = cpm if tip is None else 60.0 * clamped_frequency_hz(build, clamp, None)
-    total, first, moi = mass_moments(build)
-    sw = gin_from_kgm(swingweight_moment_kgm(build))
+    total, first, _ = mass_moments(build)
     club = robot_club(build, robot)
     modes = shaft_modes(club, n_modes)
     return {
@@ -502,7 +518,7 @@ def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
         "shaft_g": build.shaft_mass_kg / GRAM_KG,
         "grip_g": build.grip_mass_kg / GRAM_KG,
         "total_mass_g": total / GRAM_KG,
-        "shaft_ei_nm2": build.shaft_ei_nm2,
+        "shaft_ei_nm2": shop["shaft_ei_nm2"],
         "shaft_uniform": build.shaft.is_uniform,
         "shaft_ei_butt_nm2": build.shaft.ei_nm2[0],
         "shaft_ei_tip_nm2": build.shaft.ei_nm2[-1],
@@ -510,9 +526,9 @@ def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
         "frequency_clamp_in": clamp / INCH_M,
         "frequency_tip_weight_g": None if tip is None else tip / GRAM_KG,
         "frequency_head_on_cpm": head_on_cpm,
-        "swingweight": swingweight_label(sw),
-        "swingweight_gin": sw,
-        "moi_butt_kgcm2": moi * 1e4,
+        "swingweight": shop["swingweight"],
+        "swingweight_gin": shop["swingweight_gin"],
+        "moi_butt_kgcm2": shop["moi_butt_kgcm2"],
         "balance_point_in": first / total / INCH_M,
         "robot_clamp_in": robot_clamp_m(build, robot) / INCH_M,
         "natural_frequencies_hz": [float(f) for f in modes.frequencies_hz],
@@ -522,6 +538,6 @@ def club_report(build: ClubBuild, robot: Robot | None = None, n_modes: int = 2,
 
 
 __all__ = ["ClubBuild", "ClubMeasurements", "FrequencyMeasurement", "FittedClub", "FittingError", "solve_club", "robot_clamp_m",
-           "measurements_of", "club_report", "robot_club", "build_from_club", "clamped_frequency_hz",
+           "measurements_of", "club_report", "shop_quantities", "SHOP_KEYS", "robot_club", "build_from_club", "clamped_frequency_hz",
            "mass_moments", "total_mass_kg", "balance_point_m", "moi_butt_kgm2", "swingweight_moment_kgm",
            "DEFAULT_CLAMP_M", "DEFAULT_GRIP_LENGTH_M", "TOLERANCES"]

@@ -40,13 +40,27 @@ def _field_key() -> dict[str, str]:
 
 @dataclass(frozen=True)
 class CatalogClub:
-    """One club of a catalog: its row (1-based), its name, the entries as read and the club as the robot holds it."""
+    """One club of a catalog: its row (1-based), its name, the entries as read and the club as the robot holds it.
+
+    ``build`` (the club as built, a :class:`~flexswing.clubs.fitting.ClubBuild`) and ``reading`` (how
+    its cpm is read, a FrequencyMeasurement) give the rows' fitting-shop figures; a club without a
+    build is taken as given in SI (``build_from_club``), its cpm read in the 5 in clamp, head on.
+    """
 
     row: int
     name: str
     club: Club
     entries: tuple[tuple[str, Any], ...] = ()
     warnings: tuple[str, ...] = ()
+    build: Any = None
+    reading: Any = None
+
+    def shop_quantities(self) -> dict[str, Any]:
+        """EI, cpm, swingweight and MOI under ``club --json``'s keys (:func:`flexswing.clubs.fitting.shop_quantities`)."""
+        from flexswing.clubs.fitting import build_from_club, shop_quantities
+
+        build = self.build if self.build is not None else build_from_club(self.club)
+        return shop_quantities(build, self.reading)
 
 
 def _column_key(cell: str) -> str:
@@ -174,7 +188,7 @@ def read_catalog(catalog, robot: Robot | None = None) -> list[CatalogClub]:
         name = str(entries.get("name") or choice.name or f"row {r}")
         shown_entries = tuple((k, v) for k, v in entries.items())
         clubs.append(CatalogClub(row=r, name=name, club=choice.club, entries=shown_entries,
-                                 warnings=tuple(choice.warnings)))
+                                 warnings=tuple(choice.warnings), build=choice.build, reading=choice.reading))
     return clubs
 
 

@@ -141,9 +141,10 @@ def _catalog_rows_of(chunk: CatalogChunk):
     for entry in chunk.clubs:
         cal = _calibration(entry, chunk)
         swings += cal.simulations
+        shop = entry.shop_quantities()
         for speed in chunk.speeds_mps:
             row = {"name": entry.name, "head_speed_cmd_mps": speed, "te_s": chunk.te_s,
-                   "calibration_simulations": cal.simulations, "catalog_row": entry.row}
+                   "calibration_simulations": cal.simulations, "catalog_row": entry.row, **shop}
             try:
                 p = plan(entry.club, speed, chunk.robot, chunk.method, te_s=chunk.te_s, bounds=chunk.bounds,
                          options=chunk.options)

@@ -15,6 +15,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from flexswing.clubs.fitting import SHOP_KEYS
 from flexswing.core.specs import SpecError
 from flexswing.core.torque import Parameter, TorqueFamily, TrapezoidFamily
 
@@ -80,12 +81,13 @@ def grid_columns(family: TorqueFamily | None = None) -> tuple[str, ...]:
 
 
 GRID_COLUMNS = grid_columns(_TRAPEZOID)
-# A catalog's: the plan's final swing's validity (max_tip_..., warnings) as a torque sweep's, from its SwingResult.
+# A catalog's: the plan's final swing's validity (max_tip_..., warnings) as a torque sweep's, from its SwingResult;
+# last, the club's fitting-shop figures under club --json's keys (EI, cpm, swingweight, MOI: SHOP_KEYS).
 CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad",
                    "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
                    "max_tip_deflection_m", "max_tip_slope_rad", "warnings",
-                   "simulations", "calibration_simulations", "catalog_row", "message")
-STRING_COLUMNS = ("status", "name", "message", "warnings")
+                   "simulations", "calibration_simulations", "catalog_row", "message") + SHOP_KEYS
+STRING_COLUMNS = ("status", "name", "message", "warnings", "swingweight")
 INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row")
 
 MANIFEST = "sweep.json"

@@ -40,7 +40,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         ``not_converged``), then ``theta_im_error_rad, release_time_s, impact_time_s,
         max_tip_deflection_m, max_tip_slope_rad, warnings`` (the plan's final swing's, as
         ``simulate`` gives them), ``simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
-        ``catalog_row, message``.
+        ``catalog_row, message``, then the club's ``shaft_ei_nm2, frequency_cpm, swingweight,
+        swingweight_gin, moi_butt_kgcm2`` (``flexswing club --json``'s keys and values).
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
     parameters not swept are ``tmax_nm``, ``tu_s``, ``te_s`` (default 100 N m, 0.116 s,
