@@ -192,3 +192,62 @@ def test_a_bad_step_is_still_refused_before_any_swing_or_file(tmp_path):
     assert not (tmp_path / "new").exists()
     with pytest.raises(fs.SpecError, match="dt_s.*unstable"):
         fs.sweep(grid=GRID, options=unstable)
+
+
+# --- the chunk size of a Dask sweep (issue 21, item 6) ----------------------------------------------------
+@pytest.fixture
+def two_cores(monkeypatch):
+    from flexswing.sweeps import executors
+
+    monkeypatch.setattr(executors, "machine_resources", lambda: (2, 8 * 2**30))
+
+
+def test_a_dask_sweep_without_a_chunk_size_is_split_among_its_workers(two_cores):
+    """One chunk of 5,000 swings on two workers left one idle (the README's example ran slower than serial)."""
+    from flexswing.sweeps.executors import chunked_for
+
+    work = sweeps.prepare_sweep(grid=GRID)                        # 9 swings: one chunk by default
+    assert (work.inputs["chunk_size"], len(work.chunks)) == (5000, 1)
+    for asked in (2, 8):                                          # 8 asked, capped at the 2 cores
+        split = chunked_for(work, None, False, asked, None)
+        assert [(c.first, c.rows) for c in split.chunks] == [(0, 5), (5, 4)]
+        assert split.inputs["chunk_size"] == 5 and split.digest == sweeps.prepare_sweep(grid=GRID, chunk_size=5).digest
+    assert chunked_for(work, None, False, None, None) is work                            # in this process: as cut
+    given = sweeps.prepare_sweep(grid=GRID, chunk_size=9)
+    assert chunked_for(given, None, False, 2, None) is given                             # given: kept
+    clubs = pd.DataFrame({"name": ["a", "b", "c"], "ei": [100.0, 60.0, 80.0]})
+    catalog = sweeps.prepare_sweep(catalog=clubs, head_speeds_mps=[40.0])
+    assert [len(c.clubs) for c in chunked_for(catalog, None, False, 2, None).chunks] == [2, 1]
+    assert [len(c.clubs) for c in catalog.chunks] == [3]
+
+
+def test_a_folder_resumes_its_sweep_as_it_was_cut(tmp_path, two_cores):
+    """A sweep begun on two workers (chunks of 5) resumes in this process, and the other way round, when no
+    chunk size is given: the folder's own cut, not a refusal."""
+    from flexswing.sweeps.executors import chunked_for
+    from flexswing.sweeps.store import manifest_data, open_store, write_manifest
+
+    held = sweeps.prepare_sweep(grid=GRID, chunk_size=5)
+    open_store(tmp_path, held, force=False)
+    write_manifest(tmp_path, manifest_data(held, status="running"))
+    work = sweeps.prepare_sweep(grid=GRID)
+    assert chunked_for(work, tmp_path, False, None, None).digest == held.digest
+    assert chunked_for(work, tmp_path, False, 2, None).digest == held.digest
+    assert chunked_for(work, tmp_path, True, None, None) is work                          # forced: afresh
+    other = sweeps.prepare_sweep(grid={"tmax": [90.0]})
+    assert chunked_for(other, tmp_path, False, 2, None) is other                          # another sweep: refused later
+    assert chunked_for(sweeps.prepare_sweep(grid=GRID, chunk_size=3), tmp_path, False, None, None).inputs[
+        "chunk_size"] == 3                                                                # given: refused later
+
+
+@pytest.mark.slow   # a local Dask cluster of worker processes
+def test_a_dask_sweep_is_cut_for_its_workers_and_resumes_here(tmp_path, grid_table):
+    pytest.importorskip("dask.distributed")
+    local = fs.sweep(grid=GRID, out=tmp_path, dask_local=2)
+    summary = local.attrs["sweep"]
+    workers = summary["run"]["executor"]
+    assert summary["chunks"] == (2 if "2 workers" in workers else 1), workers
+    _same_bits(local, grid_table)
+    again = fs.sweep(grid=GRID, out=tmp_path)                   # this process, no chunk size: the folder's cut
+    assert again.attrs["sweep"]["run"]["chunks_reused"] == summary["chunks"]
+    assert again.attrs["sweep"]["run"]["chunks_computed"] == 0

@@ -88,7 +88,9 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, metavar="DIR",
                    help="the sweep's folder: results.parquet, results.csv, sweep.json and chunks/ (created if needed)")
     r.add_argument("--chunk-size", metavar="N",
-                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4)")
+                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4); "
+                        "on Dask the default is split evenly among the workers where it would leave one idle, and "
+                        "a rerun without it resumes DIR's sweep as it was cut")
     r.add_argument("--force", action="store_true", help="discard the sweep DIR holds (its chunks and results) "
                                                         "and start afresh")
     ex = r.add_mutually_exclusive_group()

@@ -17,7 +17,7 @@ from flexswing.sweeps.designs import MANIFEST, SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
 from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
-                                    write_chunk, write_manifest)
+                                    read_manifest, write_chunk, write_manifest)
 
 
 # --- progress ---------------------------------------------------------------------------------------
@@ -186,6 +186,49 @@ class _SerialExecutor:
         pass
 
 
+def parallel_workers(dask_local: int | None, scheduler) -> int:
+    """How many chunks a sweep's executor runs at once: 1 in this process (whose batched loop has its own
+    threads), the workers of a local cluster as :func:`local_workers` caps them, or the threads of a
+    scheduler's workers (asked of the scheduler; 1 when none has joined yet)."""
+    if dask_local is not None:
+        return local_workers(checked_int(dask_local, "dask_local", 1, 1024), *machine_resources())[0]
+    if scheduler is None:
+        return 1
+    from dask.distributed import Client
+
+    if isinstance(scheduler, Client):
+        return max(1, sum(scheduler.nthreads().values()))
+    try:
+        with Client(str(scheduler)) as client:
+            return max(1, sum(client.nthreads().values()))
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+
+
+def chunked_for(work: SweepWork, out, force: bool, dask_local: int | None, scheduler) -> SweepWork:
+    """The work cut as it will run. A chunk size given is kept. Otherwise a folder holding this very sweep
+    cut another way resumes as it was cut (a sweep begun on Dask resumes here, and the other way round);
+    a new sweep (or one forced afresh) on a Dask cluster is split evenly among its parallel workers
+    (:meth:`SweepWork.default_chunk_size`), so that 5,000 swings on 2 workers are 2 chunks of 2,500, not
+    one chunk on one worker while the other waits."""
+    if work.chunk_size_given:
+        return work
+    if out is not None and not force:
+        try:
+            held = read_manifest(Path(out))
+        except (SweepError, OSError):   # open_store says why, under the lock
+            return work
+        if held is not None:
+            inputs, size = held["inputs"], held["inputs"].get("chunk_size") if isinstance(held["inputs"], dict) else None
+            if (isinstance(size, int) and not isinstance(size, bool) and size >= 1
+                    and {**inputs, "chunk_size": 0} == {**work.inputs, "chunk_size": 0}):
+                return work.with_chunk_size(size)
+            return work   # another sweep: refused by open_store
+    if dask_local is None and scheduler is None:
+        return work
+    return work.with_chunk_size(work.default_chunk_size(parallel_workers(dask_local, scheduler)))
+
+
 def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: bool = False,
               dask_local: int | None = None, scheduler=None, progress="auto"):
     """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order.
@@ -198,6 +241,7 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
     mode = _progress_mode(progress)
     if dask_local is not None or scheduler is not None:
         _require_dask()
+    work = chunked_for(work, out, force, dask_local, scheduler)
     # The club's swing is built (SweepWork.check) before DIR is made or cleared for a new sweep, and only
     # after the comparison where DIR holds a sweep: a rerun with nothing to do, or a refusal, answers at once.
     checked = out is None or force or not os.path.lexists(Path(out) / MANIFEST)

@@ -108,6 +108,21 @@ def _differences(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
     return sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
 
 
+def read_manifest(out: Path) -> dict | None:
+    """DIR's manifest (its ``digest`` and ``inputs`` at least), or None when DIR has none; SweepError (one
+    line, pointing to --force) when it cannot be read."""
+    manifest = out / MANIFEST
+    if not os.path.lexists(manifest):
+        return None
+    try:
+        held = json.loads(read_inside(out, MANIFEST).decode("utf-8"))
+        held["digest"], held["inputs"]   # noqa: B018 - both there, or the manifest is not a sweep's
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
+        raise SweepError(f"{manifest}: cannot read the sweep's manifest ({exc}); give --force (force=True) to "
+                         f"start the sweep afresh in {out}") from None
+    return held
+
+
 def open_store(out: Path, work: SweepWork, force: bool) -> None:
     """Make DIR (created and locked: :func:`locked_store`) ready for this sweep: refuse another sweep's DIR
     unless ``force`` (which clears it). A link or anything but a regular file where the sweep writes
@@ -115,16 +130,10 @@ def open_store(out: Path, work: SweepWork, force: bool) -> None:
     for name in ("results.parquet", "results.csv", MANIFEST):
         inside(out, name)
     inside(out, "chunks", directory=True)
-    manifest = out / MANIFEST
     if force:
         _clear(out)
-    elif os.path.lexists(manifest):
-        try:
-            old = json.loads(read_inside(out, MANIFEST).decode("utf-8"))
-            old_digest, old_inputs = old["digest"], old["inputs"]
-        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
-            raise SweepError(f"{manifest}: cannot read the sweep's manifest ({exc}); give --force (force=True) to "
-                             f"start the sweep afresh in {out}") from None
+    elif (held := read_manifest(out)) is not None:
+        old_digest, old_inputs = held["digest"], held["inputs"]
         if old_digest != work.digest:
             diff = _differences(old_inputs, work.inputs) if isinstance(old_inputs, dict) else []
             what = f" (they differ in: {', '.join(diff)})" if diff else ""

@@ -57,7 +57,10 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
     docs/sweeps.md); ``out=None`` keeps everything in memory (anything but a str or
     os.PathLike path, or None, is a SpecError on ``out``). ``chunk_size``: swings per
-    chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4).
+    chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4); when it
+    is not given, a sweep on Dask splits the default evenly among the cluster's workers where
+    it would leave one idle (5,000 swings on 2 workers: 2 chunks of 2,500), and a DIR holding
+    this sweep cut another way resumes as it was cut.
     ``force``: discard what DIR holds. DIR is locked while a sweep writes it: a sweep into it
     meanwhile is a SweepError naming the writer's pid and host; a link inside DIR where the
     sweep writes is an OSError (nothing is written through it). ``dask_local=N`` runs the

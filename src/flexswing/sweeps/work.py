@@ -81,6 +81,7 @@ class SweepWork:
     rows: int
     unit: str                       # what a row is: "swings" or "plans"
     about: dict = dataclasses.field(default_factory=dict)   # shown in the manifest, not digested
+    chunk_size_given: bool = True   # False: the default size, which run_sweep may cut again (with_chunk_size)
 
     def check(self) -> None:
         """The checks that build the club's swing (its modes, the step's stability: SpecError): made by
@@ -93,11 +94,46 @@ class SweepWork:
             c = self.chunks[0]   # every chunk swings the same club, robot, release, options and method
             PreparedSwing(c.club, c.robot, c.release, c.options, c.method)
 
+    def default_chunk_size(self, workers: int = 1) -> int:
+        """The chunk size when none is given: GRID_CHUNK_SWINGS swings (CATALOG_CHUNK_CLUBS clubs), or fewer
+        where that leaves one of ``workers`` parallel workers idle: the work split evenly among them."""
+        if self.kind == "catalog":
+            return max(1, min(CATALOG_CHUNK_CLUBS, math.ceil(len(self.inputs["clubs"]) / max(1, workers))))
+        return max(1, min(GRID_CHUNK_SWINGS, math.ceil(self.rows / max(1, workers))))
+
+    def with_chunk_size(self, size: int) -> "SweepWork":
+        """The same work cut into chunks of ``size`` (swings of a torque sweep, clubs of a catalog), with the
+        digest that size gives; the rows are the same, bit for bit."""
+        if size == self.inputs["chunk_size"] or not self.chunks:
+            return self
+        first = self.chunks[0]
+        if self.kind == "catalog":
+            chunks = _catalog_chunks(first, [e for c in self.chunks for e in c.clubs], size)
+        else:
+            chunks = _torque_chunks(first, {n: np.concatenate([c.values[n] for c in self.chunks]) for n in first.values},
+                                    size)
+        inputs = {**self.inputs, "chunk_size": size}
+        return dataclasses.replace(self, inputs=inputs, digest=_digest(inputs), chunks=chunks)
+
     def describe_chunk(self, stats: Mapping[str, Any]) -> str:
         if self.kind == "catalog":
             clubs = len(self.chunks[stats["index"]].clubs)
             return f"{clubs} club{'s' if clubs != 1 else ''}, {stats['rows']} plans ({stats['swings']} swings)"
         return f"{stats['rows']} swings"
+
+
+def _torque_chunks(spec: TorqueChunk, pts: Mapping[str, np.ndarray], size: int) -> list[TorqueChunk]:
+    """The swings ``pts`` (the family's values, by name) cut into chunks of ``size``, each swinging as ``spec``."""
+    n = len(next(iter(pts.values())))
+    return [dataclasses.replace(spec, index=k, first=lo, values={c: np.asarray(v[lo:lo + size]).copy()
+                                                                 for c, v in pts.items()})
+            for k, lo in enumerate(range(0, n, size))]
+
+
+def _catalog_chunks(spec: CatalogChunk, clubs, size: int) -> list[CatalogChunk]:
+    """The clubs cut into chunks of ``size``, each planned as ``spec`` (speeds, robot, options, ...)."""
+    return [dataclasses.replace(spec, index=k, clubs=tuple(clubs[lo:lo + size]))
+            for k, lo in enumerate(range(0, len(clubs), size))]
 
 
 def _chunk_size(value, default: int, what: str) -> int:
@@ -179,10 +215,11 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
               "method": method, "chunk_size": size}
     if not trapezoid_sweep(family):   # the trapezoid's inputs (and digest) as before families
         inputs["family"] = _canon(family.to_dict())
-    chunks = [TorqueChunk(index=k, first=lo, club=club, robot=robot, release=release, options=options, method=method,
-                          family=family, values={c: pts[c][lo:lo + size].copy() for c in names})
-              for k, lo in enumerate(range(0, n, size))]
-    return SweepWork("torques", inputs, _digest(inputs), chunks, grid_columns(family), n, "swings")
+    spec = TorqueChunk(index=0, first=0, club=club, robot=robot, release=release, options=options, method=method,
+                       family=family, values={})
+    chunks = _torque_chunks(spec, {c: pts[c] for c in names}, size)
+    return SweepWork("torques", inputs, _digest(inputs), chunks, grid_columns(family), n, "swings",
+                     chunk_size_given=chunk_size is not None)
 
 
 def _fixed_arguments(family: TorqueFamily, **given) -> dict[str, Any]:
@@ -262,9 +299,9 @@ def _prepare_catalog(catalog, head_speeds_mps, *, club, robot, release, options,
                          "club": _canon(c.club)} for c in clubs],
               "head_speeds_mps": list(speeds), "te_s": te, "method": method, "bounds": _canon(bounds),
               "robot": _canon(robot), "options": _canon(options), "chunk_size": size}
-    chunks = [CatalogChunk(index=k, clubs=tuple(clubs[lo:lo + size]), speeds_mps=speeds, robot=robot,
-                           options=options, te_s=te, method=method, bounds=bounds)
-              for k, lo in enumerate(range(0, len(clubs), size))]
+    spec = CatalogChunk(index=0, clubs=(), speeds_mps=speeds, robot=robot, options=options, te_s=te, method=method,
+                        bounds=bounds)
+    chunks = _catalog_chunks(spec, clubs, size)
     about = {"catalog": str(catalog) if not hasattr(catalog, "columns") else "a DataFrame"}
     return SweepWork("catalog", inputs, _digest(inputs), chunks, CATALOG_COLUMNS, len(clubs) * len(speeds), "plans",
-                     about=about)
+                     about=about, chunk_size_given=chunk_size is not None)
