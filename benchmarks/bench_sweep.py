@@ -8,7 +8,11 @@
    same chunks in this process, ((Dask wall) - (serial wall)) / tasks; and the round trip
    of as many no-op tasks (``client.map``), which is the scheduler's share alone;
 3. scaling: the sweep on a LocalCluster of 1 and of 2 worker processes (one thread each,
-   warmed up first, cluster start-up timed apart), and the speed-up 1 -> 2.
+   warmed up first, cluster start-up timed apart), and the speed-up 1 -> 2;
+4. the README's example (``--lhs 5000 --seed 1 --range tmax=20:200 --range tu=0.1:0.5``) on
+   the 2 workers, cut as before (one chunk of 5,000: one worker idle) and by default (split
+   among the workers: 2 chunks of 2,500), ``--readme-rounds`` interleaved rounds, medians; and
+   in this process.
 
 Every run is in memory (``out=None``), so disk writes are not in the figures. Each Dask run
 is checked to give the serial rows bit for bit.
@@ -48,6 +52,7 @@ def main(argv=None) -> int:
     parser.add_argument("--swings", type=int, default=40000, help="swings of the scaling sweep (default 40000)")
     parser.add_argument("--chunk-size", type=int, default=2500, help="swings per chunk (default 2500)")
     parser.add_argument("--tasks", type=int, default=200, help="one-swing tasks for the overhead (default 200)")
+    parser.add_argument("--readme-rounds", type=int, default=3, help="rounds of the README's example (default 3)")
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     args = parser.parse_args(argv)
 
@@ -58,6 +63,8 @@ def main(argv=None) -> int:
     n = len(grid["tmax"]) * len(grid["tu"])
     fs.sweep(grid={"tmax": [100.0], "tu": [0.2]}, progress="none")             # load the kernels
     serial, t_serial = _timed(lambda: fs.sweep(grid=grid, chunk_size=args.chunk_size, progress="none"))
+    readme = dict(lhs=5000, seed=1, ranges={"tmax": "20:200", "tu": "0.1:0.5"}, progress="none")
+    readme_serial = [_timed(lambda: fs.sweep(**readme))[1] for _ in range(args.readme_rounds)]
     tiny = {"tmax": np.linspace(80.0, 120.0, args.tasks), "tu": [0.3]}
     tiny_serial, t_tiny_serial = _timed(lambda: fs.sweep(grid=tiny, chunk_size=1, progress="none"))
 
@@ -74,6 +81,17 @@ def main(argv=None) -> int:
                                                     progress="none"))
             assert _same(table, serial), "the Dask rows differ from the serial ones"
             figures[f"workers_{workers}"] = {"cluster_start_s": t_start, "warm_up_s": t_warm, "sweep_s": t_dask}
+            if workers == 2:
+                cuts = {"one_chunk_s": dict(chunk_size=5000), "default_s": {}}
+                walls = {k: [] for k in cuts}
+                for r in range(args.readme_rounds):
+                    for k in (list(cuts) if r % 2 == 0 else list(cuts)[::-1]):
+                        table, wall = _timed(lambda: fs.sweep(**readme, **cuts[k], scheduler=client))
+                        walls[k].append(wall)
+                        chunks = table.attrs["sweep"]["chunks"]
+                        assert chunks == (1 if k == "one_chunk_s" else 2), (k, chunks)
+                figures["readme_example"] = {**{k: float(np.median(v)) for k, v in walls.items()},
+                                             "serial_s": float(np.median(readme_serial)), "walls_s": walls}
             if workers == 1:
                 tiny_dask, t_tiny = _timed(lambda: fs.sweep(grid=tiny, chunk_size=1, scheduler=client,
                                                             progress="none"))
@@ -100,6 +118,10 @@ def main(argv=None) -> int:
     print(f"overhead per task          {figures['overhead_ms_per_task']:8.2f} ms  ({args.tasks} one-swing chunks: "
           f"Dask {figures['tiny_dask_s']:.2f} s, serial {figures['tiny_serial_s']:.2f} s)")
     print(f"no-op task round trip      {figures['noop_round_trip_ms_per_task']:8.2f} ms")
+    f = figures["readme_example"]
+    print(f"README example, 5000 swings: serial {f['serial_s']:.2f} s; 2 workers, one chunk of 5000 "
+          f"{f['one_chunk_s']:.2f} s, default (2 chunks of 2500) {f['default_s']:.2f} s: "
+          f"{f['one_chunk_s'] / f['default_s']:.2f}x")
     print("the Dask rows equal the serial rows bit for bit")
     if args.json:
         with open(args.json, "w") as fh:
