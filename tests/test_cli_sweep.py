@@ -187,3 +187,18 @@ def test_two_writers_in_one_out_the_second_is_refused_naming_the_first(tmp_path,
     table = pd.read_parquet(out / "results.parquet")
     assert manifest["status"] == "complete" and manifest["rows"] == len(table) == 36002
     assert manifest["run"]["chunks_reused"] == 0 and not os.path.exists(out / ".flexswing.lock")
+
+
+def test_the_compile_note_is_said_only_when_a_chunk_is_left(capsys, tmp_path, monkeypatch):
+    """On a terminal, 'compiling the numerical kernels' came before the folder was compared: a refused sweep
+    or a rerun with nothing to do said it too, then answered at once (issue 21, item 6)."""
+    import flexswing.cli.sweep as cli_sweep
+
+    said = []
+    monkeypatch.setattr(cli_sweep, "announce_compilation", lambda: said.append(1))
+    out = tmp_path / "g"
+    argv = ["sweep", "--grid", "tmax=80", "--grid", "tu=0.2,0.3", "--out", out, "--no-progress"]
+    assert _run(capsys, *argv)[0] == 0 and said == [1]
+    assert _run(capsys, *argv)[0] == 0 and said == [1]                          # nothing to do: no note
+    code, _, err = _run(capsys, *argv[:2], "tmax=90", *argv[3:])
+    assert code == 2 and "holds another sweep" in err and said == [1]          # refused: no note

@@ -248,12 +248,12 @@ def _run(args: argparse.Namespace, sweeps) -> int:
             seed = _int_flag(args.seed, "--seed", 0, 2**63 - 1)
             work = sweeps.prepare_sweep(lhs=_int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
                                         seed=0 if seed is None else seed, **kw)
-    if common["dask_local"] is None and common["scheduler"] is None:
-        announce_compilation()
+    serial = common["dask_local"] is None and common["scheduler"] is None
     with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
         warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
         table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
-                                 scheduler=common["scheduler"], progress=common["progress"])
+                                 scheduler=common["scheduler"], progress=common["progress"],
+                                 on_compute=announce_compilation if serial else None)   # not for nothing to do
     summary = table.attrs["sweep"]
     if args.json:
         print(json.dumps(finite_or_none(summary), indent=2))

@@ -230,8 +230,12 @@ def chunked_for(work: SweepWork, out, force: bool, dask_local: int | None, sched
 
 
 def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: bool = False,
-              dask_local: int | None = None, scheduler=None, progress="auto"):
+              dask_local: int | None = None, scheduler=None, progress="auto",
+              on_compute: Callable[[], Any] | None = None):
     """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order.
+
+    ``on_compute`` (the command line's note that the kernels compile) is called once, when a chunk
+    is left to compute, before the first one: not for a rerun with nothing to do, nor a refusal.
 
     ``out`` is created and locked for the whole run, --force's clearing included: a second
     sweep into it meanwhile is a SweepError naming this one's pid and host.
@@ -248,13 +252,13 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
     if checked:
         work.check()
     if out is None:
-        return _run_sweep(work, None, force, dask_local, scheduler, mode, checked)
+        return _run_sweep(work, None, force, dask_local, scheduler, mode, checked, on_compute)
     with locked_store(Path(out)):
-        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode, checked)
+        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode, checked, on_compute)
 
 
 def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str,
-               checked: bool):
+               checked: bool, on_compute):
     started = time.perf_counter()
     frames: list = [None] * len(work.chunks)
     stats: list = [None] * len(work.chunks)
@@ -268,6 +272,8 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
     reused = len(work.chunks) - len(todo)
     if todo and not checked:   # DIR held this sweep: checked only when a chunk is left (the rest came from these inputs)
         work.check()
+    if todo and on_compute is not None:
+        on_compute()
     use_dask = (dask_local is not None or scheduler is not None) and bool(todo)   # no cluster for nothing to do
     executor = _DaskExecutor(dask_local, scheduler) if use_dask else _SerialExecutor()
     try:
