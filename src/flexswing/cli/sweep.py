@@ -88,7 +88,9 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, metavar="DIR",
                    help="the sweep's folder: results.parquet, results.csv, sweep.json and chunks/ (created if needed)")
     r.add_argument("--chunk-size", metavar="N",
-                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4)")
+                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4); "
+                        "on Dask the default is split evenly among the workers where it would leave one idle, and "
+                        "a rerun without it resumes DIR's sweep as it was cut")
     r.add_argument("--force", action="store_true", help="discard the sweep DIR holds (its chunks and results) "
                                                         "and start afresh")
     ex = r.add_mutually_exclusive_group()
@@ -246,12 +248,12 @@ def _run(args: argparse.Namespace, sweeps) -> int:
             seed = _int_flag(args.seed, "--seed", 0, 2**63 - 1)
             work = sweeps.prepare_sweep(lhs=_int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
                                         seed=0 if seed is None else seed, **kw)
-    if common["dask_local"] is None and common["scheduler"] is None:
-        announce_compilation()
+    serial = common["dask_local"] is None and common["scheduler"] is None
     with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
         warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
         table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
-                                 scheduler=common["scheduler"], progress=common["progress"])
+                                 scheduler=common["scheduler"], progress=common["progress"],
+                                 on_compute=announce_compilation if serial else None)   # not for nothing to do
     summary = table.attrs["sweep"]
     if args.json:
         print(json.dumps(finite_or_none(summary), indent=2))

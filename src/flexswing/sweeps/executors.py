@@ -12,11 +12,12 @@ from typing import Any, Callable, Mapping
 
 from flexswing.common.files import write_inside
 from flexswing.common.progress import Progress, progress_mode
-from flexswing.sweeps.designs import SweepError, checked_int
+from flexswing.core.specs import SpecError
+from flexswing.sweeps.designs import MANIFEST, SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
 from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
-                                    write_chunk, write_manifest)
+                                    read_manifest, write_chunk, write_manifest)
 
 
 # --- progress ---------------------------------------------------------------------------------------
@@ -153,9 +154,56 @@ class _SerialExecutor:
         pass
 
 
+def parallel_workers(dask_local: int | None, scheduler) -> int:
+    """How many chunks a sweep's executor runs at once: 1 in this process (whose batched loop has its own
+    threads), the workers of a local cluster as :func:`local_workers` caps them, or the threads of a
+    scheduler's workers (asked of the scheduler; 1 when none has joined yet)."""
+    if dask_local is not None:
+        return local_workers(checked_int(dask_local, "dask_local", 1, 1024), *machine_resources())[0]
+    if scheduler is None:
+        return 1
+    from dask.distributed import Client
+
+    if isinstance(scheduler, Client):
+        return max(1, sum(scheduler.nthreads().values()))
+    try:
+        with Client(str(scheduler)) as client:
+            return max(1, sum(client.nthreads().values()))
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+
+
+def chunked_for(work: SweepWork, out, force: bool, dask_local: int | None, scheduler) -> SweepWork:
+    """The work cut as it will run. A chunk size given is kept. Otherwise a folder holding this very sweep
+    cut another way resumes as it was cut (a sweep begun on Dask resumes here, and the other way round);
+    a new sweep (or one forced afresh) on a Dask cluster is split evenly among its parallel workers
+    (:meth:`SweepWork.default_chunk_size`), so that 5,000 swings on 2 workers are 2 chunks of 2,500, not
+    one chunk on one worker while the other waits."""
+    if work.chunk_size_given:
+        return work
+    if out is not None and not force:
+        try:
+            held = read_manifest(Path(out))
+        except (SweepError, OSError):   # open_store says why, under the lock
+            return work
+        if held is not None:
+            inputs, size = held["inputs"], held["inputs"].get("chunk_size") if isinstance(held["inputs"], dict) else None
+            if (isinstance(size, int) and not isinstance(size, bool) and size >= 1
+                    and {**inputs, "chunk_size": 0} == {**work.inputs, "chunk_size": 0}):
+                return work.with_chunk_size(size)
+            return work   # another sweep: refused by open_store
+    if dask_local is None and scheduler is None:
+        return work
+    return work.with_chunk_size(work.default_chunk_size(parallel_workers(dask_local, scheduler)))
+
+
 def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: bool = False,
-              dask_local: int | None = None, scheduler=None, progress="auto"):
+              dask_local: int | None = None, scheduler=None, progress="auto",
+              on_compute: Callable[[], Any] | None = None):
     """Run a prepared sweep (see :func:`sweep`); returns the DataFrame of every row in chunk order.
+
+    ``on_compute`` (the command line's note that the kernels compile) is called once, when a chunk
+    is left to compute, before the first one: not for a rerun with nothing to do, nor a refusal.
 
     ``out`` is created and locked for the whole run, --force's clearing included: a second
     sweep into it meanwhile is a SweepError naming this one's pid and host.
@@ -165,26 +213,35 @@ def run_sweep(work: SweepWork, out: str | os.PathLike | None = None, *, force: b
     mode = progress_mode(progress)
     if dask_local is not None or scheduler is not None:
         _require_dask()
+    work = chunked_for(work, out, force, dask_local, scheduler)
+    # The club's swing is built (SweepWork.check) before DIR is made or cleared for a new sweep, and only
+    # after the comparison where DIR holds a sweep: a rerun with nothing to do, or a refusal, answers at once.
+    checked = out is None or force or not os.path.lexists(Path(out) / MANIFEST)
+    if checked:
+        work.check()
     if out is None:
-        return _run_sweep(work, None, force, dask_local, scheduler, mode)
+        return _run_sweep(work, None, force, dask_local, scheduler, mode, checked, on_compute)
     with locked_store(Path(out)):
-        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode)
+        return _run_sweep(work, Path(out), force, dask_local, scheduler, mode, checked, on_compute)
 
 
-def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str):
-    import pandas as pd
-
+def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, scheduler, mode: str,
+               checked: bool, on_compute):
     started = time.perf_counter()
     frames: list = [None] * len(work.chunks)
     stats: list = [None] * len(work.chunks)
     if out_dir is not None:
-        open_store(out_dir, work, force)
+        open_store(out_dir, work, force)   # the folder's sweep compared first: a refusal costs no club
         for k in range(len(work.chunks)):
             found = read_chunk(out_dir, work, k)
             if found is not None:
                 frames[k], stats[k] = found
     todo = [c for c in work.chunks if frames[c.index] is None]
     reused = len(work.chunks) - len(todo)
+    if todo and not checked:   # DIR held this sweep: checked only when a chunk is left (the rest came from these inputs)
+        work.check()
+    if todo and on_compute is not None:
+        on_compute()
     use_dask = (dask_local is not None or scheduler is not None) and bool(todo)   # no cluster for nothing to do
     executor = _DaskExecutor(dask_local, scheduler) if use_dask else _SerialExecutor()
     try:
@@ -205,6 +262,8 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
             bar.close()
     finally:
         executor.close()
+    import pandas as pd
+
     table = (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(work.columns)))
     table = normalized_frame(table, work.columns)
     cost = {"swings": int(sum(s["swings"] for s in stats)), "compute_seconds": float(sum(s["seconds"] for s in stats))}

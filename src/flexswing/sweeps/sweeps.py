@@ -40,7 +40,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         ``not_converged``), then ``theta_im_error_rad, release_time_s, impact_time_s,
         max_tip_deflection_m, max_tip_slope_rad, warnings`` (the plan's final swing's, as
         ``simulate`` gives them), ``simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
-        ``catalog_row, message``.
+        ``catalog_row, message``, then the club's ``shaft_ei_nm2, frequency_cpm, swingweight,
+        swingweight_gin, moi_butt_kgcm2`` (``flexswing club --json``'s keys and values).
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
     parameters not swept are ``tmax_nm``, ``tu_s``, ``te_s`` (default 100 N m, 0.116 s,
@@ -56,7 +57,10 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
     ``out=DIR`` keeps the work in DIR (resumable: see the module docstring and
     docs/sweeps.md); ``out=None`` keeps everything in memory (anything but a str or
     os.PathLike path, or None, is a SpecError on ``out``). ``chunk_size``: swings per
-    chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4).
+    chunk of a torque sweep (default 5,000), clubs per chunk of a catalog (default 4); when it
+    is not given, a sweep on Dask splits the default evenly among the cluster's workers where
+    it would leave one idle (5,000 swings on 2 workers: 2 chunks of 2,500), and a DIR holding
+    this sweep cut another way resumes as it was cut.
     ``force``: discard what DIR holds. DIR is locked while a sweep writes it: a sweep into it
     meanwhile is a SweepError naming the writer's pid and host; a link inside DIR where the
     sweep writes is an OSError (nothing is written through it). ``dask_local=N`` runs the
