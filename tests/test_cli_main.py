@@ -130,3 +130,17 @@ def test_a_mode_solver_failure_is_one_line_exit_1(monkeypatch, capsys):
     assert main(["simulate"]) == 1
     err = capsys.readouterr().err
     assert err.strip() == "flexswing simulate: error: the modes of this shaft table came out of order"
+
+
+def test_a_compile_notice_is_one_line_on_the_command_line(monkeypatch, capsys):
+    """A kernel compiling in the process (CompileNotice) shows as its one line, not as Python's
+    two-line warning (file and source line); other warnings are left as they are."""
+    from flexswing.cli.main import main
+    from flexswing.simulator import compiled
+
+    monkeypatch.setattr(compiled, "_state", dict(compiled._state, compile_noticed=False, kinds_seen=set()))
+    monkeypatch.setattr(compiled, "_compiles_here", lambda dispatcher, args: True)
+    monkeypatch.setattr(compiled, "kernels", lambda single_swing=False: compiled.K)
+    assert main(["simulate", "--json"]) == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "compiling the numerical kernel" in line]
+    assert len(err) == 1 and err[0].startswith("flexswing: compiling the numerical kernel"), err

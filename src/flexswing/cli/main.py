@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from typing import Callable, Sequence
 
 # Nothing here imports numpy at the top: ``flexswing --version`` answers before any of it loads, and the
@@ -113,6 +114,17 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _notices_in_one_line(show):
+    """``warnings.showwarning`` for a command: a :class:`~flexswing.simulator.compiled.CompileNotice`
+    (a kernel compiling in this process) as its one line on stderr, every other warning to ``show``."""
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if category.__name__ == "CompileNotice":   # by name: the simulator is not imported to parse
+            print(message, file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+    return showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 output failure, 2 bad usage)."""
     argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
@@ -130,7 +142,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version and argparse errors
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.showwarning = _notices_in_one_line(warnings.showwarning)
+            return int(args.func(args))
     except SpecError as exc:
         print(f"{args.prog}: error: {printable(spec_error_text(exc, args))}", file=sys.stderr)
         return 2
