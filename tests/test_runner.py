@@ -138,6 +138,41 @@ def test_atomic_write_replaces_whole_files(tmp_path):
     assert target.read_text() == "x [m]\n2\n"
     assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
 
+@pytest.mark.parametrize("link", ["data", "cache", "figures"])
+def test_a_subfolder_that_is_a_link_out_of_the_folder_is_refused_before_any_piece(tmp_path, link, monkeypatch):
+    """Issue 20, item 7 for reproduce: nothing is written through a link out of --out (the run stops
+    before it computes a piece, and the folder the link points to stays empty)."""
+    elsewhere, out = tmp_path / "elsewhere", tmp_path / "out"
+    elsewhere.mkdir()
+    out.mkdir()
+    os.symlink(elsewhere, out / link)
+    monkeypatch.setattr(runner, "_compute_record", lambda *a: pytest.fail("a piece was computed"))
+    with pytest.raises(OSError, match="symbolic link"):
+        runner.run_reproduction(out, quick=True, workers=1, progress=False, stiffened=False)
+    assert list(elsewhere.iterdir()) == []
+
+
+def test_a_report_file_that_is_a_link_is_not_written_through(tmp_path):
+    target, out = tmp_path / "keep.md", tmp_path / "out"
+    target.write_text("keep")
+    out.mkdir()
+    os.symlink(target, out / "report.md")
+    with pytest.raises(OSError, match="symbolic link"):
+        runner.write_if_changed(out, "report.md", "new")
+    assert target.read_text() == "keep"
+    assert runner.write_if_changed(out, "summary.json", "{}") and not runner.write_if_changed(out, "summary.json", "{}")
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused_naming_the_holder(tmp_path, monkeypatch):
+    """Two reproductions into one folder would interleave their files: the second is refused at once."""
+    from flexswing.common.files import folder_lock
+
+    monkeypatch.setattr(runner, "_compute_record", lambda *a: pytest.fail("a piece was computed"))
+    with folder_lock(tmp_path, "another run"):
+        with pytest.raises(runner.ReproduceError, match=f"pid {os.getpid()}"):
+            runner.run_reproduction(tmp_path, quick=True, workers=1, progress=False, stiffened=False)
+    assert not (tmp_path / "report.md").exists()
+
 def test_cache_keys_cover_the_package_source(monkeypatch):
     """A change to any source file of the package changes every key: no stale reuse."""
     grid = Grid.quick_grid()

@@ -30,6 +30,7 @@ run leaves no half-written file and a rerun redoes only what was unfinished (sta
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import functools
 import hashlib
@@ -46,7 +47,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from flexswing.common.version import __version__
-from flexswing.common.files import atomic_write, output_folder
+from flexswing.common.files import (FolderInUseError, atomic_write, folder_lock, inside, output_folder, read_inside,
+                                    write_inside)
 from flexswing.common.numerics import finite_or_none
 from flexswing.simulator.result import csv_cell
 from .base import FigureData, Piece, PieceSpec
@@ -91,15 +93,16 @@ class RunResult:
 
 
 # --- files ---------------------------------------------------------------------------------
-def write_if_changed(path: Path, data: bytes | str) -> bool:
-    """Atomic write unless the file already holds exactly ``data`` (keeps its mtime)."""
+def write_if_changed(out: Path, relative: str, data: bytes | str) -> bool:
+    """Write ``out / relative`` in place (never through a link out of ``out``: write_inside) unless it
+    already holds exactly ``data`` (keeps its mtime)."""
     raw = data.encode("utf-8") if isinstance(data, str) else data
     try:
-        if path.read_bytes() == raw:
+        if read_inside(out, relative) == raw:
             return False
     except OSError:
         pass
-    atomic_write(path, raw)
+    write_inside(out, relative, raw)
     return True
 
 
@@ -342,10 +345,26 @@ def _raise_on_sigterm(signum, frame):
 def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[str], None], t0: float,
          stiffened: bool) -> "RunResult":
     """The body of :func:`run_reproduction` (which validates the inputs and handles SIGTERM)."""
-    grid = Grid.quick_grid() if quick else Grid.full()
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        with folder_lock(out, "reproduce"):   # one run a folder: a second one is refused, naming this one
+            return _run_locked(out, quick, workers, progress, say, t0, stiffened)
+    except FolderInUseError as exc:
+        raise ReproduceError(f"--out {out}: {exc}") from None
+
+
+def _subfolder(out: Path, relative: str) -> None:
+    """``out / relative`` made where missing, and checked to be a real folder, not a link out of ``out``."""
+    with contextlib.suppress(FileExistsError):
+        (out / relative).mkdir()
+    inside(out, relative, directory=True)
+
+
+def _run_locked(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[str], None], t0: float,
+                stiffened: bool) -> "RunResult":
+    grid = Grid.quick_grid() if quick else Grid.full()
     for d in SUBDIRS:
-        (out / d).mkdir(exist_ok=True)
+        _subfolder(out, d)
     stale = remove_partials(out)
     if stale:
         say(f"removed {len(stale)} stale partial file(s) from an interrupted run")
@@ -390,7 +409,7 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
     if stiffened:
         sgrid = stiffened_grid(grid)
         for d in STIFFENED_SUBDIRS:
-            (out / d).mkdir(parents=True, exist_ok=True)
+            _subfolder(out, d)
 
     def add_stiffened(names: set[str]) -> list[PieceSpec]:
         """The stiffened pieces of the figures ``names`` not yet counted, those from the cache loaded."""
@@ -433,7 +452,7 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
             say(f"done: {what} ({finished[0]} of {bar.total})")
     try:
         def piece_done(spec: PieceSpec, text: str) -> None:
-            atomic_write(out / "cache" / f"{spec.name}.json", text)
+            write_inside(out, f"cache/{spec.name}.json", text)
             rec = json.loads(text)
             pieces[spec.name] = Piece(rec["piece"], rec["tables"], rec["meta"])
             result.pieces_computed.append(spec.name)
@@ -459,10 +478,10 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
 
         def figure_done(data: FigureData, images: dict[str, bytes]) -> None:
             for stem, table in data.tables.items():
-                atomic_write(out / "data" / f"{stem}.csv", csv_text(table))
+                write_inside(out, f"data/{stem}.csv", csv_text(table))
             for fmt, raw in images.items():
-                atomic_write(out / "figures" / f"{data.name}.{fmt}", raw)
-            atomic_write(out / "cache" / f"{data.name}.figure.json",
+                write_inside(out, f"figures/{data.name}.{fmt}", raw)
+            write_inside(out, f"cache/{data.name}.figure.json",
                          to_json({"key": fig_keys[data.name], "files": result.files[data.name],
                                   "digests": {f: file_digest(out / f) for f in result.files[data.name]}}))
             result.figures_drawn.append(data.name)
@@ -486,7 +505,7 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
                 figure_done(tag[1], value)
                 return
             spec = tag[1]
-            atomic_write(out / "cache" / "stiffened" / f"{spec.name}.json", value)
+            write_inside(out, f"cache/stiffened/{spec.name}.json", value)
             rec = json.loads(value)
             if "error" in rec:
                 result.stiffened_pieces_failed[spec.name] = rec["error"]
@@ -524,7 +543,7 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
                 missing[f.name] = f"assembling it on the stiffened model failed: {type(exc).__name__}: {exc}"
         result.stiffened_claims = evaluate_available(s_figs, missing)
         result.stiffened = compare(claims, result.stiffened_claims)
-        write_if_changed(out / "stiffened" / "claims.csv", csv_text(changes_table(result.stiffened)))
+        write_if_changed(out, "stiffened/claims.csv", csv_text(changes_table(result.stiffened)))
         say(changes_sentence(result.stiffened))
     result.wall_s = time.perf_counter() - t0
     from . import report
@@ -542,13 +561,13 @@ def _run(out: Path, quick: bool, workers: int, progress: bool, say: Callable[[st
              "validity_stiffened": validity_counts({n: s_pieces[n] for n in s_specs if n in s_pieces}),
              } if stiffened else None
     if s_run is not None:
-        write_if_changed(out / "stiffened" / "validity.csv",
+        write_if_changed(out, "stiffened/validity.csv",
                          csv_text(validity_table(s_run["validity_linear"], s_run["validity_stiffened"])))
     md, html = report.build_report(out, figs, claims, grid, run_info, result.files,
                                    stiffened=result.stiffened if stiffened else None, stiffened_run=s_run)
-    write_if_changed(out / "report.md", md)
-    write_if_changed(out / "report.html", html)
-    write_if_changed(out / "summary.json", to_json(summary, strict=True))
+    write_if_changed(out, "report.md", md)
+    write_if_changed(out, "report.html", html)
+    write_if_changed(out, "summary.json", to_json(summary, strict=True))
     say(f"reproduction written to {out} in {result.wall_s:.1f} s "
         f"({len(result.pieces_computed)} piece(s) computed, {len(result.pieces_reused)} reused; "
         f"{len(result.figures_drawn)} figure(s) drawn, {len(result.figures_reused)} reused)")
