@@ -176,6 +176,22 @@ def test_compare_never_writes_through_a_link_or_into_a_fifo(capsys, tmp_path, ki
     assert err.startswith(f"flexswing compare: error: --out {out_dir}: ")
     assert ("a folder that does not exist" if kind == "dangling_out" else "never through a link") in err
     assert outside.read_text() == "keep"
+
+
+def test_a_second_compare_into_a_folder_in_use_is_refused_before_planning(capsys, tmp_path):
+    """Two compares into one --out would leave one's table beside the other's figure: the second is
+    refused at once, in one line naming the holder, before it plans a club."""
+    import os
+
+    from flexswing.common.files import folder_lock
+
+    with folder_lock(tmp_path, "compare"):
+        code, out, err = _run(capsys, "compare", "--club", "driver-L", "--head-speed", "38", "--out", str(tmp_path))
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert f"is in use: compare (pid {os.getpid()}" in err and "planning" not in err
+    assert not (tmp_path / "compare.csv").exists()
+
+
 def test_a_saved_si_club_loads_as_the_same_club_in_the_robot(capsys, tmp_path):
     """paper-ei80 was saved in fitting units and came back clamped at 3.94 in: 5.981 Hz for 5.107, Ic 0.1894."""
     path = tmp_path / "F.toml"

@@ -196,8 +196,6 @@ def impact_deflection_m(swing) -> float:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from flexswing.common.progress import Progress
-
     clubs = [("club", c) for c in args.club] + [("club_file", c) for c in args.club_file]
     if len(clubs) < 1:
         raise CliError("give the clubs to compare: --club NAME (a preset) or --club-file PATH, once per club")
@@ -213,6 +211,20 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 inside(out_dir, name)
         except NotARegularFileError as exc:
             raise CliError(f"--out {args.out}: {exc}") from None
+        from flexswing.common.files import FolderInUseError, folder_lock
+
+        try:   # one writer a folder, as for a sweep: compare.csv and compare.png are one run's
+            with folder_lock(out_dir, "compare"):
+                return _compare(args, clubs, out_dir)
+        except FolderInUseError as exc:
+            raise CliError(f"--out {args.out}: {exc}") from None
+    return _compare(args, clubs, out_dir)
+
+
+def _compare(args: argparse.Namespace, clubs, out_dir: Path | None) -> int:
+    """compare's clubs planned and its output written (``out_dir`` checked and locked by the caller)."""
+    from flexswing.common.progress import Progress
+
     robot = robot_from_args(args)
     options = options_from_args(args)
     te = args.te if args.te is not None else DEFAULT_TE_S
