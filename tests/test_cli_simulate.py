@@ -16,7 +16,7 @@ from flexswing import Club, ReleaseAtTime, SimulationOptions, TrapezoidTorque
 from flexswing.cli.main import main
 
 
-SUMMARY_KEYS = {"status", "message", "method", "head_speed_mps", "release_time_s", "impact_time_s",
+SUMMARY_KEYS = {"status", "message", "method", "head_speed_mps", "ball_speed_mps", "release_time_s", "impact_time_s",
                 "theta_im_rad", "theta_im_time_s", "head_position_m", "natural_frequencies_hz",
                 "natural_frequencies_cpm", "inputs"}
 
@@ -30,7 +30,7 @@ def run_json(capsys, *argv) -> dict:
 
 def same_as_api(data: dict, result) -> None:
     expected = json.loads(json.dumps(result.summary()))
-    for key in ("status", "head_speed_mps", "release_time_s", "impact_time_s", "theta_im_rad",
+    for key in ("status", "head_speed_mps", "ball_speed_mps", "release_time_s", "impact_time_s", "theta_im_rad",
                 "head_position_m", "natural_frequencies_hz"):
         assert data[key] == expected[key], key
 
@@ -93,10 +93,11 @@ def test_table_output(capsys):
     assert main(["simulate"]) == 0
     out = capsys.readouterr().out
     r = flexswing.simulate()
-    for label in ("status", "message", "release time", "impact time", "head speed Hv", "theta_im",
+    for label in ("status", "message", "release time", "impact time", "head speed Hv", "ball speed", "theta_im",
                   "head position", "natural frequencies", "club Ic"):
         assert label in out
     assert f"{r.head_speed_mps:.3f} m/s" in out
+    assert f"{r.ball_speed_mps:.3f} m/s (collinear impact, e 0.83, ball 45.93 g)" in out
     assert f"{r.release_time_s * 1e3:.2f} ms" in out
     assert f"{r.theta_im_rad:.4f} rad = {math.degrees(r.theta_im_rad):.2f} deg" in out
     assert "cpm" in out and "Hz" in out
@@ -149,3 +150,20 @@ def test_club_and_model_flags_reach_the_specs(capsys):
                                   options=flexswing.SimulationOptions(shaft_model="linear", damping_ratio=0.02))
     same_as_api(data, expected)
 
+
+
+def test_cor_sets_the_ball_speed_only(capsys):
+    base = run_json(capsys)
+    data = run_json(capsys, "--cor", "0.7")
+    assert data["inputs"]["options"]["cor"] == 0.7 and base["inputs"]["options"]["cor"] == 0.83
+    assert data["head_speed_mps"] == base["head_speed_mps"]
+    assert data["ball_speed_mps"] == pytest.approx(base["ball_speed_mps"] * 1.7 / 1.83, rel=1e-12)
+
+
+@pytest.mark.parametrize("value, words", [("1.2", "--cor = 1.2 is out of range: allowed [0, 1]"),
+                                          ("-0.1", "--cor = -0.1 is out of range: allowed [0, 1]"),
+                                          ("abc", "--cor = 'abc' is not a number")])
+def test_a_bad_cor_is_one_line_naming_the_flag(capsys, value, words):
+    assert main(["simulate", "--cor", value]) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and "\n" not in err and "Traceback" not in err

@@ -199,3 +199,22 @@ def test_rigid_and_adaptive_swings_get_an_impact_row(tmp_path):
         r.to_csv(tmp_path / "x.csv")
         _, rows = _read_csv(tmp_path / "x.csv")
         assert all(b[0] > a[0] for a, b in zip(rows, rows[1:]))
+
+
+def test_ball_speed_is_the_impact_formula_at_hv_and_changes_no_swing(base_rk4, tmp_path):
+    from flexswing.core.impact import ball_speed_mps
+
+    r = base_rk4
+    assert r.ball_speed_mps == ball_speed_mps(r.head_speed_mps, r.club.head_mass_kg, fs.DEFAULT_COR)
+    assert r.summary()["ball_speed_mps"] == r.ball_speed_mps > r.head_speed_mps
+    other = fs.simulate(options=fs.SimulationOptions(shaft_model="linear", cor=0.5))
+    assert other.head_speed_mps == r.head_speed_mps and other.impact_time_s == r.impact_time_s
+    assert other.ball_speed_mps == pytest.approx(r.ball_speed_mps * 1.5 / 1.83, rel=1e-12)
+    other.to_json(tmp_path / "r.json")
+    assert fs.SwingResult.from_json(tmp_path / "r.json").ball_speed_mps == other.ball_speed_mps
+
+
+def test_a_swing_without_impact_has_no_ball_speed():
+    r = fs.simulate(release=fs.NeverRelease(), options=fs.SimulationOptions(end_time_s=0.2))
+    assert r.status is not fs.SwingStatus.IMPACT
+    assert math.isnan(r.ball_speed_mps) and r.summary()["ball_speed_mps"] is None

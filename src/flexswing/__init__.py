@@ -76,6 +76,7 @@ PUBLIC_NAMES = {
     **{name: "simulator.swing" for name in ("PreparedSwing", "largest_stable_step", "simulate")},
     **{name: "planning.planner" for name in ("Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate",
                                              "plan")},
+    **{name: "core.impact" for name in ("BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps")},
     "correct_plan": "planning.adapt",
     "simulate_many": "simulator.batch",
     "sweep": "sweeps",
@@ -108,5 +109,5 @@ __all__ = [
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
     "simulate_many", "sweep",
-    "TorqueFamily", "TwoStepFamily",
+    "TorqueFamily", "TwoStepFamily", "BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps",
 ]

@@ -23,6 +23,7 @@ from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                                   SimulationOptions, SpecError, release_from_text)
+from flexswing.core.impact import BALL_MASS_KG
 from flexswing.core.torque import TrapezoidTorque
 
 # The club flags, from the one table of club entries (flexswing.clubs.entries.ENTRIES): the SI
@@ -45,6 +46,7 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "SimulationOptions.initial_shaft": ("--initial-shaft", "initial_shaft"),
     "SimulationOptions.shaft_model": ("--shaft-model", "shaft_model"),
     "SimulationOptions.damping_ratio": ("--damping-ratio", "damping_ratio"),
+    "SimulationOptions.cor": ("--cor", "cor"),
     "method": ("--method", "method"),
     "Robot.arm_length_m": ("--arm-length", "arm_length"),
     "Robot.arm_mass_kg": ("--arm-mass", "arm_mass"),
@@ -257,10 +259,10 @@ def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
 SHAFT_MODELS = tuple(m.value for m in ShaftModel)
 
 
-def add_model_arguments(g, *, rigid: bool, adaptive: bool = False) -> None:
+def add_model_arguments(g, *, rigid: bool, adaptive: bool = False, cor: bool = False) -> None:
     """Add the shaft-model flags the commands share: --shaft-model, --modes (and --rigid), --dt,
     --initial-shaft, --damping-ratio, to the argument group ``g``; ``adaptive``: the command has
-    ``--method adaptive`` (which --dt's help then names)."""
+    ``--method adaptive`` (which --dt's help then names); ``cor``: it reports the ball speed (--cor)."""
     g.add_argument("--shaft-model", choices=SHAFT_MODELS, default=None,
                    help="how the shaft bends: 'stiffened' (second order in the deflection: the default), "
                         "'linear' (the paper's model) or 'exact' (geometrically exact finite elements on "
@@ -282,6 +284,11 @@ def add_model_arguments(g, *, rigid: bool, adaptive: bool = False) -> None:
                         f"{_default(SimulationOptions, 'initial_shaft').value})")
     g.add_argument("--damping-ratio", type=number_or_text, metavar="ZETA",
                    help="modal damping ratio of the shaft, 0 to 1 (default 0, as in the paper)")
+    if cor:
+        g.add_argument("--cor", type=number_or_text, metavar="E",
+                       help="coefficient of restitution of the head-ball impact that gives the ball speed, 0 to 1 "
+                            f"(default {_default(SimulationOptions, 'cor'):g}, the equipment rules' limit); "
+                            "changes no swing (docs/model.md)")
 
 
 def add_options_arguments(parser: argparse.ArgumentParser) -> None:
@@ -291,7 +298,7 @@ def add_options_arguments(parser: argparse.ArgumentParser) -> None:
                    help="when the wrist brake frees: 'zero' (first negative-to-positive zero crossing of the "
                         "shaft tip deflection, the default), 'zero-head' (of the head-centre deflection), "
                         "'never', or a time in seconds")
-    add_model_arguments(g, rigid=True, adaptive=True)
+    add_model_arguments(g, rigid=True, adaptive=True, cor=True)
     g.add_argument("--end-time", type=number_or_text, metavar="S",
                    help=f"longest simulated time [s] (default {_default(SimulationOptions, 'end_time_s'):g})")
     g.add_argument("--method", choices=("rk4", "adaptive"), default="rk4",
@@ -306,7 +313,7 @@ def options_from_args(args: argparse.Namespace) -> SimulationOptions:
     elif args.modes is not None:
         kw["n_modes"] = args.modes
     for name, dest in (("dt_s", "dt"), ("end_time_s", "end_time"), ("initial_shaft", "initial_shaft"),
-                       ("shaft_model", "shaft_model"), ("damping_ratio", "damping_ratio")):
+                       ("shaft_model", "shaft_model"), ("damping_ratio", "damping_ratio"), ("cor", "cor")):
         if getattr(args, dest, None) is not None:
             kw[name] = getattr(args, dest)
     return SimulationOptions(**kw)
@@ -400,6 +407,8 @@ def format_summary(result) -> str:
     ]
     hv = result.head_speed_mps
     rows.append(("head speed Hv", "not reached" if not math.isfinite(hv) else f"{hv:.3f} m/s"))
+    rows.append(("ball speed", "not reached" if not math.isfinite(hv) else
+                 f"{result.ball_speed_mps:.3f} m/s (collinear impact, e {opts.cor:g}, ball {BALL_MASS_KG * 1e3:g} g)"))
     th = result.theta_im_rad
     if math.isfinite(th):
         late = (f"; found {1e3 * (result.theta_im_time_s - result.impact_time_s):.1f} ms after the impact"

@@ -57,7 +57,7 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                         "theta_im_rad), one row per trial in the order swung (just the "
                         "header: none yet); prints the next torque to try, or that the last trial met the command "
                         "(docs/plan-correction.md). One --head-speed only")
-    add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
+    add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False, cor=True)
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true",
                      help="print one JSON object (a list of objects for a series) instead of the table")

@@ -76,7 +76,7 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     m = p.add_argument_group("release, shaft model and integration")
     m.add_argument("--release", metavar="RULE",
                    help="torque sweeps: 'zero' (the default), 'zero-head', 'never' or a time in seconds")
-    add_model_arguments(m, rigid=True, adaptive=True)
+    add_model_arguments(m, rigid=True, adaptive=True, cor=True)
     m.add_argument("--end-time", type=number_or_text, metavar="S", help="longest simulated time [s] (default 1.5)")
     m.add_argument("--method", choices=METHODS, default=None,
                    help="torque sweeps: rk4 (default) or adaptive; catalogs: the planner, exact (default) or paper")

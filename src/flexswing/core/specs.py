@@ -16,6 +16,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from flexswing.common.errors import SpecError, check_number, spec_from_mapping
+from flexswing.core.impact import DEFAULT_COR
 
 
 _check = check_number          # (the specs' own short names)
@@ -526,6 +527,9 @@ class SimulationOptions:
     ``shaft_model`` is ``"stiffened"`` by default (second order in the deflection; the
     paper's ``"linear"`` model reproduces the paper; ``"exact"`` runs the Exudyn engine).
     ``damping_ratio`` is the shaft's modal damping ratio (0, as in the paper).
+    ``cor`` is the coefficient of restitution of the head-ball impact that gives the ball's
+    speed (:mod:`flexswing.core.impact`; default 0.83, the equipment rules' limit): it is not
+    part of the dynamics and changes no swing, only the ball speed reported.
     """
 
     dt_s: float = 1.0e-3
@@ -537,6 +541,7 @@ class SimulationOptions:
     post_impact_s: float = 0.3
     shaft_model: ShaftModel = ShaftModel.STIFFENED
     damping_ratio: float = 0.0
+    cor: float = DEFAULT_COR
 
     def __post_init__(self):
         object.__setattr__(self, "dt_s", _check("SimulationOptions.dt_s", self.dt_s, 1.0e-7, 0.01, unit="s"))
@@ -565,6 +570,7 @@ class SimulationOptions:
         object.__setattr__(self, "shaft_model", shaft_model_from(self.shaft_model, "SimulationOptions.shaft_model"))
         object.__setattr__(self, "damping_ratio",
                            _check("SimulationOptions.damping_ratio", self.damping_ratio, 0.0, 1.0))
+        object.__setattr__(self, "cor", _check("SimulationOptions.cor", self.cor, 0.0, 1.0))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "SimulationOptions":

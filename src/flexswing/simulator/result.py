@@ -25,6 +25,7 @@ from flexswing.core import kernels as K
 from flexswing.common.files import atomic_write, open_input
 from .integrators import RK4, ExactEngine, Integrator, integrator_from_dict
 from flexswing.common.numerics import finite_float, readonly
+from flexswing.core.impact import ball_speed_mps
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.core.torque import Torque, torque_from_dict, torque_to_dict
 
@@ -139,6 +140,8 @@ class SwingResult:
     """One swing: inputs, events, status, headline figures, and time histories with units.
 
     ``head_speed_mps`` (Hv) is the head-centre speed at impact in the fixed frame (NaN
+    without impact); ``ball_speed_mps`` the ball's speed from a collinear impact with the
+    head at Hv (:func:`~flexswing.core.impact.ball_speed_mps`, e = ``options.cor``; NaN
     without impact); ``theta_im_rad`` the arm angle when theta1 = theta2 after the release
     (NaN when not reached). Modal coordinates ``q{i}_m`` and their rates ``q{i}dot_mps``
     are histories too. With ``keep="events"`` there are no histories and no dense output.
@@ -198,6 +201,13 @@ class SwingResult:
     def shaft_model(self) -> str:
         """'linear', 'stiffened' or 'exact'."""
         return self.options.shaft_model.value
+
+    @property
+    def ball_speed_mps(self) -> float:
+        """The ball's speed [m/s] after a collinear impact of the head at Hv (NaN without impact):
+        Hv (1 + e) M / (M + m_ball), M the club's head mass, e ``options.cor``
+        (:func:`flexswing.core.impact.ball_speed_mps`)."""
+        return ball_speed_mps(self.head_speed_mps, self.club.head_mass_kg, self.options.cor)
 
     @property
     def release_time_s(self) -> float:
@@ -289,6 +299,7 @@ class SwingResult:
             "message": self.message,
             "method": self.method,
             "head_speed_mps": finite_float(self.head_speed_mps),
+            "ball_speed_mps": finite_float(self.ball_speed_mps),
             "release_time_s": finite_float(self.release_time_s),
             "impact_time_s": finite_float(self.impact_time_s),
             "theta_im_rad": finite_float(self.theta_im_rad),
