@@ -65,7 +65,7 @@ def test_one_swing_equals_simulate():
     assert list(df.columns) == list(BATCH_COLUMNS)
     row = df.iloc[0]
     assert row["status"] == r.status.value
-    for name in EVENT_COLUMNS:
+    for name in EVENT_COLUMNS + ("ball_speed_mps",):
         assert row[name] == pytest.approx(getattr(r, name), rel=1e-12, abs=1e-15)
 
 
@@ -135,7 +135,7 @@ def test_unbatchable_swings_fall_back_and_bad_input_is_refused():
 
 
 ROW_FIGURES = ("head_speed_mps", "release_time_s", "impact_time_s", "theta_im_rad", "theta_im_time_s",
-               "max_tip_deflection_m", "max_tip_slope_rad")
+               "max_tip_deflection_m", "max_tip_slope_rad", "ball_speed_mps")
 
 
 def _torques():
@@ -224,3 +224,15 @@ def test_torques_that_are_not_a_sequence_are_a_spec_error():
         with pytest.raises(SpecError) as err:
             flexswing.simulate_many(torques=value)
         assert err.value.field_name == "torques"
+
+
+def test_rows_carry_the_ball_speed_of_their_options_cor_and_none_without_impact():
+    from flexswing.core.impact import ball_speed_mps
+
+    options = flexswing.SimulationOptions(shaft_model="linear", cor=0.6, end_time_s=0.3)
+    df = flexswing.simulate_many(tmax_nm=[5.0, 150.0], tu_s=0.2, options=options)
+    assert list(df.columns)[-1] == "ball_speed_mps"
+    slow, fast = df.itertuples()
+    assert slow.status != "impact" and math.isnan(slow.head_speed_mps) and math.isnan(slow.ball_speed_mps)
+    assert fast.status == "impact"
+    assert fast.ball_speed_mps == ball_speed_mps(fast.head_speed_mps, 0.2, 0.6)

@@ -22,6 +22,7 @@ from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
 from .result import SwingStatus
 from flexswing.common.errors import is_sequence
+from flexswing.core.impact import ball_speed_mps
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from .status import classify
 from .swing import PreparedSwing
@@ -33,8 +34,9 @@ from flexswing.core.validity import validity_warnings
 # ``warnings`` each swing's validity warnings (a tuple of strings, as ``simulate --json`` gives them).
 RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s", "status",
                   "energy_error", "max_tip_deflection_m", "max_tip_slope_rad")
-BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s") + RESULT_COLUMNS + ("warnings",)
-TORQUE_COLUMNS = ("torque",) + RESULT_COLUMNS + ("warnings",)   # simulate_many(torques=[...])
+# ``ball_speed_mps``, last: the ball's speed from the head's at impact (flexswing.core.impact; NaN without impact).
+BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s") + RESULT_COLUMNS + ("warnings", "ball_speed_mps")
+TORQUE_COLUMNS = ("torque",) + RESULT_COLUMNS + ("warnings", "ball_speed_mps")   # simulate_many(torques=[...])
 STATUS_CODES = tuple(s.value for s in SwingStatus)   # the batched kernel's status codes index this
 
 
@@ -203,7 +205,9 @@ def simulate_many(club: Club | None = None, tmax_nm=DEFAULT_TMAX_NM, tu_s=DEFAUL
     ``release_time_s``, ``impact_time_s``, ``theta_im_time_s`` (NaN where not reached),
     ``status`` (as :class:`~flexswing.result.SwingStatus` values), ``energy_error``,
     ``max_tip_deflection_m``, ``max_tip_slope_rad`` (up to impact) and ``warnings`` (the
-    validity warnings ``simulate`` gives). ``keep="steps"`` adds a column ``result``: each
+    validity warnings ``simulate`` gives), then ``ball_speed_mps`` (the ball's speed from a
+    collinear impact at Hv, e = ``options.cor``: :func:`flexswing.core.impact.ball_speed_mps`;
+    NaN without impact). ``keep="steps"`` adds a column ``result``: each
     swing's full :class:`~flexswing.result.SwingResult` with its histories (computed one
     swing at a time).
 
@@ -233,6 +237,8 @@ def simulate_many(club: Club | None = None, tmax_nm=DEFAULT_TMAX_NM, tu_s=DEFAUL
         columns["torque"][:] = torques
         names = TORQUE_COLUMNS
     columns["warnings"] = warnings_of(prepared, columns)
+    columns["ball_speed_mps"] = ball_speed_mps(columns["head_speed_mps"], prepared.club.head_mass_kg,
+                                               prepared.options.cor)
     frame = pd.DataFrame({name: columns[name] for name in names})
     if keep == "steps":
         frame["result"] = [prepared.simulate(torque, keep="steps") for torque in torques]
