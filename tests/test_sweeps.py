@@ -154,3 +154,22 @@ def test_a_grid_row_never_hides_a_warning_simulate_gives(tmax, tu, ei):
             assert row["warnings"] != "", (row["tmax_nm"], r.warnings)
         assert row["warnings"] == "; ".join(r.warnings)
     assert table.attrs["sweep"]["cost"]["beyond_validity"] == int((table["warnings"] != "").sum())
+
+
+def test_a_sweeps_rows_end_with_the_ball_speed_and_another_cor_reuses_the_chunks(tmp_path):
+    """ball_speed_mps is appended to a grid's rows when they are read (issue 24, item 3): it is simulate's,
+    NaN without impact, and a rerun with another cor recomputes the column, not the chunks."""
+    grid = {"tmax": "5,100", "tu": "0.116"}
+    df = fs.sweep(grid=grid, out=tmp_path / "s", progress="none")
+    from flexswing.sweeps import GRID_COLUMNS
+
+    assert list(df.columns) == list(GRID_COLUMNS) + ["ball_speed_mps"]
+    none, hit = df.itertuples()
+    assert none.status != "impact" and np.isnan(none.ball_speed_mps)
+    assert hit.ball_speed_mps == fs.simulate(keep="events").ball_speed_mps
+    other = fs.sweep(grid=grid, out=tmp_path / "s", progress="none", options=fs.SimulationOptions(cor=0.5))
+    assert other.attrs["sweep"]["run"]["chunks_reused"] == 1 and other.attrs["sweep"]["cor"] == 0.5
+    assert other["head_speed_mps"].equals(df["head_speed_mps"])
+    assert other["ball_speed_mps"].iloc[1] == pytest.approx(hit.ball_speed_mps * 1.5 / 1.83, rel=1e-12)
+    assert pd.read_csv(tmp_path / "s" / "results.csv")["ball_speed_mps"].iloc[1] == pytest.approx(
+        other["ball_speed_mps"].iloc[1], rel=1e-11)

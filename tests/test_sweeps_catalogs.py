@@ -153,7 +153,7 @@ def test_catalog_rows_carry_the_clubs_figures_as_club_json_names_them(catalog_ru
 
     df = pd.read_parquet(catalog_run / "out" / "results.parquet")
     csv = pd.read_csv(catalog_run / "out" / "results.csv")
-    assert list(df.columns[-len(SHOP_KEYS):]) == list(SHOP_KEYS) == [
+    assert list(df.columns[-len(SHOP_KEYS) - 1:-1]) == list(SHOP_KEYS) == [
         "shaft_ei_nm2", "frequency_cpm", "swingweight", "swingweight_gin", "moi_butt_kgcm2"]
     flags = {"stiff": ["--ei", "100", "--shaft-mass", "0.075", "--head-mass", "0.2"],
              "soft": ["--ei", "60", "--head-mass", "0.21"],
@@ -176,3 +176,16 @@ def test_a_catalog_club_given_without_its_build_reports_the_si_clubs_figures():
     shop = CatalogClub(row=1, name="a", club=club).shop_quantities()
     report = club_report(build_from_club(club))
     assert shop == {k: report[k] for k in SHOP_KEYS}
+
+
+def test_catalog_rows_end_with_the_ball_speed_of_each_rows_club(catalog_run):
+    """ball_speed_mps, appended after the other columns (issue 24, item 3), from each row's Hv and its club's head."""
+    from flexswing.core.impact import ball_speed_mps
+
+    df = pd.read_parquet(catalog_run / "out" / "results.parquet")
+    assert df.columns[-1] == "ball_speed_mps"
+    heads = {"stiff": 0.2, "soft": 0.21, "fitted": 0.205}
+    for row in df.itertuples():
+        assert row.ball_speed_mps == pytest.approx(ball_speed_mps(row.head_speed_mps, heads[row.name]), rel=1e-12)
+    csv = pd.read_csv(catalog_run / "out" / "results.csv")
+    assert np.allclose(csv["ball_speed_mps"], df["ball_speed_mps"], rtol=1e-11)

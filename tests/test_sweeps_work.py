@@ -88,3 +88,12 @@ def test_a_family_sweep_refuses_what_its_family_cannot_build():
         prepare_sweep(grid={"switch": [0.05, 0.2]}, family=fs.TwoStepFamily())       # Tu 0.116 s before the switch
     with pytest.raises(SweepError, match="family= is for a torque sweep"):
         prepare_sweep(catalog="clubs.csv", head_speeds_mps=[40.0], family=fs.TwoStepFamily())
+
+
+def test_the_cor_is_not_digested_but_kept_by_the_work():
+    """The ball speed is computed when the rows are read: a sweep's digest is the same for every cor."""
+    work = prepare_sweep(grid=GRID, chunk_size=4)
+    other = prepare_sweep(grid=GRID, chunk_size=4, options=fs.SimulationOptions(cor=0.6))
+    assert other.digest == work.digest and "cor" not in other.inputs["options"]
+    assert (work.cor, other.cor) == (fs.DEFAULT_COR, 0.6)
+    assert other.result_columns == work.columns + ("ball_speed_mps",)

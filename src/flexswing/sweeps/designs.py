@@ -87,6 +87,9 @@ CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "hea
                    "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
                    "max_tip_deflection_m", "max_tip_slope_rad", "warnings",
                    "simulations", "calibration_simulations", "catalog_row", "message") + SHOP_KEYS
+# Appended to every sweep's rows when they are read, after the chunks' columns (SweepWork.with_read_columns):
+# the ball's speed from the row's head speed (flexswing.core.impact), so that no chunk depends on --cor.
+READ_COLUMNS = ("ball_speed_mps",)
 STRING_COLUMNS = ("status", "name", "message", "warnings", "swingweight")
 INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row")
 

@@ -265,7 +265,7 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
     import pandas as pd
 
     table = (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(work.columns)))
-    table = normalized_frame(table, work.columns)
+    table = work.with_read_columns(normalized_frame(table, work.columns))
     cost = {"swings": int(sum(s["swings"] for s in stats)), "compute_seconds": float(sum(s["seconds"] for s in stats))}
     if work.kind == "catalog":
         n_plans = work.rows

@@ -153,7 +153,7 @@ def open_store(out: Path, work: SweepWork, force: bool) -> None:
 def manifest_data(work: SweepWork, **extra) -> dict:
     return {"format": FORMAT, "flexswing_version": work.inputs["flexswing_version"], "digest": work.digest,
             "kind": work.kind, "rows": work.rows, "unit": work.unit, "chunks": len(work.chunks),
-            "columns": list(work.columns), **work.about, **extra, "inputs": work.inputs}
+            "columns": list(work.result_columns), "cor": work.cor, **work.about, **extra, "inputs": work.inputs}
 
 
 def write_manifest(out: Path, data: Mapping[str, Any]) -> None:

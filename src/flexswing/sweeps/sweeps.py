@@ -27,7 +27,8 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         (N m), tu and te (s); every combination is swung (tmax-major, te fastest). One row
         per swing: ``tmax_nm, tu_s, te_s, head_speed_mps, theta_im_rad, release_time_s,
         impact_time_s, status, theta_im_time_s, energy_error, max_tip_deflection_m,
-        max_tip_slope_rad, warnings, swing`` (its index).
+        max_tip_slope_rad, warnings, swing`` (its index), ``ball_speed_mps`` (the ball's
+        speed from Hv at ``options.cor``, appended when the rows are read: docs/sweeps.md).
     ``lhs=N`` with ``ranges`` (name -> (low, high) or ``"LOW:HIGH"``) and ``seed``
         a Latin hypercube design of N swings (``scipy.stats.qmc.LatinHypercube``).
     ``points``
@@ -41,7 +42,7 @@ def sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = None, rang
         max_tip_deflection_m, max_tip_slope_rad, warnings`` (the plan's final swing's, as
         ``simulate`` gives them), ``simulations`` (swings of the plan), ``calibration_simulations`` (of the club, once),
         ``catalog_row, message``, then the club's ``shaft_ei_nm2, frequency_cpm, swingweight,
-        swingweight_gin, moi_butt_kgcm2`` (``flexswing club --json``'s keys and values).
+        swingweight_gin, moi_butt_kgcm2`` (``flexswing club --json``'s keys and values), ``ball_speed_mps``.
 
     A torque sweep swings ``club`` on ``robot`` with ``release`` and ``options``; the
     parameters not swept are ``tmax_nm``, ``tu_s``, ``te_s`` (default 100 N m, 0.116 s,

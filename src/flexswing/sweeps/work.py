@@ -14,11 +14,12 @@ from typing import Any, Mapping
 import numpy as np
 
 from flexswing.common.errors import check_instance
+from flexswing.core.impact import DEFAULT_COR, ball_speed_mps
 from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
                                   SpecError)
 from flexswing.core.torque import TorqueFamily
 from flexswing.sweeps.designs import (CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
-                                      GRID_CHUNK_SWINGS, GridSpecError, SweepError, axis_name, axis_values,
+                                      GRID_CHUNK_SWINGS, READ_COLUMNS, GridSpecError, SweepError, axis_name, axis_values,
                                       check_values, checked_int, grid_axes, grid_columns, grid_points, lhs_points,
                                       parse_values, points_from, range_pair, sweep_family, sweep_parameters,
                                       trapezoid_sweep)
@@ -47,6 +48,15 @@ def _canon(x) -> Any:
     if isinstance(x, os.PathLike):
         return os.fspath(x)
     return repr(x)
+
+
+def _canon_options(options: SimulationOptions) -> dict:
+    """The options as the digest covers them: all but ``cor``, which is no part of the dynamics (the ball
+    speed's column is computed from the rows when they are read: :meth:`SweepWork.with_read_columns`), so
+    that a folder answers any --cor and a folder made before the ball speed resumes."""
+    out = _canon(options)
+    out.pop("cor", None)
+    return out
 
 
 def _digest(inputs: Mapping[str, Any]) -> str:
@@ -82,6 +92,26 @@ class SweepWork:
     unit: str                       # what a row is: "swings" or "plans"
     about: dict = dataclasses.field(default_factory=dict)   # shown in the manifest, not digested
     chunk_size_given: bool = True   # False: the default size, which run_sweep may cut again (with_chunk_size)
+    cor: float = DEFAULT_COR        # the ball speed's coefficient of restitution: not digested (with_read_columns)
+
+    @property
+    def result_columns(self) -> tuple[str, ...]:
+        """The rows' columns: the chunks' (:attr:`columns`), then READ_COLUMNS, computed when the rows are read."""
+        return self.columns + READ_COLUMNS
+
+    def with_read_columns(self, table):
+        """The rows with READ_COLUMNS appended: ``ball_speed_mps``, the ball's speed from each row's
+        ``head_speed_mps`` and its club's head mass at :attr:`cor` (:func:`flexswing.core.impact.ball_speed_mps`;
+        NaN where the head speed is). Computed here, not in the chunks, so that no chunk depends on ``cor``."""
+        hv = table["head_speed_mps"].to_numpy(dtype=float)
+        if self.kind == "catalog":
+            masses = {entry.row: entry.club.head_mass_kg for chunk in self.chunks for entry in chunk.clubs}
+            mass = table["catalog_row"].map(masses).to_numpy(dtype=float)
+        else:
+            mass = self.chunks[0].club.head_mass_kg if self.chunks else math.nan
+        table = table.copy()
+        table["ball_speed_mps"] = np.asarray(ball_speed_mps(hv, mass, self.cor), dtype=float).reshape(len(table))
+        return table
 
     def check(self) -> None:
         """The checks that build the club's swing (its modes, the step's stability: SpecError): made by
@@ -211,7 +241,7 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
     size = _chunk_size(chunk_size, GRID_CHUNK_SWINGS, "swings")
     inputs = {"kind": "torques", "flexswing_version": version, "design": design,
               "points_sha256": _array_digest(pts), "swings": n,
-              "club": _canon(club), "robot": _canon(robot), "release": _canon(release), "options": _canon(options),
+              "club": _canon(club), "robot": _canon(robot), "release": _canon(release), "options": _canon_options(options),
               "method": method, "chunk_size": size}
     if not trapezoid_sweep(family):   # the trapezoid's inputs (and digest) as before families
         inputs["family"] = _canon(family.to_dict())
@@ -219,7 +249,7 @@ def prepare_sweep(grid: Mapping[str, Any] | None = None, *, lhs: int | None = No
                        family=family, values={})
     chunks = _torque_chunks(spec, {c: pts[c] for c in names}, size)
     return SweepWork("torques", inputs, _digest(inputs), chunks, grid_columns(family), n, "swings",
-                     chunk_size_given=chunk_size is not None)
+                     chunk_size_given=chunk_size is not None, cor=options.cor)
 
 
 def _fixed_arguments(family: TorqueFamily, **given) -> dict[str, Any]:
@@ -298,10 +328,10 @@ def _prepare_catalog(catalog, head_speeds_mps, *, club, robot, release, options,
               "clubs": [{"row": c.row, "name": c.name, "entries": {k: _canon(v) for k, v in c.entries},
                          "club": _canon(c.club)} for c in clubs],
               "head_speeds_mps": list(speeds), "te_s": te, "method": method, "bounds": _canon(bounds),
-              "robot": _canon(robot), "options": _canon(options), "chunk_size": size}
+              "robot": _canon(robot), "options": _canon_options(options), "chunk_size": size}
     spec = CatalogChunk(index=0, clubs=(), speeds_mps=speeds, robot=robot, options=options, te_s=te, method=method,
                         bounds=bounds)
     chunks = _catalog_chunks(spec, clubs, size)
     about = {"catalog": str(catalog) if not hasattr(catalog, "columns") else "a DataFrame"}
     return SweepWork("catalog", inputs, _digest(inputs), chunks, CATALOG_COLUMNS, len(clubs) * len(speeds), "plans",
-                     about=about, chunk_size_given=chunk_size is not None)
+                     about=about, chunk_size_given=chunk_size is not None, cor=options.cor)
