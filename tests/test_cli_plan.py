@@ -60,6 +60,8 @@ def test_out_of_reach_speed_names_the_range_and_exits_1(capsys):
     (["--head-speed", "35", "--ic", "0.001"], "--ic"),
     (["--head-speed", "35", "--tmax-max", "-1"], "--tmax-max"),
     (["--head-speed", "35", "--method", "newton"], "--method"),
+    (["--head-speed", "35", "--cor", "1.5"], "--cor"),
+    (["--head-speed", "35", "--cor", "x"], "--cor"),
 ])
 def test_bad_plan_input_exits_2_naming_the_flag(capsys, argv, flag):
     code, _, err = run(capsys, *argv)
@@ -108,3 +110,20 @@ def test_plan_writes_the_planned_swing(capsys, tmp_path):
     rows = list(_csv.reader(open(tmp_path / "p.csv")))
     assert rows[0][0] == "time [s]" and "head_speed [m/s]" in rows[0] and len(rows) > 100
     assert main(["plan", "--head-speed", "35:37:1", "--csv", str(tmp_path / "q.csv")]) == 2
+
+
+def test_plan_json_has_the_ball_speed_of_its_hv_and_cor(capsys):
+    """plan --json's ball_speed_mps (issue 24, item 3): the collinear impact at the plan's Hv; --cor changes
+    it and not the plan."""
+    from flexswing.core.impact import ball_speed_mps
+
+    code, out, err = run(capsys, "--head-speed", "38", "--ei", "100", "--json")
+    assert code == 0, err
+    base = json.loads(out)
+    assert base["ball_speed_mps"] == ball_speed_mps(base["head_speed_mps"], 0.2, 0.83)
+    code, out, err = run(capsys, "--head-speed", "38", "--ei", "100", "--json", "--cor", "0.78")
+    assert code == 0, err
+    other = json.loads(out)
+    assert (other["tmax_nm"], other["tu_s"], other["head_speed_mps"]) == (base["tmax_nm"], base["tu_s"],
+                                                                         base["head_speed_mps"])
+    assert other["ball_speed_mps"] == ball_speed_mps(base["head_speed_mps"], 0.2, 0.78)

@@ -42,6 +42,7 @@ from flexswing.common.numerics import (FittedLine, broyden_update, finite_float,
 from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_instance, check_number as _check, is_sequence
 from flexswing.common.progress import report
+from flexswing.core.impact import ball_speed_mps
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
@@ -215,6 +216,12 @@ class SwingPlan:
     def theta_im_error_rad(self) -> float:
         return self.theta_im_rad - POSTURE_ANGLE_RAD
 
+    @property
+    def ball_speed_mps(self) -> float:
+        """The ball's speed [m/s] from a collinear impact at the plan's Hv: the club's head mass, e the
+        swing options' ``cor`` (:func:`flexswing.core.impact.ball_speed_mps`; NaN without Hv)."""
+        return ball_speed_mps(self.head_speed_mps, self.swing.club.head_mass_kg, self.swing.options.cor)
+
     def summary(self) -> dict:
         """JSON-ready figures of the plan.
 
@@ -229,7 +236,8 @@ class SwingPlan:
             "commanded_speed_mps": self.commanded_speed_mps,
             "tmax_nm": getattr(self.torque, "tmax_nm", None), "tu_s": getattr(self.torque, "tu_s", None),
             "te_s": getattr(self.torque, "te_s", None),
-            "head_speed_mps": num(self.head_speed_mps), "theta_im_rad": num(self.theta_im_rad),
+            "head_speed_mps": num(self.head_speed_mps), "ball_speed_mps": num(self.ball_speed_mps),
+            "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
             "release_time_s": num(self.swing.release_time_s), "impact_time_s": num(self.swing.impact_time_s),
