@@ -110,6 +110,8 @@ def test_a_bad_catalog_names_file_row_and_column(tmp_path, capsys, text, words):
     (["--torque", "two-step", "--grid", "switch=0.2", "--out", "X"], "not a two_step torque"),
     (["--torque", "two-step", "--catalog", "c.csv", "--head-speed", "40", "--out", "X"], "catalog"),
     (["--torque", "square", "--grid", "tmax=80", "--out", "X"], "invalid choice"),
+    (["--grid", "tmax=80", "--cor", "2", "--out", "X"], "--cor = 2.0 is out of range: allowed [0, 1]"),
+    (["--catalog", "c.csv", "--head-speed", "40", "--cor", "-1", "--out", "X"], "--cor = -1.0 is out of range"),
 ])
 def test_bad_command_lines_are_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, words):
     monkeypatch.chdir(tmp_path)
