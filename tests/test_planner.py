@@ -198,3 +198,17 @@ def test_correct_plan_names_a_bad_robot():
     with pytest.raises(fs.SpecError) as err:
         fs.correct_plan(fs.Club(), 38.0, lambda a, b: (38.0, POSTURE_ANGLE_RAD), robot="robot")
     assert err.value.field_name == "robot"
+
+
+def test_plans_differing_only_in_cor_share_one_calibration():
+    """The coefficient of restitution moves no swing: a second plan at another cor finds the first's
+    calibration in the cache, and gives the same torque with its own ball speed."""
+    from flexswing.planning.planner import calibrate
+
+    club = fs.Club(shaft_ei_nm2=95.0)
+    a = fs.plan(club, 38.0, options=fs.SimulationOptions(cor=0.83))
+    misses = calibrate.cache_info().misses
+    b = fs.plan(club, 38.0, options=fs.SimulationOptions(cor=0.7))
+    assert calibrate.cache_info().misses == misses
+    assert (b.tmax_nm, b.tu_s) == (a.tmax_nm, a.tu_s)
+    assert b.ball_speed_mps == pytest.approx(fs.ball_speed_mps(b.head_speed_mps, club.head_mass_kg, 0.7), rel=1e-12)

@@ -42,7 +42,7 @@ from flexswing.common.numerics import (FittedLine, broyden_update, finite_float,
 from flexswing.simulator.result import SwingResult
 from flexswing.common.errors import check_instance, check_number as _check, is_sequence
 from flexswing.common.progress import report
-from flexswing.core.impact import ball_speed_mps
+from flexswing.core.impact import DEFAULT_COR, ball_speed_mps
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
@@ -575,8 +575,8 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
         return _plan_family(club, speed, robot, release, options, step_note, family, start)
     te_s, fit_speed_range_mps = _calibration_arguments(te_s, bounds, fit_speed_range_mps)   # hashable for the cache
     cal = calibrate(club, robot, te_s=te_s, bounds=bounds, fit_speed_range_mps=fit_speed_range_mps,
-                    release=release, options=options)
-    _check_reachable(cal, speed)
+                    release=release, options=dataclasses.replace(options, cor=DEFAULT_COR))   # cor moves no swing:
+    _check_reachable(cal, speed)                                                          # one calibration for all
     prepared = PreparedSwing(club, robot, release, options)
     swing = CountingSwing(prepared, cal.bounds.family(cal.te_s))
     if method == "paper":
