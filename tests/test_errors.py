@@ -25,9 +25,9 @@ def test_check_number_returns_a_float_inside_the_range():
     (0.0, {"low": 0, "high": 1, "low_open": True, "unit": "s"}, "x = 0.0 is out of range: allowed (0, 1] s"),
     (1.0, {"low": 0, "high": 1, "high_open": True}, "x = 1.0 is out of range: allowed [0, 1)"),
     (math.nan, {"low": 0, "high": 1}, "x = nan is out of range: allowed [0, 1]"),
-    (math.inf, {}, "x = inf is out of range: allowed [-inf, inf]"),
+    (math.inf, {}, "x = inf is out of range: allowed a finite number"),
     ("abc", {"low": 1, "high": 1e5, "unit": "N m^2"}, "x = 'abc' is out of range: allowed [1, 100000] N m^2"),
-    (None, {"low": 0}, "x = None is out of range: allowed [0, inf]"),
+    (None, {"low": 0}, "x = None is out of range: allowed [0, inf)"),
     (True, {"low": 0, "high": 2}, "x = True is out of range: allowed [0, 2]"),   # a bool is not a number
     (2e-7, {"low": 1e-7, "high": 1e-7}, "x = 2e-07 is out of range: allowed [1e-07, 1e-07]"),
 ])

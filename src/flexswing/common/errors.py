@@ -27,11 +27,12 @@ class SpecError(ValueError):
 def check_number(name: str, value: Any, low: float | None = None, high: float | None = None,
                  *, low_open: bool = False, high_open: bool = False, unit: str = "") -> float:
     """Return ``value`` as a float, or raise SpecError if it is not finite or outside the range."""
-    lo_br = "(" if low_open else "["
-    hi_br = ")" if high_open else "]"
+    lo_br = "(" if low_open or low is None else "["   # an unbounded side is open: [0, inf), not [0, inf]
+    hi_br = ")" if high_open or high is None else "]"
     lo_txt = "-inf" if low is None else f"{low:g}"
     hi_txt = "inf" if high is None else f"{high:g}"
-    allowed = f"{lo_br}{lo_txt}, {hi_txt}{hi_br}" + (f" {unit}" if unit else "")
+    allowed = ("a finite number" if low is None and high is None else
+               f"{lo_br}{lo_txt}, {hi_txt}{hi_br}") + (f" {unit}" if unit else "")
     if isinstance(value, bool):
         raise SpecError(name, value, allowed)
     try:
