@@ -27,6 +27,10 @@ def test_plan_json_has_the_documented_keys_and_matches_the_api(capsys):
     assert obj["tmax_nm"] == direct.tmax_nm and obj["tu_s"] == direct.tu_s
     assert abs(obj["e_hv_percent"]) <= 0.05
     assert obj["method"] == "exact"
+    # the planned swing's delivery at impact (issue 26, item 1), as the swing's own summary gives it
+    delivery = json.loads(json.dumps(direct.swing.delivery.summary()))
+    assert {k: obj[k] for k in delivery} == delivery
+    assert delivery["lead_deflection_mm"] is not None and delivery["release_to_impact_s"] > 0
 
 
 def test_plan_series_prints_a_table_and_a_json_list(capsys):

@@ -44,6 +44,22 @@ def test_default_json_equals_a_direct_simulate_call(capsys):
     assert data["inputs"]["torque"] == {"tmax_nm": 100.0, "tu_s": 0.116, "te_s": 0.05}
 
 
+DELIVERY_JSON_KEYS = ("lead_deflection_mm", "shaft_loft_change_deg", "kick_speed_mps", "max_lag_mm", "max_lag_time_s",
+                      "release_to_impact_s")   # issue 26, item 1: a contract
+
+
+def test_json_has_the_delivery_at_impact(capsys):
+    data = run_json(capsys, "--shaft-model", "linear")
+    r = flexswing.simulate(options=SimulationOptions(shaft_model="linear"))
+    row = r.impact_row()
+    assert set(DELIVERY_JSON_KEYS) <= set(data)
+    assert data["lead_deflection_mm"] == pytest.approx(1e3 * row["tip_deflection_m"], rel=1e-12)
+    assert data["shaft_loft_change_deg"] == pytest.approx(math.degrees(row["tip_slope_rad"]), rel=1e-12)
+    assert data["kick_speed_mps"] == pytest.approx(row["tip_deflection_rate_mps"], rel=1e-12)
+    assert data["max_lag_mm"] > 0 and 0 < data["max_lag_time_s"] <= data["release_time_s"]
+    assert data["release_to_impact_s"] == pytest.approx(data["impact_time_s"] - data["release_time_s"], rel=1e-12)
+
+
 def test_flags_reach_the_specs(capsys):
     argv = ["--ei", "95", "--shaft-mass", "0.1", "--head-mass", "0.22", "--tmax", "120", "--tu", "0.2",
             "--te", "0.06", "--release", "0.15", "--modes", "1", "--dt", "5e-4", "--end-time", "1.2",

@@ -218,3 +218,101 @@ def test_a_swing_without_impact_has_no_ball_speed():
     r = fs.simulate(release=fs.NeverRelease(), options=fs.SimulationOptions(end_time_s=0.2))
     assert r.status is not fs.SwingStatus.IMPACT
     assert math.isnan(r.ball_speed_mps) and r.summary()["ball_speed_mps"] is None
+
+
+# --- the delivery at impact (issue 26, item 1) ----------------------------------------------
+def _tip_vectors(result):
+    """phi_i(L) and phi_i'(L) of the result's modes (what the tip's deflection and slope weigh q by)."""
+    from flexswing.simulator.dynamics import swing_system
+
+    modes, _ = swing_system(result.robot, result.club, result.options)
+    return np.asarray(modes.tip_deflection), np.asarray(modes.tip_slope_per_m)
+
+
+def test_delivery_agrees_with_the_histories_at_the_impact_row(base_rk4, tmp_path):
+    """Lead deflection = the tip deflection column at the impact row, loft change = the tip slope there
+    in degrees; both the weighted sums of the impact event's modal state; the JSON keys in mm and deg."""
+    d, row = base_rk4.delivery, base_rk4.impact_row()
+    assert d.lead_deflection_m == row["tip_deflection_m"]
+    assert d.shaft_loft_change_rad == row["tip_slope_rad"]
+    assert d.kick_speed_mps == row["tip_deflection_rate_mps"]
+    tip, slope = _tip_vectors(base_rk4)
+    n = base_rk4.n_modes
+    q = base_rk4.events["impact"].state[2:2 + n]
+    assert d.lead_deflection_m == pytest.approx(float(q @ tip), rel=1e-12)
+    assert d.shaft_loft_change_rad == pytest.approx(float(q @ slope), rel=1e-12)
+    # the tip slope history is phi'(L) . q at every step, as the deflection is phi(L) . q
+    h = base_rk4.histories
+    qs = np.column_stack([h[f"q{i + 1}_m"] for i in range(n)])
+    np.testing.assert_allclose(h["tip_slope_rad"], qs @ slope, rtol=1e-12, atol=1e-15)
+    # the CSV's impact row carries the same figures
+    path = tmp_path / "h.csv"
+    base_rk4.to_csv(path)
+    import csv as _csv
+    rows = list(_csv.DictReader(open(path, newline="")))
+    at = next(r for r in rows if float(r["time [s]"]) == pytest.approx(base_rk4.impact_time_s, abs=1e-12))
+    assert float(at["tip_deflection [m]"]) == pytest.approx(d.lead_deflection_m, rel=1e-10)
+    assert float(at["tip_slope [rad]"]) == pytest.approx(d.shaft_loft_change_rad, rel=1e-10)
+    s = base_rk4.summary()
+    assert s["lead_deflection_mm"] == pytest.approx(1e3 * row["tip_deflection_m"], rel=1e-12)
+    assert s["shaft_loft_change_deg"] == pytest.approx(math.degrees(row["tip_slope_rad"]), rel=1e-12)
+    assert s["kick_speed_mps"] == d.kick_speed_mps
+    assert s["release_to_impact_s"] == pytest.approx(base_rk4.impact_time_s - base_rk4.release_time_s, rel=1e-12)
+
+
+def test_delivery_signs_flip_on_a_lagging_shaft(base_rk4):
+    """The paper's linear model delivers its base case leading, the stiffened one lagging: the lead
+    deflection and the loft change take the sign of the tip deflection and slope at impact in each."""
+    lagging = fs.simulate()   # the stiffened model, the same swing
+    assert base_rk4.impact_row()["tip_deflection_m"] > 0 > lagging.impact_row()["tip_deflection_m"]
+    for r in (base_rk4, lagging):
+        d, row = r.delivery.summary(), r.impact_row()
+        assert math.copysign(1.0, d["lead_deflection_mm"]) == math.copysign(1.0, row["tip_deflection_m"])
+        assert math.copysign(1.0, d["shaft_loft_change_deg"]) == math.copysign(1.0, row["tip_slope_rad"])
+    assert base_rk4.delivery.lead_deflection_m > 0 and base_rk4.delivery.shaft_loft_change_rad > 0
+    assert lagging.delivery.lead_deflection_m < 0 and lagging.delivery.shaft_loft_change_rad < 0
+
+
+def test_kick_is_the_rate_of_the_tip_deflection(base_rk4):
+    """kick_speed_mps = d/dt of the tip deflection at impact: a central difference of the tip deflection
+    along the dense output (the steps' interpolants) around the impact, and the rate history against
+    a finite difference of the deflection history."""
+    tip, _ = _tip_vectors(base_rk4)
+    n, t, h = base_rk4.n_modes, base_rk4.impact_time_s, 1.0e-6
+    deflection = [float(base_rk4.at(t + s)[2:2 + n] @ tip) for s in (-h, h)]
+    fd = (deflection[1] - deflection[0]) / (2 * h)
+    assert base_rk4.delivery.kick_speed_mps == pytest.approx(fd, rel=1e-4)
+    hist = base_rk4.histories
+    rate, fd_hist = hist["tip_deflection_rate_mps"], np.gradient(hist["tip_deflection_m"], hist["time_s"])
+    assert np.max(np.abs(rate[1:-1] - fd_hist[1:-1])) < 0.02 * np.max(np.abs(rate))
+
+
+def test_max_lag_is_the_most_negative_tip_deflection_before_the_release(base_rk4):
+    d, h = base_rk4.delivery, base_rk4.histories
+    before = h["time_s"] <= base_rk4.release_time_s
+    y = h["tip_deflection_m"][before]
+    assert y.min() < 0 and d.max_lag_m == -y.min() > 0
+    assert d.max_lag_time_s == h["time_s"][before][np.argmin(y)] <= base_rk4.release_time_s
+    assert base_rk4.summary()["max_lag_mm"] == pytest.approx(1e3 * d.max_lag_m, rel=1e-12)
+    assert base_rk4.summary()["max_lag_time_s"] == d.max_lag_time_s
+
+
+def test_delivery_without_histories(base_rk4, tmp_path):
+    """A result kept lean has the figures at impact from the impact event (no largest lag); one read
+    back from a summary JSON without histories has the figures it was written with."""
+    lean = fs.simulate(options=base_rk4.options, keep="events")
+    assert lean.delivery.lead_deflection_m == pytest.approx(base_rk4.delivery.lead_deflection_m, rel=1e-12)
+    assert lean.delivery.kick_speed_mps == pytest.approx(base_rk4.delivery.kick_speed_mps, rel=1e-12)
+    assert math.isnan(lean.delivery.max_lag_m) and lean.summary()["max_lag_mm"] is None
+    path = tmp_path / "s.json"
+    base_rk4.to_json(path)
+    back = fs.SwingResult.from_json(path)
+    assert back.delivery == base_rk4.delivery
+    short = fs.simulate(torque=fs.TrapezoidTorque(tmax_nm=5.0, tu_s=0.1, te_s=0.05))   # released, no impact
+    assert short.status is fs.SwingStatus.NO_IMPACT
+    s = short.summary()
+    assert s["lead_deflection_mm"] is None and s["kick_speed_mps"] is None and s["release_to_impact_s"] is None
+    never = fs.simulate(release=fs.NeverRelease())    # impact, never released: the lag up to the impact
+    assert never.summary()["release_to_impact_s"] is None and never.summary()["lead_deflection_mm"] is not None
+    h = never.histories
+    assert never.delivery.max_lag_m == -h["tip_deflection_m"][h["time_s"] <= never.impact_time_s].min()

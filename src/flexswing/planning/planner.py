@@ -225,10 +225,12 @@ class SwingPlan:
     def summary(self) -> dict:
         """JSON-ready figures of the plan.
 
-        On the exact engine the swing's figures (release, impact, deflection, warnings) are
-        the final exact swing's, and ``exact`` holds the number of exact swings, the
-        stiffened plan it started from and each correction. ``family`` names the torque's
-        family, its settings and bounds, and the torque's ``parameters`` by name.
+        The swing's delivery at impact (``lead_deflection_mm`` ... ``release_to_impact_s``) is
+        its :attr:`~flexswing.simulator.result.SwingResult.delivery`. On the exact engine the
+        swing's figures (release, impact, deflection, delivery, warnings) are the final exact
+        swing's, and ``exact`` holds the number of exact swings, the stiffened plan it started
+        from and each correction. ``family`` names the torque's family, its settings and
+        bounds, and the torque's ``parameters`` by name.
         """
         num = finite_float
         out = {
@@ -245,6 +247,7 @@ class SwingPlan:
             "shaft_model": self.swing.shaft_model, "dt_s": self.swing.options.dt_s,
             "max_tip_deflection_m": num(self.swing.max_tip_deflection_m),
             "max_tip_slope_rad": num(self.swing.max_tip_slope_rad),
+            **self.swing.delivery.summary(),
             "warnings": list(self.swing.warnings),
             "calibration": self.calibration.summary() if self.calibration is not None else None,
             "family": {**self.torque_family.to_dict(), "parameters": self.parameters},

@@ -37,4 +37,7 @@ def history_table(raw: RawSwing, system) -> dict[str, np.ndarray]:
     for i in range(n):
         out[f"q{i + 1}_m"] = q[:, i]
         out[f"q{i + 1}dot_mps"] = qd[:, i]
+    # after the modal columns, so that the columns before them keep their places
+    out["tip_slope_rad"] = q @ system.tip_slope                   # sum phi_i'(L) q_i
+    out["tip_deflection_rate_mps"] = qd @ system.tip_deflection   # sum phi_i(L) q_i': the tip relative to the rigid club
     return {k: readonly(v) for k, v in out.items()}

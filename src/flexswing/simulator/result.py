@@ -67,7 +67,8 @@ HISTORY_UNITS: Mapping[str, str] = MappingProxyType({
     "kinetic_energy_j": "J", "gravity_energy_j": "J", "strain_energy_j": "J",
     "total_energy_j": "J", "work_j": "J",
     "wrist_locked": "-",
-    "tip_slope_rad": "rad", "root_tension_n": "N",   # the exact engine's
+    "tip_slope_rad": "rad", "tip_deflection_rate_mps": "m/s",
+    "root_tension_n": "N",   # the exact engine's
 })
 
 
@@ -135,6 +136,51 @@ class DenseOutput:
         return out
 
 
+@dataclass(frozen=True)
+class Delivery:
+    """The club's delivery at impact in a fitter's words, in SI (NaN where not reached).
+
+    ``lead_deflection_m``: the tip's deflection at impact, + lead (ahead of the straight shaft
+    in the swing's direction), - lag. ``shaft_loft_change_rad``: the tip's slope at impact
+    (against the straight shaft), read as the loft the shaft's bend adds (+, the tip turned
+    forward, as in lead) or takes away (-) in the swing plane; the model is planar, so the
+    head's droop and the face's rotation are not in it. ``kick_speed_mps``: the tip's velocity
+    relative to the rigid club at impact, the rate of the tip deflection (perpendicular to the
+    shaft; + toward lead), whose magnitude is the kick's speed. ``max_lag_m``: the magnitude of
+    the most negative (lag) tip deflection from the start to the release (0 when the shaft
+    never lags; from the samples), at ``max_lag_time_s`` (NaN then); for a swing that never
+    released, up to the impact (or over the whole run without one). ``release_to_impact_s``: impact minus release time.
+    :meth:`summary` gives them in the units and keys of the JSON (mm, deg).
+    """
+
+    lead_deflection_m: float = math.nan
+    shaft_loft_change_rad: float = math.nan
+    kick_speed_mps: float = math.nan
+    max_lag_m: float = math.nan
+    max_lag_time_s: float = math.nan
+    release_to_impact_s: float = math.nan
+
+    def summary(self) -> dict[str, float | None]:
+        """The figures under their JSON keys, in mm, deg, m/s and s (None where NaN)."""
+        return {key: finite_float(getattr(self, name) * scale) for key, (name, scale) in DELIVERY_KEYS.items()}
+
+    @classmethod
+    def from_summary(cls, data: Mapping[str, Any]) -> "Delivery":
+        """Inverse of :meth:`summary` (a key absent or None reads as NaN)."""
+        return cls(**{name: _float_or_nan(data.get(key)) / scale for key, (name, scale) in DELIVERY_KEYS.items()})
+
+
+# JSON key -> (Delivery field, the factor from SI to the key's unit)
+DELIVERY_KEYS: Mapping[str, tuple[str, float]] = MappingProxyType({
+    "lead_deflection_mm": ("lead_deflection_m", 1.0e3),
+    "shaft_loft_change_deg": ("shaft_loft_change_rad", 180.0 / math.pi),
+    "kick_speed_mps": ("kick_speed_mps", 1.0),
+    "max_lag_mm": ("max_lag_m", 1.0e3),
+    "max_lag_time_s": ("max_lag_time_s", 1.0),
+    "release_to_impact_s": ("release_to_impact_s", 1.0),
+})
+
+
 @dataclass(frozen=True, eq=False)
 class SwingResult:
     """One swing: inputs, events, status, headline figures, and time histories with units.
@@ -172,6 +218,7 @@ class SwingResult:
     max_tip_slope_rad: float = math.nan
     warnings: tuple[str, ...] = ()
     energy_error: float = math.nan   # (E - E0 - W) / max(|W|, kinetic energy, 1 mJ) at the impact (or the end)
+    stored_delivery: Delivery | None = field(repr=False, default=None, compare=False)
 
     @property
     def histories(self) -> Mapping[str, np.ndarray]:
@@ -186,6 +233,38 @@ class SwingResult:
         return self.stored_histories
 
     # --- headline figures -------------------------------------------------------------
+    @property
+    def delivery(self) -> Delivery:
+        """The delivery at impact in a fitter's words (:class:`Delivery`), computed once on first use.
+
+        The figures at impact are the impact row's (:meth:`impact_row`: the tip deflection, the
+        tip slope and the tip deflection rate there); the largest lag is the histories'. A
+        result that kept the events only has its impact figures from the impact event's state
+        and no largest lag (NaN); one read from JSON without histories, the figures it was written with.
+        """
+        if self.stored_delivery is None:
+            object.__setattr__(self, "stored_delivery", self._compute_delivery())
+        return self.stored_delivery
+
+    def _compute_delivery(self) -> Delivery:
+        row = self.impact_row() if self.histories else self._modal_impact_row(locked=0.0)
+        row = row or {}
+        lag, lag_t = math.nan, math.nan
+        h = self.histories
+        if "tip_deflection_m" in h and h["time_s"].size:
+            release, impact = self.release_time_s, self.impact_time_s
+            end = release if math.isfinite(release) else impact if math.isfinite(impact) else math.inf
+            before = h["time_s"] <= end
+            if before.any():
+                y = h["tip_deflection_m"][before]
+                j = int(np.argmin(y))
+                lag, lag_t = (float(-y[j]), float(h["time_s"][before][j])) if y[j] < 0.0 else (0.0, math.nan)
+        return Delivery(lead_deflection_m=row.get("tip_deflection_m", math.nan),
+                        shaft_loft_change_rad=row.get("tip_slope_rad", math.nan),
+                        kick_speed_mps=row.get("tip_deflection_rate_mps", math.nan),
+                        max_lag_m=lag, max_lag_time_s=lag_t,
+                        release_to_impact_s=self.impact_time_s - self.release_time_s)
+
     def _event_time(self, name: str) -> float:
         ev = self.events.get(name)
         return math.nan if ev is None else ev.time_s
@@ -310,6 +389,7 @@ class SwingResult:
             "max_tip_deflection_m": finite_float(self.max_tip_deflection_m),
             "max_tip_deflection_fraction": finite_float(self.max_tip_deflection_m / self.club.shaft_length_m),
             "max_tip_slope_rad": finite_float(self.max_tip_slope_rad),
+            **self.delivery.summary(),
             "energy_error": finite_float(self.energy_error),
             "warnings": list(self.warnings),
             "natural_frequencies_hz": [float(f) for f in self.natural_frequencies_hz],
@@ -365,7 +445,8 @@ class SwingResult:
             max_tip_deflection_m=_float_or_nan(data.get("max_tip_deflection_m")),
             max_tip_slope_rad=_float_or_nan(data.get("max_tip_slope_rad")),
             warnings=tuple(str(w) for w in data.get("warnings", ())),
-            energy_error=_float_or_nan(data.get("energy_error")))
+            energy_error=_float_or_nan(data.get("energy_error")),
+            stored_delivery=Delivery.from_summary(data) if any(k in data for k in DELIVERY_KEYS) else None)
 
     def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:
         """Write the summary (and optionally the histories and dense output) as JSON, atomically."""
@@ -397,16 +478,9 @@ class SwingResult:
         ts = h["time_s"]
         before = max(int(np.searchsorted(ts, t, side="right")) - 1, 0)
         locked = h["wrist_locked"][before] if "wrist_locked" in h else 0.0
-        if not isinstance(self.integrator, ExactEngine) and self.states.ndim == 2 \
-                and ev.state.shape == self.states.shape[1:]:
-            from flexswing.simulator.dynamics import swing_system, with_torque
-            from flexswing.simulator.histories import history_table
-
-            _, system = swing_system(self.robot, self.club, self.options)
-            one = SimpleNamespace(time_s=np.array([t]), states=np.asarray(ev.state, float)[None, :],
-                                  wrist_locked=np.array([bool(locked > 0.5)]))
-            row = history_table(one, with_torque(system, self.torque))
-            return {name: float(row[name][0]) if name in row else float(np.interp(t, ts, h[name])) for name in h}
+        row = self._modal_impact_row(locked)
+        if row is not None:
+            return {name: row[name] if name in row else float(np.interp(t, ts, h[name])) for name in h}
         row = {name: float(np.interp(t, ts, v)) for name, v in h.items()}
         row["time_s"] = t
         if "wrist_locked" in row:
@@ -417,6 +491,22 @@ class SwingResult:
             if name in row and math.isfinite(value):
                 row[name] = float(value)
         return row
+
+    def _modal_impact_row(self, locked: float) -> dict[str, float] | None:
+        """A modal swing's histories at impact from the impact event's own state (the wrist braked
+        when ``locked`` > 0.5), by the function that computes the histories; None without an
+        impact, or on the exact engine (which has no modal state)."""
+        ev = self.events.get("impact")
+        if ev is None or isinstance(self.integrator, ExactEngine) or self.states.ndim != 2 \
+                or ev.state.shape != self.states.shape[1:]:
+            return None
+        from flexswing.simulator.dynamics import swing_system, with_torque
+        from flexswing.simulator.histories import history_table
+
+        _, system = swing_system(self.robot, self.club, self.options)
+        one = SimpleNamespace(time_s=np.array([float(ev.time_s)]), states=np.asarray(ev.state, float)[None, :],
+                              wrist_locked=np.array([bool(locked > 0.5)]))
+        return {name: float(v[0]) for name, v in history_table(one, with_torque(system, self.torque)).items()}
 
     def histories_with_impact(self) -> dict[str, np.ndarray]:
         """The time histories with a row at the impact instant (:meth:`impact_row`) inserted in time
@@ -472,6 +562,6 @@ def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
     return ReleaseRule.from_dict(data)
 
 
-__all__ = ["SwingResult", "SwingStatus", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
+__all__ = ["SwingResult", "SwingStatus", "Delivery", "DELIVERY_KEYS", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
            "spec_dict", "release_dict", "release_from_dict", "CSV_SIGNIFICANT_DIGITS", "csv_number", "csv_cell",
            "csv_column"]
