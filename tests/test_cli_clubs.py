@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 
 import pytest
 
@@ -149,6 +150,19 @@ def test_compare_writes_the_figure_and_the_table(capsys, tmp_path):
         assert float(r["hv [m/s]"]) == pytest.approx(38.0, rel=5e-4)
         assert float(r["theta_im [rad]"]) == pytest.approx(4.71239, abs=2e-3)
         assert r["lead or lag"] == ("lead" if float(r["deflection at impact [mm]"]) > 0 else "lag")
+        # the delivery at impact appended under simulate --json's keys, the deflection from the same source
+        assert float(r["lead_deflection_mm"]) == float(r["deflection at impact [mm]"])
+        for key in ("shaft_loft_change_deg", "kick_speed_mps", "max_lag_mm", "max_lag_time_s"):
+            assert math.isfinite(float(r[key])), key
+        assert float(r["release_to_impact_s"]) * 1e3 == pytest.approx(
+            float(r["impact [ms]"]) - float(r["release [ms]"]), rel=1e-4)
+    header = open(out_dir / "compare.csv").readline().strip().split(",")
+    assert header[-7:] == ["warnings", "lead_deflection_mm", "shaft_loft_change_deg", "kick_speed_mps", "max_lag_mm",
+                           "max_lag_time_s", "release_to_impact_s"]
+    lines = out.splitlines()
+    table = lines.index(next(line for line in lines if line.startswith("delivery ")))
+    assert lines[table].split() == ["delivery", "lead", "loft", "kick", "max", "lag", "at", "rel-imp"]
+    assert [line.split()[0] for line in lines[table + 2:table + 4]] == ["driver-L", "driver-X"]
     assert (out_dir / "compare.png").stat().st_size > 20_000
     code, _, err = _run(capsys, "compare", "--head-speed", "38")
     assert code == 2 and "--club" in err

@@ -152,7 +152,9 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "compare", help="plan several clubs for the same head speed and compare them side by side",
         description="Plan every club for the same commanded head speed (the exact planner) and compare: Tmax, Tu, "
-                    "release time, the shaft's lead (+) or lag (-) deflection at impact, Hv and theta_im. With --out, "
+                    "release time, the shaft's lead (+) or lag (-) deflection at impact, Hv and theta_im, then each "
+                    "club's delivery at impact (lead deflection, the loft the shaft adds, the kick, the largest "
+                    "lag before the release and when, release to impact; docs/clubs.md). With --out, "
                     "write DIR/compare.png (Hv, tip deflection and torque against time) and DIR/compare.csv.",
         allow_abbrev=False)
     p.add_argument("--club", action="append", default=[], metavar="NAME",
@@ -175,6 +177,8 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
 COMPARE_COLUMNS = ("club", "status", "tmax [N m]", "tu [ms]", "te [ms]", "release [ms]", "impact [ms]",
                    "deflection at impact [mm]", "lead or lag", "hv [m/s]", "e_hv [%]", "theta_im [rad]",
                    "frequency [cpm]", "swingweight", "moi [kg cm^2]", "max tip deflection [mm]", "warnings")
+# ... and after them the swing's delivery at impact, under the keys of simulate --json
+# (flexswing.simulator.result.DELIVERY_KEYS, imported where compare runs)
 
 
 def _club_args(kind: str, value: str) -> argparse.Namespace:
@@ -183,16 +187,6 @@ def _club_args(kind: str, value: str) -> argparse.Namespace:
     ns = argparse.Namespace(**{k: None for k in ENTRY_FLAGS}, shaft_profile=None, club=None, club_file=None)
     setattr(ns, kind, value)
     return ns
-
-
-def impact_deflection_m(swing) -> float:
-    """The tip deflection at impact [m] (+: lead, ahead of the straight shaft in the swing's direction)."""
-    import numpy as np
-
-    if not math.isfinite(swing.impact_time_s):
-        return math.nan
-    h = swing.histories
-    return float(np.interp(swing.impact_time_s, h["time_s"], h["tip_deflection_m"]))
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -259,17 +253,37 @@ def _compare_one(args, label, choice, robot, te, options, rows, plans, failures)
     if swing.stored_histories is None and swing.history_source is None:
         swing = simulate(club=choice.club, torque=pl.torque, robot=robot, release=swing.release,
                          options=swing.options)
-    defl = impact_deflection_m(swing)
+    delivery = swing.delivery.summary()
+    defl = delivery["lead_deflection_mm"]
+    defl = math.nan if defl is None else defl
     plans.append((pl, swing))
     rows.append({
         "club": label, "status": pl.status, "tmax [N m]": pl.tmax_nm, "tu [ms]": pl.tu_s * 1e3,
         "te [ms]": pl.te_s * 1e3, "release [ms]": swing.release_time_s * 1e3,
-        "impact [ms]": swing.impact_time_s * 1e3, "deflection at impact [mm]": defl * 1e3,
+        "impact [ms]": swing.impact_time_s * 1e3, "deflection at impact [mm]": defl,
         "lead or lag": "lead" if defl > 0 else "lag", "hv [m/s]": pl.head_speed_mps,
         "e_hv [%]": pl.e_hv_percent, "theta_im [rad]": pl.theta_im_rad,
         "frequency [cpm]": rep["frequency_cpm"], "swingweight": rep["swingweight"],
         "moi [kg cm^2]": rep["moi_butt_kgcm2"], "max tip deflection [mm]": swing.max_tip_deflection_m * 1e3,
-        "warnings": " | ".join(swing.warnings)})
+        "warnings": " | ".join(swing.warnings), **delivery})
+
+
+def _print_delivery(rows, width: int) -> None:
+    """compare's second table: each planned club's delivery at impact (the row's DELIVERY_KEYS)."""
+    def cell(value, spec: str, scale: float = 1.0) -> str:
+        return "-" if value is None or not math.isfinite(value) else format(value * scale, spec)
+
+    done = [r for r in rows if r["status"] != "error"]
+    if not done:
+        return
+    fmt = f"{{:<{width}s}} {{:>7s}} {{:>6s}} {{:>6s}} {{:>7s}} {{:>7s}} {{:>8s}}"
+    print(fmt.format("delivery", "lead", "loft", "kick", "max lag", "at", "rel-imp"))
+    print(fmt.format("", "[mm]", "[deg]", "[m/s]", "[mm]", "[ms]", "[ms]"))
+    for r in done:
+        print(fmt.format(printable(r["club"]), cell(r["lead_deflection_mm"], "+.1f"),
+                         cell(r["shaft_loft_change_deg"], "+.2f"), cell(r["kick_speed_mps"], "+.2f"),
+                         cell(r["max_lag_mm"], ".1f"), cell(r["max_lag_time_s"], ".2f", 1e3),
+                         cell(r["release_to_impact_s"], ".2f", 1e3)))
 
 
 def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -> int:
@@ -280,7 +294,9 @@ def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -
             from flexswing.common.files import write_inside
 
             text = io.StringIO(newline="")
-            w = csv.DictWriter(text, fieldnames=COMPARE_COLUMNS)
+            from flexswing.simulator.result import DELIVERY_KEYS
+
+            w = csv.DictWriter(text, fieldnames=(*COMPARE_COLUMNS, *DELIVERY_KEYS))
             w.writeheader()
             for row in rows:
                 w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
@@ -313,6 +329,7 @@ def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -
                              f"{r['impact [ms]']:.2f}", f"{r['deflection at impact [mm]']:+.1f}",
                              f"{r['hv [m/s]']:.3f}", f"{r['theta_im [rad]']:.4f}", f"{r['frequency [cpm]']:.0f}",
                              r["swingweight"], f"{r['moi [kg cm^2]']:.0f}"))
+        _print_delivery(rows, width)
         for label, p in zip(labels, plans):
             for w in (p[1].warnings if p is not None else ()):
                 print(printable(f"warning ({label}): {w}"))
