@@ -316,3 +316,18 @@ def test_delivery_without_histories(base_rk4, tmp_path):
     assert never.summary()["release_to_impact_s"] is None and never.summary()["lead_deflection_mm"] is not None
     h = never.histories
     assert never.delivery.max_lag_m == -h["tip_deflection_m"][h["time_s"] <= never.impact_time_s].min()
+
+
+@pytest.mark.exact
+def test_exact_engine_delivery_is_its_own_histories_at_impact():
+    """The exact engine has no modal state: its delivery is its histories (grip-frame tip deflection,
+    slope, deflection rate) at the impact, and its kick the rate of its tip deflection."""
+    pytest.importorskip("exudyn")
+    from flexswing.simulator.swing import simulate_exact_result
+
+    r = simulate_exact_result(options=fs.SimulationOptions(), n_elements=4, dt_s=2e-4)
+    d, row, h = r.delivery, r.impact_row(), r.histories
+    assert d.lead_deflection_m == row["tip_deflection_m"] and d.shaft_loft_change_rad == row["tip_slope_rad"]
+    fd = np.interp(r.impact_time_s, h["time_s"], np.gradient(h["tip_deflection_m"], h["time_s"]))
+    assert d.kick_speed_mps == pytest.approx(fd, rel=0.01)
+    assert d.max_lag_m > 0 and d.max_lag_time_s <= r.release_time_s
