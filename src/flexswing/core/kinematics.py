@@ -102,4 +102,27 @@ def stick_frames(result, every_s: float = 0.010, n_points: int = 31,
             for kind, t, state in sampled_states(result, every_s, events)]
 
 
-__all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames"]
+def states_at(result, times_s: np.ndarray) -> np.ndarray:
+    """The state at each of ``times_s`` [s] (within the run): the step's own interpolant
+    (:meth:`SwingResult.at`), or, for a result without one (the exact engine's), the stored
+    states interpolated linearly. Shape (len(times_s), dim)."""
+    times_s = np.asarray(times_s, float)
+    if result.dense is not None:
+        return np.atleast_2d(result.at(times_s))
+    states = np.asarray(result.states, float)
+    return np.stack([np.interp(times_s, result.time_s, states[:, j]) for j in range(states.shape[1])], axis=1)
+
+
+def frames_at(result, times_s: Sequence[float], n_points: int = 31) -> list[dict]:
+    """The stick figure (:func:`stick_geometry`) of ``result`` at each of ``times_s`` [s], on
+    ``n_points`` shaft points: the frames of an animation or a viewer, ``{"time_s", ...points}``."""
+    club = result.club
+    modes = uniform_shaft_modes(club, result.options.n_modes)
+    x = np.linspace(0.0, club.shaft_length_m, n_points)
+    foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
+    return [{"time_s": float(t), **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
+            for t, state in zip(np.asarray(times_s, float), states_at(result, times_s))]
+
+
+__all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames", "states_at",
+           "frames_at"]

@@ -1,0 +1,135 @@
+"""The swings a picture shows (``flexswing animate``, ``flexswing view``): one or more clubs, each
+swung by simulate's torque flags or planned for ``--head-speed`` (the exact planner) and swung by its plan.
+
+:func:`add_swing_arguments` registers simulate's flags with ``--club`` and ``--club-file``
+repeatable (in the order given) and plan's ``--head-speed``; :func:`swings_from_args` builds every club
+first (a bad one is an error before any swing runs), then swings each, with its histories kept.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from flexswing.cli.common import (CliError, add_club_arguments, add_options_arguments, add_torque_arguments,
+                                  announce_compilation, club_choice_from_args, number_or_text, options_from_args,
+                                  release_from_args, robot_from_args, torque_from_args)
+from flexswing.common.files import printable
+
+CLUBS_DEST = "shown_clubs"   # the namespace's list of (flag, value) for each --club / --club-file, in order
+
+
+class _AppendClub(argparse.Action):
+    """``--club`` and ``--club-file`` append ``(flag, value)`` to one list, so that the clubs keep their order."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        clubs = list(getattr(namespace, CLUBS_DEST, None) or [])
+        clubs.append((self.dest, values))
+        setattr(namespace, CLUBS_DEST, clubs)
+
+
+@dataclass(frozen=True)
+class ShownSwing:
+    """One club's swing as a picture shows it: its label (the preset's name, the file's stem or its
+    EI), the swing with its histories, and the plan behind it (None when the torque flags set it)."""
+
+    label: str
+    result: Any            # flexswing.SwingResult, keep="steps"
+    plan: Any = None       # flexswing.planning.planner.SwingPlan
+
+
+def add_swing_arguments(p: argparse.ArgumentParser) -> None:
+    """simulate's club, torque and model flags (``--club``/``--club-file`` repeatable), ``--head-speed`` and
+    ``--no-progress``."""
+    add_club_arguments(p)
+    for action in p._actions:   # the same flags, repeatable: each names one more club
+        if action.dest in ("club", "club_file"):
+            action.__class__ = _AppendClub
+            action.help += " (repeat for each club: several are drawn side by side)"
+    p.set_defaults(**{CLUBS_DEST: []})
+    add_torque_arguments(p)
+    g = p.add_argument_group("plan instead of --tmax/--tu")
+    g.add_argument("--head-speed", type=number_or_text, metavar="MPS",
+                   help="plan each club for this head speed [m/s] (the exact planner, as 'flexswing plan') and "
+                        "show its planned swing; --te sets the plateau")
+    add_options_arguments(p)
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress on stderr (a bar on a terminal, else a line per step)")
+
+
+def _label(choice, flag: str | None, value: str | None) -> str:
+    if choice.name:
+        return choice.name
+    if flag == "club_file":
+        return Path(value).stem
+    return f"EI {choice.club.shaft_ei_nm2:g} N m^2"
+
+
+def swings_from_args(args: argparse.Namespace) -> list[ShownSwing]:
+    """Every club the flags name (the flags' one club when none is named), swung with its histories.
+
+    Raises CliError or SpecError for a bad flag, and CliError for a speed a club cannot be planned for.
+    """
+    from flexswing.common.progress import Progress
+    from flexswing.simulator.swing import simulate
+
+    robot = robot_from_args(args)
+    options = options_from_args(args)
+    release = release_from_args(args, options)
+    if args.head_speed is not None and (args.tmax is not None or args.tu is not None):
+        raise CliError("--head-speed plans the torque: drop --tmax and --tu (or drop --head-speed)")
+    torque = torque_from_args(args) if args.head_speed is None else None
+    given = getattr(args, CLUBS_DEST, None) or [(None, None)]
+    choices = []
+    for flag, value in given:   # every club built before any swing: a bad one is an error at once
+        ns = argparse.Namespace(**vars(args))
+        ns.club = value if flag == "club" else None
+        ns.club_file = value if flag == "club_file" else None
+        choice = club_choice_from_args(ns, robot)
+        choices.append((_label(choice, flag, value), choice))
+    names = [label for label, _ in choices]
+    labels = [f"{name} ({names[:k].count(name) + 1})" if name in names[:k] else name   # "driver-R (2)"
+              for k, name in enumerate(names)]
+    announce_compilation()
+    shown = []
+    verb = "planning" if torque is None else "swinging"
+    with Progress("none" if args.no_progress else True, len(choices), desc=verb.removesuffix("ing"), unit="club",
+                  intro=f"{args.prog}: {verb} {len(choices)} club{'s' if len(choices) != 1 else ''}") as progress:
+        for label, (_, choice) in zip(labels, choices):
+            plan = None
+            if torque is None:
+                plan = _plan(args, choice.club, robot, options, release, label)
+            result = simulate(club=choice.club, torque=plan.torque if plan is not None else torque, robot=robot,
+                              release=release, options=options, method=args.method)
+            shown.append(ShownSwing(label, result, plan))
+            progress.step(lambda k, total: f"{args.prog}: {printable(label)} done ({k} of {total})")
+    return shown
+
+
+def _plan(args, club, robot, options, release, label: str):
+    """The exact plan of ``club`` for --head-speed (--te its plateau); CliError when it cannot be planned."""
+    from flexswing.core.torque import DEFAULT_TE_S
+    from flexswing.planning.planner import PlanningError, plan
+
+    if options.n_modes == 0:
+        raise CliError("--head-speed with a rigid shaft: the planner needs a flexible shaft (its release is the "
+                       "shaft's zero crossing)")
+    te = args.te if args.te is not None else DEFAULT_TE_S
+    try:
+        return plan(club, args.head_speed, robot, te_s=te, options=options, release=release)
+    except PlanningError as exc:
+        raise CliError(f"{printable(label)}: cannot plan {float(args.head_speed):g} m/s: {exc}") from None
+
+
+def describe_status(result) -> str:
+    """A line for the picture when the swing did not end in an impact (empty when it did)."""
+    if result.status == "impact":
+        return ""
+    t_end = float(result.time_s[-1]) if len(result.time_s) else math.nan
+    return f"status {getattr(result.status, 'value', result.status)}: {result.message} (shown to t = {t_end * 1e3:.1f} ms)"
+
+
+__all__ = ["ShownSwing", "add_swing_arguments", "swings_from_args", "describe_status", "CLUBS_DEST"]
