@@ -32,12 +32,12 @@ IMPACT_COLOUR = (0.85, 0.1, 0.1)
 RELEASE_COLOUR = (0.1, 0.3, 0.9)
 
 
-def new_figure(width_in: float = 7.0, height_in: float = 4.5):
+def new_figure(width_in: float = 7.0, height_in: float = 4.5, dpi: float = 110):
     """A matplotlib Figure on an Agg canvas (no pyplot state)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width_in, height_in), dpi=110, layout="constrained")
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 

@@ -113,15 +113,24 @@ def states_at(result, times_s: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(times_s, result.time_s, states[:, j]) for j in range(states.shape[1])], axis=1)
 
 
-def frames_at(result, times_s: Sequence[float], n_points: int = 31) -> list[dict]:
+def frames_at(result, times_s: Sequence[float], n_points: int = 31, deflection_scale: float = 1.0) -> list[dict]:
     """The stick figure (:func:`stick_geometry`) of ``result`` at each of ``times_s`` [s], on
-    ``n_points`` shaft points: the frames of an animation or a viewer, ``{"time_s", ...points}``."""
+    ``n_points`` shaft points: the frames of an animation or a viewer, ``{"time_s", ...points}``.
+
+    ``deflection_scale`` K > 1 draws the shaft's deflection exaggerated: the modal coordinates
+    q are multiplied by K before the geometry is built (the arm and the grip are the state's;
+    the foreshortening grows as K^2, as that of a K times deflected inextensible shaft would);
+    at 1, the default, the state is used as it is (the real shape)."""
     club = result.club
     modes = uniform_shaft_modes(club, result.options.n_modes)
     x = np.linspace(0.0, club.shaft_length_m, n_points)
     foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
+    states = states_at(result, times_s)
+    if deflection_scale != 1.0:
+        states = states.copy()
+        states[:, 2:2 + modes.n_modes] *= float(deflection_scale)
     return [{"time_s": float(t), **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
-            for t, state in zip(np.asarray(times_s, float), states_at(result, times_s))]
+            for t, state in zip(np.asarray(times_s, float), states)]
 
 
 __all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames", "states_at",
