@@ -64,7 +64,7 @@ from flexswing.cli.main import main
 codes = []
 for argv in (["--help"], ["--version"], ["--bogus"], ["club", "--lenght-in", "45"], ["simulate", "--help"],
              ["plan", "--help"], ["club", "--help"], ["compare", "--help"], ["identify", "--help"],
-             ["sweep", "--help"], ["reproduce", "--help"]):
+             ["sweep", "--help"], ["animate", "--help"], ["reproduce", "--help"]):
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         codes.append(main(argv))
 print(json.dumps({"codes": codes, "loaded": [m for m in %r if m in sys.modules]}))
@@ -78,7 +78,7 @@ def test_parsing_imports_neither_numba_nor_scipy():
     done = subprocess.run([sys.executable, "-c", _PARSE_ONLY], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout)
-    assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0]
+    assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0, 0]
     assert out["loaded"] == []
     # --version alone builds no parser and loads not even numpy
     version = subprocess.run([sys.executable, "-c", "import sys; from flexswing.cli.main import main; "
@@ -103,7 +103,8 @@ def test_the_public_api_is_imported_on_first_use():
 def test_every_subcommand_is_registered():
     parser = build_parser()
     choices = parser._subparsers._group_actions[0].choices
-    assert list(choices) == ["simulate", "plan", "club", "compare", "identify", "sweep", "reproduce"]
+    assert list(choices) == ["simulate", "plan", "club", "compare", "identify", "sweep", "animate",
+                             "reproduce"]
     assert len(SUBCOMMANDS) == len(choices)
 
 

@@ -1,6 +1,6 @@
 """The package's layers are its folders, and every import points down them.
 
-    common < core < simulator < clubs < planning < lab < sweeps < plot < study < cli < flexswing
+    common < core < simulator < clubs < planning < lab < sweeps < plot < animation < study < cli < flexswing
 
 (``flexswing`` itself, its ``__init__`` and ``__main__``, is the public face on top.) A module
 may import its own folder's modules and those of any folder below, never one above; no two
@@ -19,7 +19,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "src" / "flexswing"
 
-LAYERS = ("common", "core", "simulator", "clubs", "planning", "lab", "sweeps", "plot", "study", "cli")
+LAYERS = ("common", "core", "simulator", "clubs", "planning", "lab", "sweeps", "plot", "animation", "study", "cli")
 LONG_MODULES = {"flexswing.core.kernels"}
 MAX_LINES = 800
 
@@ -55,7 +55,7 @@ def _imports(path: Path) -> list[tuple[str, str | None]]:
 
 
 def layer(module: str) -> int:
-    """The module's layer: its folder's place in LAYERS (plot.py is a layer of its own); the package root is on top."""
+    """The module's layer: its folder's place in LAYERS (plot.py and animation.py are layers of their own); the package root is on top."""
     parts = module.split(".")
     if len(parts) == 1 or parts[1] == "__main__":
         return len(LAYERS)
