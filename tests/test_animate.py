@@ -61,7 +61,7 @@ def test_each_frame_draws_the_head_and_the_tip_where_the_kernel_puts_them(base, 
     times = np.union1d(*[r.time_s[_stored_steps(r)] for r in swings])   # each club's own steps (after release
     scene = SwingScene([("base", base), ("stiff", stiff)], times, layout=layout)   # they differ)
     width, height = scene.frame_size_px()
-    assert (width, height) == ((640, 480) if layout == "overlay" else (1080, 480))
+    assert (width, height) == ((800, 480) if layout == "overlay" else (1220, 480))
     for club, result in enumerate(swings):
         for i in _stored_steps(result):
             k = int(np.flatnonzero(times == result.time_s[i])[0])
@@ -103,9 +103,9 @@ def test_a_gif_reads_back_with_its_frames_size_and_delay(tmp_path, capsys, base)
     assert main(["animate", *FEW, "--out", str(out)]) == 0
     line = capsys.readouterr().out.strip()
     n = frame_count(swing_end_s(base), 30, 1)
-    assert line.startswith(f"wrote {out} ({n} frames, 640x480 px") and "Pillow GIF writer" in line
+    assert line.startswith(f"wrote {out} ({n} frames, 800x480 px") and "Pillow GIF writer" in line
     with Image.open(out) as im:
-        assert im.n_frames == n == 13 and im.size == (640, 480)
+        assert im.n_frames == n == 13 and im.size == (800, 480)
         assert im.info["duration"] == 10 * gif_delay_cs(30) == 30
     assert not list(tmp_path.glob(".*partial*"))
 
@@ -122,11 +122,11 @@ def test_an_mp4_reads_back_with_its_frames_and_size(tmp_path, capsys, base):
     shown = subprocess.run([probe, "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
                             "stream=nb_read_frames,width,height,codec_name", "-of", "csv=p=0", str(out)],
                            capture_output=True, text=True, check=True).stdout.strip().split(",")
-    assert shown == ["h264", "640", "480", str(frame_count(swing_end_s(base), 30, 1))]
+    assert shown == ["h264", "800", "480", str(frame_count(swing_end_s(base), 30, 1))]
     from PIL import Image
 
     with Image.open(still) as im:
-        assert im.size == (640, 480)
+        assert im.size == (800, 480)
 
 
 @pytest.mark.parametrize("flags, message", [
@@ -175,4 +175,4 @@ def test_a_swing_without_impact_is_animated_to_its_end_with_its_status(tmp_path,
     line = describe_status(weak)
     scene = SwingScene([("weak", weak)], frame_times(swing_end_s(weak), 30, 1), status_lines=[line])
     assert swing_end_s(weak) == 0.3 and line.startswith("status no_impact")
-    assert any(line in t.get_text() for t in scene.axes[0].texts)
+    assert any(" ".join(t.get_text().split()) == line for t in scene.axes[0].texts)   # wrapped in its column

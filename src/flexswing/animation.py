@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import os
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -27,14 +28,14 @@ DEFAULT_FPS = 60.0
 DEFAULT_SLOW_MOTION = 20.0
 MAX_FPS = 240.0
 MAX_FRAMES = 20_000        # an MP4's frames (some 10 min of video at 30 fps)
-MAX_GIF_FRAMES = 3_000     # a GIF's: Pillow holds every frame (0.3 MB each at 640x480) until it writes the file
+MAX_GIF_FRAMES = 3_000     # a GIF's: Pillow holds every frame (0.4 MB each at 800x480) until it writes the file
 MAX_EXAGGERATION = 50.0
 LAYOUTS = ("overlay", "side-by-side")
 WRITERS = {".mp4": "ffmpeg MP4 writer (H.264)", ".gif": "Pillow GIF writer"}
-PANEL_PX = (640, 480)      # one axes' frame [px] at DPI; side by side, each further club adds SIDE_PANEL_PX
-SIDE_PANEL_PX = 440
+PANEL_PX = (640, 480)      # one axes' part of a frame [px] at DPI; side by side, each further club adds SIDE_PANEL_PX
+SIDE_PANEL_PX = 420
+READOUT_PX = 160           # the readouts' column, right of the axes
 DPI = 100
-_TEXT_GROUND = {"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8}   # readouts over the path
 
 
 def swing_end_s(result) -> float:
@@ -115,7 +116,7 @@ class SwingScene:
 
         n_clubs = len(self.results)
         n_axes = n_clubs if layout == "side-by-side" else 1
-        width_px = PANEL_PX[0] + SIDE_PANEL_PX * (n_axes - 1)
+        width_px = PANEL_PX[0] + SIDE_PANEL_PX * (n_axes - 1) + READOUT_PX
         self.figure = fig = new_figure(width_px / DPI, PANEL_PX[1] / DPI, dpi=DPI)
         axes = fig.subplots(1, n_axes, sharex=True, sharey=True, squeeze=False)[0]
         self.axes = [axes[c] if n_axes > 1 else axes[0] for c in range(n_clubs)]
@@ -131,38 +132,37 @@ class SwingScene:
         self.artists: list[_ClubArtists] = []
         for c, ax in enumerate(self.axes):
             colour = COLOURS[c % len(COLOURS)]
-            label = self.labels[c]
             arm, = ax.plot([], [], "-", color=colour, lw=3.2, solid_capstyle="round", zorder=4, alpha=0.8)
             grip, = ax.plot([], [], "-", color=colour, lw=2.4, solid_capstyle="round", zorder=4, alpha=0.8)
-            shaft, = ax.plot([], [], "-", color=colour, lw=1.6, zorder=5, label=label if n_axes == 1 else None)
+            shaft, = ax.plot([], [], "-", color=colour, lw=1.6, zorder=5)
             head = Circle((0.0, 0.0), self.results[c].club.head_radius_m, fc=colour, ec="k", lw=0.6, zorder=6)
             ax.add_patch(head)
             path, = ax.plot([], [], "-", color=colour, lw=0.8, alpha=0.55, zorder=3)
             release, = ax.plot([], [], "o", ms=5, mfc="none", mec=RELEASE_COLOUR, mew=1.4, zorder=7)
             impact, = ax.plot([], [], "o", ms=6, mfc="none", mec=IMPACT_COLOUR, mew=1.6, zorder=7)
-            row = c if n_axes == 1 else 0
-            speed = ax.text(0.02, 0.93 - 0.055 * row, "", transform=ax.transAxes, color=colour, fontsize=8,
-                            va="top", family="monospace", zorder=8, bbox=_TEXT_GROUND)
-            self.artists.append(_ClubArtists(arm, grip, shaft, head, path, release, impact, speed))
-        top = axes[0]
-        self.clock = top.text(0.02, 0.98, "", transform=top.transAxes, fontsize=9, va="top", family="monospace",
-                              zorder=8, bbox=_TEXT_GROUND)
+            self.artists.append(_ClubArtists(arm, grip, shaft, head, path, release, impact, None))
+        # the readouts, in a column right of the (last) axes, never over the drawing: the clock, each club's
+        # head speed and the events it reached, a swing's status when it did not reach impact; at its foot,
+        # the drawing's scale and the slow motion
         shape = ("shaft drawn to scale (its real deflection)" if self.exaggerate == 1.0
                  else f"shaft deflection exaggerated x{self.exaggerate:g}")
-        notes = [shape] + ([f"slow motion x{slow_motion:g}"] if slow_motion else [])
-        for ax in axes:
-            ax.text(0.98, 0.015, "; ".join(notes), transform=ax.transAxes, fontsize=7, color="0.35", ha="right",
-                    va="bottom", zorder=8)
+        note = "\n".join(textwrap.fill(part, 34) for part in [shape] + ([f"slow motion x{slow_motion:g}"]
+                                                                       if slow_motion else []))
         status_lines = list(status_lines or [""] * n_clubs)
-        for c, line in enumerate(status_lines):   # below the readouts: what the swing did instead of an impact
-            if line:
-                ax = self.axes[c]
-                row = (n_clubs + sum(1 for s in status_lines[:c] if s)) if n_axes == 1 else 1
-                ax.text(0.02, 0.93 - 0.055 * row, f"{self.labels[c]}: {line}" if n_axes == 1 else line,
-                        transform=ax.transAxes, fontsize=7, color=IMPACT_COLOUR, va="top", wrap=True, zorder=8)
-        if n_axes == 1 and n_clubs > 1:
-            top.legend(loc="upper right", fontsize=8, frameon=False)
-        self.moving = [self.clock] + [artist for a in self.artists for artist in vars(a).values()]
+        column = axes[-1]
+        text_at = {"transform": column.transAxes, "ha": "left", "clip_on": False, "zorder": 8}
+        self.clocks = [column.text(1.04, 1.0, "", va="top", fontsize=9, family="monospace", **text_at)]
+        y = 1.0 - 0.08
+        for c in range(n_clubs):
+            self.artists[c].speed = column.text(1.04, y, "", va="top", fontsize=8, family="monospace",
+                                                color=COLOURS[c % len(COLOURS)], **text_at)
+            y -= 0.16
+            if status_lines[c]:
+                text = column.text(1.04, y, textwrap.fill(status_lines[c], 30), va="top", fontsize=7,
+                                   color=IMPACT_COLOUR, **text_at)
+                y -= 0.045 * (text.get_text().count("\n") + 1) + 0.02
+        column.text(1.04, 0.0, note, va="bottom", fontsize=7, color="0.35", **text_at)
+        self.moving = self.clocks + [artist for a in self.artists for artist in vars(a).values()]
         self.show(len(self.times_s) - 1)
         fig.canvas.draw()                  # the constrained layout settles once, on the last frame ...
         fig.set_layout_engine("none")      # ... and stays: every frame has the same axes and scale
@@ -189,8 +189,9 @@ class SwingScene:
     def show(self, k: int) -> list:
         """Move every artist to frame ``k``; returns the artists changed."""
         t = float(self.times_s[k])
-        changed = [self.clock]
-        self.clock.set_text(f"t = {t * 1e3:6.1f} ms")
+        changed = list(self.clocks)
+        for clock in self.clocks:
+            clock.set_text(f"t = {t * 1e3:6.1f} ms")
         for c, a in enumerate(self.artists):
             f = self.frames[c][k]
             a.arm.set_data([f["shoulder"][0], f["wrist"][0]], [f["shoulder"][1], f["wrist"][1]])
@@ -201,8 +202,8 @@ class SwingScene:
             reached = {name: (te, p) for name, te, p, _ in self.events[c] if te <= t}
             for name, marker in (("release", a.release), ("impact", a.impact)):
                 marker.set_data(*(([reached[name][1][0]], [reached[name][1][1]]) if name in reached else ([], [])))
-            tags = "".join(f"  {name}" for name in ("release", "impact") if name in reached)
-            a.speed.set_text(f"{self.labels[c]}: head {self.speeds[c][k]:5.1f} m/s{tags}")
+            tags = ", ".join(name for name in ("release", "impact") if name in reached)
+            a.speed.set_text(f"{self.labels[c]}\n head {self.speeds[c][k]:5.1f} m/s\n {tags}")
             changed += [a.arm, a.grip, a.shaft, a.head, a.path, a.release, a.impact, a.speed]
         return changed
 
