@@ -113,11 +113,12 @@ def cmd_animate(args: argparse.Namespace) -> int:
     shown = swings_from_args(args)
     end = max(animation.swing_end_s(s.result) for s in shown)
     n_frames = animation.frame_count(end, fps, slow)
-    limit = animation.MAX_GIF_FRAMES if out is not None and out.suffix.lower() == ".gif" else animation.MAX_FRAMES
-    if out is not None and n_frames > limit:
+    gif = out is not None and out.suffix.lower() == ".gif"
+    limit = animation.MAX_GIF_FRAMES if gif else animation.MAX_FRAMES
+    if n_frames > limit:   # (a still alone builds every frame's geometry too: the same limit as an MP4)
         raise CliError(f"{n_frames} frames ({end * 1e3:.0f} ms of swing at --fps {fps:g} x --slow-motion {slow:g}) "
-                       f"is more than the {limit} a {out.suffix.lower()[1:].upper()} takes: lower --slow-motion "
-                       "or --fps" + (" (or write an MP4)" if limit == animation.MAX_GIF_FRAMES else ""))
+                       f"is more than the {limit} a{' GIF' if gif else 'n animation'} takes: lower --slow-motion "
+                       "or --fps" + (" (or write an MP4)" if gif else ""))
     statuses = [describe_status(s.result) for s in shown]
     for s, line in zip(shown, statuses):
         if line:
