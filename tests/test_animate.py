@@ -137,6 +137,7 @@ def test_an_mp4_reads_back_with_its_frames_and_size(tmp_path, capsys, base):
     (["--out", "s.gif", "--slow-motion", "-2"], "--slow-motion = -2 is out of range"),
     (["--out", "s.gif", "--exaggerate", "0.5"], "--exaggerate = 0.5 is out of range: allowed [1, 50]"),
     ([], "give --out NAME.mp4 or NAME.gif"),
+    (["--out", "s.gif", "--shaft-model", "exact"], "--shaft-model exact: animate draws the modal shaft"),
     (["--out", "s.gif", "--slow-motion", "200"], "frames (368 ms of swing at --fps 60 x --slow-motion 200) is more "
                                                  "than the 3000 a GIF takes"),
 ])

@@ -89,7 +89,6 @@ class SwingScene:
     def __init__(self, swings: Sequence[tuple[str, object]], times_s: Sequence[float], *,
                  status_lines: Sequence[str] | None = None, layout: str = "overlay", exaggerate: float = 1.0,
                  slow_motion: float | None = None, n_points: int = 31):
-        from matplotlib.lines import Line2D  # noqa: F401 (matplotlib loaded here, not at import)
         from matplotlib.patches import Circle
 
         if layout not in LAYOUTS:
@@ -106,11 +105,11 @@ class SwingScene:
             self.frames.append(frames_at(result, clipped, n_points, deflection_scale=self.exaggerate))
             self.speeds.append(_head_speed_at(result, clipped, end))
             events = []
-            for name, colour in (("release", RELEASE_COLOUR), ("impact", IMPACT_COLOUR)):
+            for name in ("release", "impact"):
                 t = float(getattr(result, f"{name}_time_s"))
                 if math.isfinite(t) and t <= end:
                     (at,) = frames_at(result, [t], 2, deflection_scale=self.exaggerate)
-                    events.append((name, t, at["head_centre"], colour))
+                    events.append((name, t, at["head_centre"]))
             self.events.append(events)
         self.heads = [np.array([f["head_centre"] for f in frames]) for frames in self.frames]
 
@@ -199,7 +198,7 @@ class SwingScene:
             a.shaft.set_data(f["shaft"][:, 0], f["shaft"][:, 1])
             a.head.set_center(tuple(f["head_centre"]))
             a.path.set_data(self.heads[c][:k + 1, 0], self.heads[c][:k + 1, 1])
-            reached = {name: (te, p) for name, te, p, _ in self.events[c] if te <= t}
+            reached = {name: (te, p) for name, te, p in self.events[c] if te <= t}
             for name, marker in (("release", a.release), ("impact", a.impact)):
                 marker.set_data(*(([reached[name][1][0]], [reached[name][1][1]]) if name in reached else ([], [])))
             tags = ", ".join(name for name in ("release", "impact") if name in reached)
@@ -346,4 +345,5 @@ def write_animation(scene: SwingScene, path, fps: float, on_frame: Callable[[int
 
 
 __all__ = ["SwingScene", "frame_times", "frame_count", "swing_end_s", "gif_delay_cs", "write_animation",
-           "ffmpeg_available", "DEFAULT_FPS", "DEFAULT_SLOW_MOTION", "MAX_FPS", "MAX_FRAMES", "MAX_GIF_FRAMES", "MAX_EXAGGERATION", "LAYOUTS", "WRITERS"]
+           "ffmpeg_available", "DEFAULT_FPS", "DEFAULT_SLOW_MOTION", "MAX_FPS", "MAX_FRAMES", "MAX_GIF_FRAMES",
+           "MAX_EXAGGERATION", "LAYOUTS", "WRITERS"]

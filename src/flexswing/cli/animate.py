@@ -12,7 +12,8 @@ import math
 import sys
 from pathlib import Path
 
-from flexswing.cli.common import CliError, check_output_path, number_or_text
+from flexswing.cli.common import CliError, check_output_path, number_or_text, options_from_args
+from flexswing.core.specs import ShaftModel
 from flexswing.cli.swings import add_swing_arguments
 
 FFMPEG_MISSING = "MP4 needs ffmpeg (Debian: apt-get install ffmpeg)"
@@ -109,6 +110,9 @@ def cmd_animate(args: argparse.Namespace) -> int:
             raise CliError("--still-at picks the frame of --still: give --still NAME.png too")
         _positive("--still-at", args.still_at, "ms", lower=0.0, closed_lower=True)
     out = _writer_path(args)
+    if options_from_args(args).shaft_model is ShaftModel.EXACT:
+        raise CliError("--shaft-model exact: animate draws the modal shaft (its shape from the modes); the exact "
+                       "engine's keeps no modal shape: use --shaft-model stiffened or linear")
 
     shown = swings_from_args(args)
     end = max(animation.swing_end_s(s.result) for s in shown)
@@ -144,8 +148,8 @@ def cmd_animate(args: argparse.Namespace) -> int:
         print(f"{args.prog}: error: cannot write {printable(str(exc.filename or out))}: "
               f"{printable(exc.strerror or str(exc))}", file=sys.stderr)
         return 1
-    played = (f"{info['fps']:g} fps" if info["fps"] == fps
-              else f"{info['fps']:g} fps, GIF delays in 1/100 s, so slow motion x{slow * fps / info['fps']:.3g}")
+    played = (f"{info['fps']:.3g} fps" if info["fps"] == fps
+              else f"{info['fps']:.3g} fps, GIF delays in 1/100 s, so slow motion x{slow * fps / info['fps']:.3g}")
     print(f"wrote {printable(str(info['path']))} ({info['frames']} frames, {info['width_px']}x{info['height_px']} px, "
           f"{info['frames'] / info['fps']:.1f} s at {played}; {info['writer']}, {info['bytes'] / 1e6:.2f} MB)")
     return 0

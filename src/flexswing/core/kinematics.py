@@ -126,6 +126,9 @@ def frames_at(result, times_s: Sequence[float], n_points: int = 31, deflection_s
     x = np.linspace(0.0, club.shaft_length_m, n_points)
     foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
     states = states_at(result, times_s)
+    if states.shape[1] < 4 + 2 * modes.n_modes:   # (theta1, theta2, q, their rates, ...): a modal model's state
+        raise ValueError(f"frames_at draws a modal shaft: a state of {states.shape[1]} numbers is not one of "
+                         f"{modes.n_modes} modes (the exact engine's shaft is not modal)")
     if deflection_scale != 1.0:
         states = states.copy()
         states[:, 2:2 + modes.n_modes] *= float(deflection_scale)
