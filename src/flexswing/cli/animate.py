@@ -109,10 +109,10 @@ def cmd_animate(args: argparse.Namespace) -> int:
         if args.still is None:
             raise CliError("--still-at picks the frame of --still: give --still NAME.png too")
         _positive("--still-at", args.still_at, "ms", lower=0.0, closed_lower=True)
-    out = _writer_path(args)
     if options_from_args(args).shaft_model is ShaftModel.EXACT:
         raise CliError("--shaft-model exact: animate draws the modal shaft (its shape from the modes); the exact "
                        "engine's keeps no modal shape: use --shaft-model stiffened or linear")
+    out = _writer_path(args)
 
     shown = swings_from_args(args)
     end = max(animation.swing_end_s(s.result) for s in shown)
