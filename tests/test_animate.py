@@ -110,6 +110,7 @@ def test_a_gif_reads_back_with_its_frames_size_and_delay(tmp_path, capsys, base)
     assert not list(tmp_path.glob(".*partial*"))
 
 
+@pytest.mark.slow   # ffmpeg and ffprobe run as subprocesses
 @pytest.mark.skipif(not animation.ffmpeg_available(), reason="no ffmpeg: the MP4 writer needs it")
 def test_an_mp4_reads_back_with_its_frames_and_size(tmp_path, capsys, base):
     out = tmp_path / "swing.mp4"
