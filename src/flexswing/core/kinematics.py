@@ -24,14 +24,12 @@ _SLOPE_NODES, _SLOPE_WEIGHTS = np.polynomial.legendre.leggauss(48)
 def shortening_m(modes: ShaftModes, q: np.ndarray, x_points: np.ndarray) -> np.ndarray:
     """How far each shaft point x moves inward along the shaft: 1/2 int_0^x y'(s)^2 ds [m]
     (the inextensible shaft's foreshortening, docs/stiffened-model.md)."""
-    out = np.zeros(len(x_points))
+    x_points = np.asarray(x_points, float)
     if modes.n_modes == 0:
-        return out
-    for k, xk in enumerate(x_points):
-        s = 0.5 * xk * (_SLOPE_NODES + 1.0)
-        slope = q @ modes.shape(s, derivative=1)
-        out[k] = 0.25 * xk * float(_SLOPE_WEIGHTS @ slope**2)
-    return out
+        return np.zeros(len(x_points))
+    s = 0.5 * x_points[:, None] * (_SLOPE_NODES + 1.0)[None, :]   # every point's Gauss nodes, one shape call
+    slope = (q @ modes.shape(s.ravel(), derivative=1)).reshape(s.shape)
+    return 0.25 * x_points * (slope**2 @ _SLOPE_WEIGHTS)
 
 
 def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarray,
