@@ -385,8 +385,9 @@ def robot_club_text(club) -> str:
     return f"{ei}, {mass}, head {club.head_mass_kg:.4g} kg"
 
 
-def format_summary(result) -> str:
-    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
+def describe_inputs(result) -> tuple[str, str]:
+    """Two lines: the club and the torque a swing had, then its release rule and model (shaft model,
+    modes, integrator, initial shaft, damping)."""
     club, torque, opts = result.club, result.torque, result.options
     step = {"rk4": f"dt {opts.dt_s * 1e3:g} ms", "adaptive": "adaptive DOP853"}.get(result.method)
     if step is None:
@@ -395,11 +396,19 @@ def format_summary(result) -> str:
     if result.method == "exact":
         shaft = "exact shaft"
     damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
+    return (f"{robot_club_text(club)}; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
+            f"Te {torque.te_s * 1e3:g} ms",
+            f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
+            f"{opts.initial_shaft.value} initial shaft{damping}")
+
+
+def format_summary(result) -> str:
+    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
+    club, opts = result.club, result.options
+    club_line, model_line = describe_inputs(result)
     rows = [
-        ("inputs", f"{robot_club_text(club)}; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
-                   f"Te {torque.te_s * 1e3:g} ms"),
-        ("", f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
-             f"{opts.initial_shaft.value} initial shaft{damping}"),
+        ("inputs", club_line),
+        ("", model_line),
         ("status", result.status.value),
         ("message", result.message),
         ("release time", _ms(result.release_time_s)),

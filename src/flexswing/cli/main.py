@@ -63,9 +63,14 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     return add(subparsers)
 
 
+def add_view_parser(subparsers) -> argparse.ArgumentParser:
+    from flexswing.cli.view import add_view_parser as add
+    return add(subparsers)
+
+
 # Registration functions, in the order the subcommands are listed by --help.
 SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_parser, add_compare_parser,
-                               add_identify_parser, add_sweep_parser, add_reproduce_parser]
+                               add_identify_parser, add_sweep_parser, add_view_parser, add_reproduce_parser]
 
 
 class _VersionAction(argparse.Action):

@@ -1,0 +1,169 @@
+"""The swing viewer: one self-contained HTML page (``flexswing view``, and the report's base-case swing).
+
+The page draws the stick figure and the bent shaft of one or more swings on a canvas, with a
+time slider, play/pause, the tip deflection and head speed against time with a cursor, and each
+club's delivery at impact. Nothing here computes a swing or its geometry: the points are
+:func:`flexswing.core.kinematics.frames_at`'s, the curves the swing's histories and the table
+:attr:`SwingResult.delivery`. The frames are precomputed every :data:`FRAME_S` of swing time on
+:data:`SHAFT_POINTS` shaft points and embedded as integers of :data:`POSITION_UNIT_M` (0.1 mm),
+so the page's script only draws; the template (``viewer_template.html``, package data) holds the
+page's style and script, and no resource outside the file is named.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import re
+from dataclasses import dataclass
+from importlib import resources
+from typing import Any, Sequence
+
+import numpy as np
+
+from flexswing.core.kinematics import frames_at
+
+FRAME_S = 1.0e-3            # swing time between frames [s]
+SHAFT_POINTS = 21           # points on each drawn shaft, butt to tip
+POSITION_UNIT_M = 1.0e-4    # positions embedded as integers of 0.1 mm
+# one colour per club (the tab10 colours plot.py's figures use), in order
+CLUB_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+TEMPLATE = "viewer_template.html"
+_PLACEHOLDER = re.compile(r"\{\{(\w+)\}\}")
+
+# the delivery table: JSON key -> (column heading, unit, factor from the key's unit, format)
+DELIVERY_COLUMNS: dict[str, tuple[str, str, float, str]] = {
+    "lead_deflection_mm": ("lead deflection", "mm", 1.0, "+.1f"),
+    "shaft_loft_change_deg": ("loft change", "deg", 1.0, "+.2f"),
+    "kick_speed_mps": ("kick speed", "m/s", 1.0, "+.2f"),
+    "max_lag_mm": ("largest lag", "mm", 1.0, ".1f"),
+    "max_lag_time_s": ("largest lag at", "ms", 1.0e3, ".1f"),
+    "release_to_impact_s": ("release to impact", "ms", 1.0e3, ".1f"),
+}
+
+
+@dataclass(frozen=True)
+class ViewedSwing:
+    """One club as the viewer shows it: its label, its swing (histories kept), the lines that
+    say what was swung (club, torque, model: the caller's words) and, when the swing did not end
+    in an impact, the line that says so (shown on the page)."""
+
+    label: str
+    result: Any                      # flexswing.SwingResult with histories
+    inputs: Sequence[str] = ()
+    status: str = ""
+
+
+def end_time_s(result) -> float:
+    """Where a swing's drawing ends: its impact, or the end of its run without one."""
+    return result.impact_time_s if math.isfinite(result.impact_time_s) else float(result.time_s[-1])
+
+
+def frame_times_s(t_end_s: float, every_s: float = FRAME_S) -> np.ndarray:
+    """0, every_s, 2 every_s, ... before ``t_end_s``, then ``t_end_s`` itself (the impact is a frame)."""
+    grid = np.arange(0.0, t_end_s - 1e-9 * every_s, every_s)
+    return np.append(grid, t_end_s)
+
+
+def _units(values, unit_m: float = POSITION_UNIT_M) -> list[int]:
+    """Positions [m] as a flat list of integers of ``unit_m``."""
+    return [int(v) for v in np.rint(np.asarray(values, float).ravel() / unit_m)]
+
+
+def _finite(x: float, digits: int) -> float | None:
+    return round(float(x), digits) if math.isfinite(x) else None
+
+
+def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_points: int = SHAFT_POINTS) -> dict:
+    """The page's data for one club: frames (wrist, shaft, head in POSITION_UNIT_M), the curves at the
+    frame times, the events [ms], the delivery and the text."""
+    r = swing.result
+    t = frame_times_s(end_time_s(r), every_s)
+    frames = frames_at(r, t, n_points)
+    ts = np.asarray(r.time_s, float)
+    return {
+        "label": swing.label, "colour": colour, "status": swing.status, "inputs": list(swing.inputs),
+        "frames": len(t), "t_ms": [round(1e3 * x, 3) for x in t],
+        "wrist": _units([f["wrist"] for f in frames]),
+        "shaft": _units([f["shaft"] for f in frames]),
+        "head": _units([f["head_centre"] for f in frames]),
+        "head_radius": r.club.head_radius_m / POSITION_UNIT_M,
+        "deflection_mm": [round(v, 1) for v in np.interp(t, ts, r.history("tip_deflection_m")) * 1e3],
+        "speed_mps": [round(v, 2) for v in np.interp(t, ts, r.history("head_speed_mps"))],
+        "release_ms": _finite(1e3 * r.release_time_s, 3), "impact_ms": _finite(1e3 * r.impact_time_s, 3),
+        "hv_mps": _finite(r.head_speed_mps, 3),
+    }
+
+
+def viewer_data(swings: Sequence[ViewedSwing], every_s: float = FRAME_S, n_points: int = SHAFT_POINTS) -> dict:
+    """The page's data: every club's (:func:`club_data`, colours in order) on one time axis, frames
+    ``every_s`` apart up to the latest end; a club that ended earlier holds its last frame."""
+    clubs = [club_data(s, CLUB_COLOURS[k % len(CLUB_COLOURS)], every_s, n_points) for k, s in enumerate(swings)]
+    t_end = max(end_time_s(s.result) for s in swings)
+    return {"frame_ms": every_s * 1e3, "unit_m": POSITION_UNIT_M, "shaft_points": n_points,
+            "t_ms": [round(1e3 * x, 3) for x in frame_times_s(t_end, every_s)], "clubs": clubs}
+
+
+def _cell(value, unit_scale: float, spec: str) -> str:
+    return "&ndash;" if value is None or not math.isfinite(value) else html.escape(format(value * unit_scale, spec))
+
+
+def delivery_table(swings: Sequence[ViewedSwing]) -> str:
+    """The delivery at impact of each club (:meth:`Delivery.summary`) as an HTML table, units in the heading."""
+    head = "".join(f"<th>{html.escape(name)} [{html.escape(unit)}]</th>" for name, unit, _, _ in DELIVERY_COLUMNS.values())
+    rows = []
+    for k, s in enumerate(swings):
+        d = s.result.delivery.summary()
+        hv = s.result.head_speed_mps
+        cells = "".join(f"<td>{_cell(d[key], scale, spec)}</td>" for key, (_, _, scale, spec) in DELIVERY_COLUMNS.items())
+        rows.append(f'<tr><td><span class="swatch" style="background:{CLUB_COLOURS[k % len(CLUB_COLOURS)]}"></span>'
+                    f"{html.escape(s.label)}</td><td>{_cell(hv, 1.0, '.2f')}</td>{cells}</tr>")
+    return (f"<table><thead><tr><th>club</th><th>Hv [m/s]</th>{head}</tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
+
+
+def inputs_list(swings: Sequence[ViewedSwing]) -> str:
+    """What each club swung, as the caller words it, one item per club."""
+    items = []
+    for s in swings:
+        lines = "<br>".join(html.escape(line) for line in s.inputs) or "&ndash;"
+        items.append(f"<li><b>{html.escape(s.label)}</b>: {lines}</li>")
+    return "<ul>" + "".join(items) + "</ul>"
+
+
+def status_notes(swings: Sequence[ViewedSwing]) -> str:
+    """A note per club whose swing did not end in an impact (empty when every one did)."""
+    return "".join(f'<p class="status">{html.escape(s.label)}: {html.escape(s.status)}</p>' for s in swings if s.status)
+
+
+def _script_json(data: dict) -> str:
+    """JSON that can sit inside a <script> element: no '<', '>' or '&' (a label's '</script>' stays text)."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def viewer_html(swings: Sequence[ViewedSwing], title: str | None = None, note: str = "") -> str:
+    """The viewer page of ``swings`` (at least one), one self-contained HTML file; ``note`` an extra
+    paragraph of plain text under the title (e.g. which figure's case this is)."""
+    if not swings:
+        raise ValueError("the viewer needs at least one swing")
+    title = title or "flexswing view: " + ", ".join(s.label for s in swings)
+    data = viewer_data(swings)
+    fields = {
+        "title": html.escape(title),
+        "note": f"<p>{html.escape(note)}</p>" if note else "",
+        "status": status_notes(swings),
+        "delivery": delivery_table(swings),
+        "inputs": inputs_list(swings),
+        "frame_ms": f"{data['frame_ms']:g}",
+        "shaft_points": str(data["shaft_points"]),
+        "unit_mm": f"{POSITION_UNIT_M * 1e3:g}",
+        "data": _script_json(data),
+    }
+    page = resources.files("flexswing.study").joinpath(TEMPLATE).read_text(encoding="utf-8")
+    return _PLACEHOLDER.sub(lambda m: fields[m.group(1)], page)   # one pass: no field's text is read again
+
+
+__all__ = ["ViewedSwing", "viewer_html", "viewer_data", "club_data", "frame_times_s", "end_time_s",
+           "delivery_table", "FRAME_S", "SHAFT_POINTS", "POSITION_UNIT_M", "CLUB_COLOURS"]
