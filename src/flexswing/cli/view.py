@@ -34,7 +34,7 @@ def check_viewer_path(path: str) -> None:
     """--out: a writable place whose name ends in .html (CliError otherwise), checked before any swing."""
     check_output_path("--out", path)
     if not path.lower().endswith(VIEWER_SUFFIX):
-        raise CliError(f"--out {path}: the viewer is an HTML page: give a name that ends in {VIEWER_SUFFIX}")
+        raise CliError(f"--out {path}: must end in {VIEWER_SUFFIX} (the viewer is an HTML page)")
 
 
 def cmd_view(args: argparse.Namespace) -> int:

@@ -8,6 +8,7 @@ by y(x) = sum_i q_i phi_i(x) normal to it. Nothing here draws; :mod:`flexswing.p
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -21,19 +22,45 @@ STICK_POINTS = ("shoulder", "wrist", "shaft_root", "shaft", "head_centre")
 _SLOPE_NODES, _SLOPE_WEIGHTS = np.polynomial.legendre.leggauss(48)
 
 
-def shortening_m(modes: ShaftModes, q: np.ndarray, x_points: np.ndarray) -> np.ndarray:
+@dataclass(frozen=True)
+class ShaftBasis:
+    """What a shaft's drawn points need of its modes, computed once per club and reused for every
+    frame (a profiled shaft's shapes cost about 0.1 ms a point): the points ``x_m`` [m], the mode
+    shapes there ``phi`` (n_modes, n_x) and the foreshortening matrices ``shortening``
+    (n_x, n_modes, n_modes) [1/m], the point's inward shift being q S q."""
+
+    x_m: np.ndarray
+    phi: np.ndarray
+    shortening: np.ndarray
+
+
+def shaft_basis(modes: ShaftModes, x_points: np.ndarray) -> ShaftBasis:
+    """The :class:`ShaftBasis` of ``modes`` at ``x_points``: S(x) = 1/2 int_0^x phi'(s) phi'(s)^T ds
+    by Gauss-Legendre on [0, x], every point's nodes in one mode-shape call."""
+    x = np.asarray(x_points, float)
+    n = modes.n_modes
+    if n == 0:
+        return ShaftBasis(x, np.zeros((0, x.size)), np.zeros((x.size, 0, 0)))
+    s = 0.5 * x[:, None] * (_SLOPE_NODES + 1.0)[None, :]
+    dphi = modes.shape(s.ravel(), derivative=1).reshape(n, *s.shape)          # (n, n_x, nodes)
+    shortening = 0.25 * x[:, None, None] * np.einsum("ikj,lkj,j->kil", dphi, dphi, _SLOPE_WEIGHTS)
+    return ShaftBasis(x, modes.shape(x), shortening)
+
+
+def shortening_m(modes: ShaftModes, q: np.ndarray, x_points: np.ndarray, basis: ShaftBasis | None = None) -> np.ndarray:
     """How far each shaft point x moves inward along the shaft: 1/2 int_0^x y'(s)^2 ds [m]
-    (the inextensible shaft's foreshortening, docs/stiffened-model.md)."""
-    x_points = np.asarray(x_points, float)
+    (the inextensible shaft's foreshortening, docs/stiffened-model.md); ``basis``, when given, is
+    :func:`shaft_basis` at these points."""
+    basis = basis if basis is not None else shaft_basis(modes, x_points)
     if modes.n_modes == 0:
-        return np.zeros(len(x_points))
-    s = 0.5 * x_points[:, None] * (_SLOPE_NODES + 1.0)[None, :]   # every point's Gauss nodes, one shape call
-    slope = (q @ modes.shape(s.ravel(), derivative=1)).reshape(s.shape)
-    return 0.25 * x_points * (slope**2 @ _SLOPE_WEIGHTS)
+        return np.zeros(basis.x_m.size)
+    q = np.asarray(q, float)
+    return np.einsum("i,kil,l->k", q, basis.shortening, q)
 
 
 def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarray,
-                   x_points: np.ndarray, foreshortened: bool = False) -> dict[str, np.ndarray]:
+                   x_points: np.ndarray, foreshortened: bool = False,
+                   basis: ShaftBasis | None = None) -> dict[str, np.ndarray]:
     """Shoulder, wrist, shaft root, deflected shaft polyline and head centre for one state [m].
 
     ``x_points`` are distances along the undeflected shaft from its root (0 to the shaft
@@ -44,7 +71,9 @@ def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarra
     centre at (shaft length + head radius) along theta2 plus the head-centre deflection
     ``q @ modes.head_deflection``. ``foreshortened`` (the stiffened model) also moves each
     point inward along the shaft by :func:`shortening_m`, and the head centre by
-    1/2 q P q. Returns 2-vectors, and an (len(x_points), 2) array for ``"shaft"``.
+    1/2 q P q. ``basis``: :func:`shaft_basis` at ``x_points``, computed here when not given
+    (a caller drawing many frames gives it once). Returns 2-vectors, and an (len(x_points), 2)
+    array for ``"shaft"``.
     """
     n = modes.n_modes
     th1, th2 = float(state[0]), float(state[1])
@@ -55,8 +84,9 @@ def stick_geometry(robot: Robot, club: Club, modes: ShaftModes, state: np.ndarra
     wrist = robot.arm_length_m * e1
     root = wrist + robot.grip_length_m * e2
     x_points = np.asarray(x_points, float)
-    y = q @ modes.shape(x_points) if n else np.zeros_like(x_points)
-    along = x_points - (shortening_m(modes, q, x_points) if foreshortened else 0.0)
+    basis = basis if basis is not None else shaft_basis(modes, x_points)
+    y = q @ basis.phi if n else np.zeros_like(x_points)
+    along = x_points - (shortening_m(modes, q, x_points, basis) if foreshortened else 0.0)
     shaft = root[None, :] + along[:, None] * e2[None, :] + y[:, None] * n2[None, :]
     yp = float(q @ modes.head_deflection) if n else 0.0
     head_along = club.shaft_length_m + club.head_radius_m
@@ -96,7 +126,8 @@ def stick_frames(result, every_s: float = 0.010, n_points: int = 31,
     modes = uniform_shaft_modes(club, result.options.n_modes)
     x = np.linspace(0.0, club.shaft_length_m, n_points)
     foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
-    return [{"kind": kind, "time_s": t, **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
+    basis = shaft_basis(modes, x)
+    return [{"kind": kind, "time_s": t, **stick_geometry(result.robot, club, modes, state, x, foreshortened, basis)}
             for kind, t, state in sampled_states(result, every_s, events)]
 
 
@@ -118,9 +149,10 @@ def frames_at(result, times_s: Sequence[float], n_points: int = 31) -> list[dict
     modes = uniform_shaft_modes(club, result.options.n_modes)
     x = np.linspace(0.0, club.shaft_length_m, n_points)
     foreshortened = result.options.shaft_model is ShaftModel.STIFFENED
-    return [{"time_s": float(t), **stick_geometry(result.robot, club, modes, state, x, foreshortened)}
+    basis = shaft_basis(modes, x)
+    return [{"time_s": float(t), **stick_geometry(result.robot, club, modes, state, x, foreshortened, basis)}
             for t, state in zip(np.asarray(times_s, float), states_at(result, times_s))]
 
 
-__all__ = ["STICK_POINTS", "shortening_m", "stick_geometry", "sampled_states", "stick_frames", "states_at",
+__all__ = ["STICK_POINTS", "ShaftBasis", "shaft_basis", "shortening_m", "stick_geometry", "sampled_states", "stick_frames", "states_at",
            "frames_at"]

@@ -75,13 +75,23 @@ def _finite(x: float, digits: int) -> float | None:
     return round(float(x), digits) if math.isfinite(x) else None
 
 
+def _curve(result, times_s: np.ndarray, name: str) -> np.ndarray:
+    """A history at the frame times: between the steps linearly, and at an impact (the last frame)
+    the impact's own value (:meth:`SwingResult.impact_row`), so the curve ends on Hv."""
+    values = np.interp(times_s, result.time_s, result.history(name))
+    row = result.impact_row()
+    if row is not None:
+        values[-1] = row[name]
+    return values
+
+
 def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_points: int = SHAFT_POINTS) -> dict:
     """The page's data for one club: frames (wrist, shaft, head in POSITION_UNIT_M), the curves at the
     frame times, the events [ms], the delivery and the text."""
     r = swing.result
     t = frame_times_s(end_time_s(r), every_s)
     frames = frames_at(r, t, n_points)
-    ts = np.asarray(r.time_s, float)
+    curves = {name: _curve(r, t, name) for name in ("tip_deflection_m", "head_speed_mps")}
     return {
         "label": swing.label, "colour": colour, "status": swing.status, "inputs": list(swing.inputs),
         "frames": len(t), "t_ms": [round(1e3 * x, 3) for x in t],
@@ -89,8 +99,8 @@ def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_point
         "shaft": _units([f["shaft"] for f in frames]),
         "head": _units([f["head_centre"] for f in frames]),
         "head_radius": r.club.head_radius_m / POSITION_UNIT_M,
-        "deflection_mm": [round(v, 1) for v in np.interp(t, ts, r.history("tip_deflection_m")) * 1e3],
-        "speed_mps": [round(v, 2) for v in np.interp(t, ts, r.history("head_speed_mps"))],
+        "deflection_mm": [round(v, 1) for v in curves["tip_deflection_m"] * 1e3],
+        "speed_mps": [round(v, 2) for v in curves["head_speed_mps"]],
         "release_ms": _finite(1e3 * r.release_time_s, 3), "impact_ms": _finite(1e3 * r.impact_time_s, 3),
         "hv_mps": _finite(r.head_speed_mps, 3),
     }
