@@ -102,7 +102,7 @@ def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_point
         "deflection_mm": [round(v, 1) for v in curves["tip_deflection_m"] * 1e3],
         "speed_mps": [round(v, 2) for v in curves["head_speed_mps"]],
         "release_ms": _finite(1e3 * r.release_time_s, 3), "impact_ms": _finite(1e3 * r.impact_time_s, 3),
-        "hv_mps": _finite(r.head_speed_mps, 3),
+        "hv_mps": _finite(r.head_speed_mps, 3), "max_lag_ms": _finite(1e3 * r.delivery.max_lag_time_s, 3),
     }
 
 
