@@ -37,6 +37,8 @@ PY
 "$work/venv/bin/flexswing" club --club driver-R-profile --json > club.json
 "$work/venv/bin/python" -c 'import json; d = json.load(open("club.json")); assert abs(d["frequency_cpm"] - 245) < 1e-6, d'
 "$work/venv/bin/flexswing" club --list > presets.txt && grep -q "driver-X" presets.txt
+"$work/venv/bin/flexswing" view --no-progress --out viewer.html > /dev/null   # its page template is package data
+grep -q 'id="swing-data"' viewer.html
 cached="$(find "$work/home/.cache" -name '*.nbi' | wc -l)"
 test "$cached" -gt 0
 echo "check_wheel: the wheel installs and runs outside the checkout; package read-only, $cached kernels cached in the user cache"

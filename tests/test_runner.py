@@ -34,6 +34,19 @@ def test_quick_run_is_complete(quick):
     for name in ("report.md", "report.html", "summary.json"):
         assert (out / name).stat().st_size > 0
 
+def test_the_base_case_viewer_beside_the_report_swings_fig04s_base_case(quick):
+    """viewer-base-case.html: linked from both reports under Fig. 4, its swing the release study's base case."""
+    out, res, _ = quick
+    page = (out / runner.BASE_CASE_VIEWER).read_text()
+    assert f'href="{runner.BASE_CASE_VIEWER}"' in (out / "report.html").read_text()
+    assert f"]({runner.BASE_CASE_VIEWER})" in (out / "report.md").read_text()
+    data = json.loads(re.search(r'<script type="application/json" id="swing-data">(.*?)</script>', page, re.S).group(1))
+    (club,) = data["clubs"]
+    base = res.summary["headline"]["base_case"]
+    assert club["hv_mps"] == round(base["head_speed_mps"], 3) and club["label"].startswith("base case")
+    assert club["release_ms"] == round(1e3 * base["release_time_s"], 3)
+
+
 def test_csvs_hold_numbers_without_float_noise(quick):
     """12 significant digits at most in every CSV cell: a time is 0.009, not 0.009000000000000001."""
     out, _, _ = quick

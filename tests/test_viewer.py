@@ -15,7 +15,7 @@ import pytest
 
 from flexswing.cli.common import OneLineErrorParser
 from flexswing.cli.main import main
-from flexswing.cli.swings import add_swing_arguments, describe_status, swings_from_args
+from flexswing.cli.swings import add_swing_arguments, swings_from_args
 from flexswing.simulator.result import DELIVERY_KEYS
 from flexswing.study.viewer import (DELIVERY_COLUMNS, FRAME_S, POSITION_UNIT_M, SHAFT_POINTS, ViewedSwing,
                                     frame_times_s, viewer_html)
@@ -31,7 +31,7 @@ def three() -> list[ViewedSwing]:
     add_swing_arguments(p)
     args = p.parse_args(["--no-progress", *[a for name in PRESETS for a in ("--club", name)]])
     args.prog = "flexswing view"
-    return [ViewedSwing(s.label, s.result, ("inputs of " + s.label,), describe_status(s.result))
+    return [ViewedSwing(s.label, s.result, ("inputs of " + s.label,))
             for s in swings_from_args(args)]
 
 

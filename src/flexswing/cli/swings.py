@@ -9,7 +9,6 @@ first (a bad one is an error before any swing runs), then swings each, with its 
 from __future__ import annotations
 
 import argparse
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -125,11 +124,10 @@ def _plan(args, club, robot, options, release, label: str):
 
 
 def describe_status(result) -> str:
-    """A line for the picture when the swing did not end in an impact (empty when it did)."""
-    if result.status == "impact":
-        return ""
-    t_end = float(result.time_s[-1]) if len(result.time_s) else math.nan
-    return f"status {getattr(result.status, 'value', result.status)}: {result.message} (shown to t = {t_end * 1e3:.1f} ms)"
+    """A line for the picture when the swing did not end in an impact (empty when it did); the
+    viewer's own (:func:`flexswing.study.viewer.status_line`, which the report's viewer uses too)."""
+    from flexswing.study.viewer import status_line
+    return status_line(result)
 
 
 __all__ = ["ShownSwing", "add_swing_arguments", "swings_from_args", "describe_status", "CLUBS_DEST"]

@@ -11,7 +11,7 @@ import argparse
 import sys
 
 from flexswing.cli.common import CliError, check_output_path, describe_inputs
-from flexswing.cli.swings import add_swing_arguments, describe_status, swings_from_args
+from flexswing.cli.swings import add_swing_arguments, swings_from_args
 
 VIEWER_SUFFIX = ".html"
 
@@ -52,7 +52,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         inputs = list(describe_inputs(s.result))
         if s.plan is not None:
             inputs.insert(0, f"planned for Hv {s.plan.commanded_speed_mps:g} m/s (the exact planner)")
-        viewed.append(ViewedSwing(s.label, s.result, inputs, describe_status(s.result)))
+        viewed.append(ViewedSwing(s.label, s.result, inputs))
     page = viewer_html(viewed)
     try:
         atomic_write(args.out, page)

@@ -47,12 +47,16 @@ def posture_point(club: Club, tmax_nm: float, grid: Grid):
     return cal.curve[0]
 
 
+def base_case(grid: Grid) -> tuple[Club, TrapezoidTorque]:
+    """The paper's base case: the default club at Tmax, the base Tu and Te of the grid."""
+    return Club(), TrapezoidTorque(grid.tmax_nm, grid.base_tu_s, grid.te_s)
+
+
 def cases(grid: Grid) -> list[tuple[str, Club, TrapezoidTorque]]:
     """The paper's base case and the posture-meeting swing at the same Tmax (default club)."""
-    club = Club()
+    club, base = base_case(grid)
     p = posture_point(club, grid.tmax_nm, grid)
-    return [("base", club, TrapezoidTorque(grid.tmax_nm, grid.base_tu_s, grid.te_s)),
-            ("posture", club, TrapezoidTorque(grid.tmax_nm, p.tu_s, grid.te_s))]
+    return [("base", club, base), ("posture", club, TrapezoidTorque(grid.tmax_nm, p.tu_s, grid.te_s))]
 
 
 def impact_angles(r: SwingResult) -> tuple[float, float]:
@@ -258,6 +262,6 @@ def ic_tu_sweep_specs(grid: Grid) -> list[PieceSpec]:
             for ic in grid.ic_values_kgm2]
 
 
-__all__ = ["posture_point", "cases", "up_to_impact", "validity_facts", "swing_facts", "line_dict", "release_piece", "calibration_piece",
+__all__ = ["posture_point", "base_case", "cases", "up_to_impact", "validity_facts", "swing_facts", "line_dict", "release_piece", "calibration_piece",
            "tu_sweep_piece", "release_specs", "ei_calibration_specs", "ic_calibration_specs", "ei_tu_sweep_specs",
            "ic_tu_sweep_specs"]

@@ -262,7 +262,7 @@ def claim_evidence(c: Claim) -> str:
 def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
                  run: Mapping[str, Any], files: Mapping[str, Sequence[str]],
                  stiffened: Sequence[VerdictChange] | None = None,
-                 stiffened_run: Mapping[str, Any] | None = None) -> list[tuple]:
+                 stiffened_run: Mapping[str, Any] | None = None, viewer: str | None = None) -> list[tuple]:
     counts = {v: sum(c.verdict == v for c in claims) for v in (HOLDS, PARTLY, NOT)}
     b: list[tuple] = [
         _h(1, "Reproduction of Suzuki & Inooka, \"Golf swing-robot adjusting to the characteristics of a golf club\""),
@@ -290,6 +290,10 @@ def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence
         fd = figs[f.name]
         b.append(_h(3, f"{f.name}: {fd.title}"))
         b.append(_figure(f.name, fd.title, fd.caption, files[f.name]))
+        if f.name == "fig04" and viewer is not None:
+            b.append(_p(f"The base case's swing in the swing viewer: [{viewer}]({viewer}) (one page, no network: "
+                        "the stick figure and the bent shaft with a time slider, the tip deflection and the head "
+                        "speed against time, the delivery at impact)."))
         notes = f.notes(fd)
         if notes:
             b.append(_ul(notes))
@@ -309,13 +313,14 @@ def build_blocks(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence
 def build_report(out_dir: Path, figs: Mapping[str, FigureData], claims: Sequence[Claim], grid: Grid,
                  run: Mapping[str, Any], files: Mapping[str, Sequence[str]],
                  stiffened: Sequence[VerdictChange] | None = None,
-                 stiffened_run: Mapping[str, Any] | None = None) -> tuple[str, str]:
-    """The report as (markdown, html); the html embeds the PNGs found under ``out_dir``.
+                 stiffened_run: Mapping[str, Any] | None = None, viewer: str | None = None) -> tuple[str, str]:
+    """The report as (markdown, html); the html embeds the PNGs found under ``out_dir``; ``viewer``, the
+    base case's viewer page beside the report, is linked under Fig. 4.
 
     ``stiffened``, when given, adds the section "Under the stiffened shaft model" after the
     claims table (the claims on both shaft models; ``stiffened_run`` its piece counts).
     """
-    blocks = build_blocks(out_dir, figs, claims, grid, run, files, stiffened, stiffened_run)
+    blocks = build_blocks(out_dir, figs, claims, grid, run, files, stiffened, stiffened_run, viewer)
     return to_markdown(blocks), to_html(blocks, Path(out_dir), "flexswing: reproduction of Suzuki & Inooka")
 
 

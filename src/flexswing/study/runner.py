@@ -3,6 +3,7 @@
 Layout of the output folder::
 
     report.md, report.html, summary.json
+    viewer-base-case.html       the base case's swing (Fig. 4) in the swing viewer (study.viewer), linked from the report
     figures/figNN.png, figures/figNN.svg
     data/figNN.csv (and figNN_*.csv)
     cache/<piece>.json          one computed piece: its key, parameters, tables and facts
@@ -104,6 +105,29 @@ def write_if_changed(out: Path, relative: str, data: bytes | str) -> bool:
         pass
     write_inside(out, relative, raw)
     return True
+
+
+BASE_CASE_VIEWER = "viewer-base-case.html"
+
+
+def base_case_viewer(grid: Grid) -> str:
+    """The swing viewer's page of the base case (Fig. 4's solid line: released at the zero crossing),
+    swung again here with its histories (one swing, some 0.1 s), as the release study swings it."""
+    from flexswing.simulator.swing import PreparedSwing
+    from .figures.fig04 import case_title
+    from .pieces import base_case
+    from .viewer import ViewedSwing, viewer_html
+
+    club, torque = base_case(grid)
+    options = grid.options()
+    swing = PreparedSwing(club, options=options).simulate(torque)
+    label = case_title("base", {"tmax_nm": torque.tmax_nm, "tu_s": torque.tu_s})   # as Fig. 4's panel names it
+    inputs = (f"Te {torque.te_s * 1e3:g} ms; the default club, EI {club.shaft_ei_nm2:g} N m^2",
+              f"{options.shaft_model.value} shaft model, {options.n_modes} modes, RK4 at {options.dt_s * 1e3:g} ms; "
+              "released at the first zero crossing of the tip deflection")
+    return viewer_html([ViewedSwing(label, swing, inputs)], title="flexswing: the base case's swing (Fig. 4)",
+                       note="The paper's base case as the reproduction swings it: Fig. 4's solid line. "
+                            "Move the slider or press play.")
 
 
 def remove_partials(out_dir: Path) -> list[Path]:
@@ -563,8 +587,10 @@ def _run_locked(out: Path, quick: bool, workers: int, progress: bool, say: Calla
     if s_run is not None:
         write_if_changed(out, "stiffened/validity.csv",
                          csv_text(validity_table(s_run["validity_linear"], s_run["validity_stiffened"])))
+    write_if_changed(out, BASE_CASE_VIEWER, base_case_viewer(grid))
     md, html = report.build_report(out, figs, claims, grid, run_info, result.files,
-                                   stiffened=result.stiffened if stiffened else None, stiffened_run=s_run)
+                                   stiffened=result.stiffened if stiffened else None, stiffened_run=s_run,
+                                   viewer=BASE_CASE_VIEWER)
     write_if_changed(out, "report.md", md)
     write_if_changed(out, "report.html", html)
     write_if_changed(out, "summary.json", to_json(summary, strict=True))
@@ -574,5 +600,5 @@ def _run_locked(out: Path, quick: bool, workers: int, progress: bool, say: Calla
     return result
 
 
-__all__ = ["run_reproduction", "RunResult", "ReproduceError", "check_inputs", "atomic_write", "remove_partials",
+__all__ = ["run_reproduction", "base_case_viewer", "BASE_CASE_VIEWER", "RunResult", "ReproduceError", "check_inputs", "atomic_write", "remove_partials",
            "DEFAULT_OUT"]

@@ -45,14 +45,25 @@ DELIVERY_COLUMNS: dict[str, tuple[str, str, float, str]] = {
 
 @dataclass(frozen=True)
 class ViewedSwing:
-    """One club as the viewer shows it: its label, its swing (histories kept), the lines that
-    say what was swung (club, torque, model: the caller's words) and, when the swing did not end
-    in an impact, the line that says so (shown on the page)."""
+    """One club as the viewer shows it: its label, its swing (histories kept) and the lines that
+    say what was swung (club, torque, model: the caller's words)."""
 
     label: str
     result: Any                      # flexswing.SwingResult with histories
     inputs: Sequence[str] = ()
-    status: str = ""
+
+    @property
+    def status(self) -> str:
+        return status_line(self.result)
+
+
+def status_line(result) -> str:
+    """A line for a picture of a swing that did not end in an impact (empty when it did): its
+    status, its message and how far it is shown."""
+    if result.status == "impact":
+        return ""
+    t_end = float(result.time_s[-1]) if len(result.time_s) else math.nan
+    return f"status {getattr(result.status, 'value', result.status)}: {result.message} (shown to t = {t_end * 1e3:.1f} ms)"
 
 
 def end_time_s(result) -> float:
@@ -175,5 +186,5 @@ def viewer_html(swings: Sequence[ViewedSwing], title: str | None = None, note: s
     return _PLACEHOLDER.sub(lambda m: fields[m.group(1)], page)   # one pass: no field's text is read again
 
 
-__all__ = ["ViewedSwing", "viewer_html", "viewer_data", "club_data", "frame_times_s", "end_time_s",
+__all__ = ["ViewedSwing", "status_line", "viewer_html", "viewer_data", "club_data", "frame_times_s", "end_time_s",
            "delivery_table", "FRAME_S", "SHAFT_POINTS", "POSITION_UNIT_M", "CLUB_COLOURS"]
