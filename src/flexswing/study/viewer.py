@@ -62,13 +62,17 @@ def status_line(result) -> str:
     status, its message and how far it is shown."""
     if result.status == "impact":
         return ""
-    t_end = float(result.time_s[-1]) if len(result.time_s) else math.nan
+    t_end = end_time_s(result) if len(result.time_s) else math.nan
     return f"status {getattr(result.status, 'value', result.status)}: {result.message} (shown to t = {t_end * 1e3:.1f} ms)"
 
 
 def end_time_s(result) -> float:
-    """Where a swing's drawing ends: its impact, or the end of its run without one."""
-    return result.impact_time_s if math.isfinite(result.impact_time_s) else float(result.time_s[-1])
+    """Where a swing's drawing ends: its impact, or without one the last step whose state is
+    finite (the end of the run, unless it diverged)."""
+    if math.isfinite(result.impact_time_s):
+        return result.impact_time_s
+    finite = np.flatnonzero(np.isfinite(np.asarray(result.states, float)).all(axis=1))
+    return float(result.time_s[finite[-1]]) if finite.size else 0.0
 
 
 def frame_times_s(t_end_s: float, every_s: float = FRAME_S) -> np.ndarray:
