@@ -28,8 +28,13 @@ pytestmark = [pytest.mark.slow,
 
 CLUBS = ("driver-L", "driver-R", "driver-X")
 
-# first in <head>: every error the page's own script or the browser reports, kept for the probe
+# first in <head>: every error the page's own script or the browser reports, kept for the probe; and
+# animation frames on a 16 ms timer (under a virtual time budget headless Chromium gives few or none, while
+# timers and performance.now() run on the virtual clock), so that play runs as in a browser on screen
 RECORDER = """<script>
+window.requestAnimationFrame = function (callback) {
+  return setTimeout(function () { callback(performance.now()); }, 16);
+};
 window.__errors = [];
 window.addEventListener("error", function (e) { window.__errors.push("error: " + e.message); });
 (function () {
@@ -81,7 +86,7 @@ window.addEventListener("load", function () {
     pre.id = "probe-result";
     pre.textContent = JSON.stringify(out);
     document.body.appendChild(pre);
-  }, 1500);
+  }, 1000);
 });
 </script>"""
 
@@ -124,9 +129,10 @@ def test_chromium_draws_the_slider_s_time_plays_and_names_every_club(page, tmp_p
     x0, y0, x1, y1 = got["figure_box"]
     w, h = got["figure_size"]
     assert (x1 - x0) > 0.3 * w and (y1 - y0) > 0.3 * h
-    # play advances time (1.5 s at x0.05: some 75 ms of swing), and the button then offers a pause
+    # play advances time: 1 s at x0.05 is 50 ms of swing (to a frame or two: the first tick only starts the
+    # clock, the frames are 1 ms apart), and the button then offers a pause
     before, after, frame, button = got["play"]
-    assert _ms(before) == 0.0 and 20.0 < _ms(after) <= 1e3 and frame > 20 and "pause" in button
+    assert _ms(before) == 0.0 and 45.0 <= _ms(after) <= 51.0 and _ms(after) == frame and "pause" in button
     assert got["legend_items"] == len(CLUBS) and all(c in got["legend"] for c in CLUBS)
 
 
