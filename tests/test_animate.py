@@ -59,9 +59,9 @@ def test_an_mp4_reads_back_with_its_frames_and_size(tmp_path, capsys, base):
 @pytest.mark.parametrize("flags, message", [
     (["--out", "swing.avi"], "--out swing.avi: an animation is NAME.mp4 (ffmpeg) or NAME.gif (Pillow), not '.avi'"),
     (["--out", "swing"], "not 'a name without an extension'"),
-    (["--out", "s.gif", "--fps", "0"], "--fps = 0 is out of range: allowed (0, 240] frames per second"),
-    (["--out", "s.gif", "--fps", "500"], "--fps = 500 is out of range"),
-    (["--out", "s.gif", "--slow-motion", "-2"], "--slow-motion = -2 is out of range"),
+    (["--out", "s.gif", "--fps", "0"], "--fps = 0.0 is out of range: allowed (0, 240] frames per second"),
+    (["--out", "s.gif", "--fps", "500"], "--fps = 500.0 is out of range"),
+    (["--out", "s.gif", "--slow-motion", "-2"], "--slow-motion = -2.0 is out of range"),
     (["--out", "s.gif", "--exaggerate", "0.5"], "--exaggerate = 0.5 is out of range: allowed [1, 50]"),
     ([], "give --out NAME.mp4 or NAME.gif"),
     (["--out", "s.gif", "--shaft-model", "exact"], "--shaft-model exact: animate draws the modal shaft"),

@@ -8,12 +8,10 @@ writer found, before any swing runs.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from flexswing.cli.common import CliError, check_output_path, number_or_text, options_from_args
-from flexswing.core.specs import ShaftModel
+from flexswing.cli.common import CliError, check_output_path, number_or_text
 from flexswing.cli.swings import add_swing_arguments
 
 FFMPEG_MISSING = "MP4 needs ffmpeg (Debian: apt-get install ffmpeg)"
@@ -56,19 +54,6 @@ def add_animate_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _positive(flag: str, value, unit: str, upper: float | None = None, lower: float = 0.0,
-              closed_lower: bool = False) -> float:
-    """A flag's number within (lower, upper] (or [lower, upper]), else one line naming the range."""
-    ok = isinstance(value, float) and math.isfinite(value) and (value >= lower if closed_lower else value > lower) \
-        and (upper is None or value <= upper)
-    if not ok:
-        shown = f"{value:g}" if isinstance(value, float) else repr(value)
-        low = "[" if closed_lower else "("
-        high = f"{upper:g}]" if upper is not None else "inf)"
-        raise CliError(f"{flag} = {shown} is out of range: allowed {low}{lower:g}, {high} {unit}")
-    return float(value)
-
-
 def _writer_path(args) -> Path | None:
     """The file the animation goes to, its writer available: one line and exit 2 otherwise."""
     from flexswing.animation import WRITERS, ffmpeg_available
@@ -93,14 +78,15 @@ def _writer_path(args) -> Path | None:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     from flexswing import animation
-    from flexswing.cli.swings import describe_status, swings_from_args
+    from flexswing.cli.swings import describe_status, refuse_the_exact_engine, swings_from_args
+    from flexswing.common.errors import check_number
     from flexswing.common.files import printable
     from flexswing.common.progress import Progress
 
-    fps = _positive("--fps", args.fps, "frames per second", upper=animation.MAX_FPS)
-    slow = _positive("--slow-motion", args.slow_motion, "(x swing time)")
-    exaggerate = _positive("--exaggerate", args.exaggerate, "(x the deflection)", upper=animation.MAX_EXAGGERATION,
-                           lower=1.0, closed_lower=True)
+    fps = check_number("--fps", args.fps, 0.0, animation.MAX_FPS, low_open=True, unit="frames per second")
+    slow = check_number("--slow-motion", args.slow_motion, 0.0, low_open=True, unit="(x swing time)")
+    exaggerate = check_number("--exaggerate", args.exaggerate, 1.0, animation.MAX_EXAGGERATION,
+                              unit="(x the deflection)")
     if args.still is not None:
         check_output_path("--still", args.still)
         if Path(args.still).suffix.lower() not in (".png", ".svg"):
@@ -108,10 +94,8 @@ def cmd_animate(args: argparse.Namespace) -> int:
     if args.still_at is not None:
         if args.still is None:
             raise CliError("--still-at picks the frame of --still: give --still NAME.png too")
-        _positive("--still-at", args.still_at, "ms", lower=0.0, closed_lower=True)
-    if options_from_args(args).shaft_model is ShaftModel.EXACT:
-        raise CliError("--shaft-model exact: animate draws the modal shaft (its shape from the modes); the exact "
-                       "engine's keeps no modal shape: use --shaft-model stiffened or linear")
+        check_number("--still-at", args.still_at, 0.0, unit="ms")
+    refuse_the_exact_engine(args, "animate")
     out = _writer_path(args)
 
     shown = swings_from_args(args)

@@ -123,6 +123,16 @@ def _plan(args, club, robot, options, release, label: str):
         raise CliError(f"{printable(label)}: cannot plan {float(args.head_speed):g} m/s: {exc}") from None
 
 
+def refuse_the_exact_engine(args: argparse.Namespace, command: str) -> None:
+    """A picture draws the modal shaft (its shape from the modes, core.kinematics.frames_at): the exact
+    engine's results keep no modal shape, so ``--shaft-model exact`` is one line (CliError) before any swing."""
+    from flexswing.core.specs import ShaftModel
+
+    if options_from_args(args).shaft_model is ShaftModel.EXACT:
+        raise CliError(f"--shaft-model exact: {command} draws the modal shaft (its shape from the modes); the exact "
+                       "engine keeps no modal shape: use --shaft-model stiffened or linear")
+
+
 def describe_status(result) -> str:
     """A line for the picture when the swing did not end in an impact (empty when it did); the
     viewer's own (:func:`flexswing.study.viewer.status_line`, which the report's viewer uses too)."""
@@ -130,4 +140,5 @@ def describe_status(result) -> str:
     return status_line(result)
 
 
-__all__ = ["ShownSwing", "add_swing_arguments", "swings_from_args", "describe_status", "CLUBS_DEST"]
+__all__ = ["ShownSwing", "add_swing_arguments", "swings_from_args", "refuse_the_exact_engine", "describe_status",
+           "CLUBS_DEST"]

@@ -11,7 +11,7 @@ import argparse
 import sys
 
 from flexswing.cli.common import CliError, check_output_path, describe_inputs
-from flexswing.cli.swings import add_swing_arguments, swings_from_args
+from flexswing.cli.swings import add_swing_arguments, refuse_the_exact_engine, swings_from_args
 
 VIEWER_SUFFIX = ".html"
 
@@ -39,13 +39,10 @@ def check_viewer_path(path: str) -> None:
 
 def cmd_view(args: argparse.Namespace) -> int:
     from flexswing.common.files import atomic_write, printable
-    from flexswing.core.specs import ShaftModel
     from flexswing.study.viewer import ViewedSwing, viewer_html
 
     check_viewer_path(args.out)
-    if args.shaft_model == ShaftModel.EXACT.value:
-        raise CliError("--shaft-model exact: the viewer draws the modal shaft (linear or stiffened); the exact "
-                       "engine keeps no shaft shape to draw")
+    refuse_the_exact_engine(args, "view")
     shown = swings_from_args(args)
     viewed = []
     for s in shown:
