@@ -10,7 +10,8 @@ import pytest
 
 import flexswing
 from flexswing import animation
-from flexswing.animation import SwingScene, frame_count, frame_times, gif_delay_cs, swing_end_s
+from flexswing.animation import SwingScene, frame_count, frame_times, gif_delay_cs
+from flexswing.core.kinematics import drawn_end_s as swing_end_s
 from flexswing.cli.main import main
 from flexswing.cli.swings import describe_status
 

@@ -16,7 +16,8 @@ from flexswing.cli.common import OneLineErrorParser
 from flexswing.cli.swings import add_swing_arguments, swings_from_args
 from flexswing.simulator.result import DELIVERY_KEYS
 from flexswing.study.viewer import (DELIVERY_COLUMNS, FRAME_S, POSITION_UNIT_M, SHAFT_POINTS, ViewedSwing,
-                                    frame_times_s, viewer_html)
+                                    viewer_html)
+from flexswing.core.kinematics import frame_times
 
 PRESETS = ("driver-L", "driver-R", "driver-X")
 SIZE_LIMIT = 2_000_000   # bytes, three clubs (issue 26)
@@ -79,7 +80,7 @@ def test_the_frames_are_the_swings_geometry_to_the_rounding(three):
     data = page_data(viewer_html(three))
     tol = 0.5 * POSITION_UNIT_M + 1e-12                          # each coordinate rounded to 0.1 mm
     longest = max(s.result.impact_time_s for s in three)
-    assert data["t_ms"] == pytest.approx(1e3 * frame_times_s(longest), abs=1e-3)
+    assert data["t_ms"] == pytest.approx(1e3 * frame_times(longest, FRAME_S), abs=1e-3)
     for s, club in zip(three, data["clubs"]):
         r = s.result
         n = club["frames"]

@@ -21,7 +21,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from flexswing.core.kinematics import frames_at
+from flexswing.core import kinematics
+from flexswing.core.kinematics import drawn_end_s, frames_at
 from flexswing.plot import COLOURS, IMPACT_COLOUR, RELEASE_COLOUR, new_figure, save_figure, stick_axes
 
 DEFAULT_FPS = 60.0
@@ -38,23 +39,16 @@ READOUT_PX = 160           # the readouts' column, right of the axes
 DPI = 100
 
 
-def swing_end_s(result) -> float:
-    """When a swing's animation ends [s]: its impact, or the end of its run when there was none."""
-    return float(result.impact_time_s) if math.isfinite(result.impact_time_s) else float(result.time_s[-1])
-
-
 def frame_count(end_s: float, fps: float, slow_motion: float) -> int:
     """How many frames :func:`frame_times` gives (without building them)."""
-    step = 1.0 / (fps * slow_motion)
-    return max(0, math.ceil(end_s / step - 1e-9)) + 1
+    return kinematics.frame_count(end_s, 1.0 / (fps * slow_motion))
 
 
 def frame_times(end_s: float, fps: float, slow_motion: float) -> np.ndarray:
-    """The swing times of the frames [s]: 0, 1/(fps*slow_motion), ... before ``end_s``, then ``end_s``
-    itself (the impact frame). A 0.5 s swing at 60 fps in slow motion x20 is 600 steps, 601 frames."""
-    step = 1.0 / (fps * slow_motion)
-    n = frame_count(end_s, fps, slow_motion) - 1
-    return np.append(np.arange(n) * step, end_s)
+    """The swing times of the frames [s], 1/(fps*slow_motion) apart up to ``end_s`` and ``end_s``
+    itself (:func:`flexswing.core.kinematics.frame_times`): a 0.5 s swing at 60 fps in slow motion x20
+    is 600 steps, 601 frames."""
+    return kinematics.frame_times(end_s, 1.0 / (fps * slow_motion))
 
 
 def gif_delay_cs(fps: float) -> int:
@@ -100,7 +94,7 @@ class SwingScene:
         self.layout = layout
         self.frames, self.speeds, self.events = [], [], []
         for result in self.results:
-            end = swing_end_s(result)
+            end = drawn_end_s(result)
             clipped = np.minimum(self.times_s, end)
             self.frames.append(frames_at(result, clipped, n_points, deflection_scale=self.exaggerate))
             self.speeds.append(_head_speed_at(result, clipped, end))
@@ -344,6 +338,6 @@ def write_animation(scene: SwingScene, path, fps: float, on_frame: Callable[[int
             "fps": played_fps, "bytes": path.stat().st_size}
 
 
-__all__ = ["SwingScene", "frame_times", "frame_count", "swing_end_s", "gif_delay_cs", "write_animation",
+__all__ = ["SwingScene", "frame_times", "frame_count", "gif_delay_cs", "write_animation",
            "ffmpeg_available", "DEFAULT_FPS", "DEFAULT_SLOW_MOTION", "MAX_FPS", "MAX_FRAMES", "MAX_GIF_FRAMES",
            "MAX_EXAGGERATION", "LAYOUTS", "WRITERS"]

@@ -80,6 +80,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     from flexswing import animation
     from flexswing.cli.swings import describe_status, refuse_the_exact_engine, swings_from_args
     from flexswing.common.errors import check_number
+    from flexswing.core.kinematics import drawn_end_s
     from flexswing.common.files import printable
     from flexswing.common.progress import Progress
 
@@ -99,7 +100,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     out = _writer_path(args)
 
     shown = swings_from_args(args)
-    end = max(animation.swing_end_s(s.result) for s in shown)
+    end = max(drawn_end_s(s.result) for s in shown)
     n_frames = animation.frame_count(end, fps, slow)
     gif = out is not None and out.suffix.lower() == ".gif"
     limit = animation.MAX_GIF_FRAMES if gif else animation.MAX_FRAMES

@@ -142,6 +142,26 @@ def states_at(result, times_s: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(times_s, result.time_s, states[:, j]) for j in range(states.shape[1])], axis=1)
 
 
+def drawn_end_s(result) -> float:
+    """Where a picture of a swing ends [s]: its impact, or without one the last step whose state is
+    finite (the end of the run, unless it diverged)."""
+    if math.isfinite(result.impact_time_s):
+        return float(result.impact_time_s)
+    finite = np.flatnonzero(np.isfinite(np.asarray(result.states, float)).all(axis=1))
+    return float(result.time_s[finite[-1]]) if finite.size else 0.0
+
+
+def frame_count(end_s: float, step_s: float) -> int:
+    """How many frames :func:`frame_times` gives (without building them)."""
+    return max(0, math.ceil(end_s / step_s - 1e-9)) + 1
+
+
+def frame_times(end_s: float, step_s: float) -> np.ndarray:
+    """A picture's frame times [s]: 0, step_s, 2 step_s, ... before ``end_s``, then ``end_s`` itself
+    (the impact is a frame)."""
+    return np.append(np.arange(frame_count(end_s, step_s) - 1) * step_s, end_s)
+
+
 def frames_at(result, times_s: Sequence[float], n_points: int = 31, deflection_scale: float = 1.0) -> list[dict]:
     """The stick figure (:func:`stick_geometry`) of ``result`` at each of ``times_s`` [s], on
     ``n_points`` shaft points: the frames of an animation or a viewer, ``{"time_s", ...points}``.
@@ -167,4 +187,4 @@ def frames_at(result, times_s: Sequence[float], n_points: int = 31, deflection_s
 
 
 __all__ = ["STICK_POINTS", "ShaftBasis", "shaft_basis", "shortening_m", "stick_geometry", "sampled_states",
-           "stick_frames", "states_at", "frames_at"]
+           "stick_frames", "states_at", "frames_at", "drawn_end_s", "frame_count", "frame_times"]

@@ -22,13 +22,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from flexswing.core.kinematics import frames_at
+from flexswing.core.kinematics import drawn_end_s, frame_times, frames_at
+from flexswing.plot import COLOURS
 
 FRAME_S = 1.0e-3            # swing time between frames [s]
 SHAFT_POINTS = 21           # points on each drawn shaft, butt to tip
 POSITION_UNIT_M = 1.0e-4    # positions embedded as integers of 0.1 mm
-# one colour per club (the tab10 colours plot.py's figures use), in order
-CLUB_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+CLUB_COLOURS = COLOURS   # one colour per club, in order: the figures' and the animations' (flexswing.plot)
 TEMPLATE = "viewer_template.html"
 _PLACEHOLDER = re.compile(r"\{\{(\w+)\}\}")
 
@@ -62,23 +62,8 @@ def status_line(result) -> str:
     status, its message and how far it is shown."""
     if result.status == "impact":
         return ""
-    t_end = end_time_s(result) if len(result.time_s) else math.nan
+    t_end = drawn_end_s(result) if len(result.time_s) else math.nan
     return f"status {getattr(result.status, 'value', result.status)}: {result.message} (shown to t = {t_end * 1e3:.1f} ms)"
-
-
-def end_time_s(result) -> float:
-    """Where a swing's drawing ends: its impact, or without one the last step whose state is
-    finite (the end of the run, unless it diverged)."""
-    if math.isfinite(result.impact_time_s):
-        return result.impact_time_s
-    finite = np.flatnonzero(np.isfinite(np.asarray(result.states, float)).all(axis=1))
-    return float(result.time_s[finite[-1]]) if finite.size else 0.0
-
-
-def frame_times_s(t_end_s: float, every_s: float = FRAME_S) -> np.ndarray:
-    """0, every_s, 2 every_s, ... before ``t_end_s``, then ``t_end_s`` itself (the impact is a frame)."""
-    grid = np.arange(0.0, t_end_s - 1e-9 * every_s, every_s)
-    return np.append(grid, t_end_s)
 
 
 def _units(values, unit_m: float = POSITION_UNIT_M) -> list[int]:
@@ -104,7 +89,7 @@ def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_point
     """The page's data for one club: frames (wrist, shaft, head in POSITION_UNIT_M), the curves at the
     frame times, the events [ms], the delivery and the text."""
     r = swing.result
-    t = frame_times_s(end_time_s(r), every_s)
+    t = frame_times(drawn_end_s(r), every_s)
     frames = frames_at(r, t, n_points)
     curves = {name: _curve(r, t, name) for name in ("tip_deflection_m", "head_speed_mps")}
     return {
@@ -125,9 +110,9 @@ def viewer_data(swings: Sequence[ViewedSwing], every_s: float = FRAME_S, n_point
     """The page's data: every club's (:func:`club_data`, colours in order) on one time axis, frames
     ``every_s`` apart up to the latest end; a club that ended earlier holds its last frame."""
     clubs = [club_data(s, CLUB_COLOURS[k % len(CLUB_COLOURS)], every_s, n_points) for k, s in enumerate(swings)]
-    t_end = max(end_time_s(s.result) for s in swings)
+    t_end = max(drawn_end_s(s.result) for s in swings)
     return {"frame_ms": every_s * 1e3, "unit_m": POSITION_UNIT_M, "shaft_points": n_points,
-            "t_ms": [round(1e3 * x, 3) for x in frame_times_s(t_end, every_s)], "clubs": clubs}
+            "t_ms": [round(1e3 * x, 3) for x in frame_times(t_end, every_s)], "clubs": clubs}
 
 
 def _cell(value, unit_scale: float, spec: str) -> str:
@@ -190,5 +175,5 @@ def viewer_html(swings: Sequence[ViewedSwing], title: str | None = None, note: s
     return _PLACEHOLDER.sub(lambda m: fields[m.group(1)], page)   # one pass: no field's text is read again
 
 
-__all__ = ["ViewedSwing", "status_line", "viewer_html", "viewer_data", "club_data", "frame_times_s", "end_time_s",
+__all__ = ["ViewedSwing", "status_line", "viewer_html", "viewer_data", "club_data",
            "delivery_table", "FRAME_S", "SHAFT_POINTS", "POSITION_UNIT_M", "CLUB_COLOURS"]
