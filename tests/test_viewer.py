@@ -14,8 +14,8 @@ import pytest
 
 from flexswing.cli.common import OneLineErrorParser
 from flexswing.cli.swings import add_swing_arguments, swings_from_args
-from flexswing.simulator.result import DELIVERY_KEYS
-from flexswing.study.viewer import (DELIVERY_COLUMNS, FRAME_S, POSITION_UNIT_M, SHAFT_POINTS, ViewedSwing,
+from flexswing.simulator.result import DELIVERY_KEYS, DELIVERY_SHOWN
+from flexswing.study.viewer import (FRAME_S, POSITION_UNIT_M, SHAFT_POINTS, ViewedSwing,
                                     viewer_html)
 from flexswing.core.kinematics import frame_times
 
@@ -63,15 +63,15 @@ def test_three_clubs_make_one_small_page_that_names_nothing_outside(three):
 
 def test_the_page_names_every_club_and_its_delivery_with_units(three):
     page = viewer_html(three)
-    assert set(DELIVERY_COLUMNS) == set(DELIVERY_KEYS)          # every delivery figure has its column
-    for name, unit, _, _ in DELIVERY_COLUMNS.values():
+    assert set(DELIVERY_SHOWN) == set(DELIVERY_KEYS)            # every delivery figure has its column
+    for name, _, unit, _, _ in DELIVERY_SHOWN.values():
         assert f"<th>{name} [{unit}]</th>" in page
     rows = re.findall(r"<tr><td>(.*?)</tr>", page.split("<h2>Delivery at impact</h2>", 1)[1], re.S)
     assert len(rows) == len(three)
     for s, row in zip(three, rows):
         assert s.label in row and f"{s.result.head_speed_mps:.2f}" in row
         d = s.result.delivery.summary()
-        for key, (_, _, scale, spec) in DELIVERY_COLUMNS.items():
+        for key, (_, _, _, scale, spec) in DELIVERY_SHOWN.items():
             assert html.escape(format(d[key] * scale, spec)) in row, (s.label, key)
     assert [c["label"] for c in page_data(page)["clubs"]] == list(PRESETS)
 

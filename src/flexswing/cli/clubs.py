@@ -269,21 +269,18 @@ def _compare_one(args, label, choice, robot, te, options, rows, plans, failures)
 
 
 def _print_delivery(rows, width: int) -> None:
-    """compare's second table: each planned club's delivery at impact (the row's DELIVERY_KEYS)."""
-    def cell(value, spec: str, scale: float = 1.0) -> str:
-        return "-" if value is None or not math.isfinite(value) else format(value * scale, spec)
+    """compare's second table: each planned club's delivery at impact (the row's DELIVERY_KEYS, shown as
+    DELIVERY_SHOWN says)."""
+    from flexswing.simulator.result import DELIVERY_SHOWN, delivery_cell
 
     done = [r for r in rows if r["status"] != "error"]
     if not done:
         return
-    fmt = f"{{:<{width}s}} {{:>7s}} {{:>6s}} {{:>6s}} {{:>7s}} {{:>7s}} {{:>8s}}"
-    print(fmt.format("delivery", "lead", "loft", "kick", "max lag", "at", "rel-imp"))
-    print(fmt.format("", "[mm]", "[deg]", "[m/s]", "[mm]", "[ms]", "[ms]"))
+    fmt = f"{{:<{width}s}}" + "".join(f" {{:>{max(6, len(short))}s}}" for _, short, _, _, _ in DELIVERY_SHOWN.values())
+    print(fmt.format("delivery", *(short for _, short, _, _, _ in DELIVERY_SHOWN.values())))
+    print(fmt.format("", *(f"[{unit}]" for _, _, unit, _, _ in DELIVERY_SHOWN.values())))
     for r in done:
-        print(fmt.format(printable(r["club"]), cell(r["lead_deflection_mm"], "+.1f"),
-                         cell(r["shaft_loft_change_deg"], "+.2f"), cell(r["kick_speed_mps"], "+.2f"),
-                         cell(r["max_lag_mm"], ".1f"), cell(r["max_lag_time_s"], ".2f", 1e3),
-                         cell(r["release_to_impact_s"], ".2f", 1e3)))
+        print(fmt.format(printable(r["club"]), *(delivery_cell(key, r[key]) for key in DELIVERY_SHOWN)))
 
 
 def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -> int:

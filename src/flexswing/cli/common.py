@@ -429,6 +429,13 @@ def format_summary(result) -> str:
     hx, hy = result.head_position_m
     rows.append(("head position", "not reached" if not math.isfinite(hx)
                  else f"X = {_clean(hx):.3f} m, Y = {_clean(hy):.3f} m (at impact)"))
+    if math.isfinite(hx):   # the delivery at impact, in a fitter's words (DELIVERY_SHOWN: as compare and the viewer)
+        from flexswing.simulator.result import DELIVERY_SHOWN, delivery_cell
+
+        shown = [f"{words} {delivery_cell(key, value)} {unit}" for key, value in result.delivery.summary().items()
+                 for words, _, unit, _, _ in [DELIVERY_SHOWN[key]]]
+        rows.append(("delivery", ", ".join(shown[:3]) + " (at impact; + is lead)"))
+        rows.append(("", ", ".join(shown[3:])))
     freqs = result.natural_frequencies_hz
     if freqs:
         rows.append(("natural frequencies", ", ".join(f"{f:.4g}" for f in freqs) + " Hz = "

@@ -180,6 +180,23 @@ DELIVERY_KEYS: Mapping[str, tuple[str, float]] = MappingProxyType({
     "release_to_impact_s": ("release_to_impact_s", 1.0),
 })
 
+# How a table shows each figure: JSON key -> (words, short heading, unit shown, factor from the key's unit, format)
+DELIVERY_SHOWN: Mapping[str, tuple[str, str, str, float, str]] = MappingProxyType({
+    "lead_deflection_mm": ("lead deflection", "lead", "mm", 1.0, "+.1f"),
+    "shaft_loft_change_deg": ("loft change", "loft", "deg", 1.0, "+.2f"),
+    "kick_speed_mps": ("kick speed", "kick", "m/s", 1.0, "+.2f"),
+    "max_lag_mm": ("largest lag", "max lag", "mm", 1.0, ".1f"),
+    "max_lag_time_s": ("largest lag at", "at", "ms", 1.0e3, ".1f"),
+    "release_to_impact_s": ("release to impact", "rel-imp", "ms", 1.0e3, ".1f"),
+})
+
+
+def delivery_cell(key: str, value: float | None) -> str:
+    """One delivery figure (under its JSON key, in the key's unit) as a table shows it: in
+    :data:`DELIVERY_SHOWN`'s unit and format, "-" where there is none (None or NaN)."""
+    _, _, _, factor, spec = DELIVERY_SHOWN[key]
+    return "-" if value is None or not math.isfinite(value) else format(value * factor, spec)
+
 
 @dataclass(frozen=True, eq=False)
 class SwingResult:

@@ -24,6 +24,7 @@ import numpy as np
 
 from flexswing.core.kinematics import drawn_end_s, frame_times, frames_at
 from flexswing.plot import COLOURS
+from flexswing.simulator.result import DELIVERY_SHOWN, delivery_cell
 
 FRAME_S = 1.0e-3            # swing time between frames [s]
 SHAFT_POINTS = 21           # points on each drawn shaft, butt to tip
@@ -31,17 +32,6 @@ POSITION_UNIT_M = 1.0e-4    # positions embedded as integers of 0.1 mm
 CLUB_COLOURS = COLOURS   # one colour per club, in order: the figures' and the animations' (flexswing.plot)
 TEMPLATE = "viewer_template.html"
 _PLACEHOLDER = re.compile(r"\{\{(\w+)\}\}")
-
-# the delivery table: JSON key -> (column heading, unit, factor from the key's unit, format)
-DELIVERY_COLUMNS: dict[str, tuple[str, str, float, str]] = {
-    "lead_deflection_mm": ("lead deflection", "mm", 1.0, "+.1f"),
-    "shaft_loft_change_deg": ("loft change", "deg", 1.0, "+.2f"),
-    "kick_speed_mps": ("kick speed", "m/s", 1.0, "+.2f"),
-    "max_lag_mm": ("largest lag", "mm", 1.0, ".1f"),
-    "max_lag_time_s": ("largest lag at", "ms", 1.0e3, ".1f"),
-    "release_to_impact_s": ("release to impact", "ms", 1.0e3, ".1f"),
-}
-
 
 @dataclass(frozen=True)
 class ViewedSwing:
@@ -121,12 +111,12 @@ def _cell(value, unit_scale: float, spec: str) -> str:
 
 def delivery_table(swings: Sequence[ViewedSwing]) -> str:
     """The delivery at impact of each club (:meth:`Delivery.summary`) as an HTML table, units in the heading."""
-    head = "".join(f"<th>{html.escape(name)} [{html.escape(unit)}]</th>" for name, unit, _, _ in DELIVERY_COLUMNS.values())
+    head = "".join(f"<th>{html.escape(words)} [{html.escape(unit)}]</th>" for words, _, unit, _, _ in DELIVERY_SHOWN.values())
     rows = []
     for k, s in enumerate(swings):
         d = s.result.delivery.summary()
         hv = s.result.head_speed_mps
-        cells = "".join(f"<td>{_cell(d[key], scale, spec)}</td>" for key, (_, _, scale, spec) in DELIVERY_COLUMNS.items())
+        cells = "".join(f"<td>{html.escape(delivery_cell(key, d[key]))}</td>" for key in DELIVERY_SHOWN)
         rows.append(f'<tr><td><span class="swatch" style="background:{CLUB_COLOURS[k % len(CLUB_COLOURS)]}"></span>'
                     f"{html.escape(s.label)}</td><td>{_cell(hv, 1.0, '.2f')}</td>{cells}</tr>")
     return (f"<table><thead><tr><th>club</th><th>Hv [m/s]</th>{head}</tr></thead><tbody>"
