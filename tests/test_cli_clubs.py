@@ -315,3 +315,13 @@ def test_an_inconsistent_club_names_the_defaults_and_their_flags():
     assert "inconsistent measurements" in done.stderr
     assert ("not entered, so the generic driver's: shaft mass 65 g, grip mass 50 g (enter the club's own: "
             "--shaft-g, --grip-g)") in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize("speed", ["200", "nan", "0"])
+def test_compare_refuses_a_bad_speed_before_it_says_anything(capsys, speed):
+    """The fuzz (seed 24): the progress line 'planning 1 club for 200 m/s' came before the error."""
+    from flexswing.cli.main import main
+
+    assert main(["compare", "--head-speed", speed, "--club", "driver-R", "--json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("flexswing compare: error: --head-speed = ")

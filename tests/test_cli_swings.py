@@ -54,3 +54,13 @@ def test_frames_put_the_head_where_the_histories_do(shaft_model):
     np.testing.assert_allclose(head[:, 0], r.history("head_x_m")[k], atol=1e-9)
     np.testing.assert_allclose(head[:, 1], r.history("head_y_m")[k], atol=1e-9)
     np.testing.assert_allclose(states_at(r, t), r.states[k], atol=1e-12)
+
+
+@pytest.mark.parametrize("command", ["animate", "view"])
+def test_a_bad_head_speed_is_the_one_line_said(tmp_path, capsys, command):
+    from flexswing.cli.main import main
+
+    out = tmp_path / ("s.gif" if command == "animate" else "s.html")
+    assert main([command, "--head-speed", "0", "--out", str(out)]) == 2   # (progress lines on: none said first)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"flexswing {command}: error: --head-speed = 0.0 is out of range")

@@ -195,6 +195,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise CliError("give the clubs to compare: --club NAME (a preset) or --club-file PATH, once per club")
     if isinstance(args.head_speed, str):
         raise CliError(f"--head-speed {args.head_speed!r} is not a number: give one speed in m/s")
+    from flexswing.planning.planner import check_head_speed
+    check_head_speed(args.head_speed)   # before the progress line: a bad speed is the one line said
     out_dir = Path(args.out) if args.out is not None else None
     if out_dir is not None:   # created now, and nothing in it to be written through a link or into a FIFO
         from flexswing.common.files import NotARegularFileError, inside, output_folder

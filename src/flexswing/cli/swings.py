@@ -81,6 +81,9 @@ def swings_from_args(args: argparse.Namespace) -> list[ShownSwing]:
     if args.head_speed is not None and (args.tmax is not None or args.tu is not None):
         raise CliError("--head-speed plans the torque: drop --tmax and --tu (or drop --head-speed)")
     torque = torque_from_args(args) if args.head_speed is None else None
+    if torque is None:
+        from flexswing.planning.planner import check_head_speed
+        check_head_speed(args.head_speed)   # before any club is built or said
     given = getattr(args, CLUBS_DEST, None) or [(None, None)]
     choices = []
     for flag, value in given:   # every club built before any swing: a bad one is an error at once

@@ -533,6 +533,15 @@ def _newton(swing: CountingSwing, speed: float, x: np.ndarray, start_text: str) 
     return family.build(*family.with_free(x)), "ok", msg, ()
 
 
+MAX_HEAD_SPEED_MPS = 150.0   # the largest commanded head speed a plan takes [m/s]
+
+
+def check_head_speed(head_speed_mps) -> float:
+    """A commanded head speed in (0, 150] m/s as a float, else SpecError on ``head_speed_mps``: the
+    planner's own check, for a caller that checks before it starts (compare, animate, view)."""
+    return _check("head_speed_mps", head_speed_mps, 0.0, MAX_HEAD_SPEED_MPS, low_open=True, unit="m/s")
+
+
 def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | None = None,
          method: str = "exact", *, te_s: float = DEFAULT_TE_S, bounds: PlanBounds | None = None,
          fit_speed_range_mps: tuple[float, float] = (32.0, 43.0), release: ReleaseRule | None = None,
@@ -558,7 +567,7 @@ def plan(club: Club | None = None, head_speed_mps: float = 35.0, robot: Robot | 
     """
     if method not in METHODS:
         raise SpecError("method", method, "'paper' or 'exact'")
-    speed = _check("head_speed_mps", head_speed_mps, 0.0, 150.0, low_open=True, unit="m/s")
+    speed = check_head_speed(head_speed_mps)
     club = check_instance("club", Club() if club is None else club, Club)
     robot = check_instance("robot", Robot() if robot is None else robot, Robot)
     bounds = check_instance("bounds", PlanBounds() if bounds is None else bounds, PlanBounds)
@@ -716,6 +725,6 @@ def correct_on_exact_engine(start: SwingPlan, *, options: SimulationOptions | No
                      start_torque=start.torque, start_plan=start, corrections=tuple(corrections), family=start.family)
 
 
-__all__ = ["plan", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
+__all__ = ["plan", "check_head_speed", "MAX_HEAD_SPEED_MPS", "calibrate", "SwingPlan", "Calibration", "PlanBounds", "PosturePoint", "FittedLine",
            "PlanningError", "CountingSwing", "posture_roots", "choose_root", "correct_on_exact_engine", "POSTURE_ANGLE_RAD", "ENGINE_SPEED_TOLERANCE",
            "ENGINE_THETA_TOLERANCE_RAD", "ENGINE_MAX_SWINGS"]
