@@ -24,7 +24,7 @@ from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
                                   SimulationOptions, SpecError, release_from_text)
 from flexswing.core.impact import BALL_MASS_KG
-from flexswing.core.torque import TrapezoidTorque
+from flexswing.core.torque import TORQUE_FAMILIES, TorqueProfile, TrapezoidTorque, TwoStepFamily, milliseconds_hint
 
 # The club flags, from the one table of club entries (flexswing.clubs.entries.ENTRIES): the SI
 # group (the profile, then the shaft's entries before the head's) and the fitting-unit group.
@@ -37,6 +37,11 @@ FLAG_FOR_FIELD: dict[str, tuple[str, str]] = {
     "TrapezoidTorque.tmax_nm": ("--tmax", "tmax"),
     "TrapezoidTorque.tu_s": ("--tu", "tu"),
     "TrapezoidTorque.te_s": ("--te", "te"),
+    "TorqueProfile.first_nm": ("--t1", "t1"),
+    "TorqueProfile.second_nm": ("--t2", "t2"),
+    "TorqueProfile.switch_s": ("--switch", "switch"),
+    "TorqueProfile.end_s": ("--tu", "tu"),
+    "TorqueProfile.ramp_s": ("--ramp", "ramp"),
     "release": ("--release", "release"),
     "ReleaseAtTime.time_s": ("--release", "release"),
     "ReleaseAtZeroCrossing.signal": ("--release", "release"),
@@ -238,22 +243,100 @@ def club_from_args(args: argparse.Namespace) -> Club:
     return club_choice_from_args(args).club
 
 
-def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the shoulder-torque flags --tmax, --tu, --te."""
+TORQUES = tuple(name.replace("_", "-") for name in TORQUE_FAMILIES)   # --torque: the torque families, by name
+
+# Each torque family's flags: its parameter's name -> (flag, argparse dest). --tu is both families' tu_s.
+FAMILY_FLAGS: dict[str, dict[str, tuple[str, str]]] = {
+    "trapezoid": {"tmax_nm": ("--tmax", "tmax"), "tu_s": ("--tu", "tu"), "te_s": ("--te", "te")},
+    "two_step": {"t1_nm": ("--t1", "t1"), "t2_nm": ("--t2", "t2"), "switch_s": ("--switch", "switch"),
+                 "tu_s": ("--tu", "tu"), "ramp_s": ("--ramp", "ramp")},
+}
+
+
+def family_from_args(args: argparse.Namespace, **settings):
+    """The torque family --torque names (trapezoid, two-step, ...), with its default bounds unless ``settings``."""
+    return TORQUE_FAMILIES[getattr(args, "torque", "trapezoid").replace("-", "_")](**settings)
+
+
+def check_family_flags(args: argparse.Namespace, allowed: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The given flags of the --torque family's parameters by parameter name; a flag of another family
+    (``--t1`` with the trapezoid, ``--tmax`` with the two-step) or one outside ``allowed`` (parameter
+    names) is a CliError naming the family it belongs to."""
+    name = getattr(args, "torque", "trapezoid").replace("-", "_")
+    own = {dest for _, dest in FAMILY_FLAGS[name].values()}
+    for other, flags in FAMILY_FLAGS.items():
+        for _, (flag, dest) in flags.items():
+            if dest not in own and getattr(args, dest, None) is not None:
+                takes = ", ".join(f for f, _ in FAMILY_FLAGS[name].values())
+                raise CliError(f"{flag} belongs to --torque {other.replace('_', '-')}: --torque "
+                               f"{name.replace('_', '-')} takes {takes}")
+    given = {p: getattr(args, dest) for p, (_, dest) in FAMILY_FLAGS[name].items() if getattr(args, dest, None) is not None}
+    if allowed is not None:
+        for p in given:
+            if p not in allowed:
+                flag = FAMILY_FLAGS[name][p][0]
+                raise CliError(f"{flag}: the plan chooses it (--torque {name.replace('_', '-')} takes "
+                               f"{', '.join(FAMILY_FLAGS[name][a][0] for a in allowed)})")
+    return given
+
+
+def add_torque_arguments(parser: argparse.ArgumentParser, *, families: bool = False) -> None:
+    """Add the shoulder-torque flags --tmax, --tu, --te; ``families``: also --torque and the two-step's
+    --t1, --t2, --switch, --ramp (its --tu is the trapezoid's flag)."""
     g = parser.add_argument_group("shoulder torque, a symmetric trapezoid (defaults: the paper's base case)")
+    if families:
+        g.add_argument("--torque", choices=TORQUES, default="trapezoid",
+                       help="the torque's family: trapezoid (--tmax, --tu, --te: the default) or two-step "
+                            "(--t1 until --switch, then --t2 until --tu, each change over --ramp)")
     g.add_argument("--tmax", type=number_or_text, metavar="NM",
                    help=f"torque height Tmax [N m] (default {_default(TrapezoidTorque, 'tmax_nm'):g})")
     g.add_argument("--tu", type=number_or_text, metavar="S",
-                   help=f"total duration Tu [s] (default {_default(TrapezoidTorque, 'tu_s'):g})")
+                   help=f"total duration Tu [s] (default {_default(TrapezoidTorque, 'tu_s'):g}); "
+                        "--torque two-step: the end of the second step" if families else
+                        f"total duration Tu [s] (default {_default(TrapezoidTorque, 'tu_s'):g})")
     g.add_argument("--te", type=number_or_text, metavar="S",
                    help=f"plateau duration Te [s] (default {_default(TrapezoidTorque, 'te_s'):g})")
+    if families:
+        add_two_step_arguments(parser)
 
 
-def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque:
-    """The TrapezoidTorque the torque flags describe. Raises SpecError."""
-    kw = {name: getattr(args, dest) for name, dest in (("tmax_nm", "tmax"), ("tu_s", "tu"), ("te_s", "te"))
-          if getattr(args, dest, None) is not None}
-    return TrapezoidTorque(**kw)
+def add_two_step_arguments(parser: argparse.ArgumentParser, names: tuple[str, ...] = ("t1_nm", "t2_nm", "switch_s",
+                                                                                         "ramp_s")) -> None:
+    """Add the two-step torque's flags of the parameters ``names`` (defaults: the family's)."""
+    g = parser.add_argument_group("shoulder torque, two steps (--torque two-step)")
+    words = {"t1_nm": "the first step's torque [N m]", "t2_nm": "the second step's torque [N m]",
+             "switch_s": "when the second step starts [s]", "tu_s": "when the second step ends [s]",
+             "ramp_s": "each change's ramp [s]"}
+    for p in TwoStepFamily().parameters:
+        if p.name in names:
+            flag, dest = FAMILY_FLAGS["two_step"][p.name]
+            g.add_argument(flag, dest=dest, type=number_or_text, metavar="NM" if p.unit == "N m" else "S",
+                           help=f"{words[p.name]} (default {p.sweep_default:g})")
+
+
+def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque | TorqueProfile:
+    """The torque the torque flags describe: a TrapezoidTorque, or with --torque two-step the family's
+    two-step profile (a parameter not given takes the family's default). Raises SpecError or CliError."""
+    given = check_family_flags(args)
+    if getattr(args, "torque", "trapezoid") == "trapezoid":
+        return TrapezoidTorque(**given)
+    family = family_from_args(args)
+    with milliseconds_hint():
+        return family.build(*(given.get(p.name, p.sweep_default) for p in family.parameters))
+
+
+def describe_torque(torque) -> str:
+    """A torque in words: a trapezoid's Tmax, Tu, Te; a two-step's steps; else a table's knots and peak."""
+    if isinstance(torque, TrapezoidTorque):
+        return f"Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, Te {torque.te_s * 1e3:g} ms"
+    try:
+        t1, t2, switch, tu, ramp = TwoStepFamily().values_of(torque)
+    except SpecError:
+        p = torque.profile()
+        return (f"torque table of {len(p.times_s)} knots, peak {max(p.values_nm, key=abs):g} N m, "
+                f"until {p.times_s[-1] * 1e3:g} ms")
+    return (f"two steps: t1 {t1:g} N m until {switch * 1e3:g} ms, t2 {t2:g} N m until {tu * 1e3:g} ms, "
+            f"ramps {ramp * 1e3:g} ms")
 
 
 SHAFT_MODELS = tuple(m.value for m in ShaftModel)
@@ -396,8 +479,7 @@ def describe_inputs(result) -> tuple[str, str]:
     if result.method == "exact":
         shaft = "exact shaft"
     damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
-    return (f"{robot_club_text(club)}; Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, "
-            f"Te {torque.te_s * 1e3:g} ms",
+    return (f"{robot_club_text(club)}; {describe_torque(torque)}",
             f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
             f"{opts.initial_shaft.value} initial shaft{damping}")
 
@@ -418,6 +500,11 @@ def format_summary(result) -> str:
     rows.append(("head speed Hv", "not reached" if not math.isfinite(hv) else f"{hv:.3f} m/s"))
     rows.append(("ball speed", "not reached" if not math.isfinite(hv) else
                  f"{result.ball_speed_mps:.3f} m/s (collinear impact, e {opts.cor:g}, ball {BALL_MASS_KG * 1e3:g} g)"))
+    eff = result.efficiency
+    if math.isfinite(eff):
+        rows.append(("efficiency", f"{eff:.4f} (the head's kinetic energy at impact, "
+                                   f"{0.5 * club.head_mass_kg * hv**2:.2f} J, over the shoulder's work up to impact, "
+                                   f"{result.shoulder_work_at_impact_j:.2f} J)"))
     th = result.theta_im_rad
     if math.isfinite(th):
         late = (f"; found {1e3 * (result.theta_im_time_s - result.impact_time_s):.1f} ms after the impact"

@@ -22,7 +22,7 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
                     "defaults, the paper's base case (Tmax 100 N m, Tu 116 ms, Te 50 ms, EI 80 N m^2, RK4 at "
                     "1 ms, two modes). Units are SI.", allow_abbrev=False)
     add_club_arguments(p)
-    add_torque_arguments(p)
+    add_torque_arguments(p, families=True)
     add_options_arguments(p)
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true", help="print one JSON object (the result's summary) instead of the table")

@@ -16,11 +16,11 @@ import math
 import sys
 import warnings
 
-from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, CliError, number_or_text, add_club_arguments,
+from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, TORQUES, CliError, number_or_text, add_club_arguments,
                                 add_model_arguments, add_torque_arguments, announce_compilation,
-                                club_choice_from_args, options_from_args, release_from_args, robot_from_args)
+                                club_choice_from_args, family_from_args, options_from_args, release_from_args,
+                                robot_from_args)
 from flexswing.common.numerics import finite_or_none
-from flexswing.core.torque import TORQUE_FAMILIES
 
 FLAG_FOR_FIELD.update({
     "tmax_nm": ("--tmax", "tmax"),
@@ -32,12 +32,6 @@ FLAG_FOR_FIELD.update({
 })
 
 METHODS = ("rk4", "adaptive", "exact", "paper")
-TORQUES = tuple(name.replace("_", "-") for name in TORQUE_FAMILIES)   # --torque: the torque families, by name
-
-
-def family_from_args(args: argparse.Namespace):
-    """The torque family --torque names (trapezoid, two-step, ...), with its default bounds."""
-    return TORQUE_FAMILIES[args.torque.replace("-", "_")]()
 
 
 def add_sweep_parser(subparsers) -> argparse.ArgumentParser:

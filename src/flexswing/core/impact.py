@@ -36,4 +36,24 @@ def ball_speed_mps(head_speed_mps, head_mass_kg, cor=DEFAULT_COR, ball_mass_kg=B
     return float(out) if out.ndim == 0 else out
 
 
-__all__ = ["BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps"]
+def efficiency_index(head_speed_mps, head_mass_kg, shoulder_work_j):
+    """The swing's efficiency index: the head's kinetic energy at impact over the shoulder's work up to impact,
+    ``(M Hv^2 / 2) / W``.
+
+    The head counts as the point mass M the ball speed sees (its translational energy: the
+    collinear impact takes nothing from the head's spin, which is some 0.03 % of it); W is the
+    shoulder torque's work from the start to the impact (the wrist is free and does none).
+    Gravity works too (the club falls from the top), so the index may exceed 1. NaN without an
+    impact or where the shoulder did no positive work. Scalars give a float, arrays an array.
+
+    >>> round(efficiency_index(40.0, 0.2, 320.0), 3)
+    0.5
+    """
+    hv = np.asarray(head_speed_mps, dtype=float)
+    work = np.asarray(shoulder_work_j, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(work > 0.0, 0.5 * np.asarray(head_mass_kg, dtype=float) * hv**2 / work, np.nan)
+    return float(out) if out.ndim == 0 else out
+
+
+__all__ = ["BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps", "efficiency_index"]

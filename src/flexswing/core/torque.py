@@ -65,6 +65,8 @@ class TorqueProfile:
         Each change takes ``ramp_s`` (a motor cannot jump; and a jump costs the fixed-step
         integrator its order in the step that ends on it, see :func:`flexswing.core.kernels.torque_at`).
         """
+        first_nm = _check("TorqueProfile.first_nm", first_nm, -5000.0, 5000.0, unit="N m")
+        second_nm = _check("TorqueProfile.second_nm", second_nm, -5000.0, 5000.0, unit="N m")
         ramp = _check("TorqueProfile.ramp_s", ramp_s, 1.0e-6, 0.1, unit="s")
         switch = _check("TorqueProfile.switch_s", switch_s, ramp, 20.0, unit="s (after the first ramp)")
         end = _check("TorqueProfile.end_s", end_s, switch + ramp, 20.0, unit="s (after switch_s and its ramp)")
@@ -263,9 +265,11 @@ class TorqueFamily:
 
     name = ""
 
-    def __init_subclass__(cls, **kwargs):
+    def __init_subclass__(cls, register: bool = True, **kwargs):
+        """Register the family under its name (``register=False``: a planner's inner family, not for users)."""
         super().__init_subclass__(**kwargs)
-        TORQUE_FAMILIES[cls.name] = cls
+        if register:
+            TORQUE_FAMILIES[cls.name] = cls
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
@@ -440,6 +444,66 @@ class TwoStepFamily(TorqueFamily):
         raise SpecError("torque", torque, "a two-step TorqueProfile (TorqueProfile.two_step)")
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "Parameter",
+@dataclass(frozen=True)
+class TwoStepShape(TorqueFamily, register=False):
+    """Two-step torques of one shape, varied in (t1_nm, tu_s): t2 = ``t2_per_t1`` t1, the switch at
+    ``switch_fraction`` tu, the ramp ``base``'s (fixed).
+
+    The planner's inner family when it optimises a two-step torque (:mod:`flexswing.planning.optimise`):
+    the two conditions (speed, posture) fix t1 and tu for each shape. The bounds of t1 and tu are
+    those that keep t2 and the switch within ``base``'s bounds (and the steps at least a ramp long).
+    """
+
+    name = "two_step_shape"
+    base: TwoStepFamily = TwoStepFamily()
+    t2_per_t1: float = 1.0
+    switch_fraction: float = 0.5
+
+    def __post_init__(self):
+        if not isinstance(self.base, TwoStepFamily):
+            raise SpecError("TwoStepShape.base", self.base, "a TwoStepFamily")
+        ramp = self.base.parameters[4]
+        if not ramp.fixed:
+            raise SpecError("TwoStepShape.base.ramp_bounds_s", self.base.ramp_bounds_s, "equal bounds (a fixed ramp)")
+        object.__setattr__(self, "t2_per_t1", _check("TwoStepShape.t2_per_t1", self.t2_per_t1, 0.0, 100.0,
+                                                     low_open=True))
+        object.__setattr__(self, "switch_fraction", _check("TwoStepShape.switch_fraction", self.switch_fraction,
+                                                           0.0, 1.0, low_open=True, high_open=True))
+
+    @property
+    def ramp_s(self) -> float:
+        return self.base.ramp_bounds_s[0]
+
+    @property
+    def parameters(self) -> tuple[Parameter, Parameter]:
+        t1, t2, switch, tu, _ = self.base.parameters
+        r, f, ramp = self.t2_per_t1, self.switch_fraction, self.ramp_s
+        t1_low, t1_high = max(t1.low, t2.low / r), min(t1.high, t2.high / r)
+        tu_low = max(tu.low, switch.low / f, ramp / min(f, 1.0 - f))
+        tu_high = min(tu.high, switch.high / f)
+        if not (t1_low <= t1_high and tu_low <= tu_high):
+            raise SpecError("TwoStepShape", f"t2/t1 {r:g}, switch fraction {f:g}",
+                            "a shape whose t2 and switch can stay within the family's bounds")
+        return (Parameter("t1_nm", "N m", t1_low, t1_high, default=t1.default),
+                Parameter("tu_s", "s", tu_low, tu_high, scale=MS, default=tu.default))
+
+    def build(self, t1_nm: float, tu_s: float) -> TorqueProfile:
+        return self.base.build(t1_nm, self.t2_per_t1 * t1_nm, self.switch_fraction * tu_s, tu_s, self.ramp_s)
+
+    def values_of(self, torque) -> tuple[float, float]:
+        """(t1, tu) of a two-step torque of this shape."""
+        t1, _, _, tu, _ = self.base.values_of(torque)
+        if self.build(t1, tu) != torque.profile():
+            raise SpecError("torque", torque, f"a two-step torque with t2/t1 {self.t2_per_t1:g}, the switch at "
+                                              f"{self.switch_fraction:g} tu and {self.ramp_s * MS:g} ms ramps")
+        return (t1, tu)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "base": self.base.to_dict(), "t2_per_t1": self.t2_per_t1,
+                "switch_fraction": self.switch_fraction,
+                "bounds": {p.name: {"unit": p.unit, "low": p.low, "high": p.high} for p in self.parameters}}
+
+
+__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "TwoStepShape", "Parameter",
            "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]

@@ -178,6 +178,9 @@ class SwingPlan:
     start_plan: "SwingPlan | None" = field(default=None, repr=False)
     corrections: tuple[tuple[float, ...], ...] = ()   # each (*the family's values, Hv, theta_im)
     family: TorqueFamily | None = None   # the torque's family; None: the calibration's trapezoids
+    # A plan whose family has more parameters than the conditions fix (flexswing.planning.optimise):
+    # its objective, the objective's value, the shape chosen, the start and the trapezoid plan.
+    optimisation: dict | None = field(default=None, compare=False)
 
     @property
     def torque_family(self) -> TorqueFamily:
@@ -238,7 +241,9 @@ class SwingPlan:
             "commanded_speed_mps": self.commanded_speed_mps,
             "tmax_nm": getattr(self.torque, "tmax_nm", None), "tu_s": getattr(self.torque, "tu_s", None),
             "te_s": getattr(self.torque, "te_s", None),
+            **({} if isinstance(self.torque, TrapezoidTorque) else self.parameters),
             "head_speed_mps": num(self.head_speed_mps), "ball_speed_mps": num(self.ball_speed_mps),
+            "efficiency": num(self.swing.efficiency),
             "theta_im_rad": num(self.theta_im_rad),
             "theta_im_error_rad": num(self.theta_im_error_rad), "e_hv_percent": num(self.e_hv_percent),
             "simulations": self.simulations, "calibration_simulations": self.calibration_simulations,
@@ -252,6 +257,10 @@ class SwingPlan:
             "calibration": self.calibration.summary() if self.calibration is not None else None,
             "family": {**self.torque_family.to_dict(), "parameters": self.parameters},
         }
+        if self.optimisation is not None:
+            out["objective"] = self.optimisation["objective"]
+            out["objective_value"] = num(self.optimisation["value"])
+            out["optimisation"] = self.optimisation
         if self.start_plan is not None:
             start = self.start_plan
             out["exact"] = {

@@ -25,7 +25,7 @@ from flexswing.core import kernels as K
 from flexswing.common.files import atomic_write, open_input
 from .integrators import RK4, ExactEngine, Integrator, integrator_from_dict
 from flexswing.common.numerics import finite_float, readonly
-from flexswing.core.impact import ball_speed_mps
+from flexswing.core.impact import ball_speed_mps, efficiency_index
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.core.torque import Torque, torque_from_dict, torque_to_dict
 
@@ -306,6 +306,26 @@ class SwingResult:
         return ball_speed_mps(self.head_speed_mps, self.club.head_mass_kg, self.options.cor)
 
     @property
+    def shoulder_work_at_impact_j(self) -> float:
+        """The shoulder torque's work [J] from the start to the impact (NaN without impact): a modal
+        swing's ``work_j`` state at the impact event, the exact engine's ``work_j`` history at the
+        impact instant (:meth:`impact_row`)."""
+        ev = self.events.get("impact")
+        if ev is None:
+            return math.nan
+        if not isinstance(self.integrator, ExactEngine) and ev.state.shape == (len(self.state_names()),):
+            return float(ev.state[-1])
+        row = self.impact_row()
+        return math.nan if row is None or "work_j" not in row else float(row["work_j"])
+
+    @property
+    def efficiency(self) -> float:
+        """The efficiency index: the head's kinetic energy at impact (M Hv^2 / 2, the head a point mass
+        as the ball speed has it) over the shoulder's work up to impact
+        (:func:`flexswing.core.impact.efficiency_index`); NaN without impact."""
+        return efficiency_index(self.head_speed_mps, self.club.head_mass_kg, self.shoulder_work_at_impact_j)
+
+    @property
     def release_time_s(self) -> float:
         return self._event_time("release")
 
@@ -396,6 +416,7 @@ class SwingResult:
             "method": self.method,
             "head_speed_mps": finite_float(self.head_speed_mps),
             "ball_speed_mps": finite_float(self.ball_speed_mps),
+            "efficiency": finite_float(self.efficiency),
             "release_time_s": finite_float(self.release_time_s),
             "impact_time_s": finite_float(self.impact_time_s),
             "theta_im_rad": finite_float(self.theta_im_rad),
