@@ -263,20 +263,18 @@ def check_family_flags(args: argparse.Namespace, allowed: tuple[str, ...] | None
     (``--t1`` with the trapezoid, ``--tmax`` with the two-step) or one outside ``allowed`` (parameter
     names) is a CliError naming the family it belongs to."""
     name = getattr(args, "torque", "trapezoid").replace("-", "_")
-    own = {dest for _, dest in FAMILY_FLAGS[name].values()}
+    own = FAMILY_FLAGS[name]
+    takes = ", ".join(flag for p, (flag, _) in own.items() if allowed is None or p in allowed) or "none of them"
+    own_dests = {dest for _, dest in own.values()}
     for other, flags in FAMILY_FLAGS.items():
         for _, (flag, dest) in flags.items():
-            if dest not in own and getattr(args, dest, None) is not None:
-                takes = ", ".join(f for f, _ in FAMILY_FLAGS[name].values())
+            if dest not in own_dests and getattr(args, dest, None) is not None:
                 raise CliError(f"{flag} belongs to --torque {other.replace('_', '-')}: --torque "
                                f"{name.replace('_', '-')} takes {takes}")
-    given = {p: getattr(args, dest) for p, (_, dest) in FAMILY_FLAGS[name].items() if getattr(args, dest, None) is not None}
-    if allowed is not None:
-        for p in given:
-            if p not in allowed:
-                flag = FAMILY_FLAGS[name][p][0]
-                raise CliError(f"{flag}: the plan chooses it (--torque {name.replace('_', '-')} takes "
-                               f"{', '.join(FAMILY_FLAGS[name][a][0] for a in allowed)})")
+    given = {p: getattr(args, dest) for p, (_, dest) in own.items() if getattr(args, dest, None) is not None}
+    for p in given:
+        if allowed is not None and p not in allowed:
+            raise CliError(f"{own[p][0]} is chosen here, not given: --torque {name.replace('_', '-')} takes {takes}")
     return given
 
 

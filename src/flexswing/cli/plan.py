@@ -12,7 +12,8 @@ from flexswing.common.files import open_input
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
-from flexswing.cli.common import (CliError, describes_more, add_club_arguments, add_model_arguments,
+from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, TORQUES, add_two_step_arguments, check_family_flags,
+                                  describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
                                   number_or_text, options_from_args, robot_club_text, robot_from_args)
 
@@ -48,6 +49,13 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--method", choices=("paper", "exact"), default="exact",
                    help="the paper's lines-and-five-trials method, or the exact solver (default)")
     g.add_argument("--te", type=number_or_text, metavar="S", help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g})")
+    g.add_argument("--torque", choices=TORQUES, default="trapezoid",
+                   help="the torque's family: trapezoid (Tmax and Tu fixed by the speed and the posture: the default) "
+                        "or two-step (t1, t2, switch, tu: the conditions fix t1 and tu for each shape, t2/t1 and the "
+                        "switch are chosen by --objective; it starts from the trapezoid's plan; docs/planning.md)")
+    g.add_argument("--objective", choices=OBJECTIVES, default=None,
+                   help="--torque two-step: what the shape optimises: 'efficiency' (the head's kinetic energy at "
+                        "impact over the shoulder's work up to impact, maximised: the default) or 'min-peak-torque'")
     g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
     g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
@@ -57,6 +65,7 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                         "theta_im_rad), one row per trial in the order swung (just the "
                         "header: none yet); prints the next torque to try, or that the last trial met the command "
                         "(docs/plan-correction.md). One --head-speed only")
+    add_two_step_arguments(p, names=("ramp_s",))
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False, cor=True)
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true",
@@ -68,6 +77,34 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                                                           "as JSON (one speed only)")
     p.set_defaults(func=cmd_plan)
     return p
+
+
+OBJECTIVES = ("efficiency", "min-peak-torque")   # flexswing.planning.optimise.OBJECTIVES (not imported: --help stays fast)
+
+
+def _two_step_row(plan) -> str:
+    v = plan.parameters
+    return (f"{plan.commanded_speed_mps:8.2f} {plan.status:>8s} {v['t1_nm']:8.2f} {v['t2_nm']:8.2f} "
+            f"{v['switch_s'] * 1e3:8.2f} {v['tu_s'] * 1e3:8.2f} {v['ramp_s'] * 1e3:6.2f} {plan.head_speed_mps:8.3f} "
+            f"{plan.e_hv_percent:+8.3f} {plan.theta_im_rad:9.4f} {plan.swing.efficiency:10.4f} {plan.simulations:6d}")
+
+
+TWO_STEP_HEADER = (f"{'Hvs':>8s} {'status':>8s} {'t1':>8s} {'t2':>8s} {'switch':>8s} {'tu':>8s} {'ramp':>6s} "
+                   f"{'Hv':>8s} {'e_hv':>8s} {'theta_im':>9s} {'efficiency':>10s} {'swings':>6s}\n"
+                   f"{'[m/s]':>8s} {'':>8s} {'[N m]':>8s} {'[N m]':>8s} {'[ms]':>8s} {'[ms]':>8s} {'[ms]':>6s} "
+                   f"{'[m/s]':>8s} {'[%]':>8s} {'[rad]':>9s} {'':>10s} {'':>6s}")
+
+
+def _optimisation_text(plan) -> str:
+    """One line: the objective's value at the plan, at its start (t1 = t2) and the trapezoid plan's."""
+    o = plan.optimisation
+    unit = "" if o["objective"] == "efficiency" else " N m"
+    trap = o["trapezoid"]
+    trap_value = trap["efficiency"] if o["objective"] == "efficiency" else trap["peak_torque_nm"]
+    return (f"{o['objective']}: {o['value']:.4g}{unit} at t2/t1 {o['t2_per_t1']:.3f}, switch at "
+            f"{o['switch_fraction']:.3f} tu{' (at a bound of the search)' if o['at_bounds'] else ''}; "
+            f"{o['start']['value']:.4g}{unit} with t1 = t2; the trapezoid plan (Tmax {trap['tmax_nm']:.2f} N m, "
+            f"Tu {trap['tu_s'] * 1e3:.2f} ms, Te {trap['te_s'] * 1e3:g} ms): {trap_value:.4g}{unit}")
 
 
 def _plan_row(plan) -> str:
@@ -134,6 +171,28 @@ def cmd_plan(args: argparse.Namespace) -> int:
                  if getattr(args, dest) is not None}
     bounds = PlanBounds(**bounds_kw)
     te = args.te if args.te is not None else DEFAULT_TE_S
+    two_step = args.torque == "two-step"
+    ramp = check_family_flags(args, allowed=("ramp_s",) if two_step else None).get("ramp_s")
+    if args.objective is not None and not two_step:
+        raise CliError(f"--objective {args.objective} goes with --torque two-step: the speed and the posture fix "
+                       "the trapezoid's Tmax and Tu")
+    if two_step:
+        for flag, given in (("--method paper", args.method == "paper"), ("--trials", args.trials is not None),
+                            ("--te", args.te is not None)):
+            if given:
+                raise CliError(f"{flag} is the trapezoid's: --torque two-step plans by the exact method from the "
+                               "trapezoid's plan (Te default)")
+        from flexswing.core.torque import TwoStepFamily
+        from flexswing.planning.optimise import plan_optimised
+
+        family = TwoStepFamily() if ramp is None else TwoStepFamily(ramp_bounds_s=(ramp, ramp))
+        objective = args.objective or "efficiency"
+
+        def planner(club, speed, robot, method, te_s, bounds, options):
+            return plan_optimised(club, speed, robot, family=family, objective=objective, te_s=te_s, bounds=bounds,
+                                  options=options)
+    else:
+        planner = plan
     announce_compilation()
     if args.trials is not None:   # correct the plan from trial swings on the robot (flexswing.planning.adapt)
         from flexswing.planning.adapt import Trial, next_trial
@@ -226,7 +285,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             calibration_progress(args if not several else None):
         for speed in speeds:
             try:
-                plans.append(plan(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
+                plans.append(planner(club, speed, robot, method=args.method, te_s=te, bounds=bounds, options=options))
             except ImportError as exc:
                 print(f"{args.prog}: error: {exc}", file=sys.stderr)
                 return 2
@@ -253,12 +312,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model, "
               f"{options.n_modes} modes")
-        print(PLAN_HEADER)
+        print(TWO_STEP_HEADER if two_step else PLAN_HEADER)
         for speed, pl in zip(speeds, plans):
-            print(_plan_row(pl) if pl is not None else f"{speed:8.2f} {args.method:>6s} {'error':>16s}  "
-                  + dict(failures)[speed])
+            if pl is not None:
+                print(_two_step_row(pl) if two_step else _plan_row(pl))
+            else:
+                print(f"{speed:8.2f} {'error':>8s}  " + dict(failures)[speed] if two_step else
+                      f"{speed:8.2f} {args.method:>6s} {'error':>16s}  " + dict(failures)[speed])
         if len(plans) == 1 and plans[0] is not None:
             print(plans[0].message)
+        for speed, pl in zip(speeds, plans):
+            if pl is not None and pl.optimisation is not None:
+                print((f"{speed:g} m/s: " if several else "") + _optimisation_text(pl))
         for speed, pl in zip(speeds, plans):
             for w in (pl.swing.warnings if pl is not None else ()):
                 print(f"warning ({speed:g} m/s): {w}")
@@ -300,3 +365,10 @@ def _write_planned_swing(args: argparse.Namespace, plan, robot) -> list[str] | N
         print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
         return None
     return written
+
+
+FLAG_FOR_FIELD.update({
+    "TwoStepFamily.ramp_bounds_s[0]": ("--ramp", "ramp"),
+    "TwoStepFamily.ramp_bounds_s[1]": ("--ramp", "ramp"),
+    "objective": ("--objective", "objective"),
+})
