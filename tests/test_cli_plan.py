@@ -131,3 +131,54 @@ def test_plan_json_has_the_ball_speed_of_its_hv_and_cor(capsys):
     assert (other["tmax_nm"], other["tu_s"], other["head_speed_mps"]) == (base["tmax_nm"], base["tu_s"],
                                                                          base["head_speed_mps"])
     assert other["ball_speed_mps"] == ball_speed_mps(base["head_speed_mps"], 0.2, 0.78)
+
+
+# --- the two-step torque (issue 24, item 1) -------------------------------------------------------------------
+def test_two_step_plan_json_names_every_parameter_and_simulate_swings_it(capsys):
+    code, out, err = run(capsys, "--torque", "two-step", "--head-speed", "40", "--json", "--no-progress")
+    assert code == 0, err
+    obj = json.loads(out)
+    for key in ("t1_nm", "t2_nm", "switch_s", "tu_s", "ramp_s", "objective", "objective_value", "efficiency",
+                "status", "simulations", "head_speed_mps", "theta_im_rad", "optimisation"):
+        assert key in obj, key
+    assert obj["status"] == "ok" and obj["objective"] == "efficiency" and obj["ramp_s"] == 0.001
+    assert abs(obj["e_hv_percent"]) <= 0.05 and abs(obj["theta_im_error_rad"]) <= 1e-4
+    code = main(["simulate", "--json", "--torque", "two-step", *(f"--{flag}={obj[key]!r}" for flag, key in (
+        ("t1", "t1_nm"), ("t2", "t2_nm"), ("switch", "switch_s"), ("tu", "tu_s"), ("ramp", "ramp_s")))])
+    swung = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert swung["head_speed_mps"] == pytest.approx(obj["head_speed_mps"], rel=1e-9)
+    assert swung["efficiency"] == pytest.approx(obj["efficiency"], rel=1e-9)
+    # the trapezoid's plan reports its efficiency too
+    code, out, err = run(capsys, "--head-speed", "40", "--json", "--no-progress")
+    assert code == 0 and 0.0 < json.loads(out)["efficiency"] <= obj["efficiency"]
+
+
+def test_two_step_plan_table_and_objective(capsys):
+    code, out, err = run(capsys, "--torque", "two-step", "--head-speed", "40", "--objective", "min-peak-torque",
+                         "--ramp", "0.002", "--no-progress")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[1].split() == ["Hvs", "status", "t1", "t2", "switch", "tu", "ramp", "Hv", "e_hv", "theta_im",
+                                "efficiency", "swings"]
+    assert lines[3].split()[:2] == ["40.00", "ok"] and lines[3].split()[6] == "2.00"
+    assert any(line.startswith("min-peak-torque: ") and "with t1 = t2; the trapezoid plan (Tmax" in line
+               for line in lines)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (("--head-speed", "40", "--objective", "efficiency"), "--objective efficiency goes with --torque two-step"),
+    (("--head-speed", "40", "--ramp", "0.01"), "--ramp belongs to --torque two-step"),
+    (("--head-speed", "40", "--torque", "two-step", "--te", "0.1"), "--te belongs to --torque trapezoid: "
+                                                                    "--torque two-step takes --ramp"),
+    (("--head-speed", "40", "--torque", "two-step", "--method", "paper"), "--method paper is the trapezoid's"),
+    (("--head-speed", "40", "--torque", "two-step", "--ramp", "1"), "--ramp = 1.0 is out of range: allowed [1e-06, 0.1]"),
+])
+def test_two_step_plan_bad_input_is_one_line_exit_2(capsys, argv, words):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and words in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_two_step_plan_out_of_reach_names_the_range(capsys):
+    code, out, err = run(capsys, "--torque", "two-step", "--head-speed", "140", "--no-progress")
+    assert code == 1 and "cannot plan" in err and "it reaches Hv" in err and err.count("\n") == 1

@@ -183,3 +183,60 @@ def test_a_bad_cor_is_one_line_naming_the_flag(capsys, value, words):
     assert main(["simulate", "--cor", value]) == 2
     err = capsys.readouterr().err.strip()
     assert words in err and "\n" not in err and "Traceback" not in err
+
+
+# --- the two-step torque (issue 24, item 1) -------------------------------------------------------------------
+TWO_STEP_FLAGS = ("--torque", "two-step", "--t1", "120", "--t2", "80", "--switch", "0.06", "--tu", "0.12")
+
+
+def test_two_step_flags_swing_the_family_torque(capsys):
+    data = run_json(capsys, *TWO_STEP_FLAGS)
+    api = flexswing.simulate(torque=flexswing.TorqueProfile.two_step(120.0, 80.0, 0.06, 0.12, 0.001))
+    same_as_api(data, api)
+    assert data["efficiency"] == api.efficiency and data["inputs"]["torque"]["shape"] == "profile"
+    # a parameter not given takes the family's default (TwoStepFamily's Parameter defaults)
+    defaults = run_json(capsys, "--torque", "two-step")
+    family = flexswing.TwoStepFamily()
+    same_as_api(defaults, flexswing.simulate(torque=family.build(*(p.sweep_default for p in family.parameters))))
+    main(["simulate", *TWO_STEP_FLAGS])
+    out = capsys.readouterr().out
+    assert "two steps: t1 120 N m until 60 ms, t2 80 N m until 120 ms, ramps 1 ms" in out
+    assert f"efficiency           {api.efficiency:.4f} (the head's kinetic energy at impact" in out
+
+
+@pytest.mark.parametrize("argv, words", [
+    (("--t1", "120"), "--t1 belongs to --torque two-step: --torque trapezoid takes --tmax, --tu, --te"),
+    (("--torque", "two-step", "--tmax", "120"), "--tmax belongs to --torque trapezoid: --torque two-step takes --t1"),
+    (("--torque", "two-step", "--te", "0.05"), "--te belongs to --torque trapezoid"),
+    (("--torque", "two-step", "--switch", "0.2"), "--tu = 0.116 (the default) is out of range: allowed [0.201, 20] s "
+                                                  "(after --switch and its ramp)"),
+    (("--torque", "two-step", "--ramp", "0"), "--ramp = 0.0 is out of range"),
+    (("--torque", "two-step", "--t2", "x"), "--t2 = 'x' is not a number"),
+    (("--torque", "two-step", "--tu", "116"), "116 looks like milliseconds"),
+])
+def test_a_torque_flag_of_another_family_or_a_bad_value_is_one_line(capsys, argv, words):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and "\n" not in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+@pytest.mark.exact
+def test_a_two_step_swing_on_the_exact_engine_balances_its_energy(capsys, tmp_path):
+    """One short exact swing (a strong two-step: impact at some 0.2 s): its efficiency is the head's kinetic energy
+    over the work, and the work is the engine's kinetic + gravity + strain energy change (its balance, 1e-3)."""
+    pytest.importorskip("exudyn")
+    path = tmp_path / "exact.csv"
+    data = run_json(capsys, "--torque", "two-step", "--t1", "200", "--t2", "150", "--switch", "0.05", "--tu", "0.1",
+                    "--shaft-model", "exact", "--csv", str(path))
+    assert data["status"] == "impact" and data["shaft_model"] == "exact"
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    at_impact = min(rows, key=lambda r: abs(float(r["time [s]"]) - data["impact_time_s"]))
+    assert float(at_impact["time [s]"]) == pytest.approx(data["impact_time_s"], abs=1e-9)
+    work = float(at_impact["work [J]"])
+    change = sum(float(at_impact[k]) - float(rows[0][k]) for k in ("kinetic_energy [J]", "gravity_energy [J]",
+                                                                   "strain_energy [J]"))
+    assert change == pytest.approx(work, rel=1e-3)
+    head_mass = data["inputs"]["club"]["head_mass_kg"]
+    assert data["efficiency"] == pytest.approx(0.5 * head_mass * data["head_speed_mps"] ** 2 / work, rel=1e-9)
