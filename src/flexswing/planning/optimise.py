@@ -27,9 +27,9 @@ import math
 
 import numpy as np
 
-from flexswing.common.errors import check_number as _check
 from flexswing.core.specs import ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque, TwoStepFamily, TwoStepShape
+from flexswing.core.torque import _bounds as bounds_pair   # a (low, high) pair within limits, as the families check theirs
 from flexswing.planning.planner import PlanningError, SwingPlan, correct_on_exact_engine, plan
 
 OBJECTIVES = ("efficiency", "min-peak-torque")
@@ -57,8 +57,8 @@ def trapezoid_start(trapezoid: TrapezoidTorque, shape: TwoStepShape) -> tuple[fl
     tu = (Tu + Te)/2; a shape of other steps keeps that tu and the impulse t1 tu (f + r (1 - f)),
     r = t2/t1, f = switch/tu (ramps aside).
     """
-    tu = 0.5 * (trapezoid.tu_s + trapezoid.te_s)
-    return trapezoid.tmax_nm / _impulse_per_t1_tu(shape), tu
+    tmax, _, _, tu, _ = trapezoid_as_two_step(trapezoid)
+    return tmax / _impulse_per_t1_tu(shape), tu
 
 
 def trapezoid_as_two_step(trapezoid: TrapezoidTorque) -> tuple[float, float, float, float, float]:
@@ -73,14 +73,6 @@ def trapezoid_as_two_step(trapezoid: TrapezoidTorque) -> tuple[float, float, flo
 def _impulse_per_t1_tu(shape: TwoStepShape) -> float:
     f, r = shape.switch_fraction, shape.t2_per_t1
     return f + r * (1.0 - f)
-
-
-def _bounds(name: str, pair, low: float, high: float) -> tuple[float, float]:
-    if not hasattr(pair, "__len__") or isinstance(pair, str) or len(pair) != 2:
-        raise SpecError(name, pair, f"(low, high) within [{low:g}, {high:g}]")
-    lo = _check(f"{name}[0]", pair[0], low, high)
-    hi = _check(f"{name}[1]", pair[1], lo, high, unit="(at least the low bound)")
-    return lo, hi
 
 
 def plan_optimised(club=None, head_speed_mps: float = 40.0, robot=None, *, family: TwoStepFamily | None = None,
@@ -107,8 +99,8 @@ def plan_optimised(club=None, head_speed_mps: float = 40.0, robot=None, *, famil
     family = TwoStepFamily() if family is None else family
     if not isinstance(family, TwoStepFamily):
         raise SpecError("family", family, "a TwoStepFamily")
-    ratio_bounds = _bounds("t2_per_t1_bounds", t2_per_t1_bounds, 0.01, 100.0)
-    fraction_bounds = _bounds("switch_fraction_bounds", switch_fraction_bounds, 0.01, 0.99)
+    ratio_bounds = bounds_pair("t2_per_t1_bounds", t2_per_t1_bounds, 0.01, 100.0, "(t2/t1)")
+    fraction_bounds = bounds_pair("switch_fraction_bounds", switch_fraction_bounds, 0.01, 0.99, "(of tu)")
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or not 1 <= max_evaluations <= 1000:
         raise SpecError("max_evaluations", max_evaluations, "an integer in [1, 1000]")
     options = options if options is not None else SimulationOptions()
