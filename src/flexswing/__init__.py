@@ -76,8 +76,9 @@ PUBLIC_NAMES = {
     **{name: "simulator.swing" for name in ("PreparedSwing", "largest_stable_step", "simulate")},
     **{name: "planning.planner" for name in ("Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate",
                                              "plan")},
-    **{name: "core.impact" for name in ("BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps")},
+    **{name: "core.impact" for name in ("BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps", "efficiency_index")},
     "correct_plan": "planning.adapt",
+    "plan_optimised": "planning.optimise",
     "simulate_many": "simulator.batch",
     "sweep": "sweeps",
 }
@@ -108,6 +109,6 @@ __all__ = [
     "EventRule", "Protocol", "swing_protocol", "Keep",
     "SwingEvent", "SwingResult", "SwingStatus", "largest_stable_step", "simulate", "PreparedSwing",
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
-    "simulate_many", "sweep",
-    "TorqueFamily", "TwoStepFamily", "BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps",
+    "plan_optimised", "simulate_many", "sweep",
+    "TorqueFamily", "TwoStepFamily", "BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps", "efficiency_index",
 ]

@@ -281,7 +281,8 @@ def check_family_flags(args: argparse.Namespace, allowed: tuple[str, ...] | None
 def add_torque_arguments(parser: argparse.ArgumentParser, *, families: bool = False) -> None:
     """Add the shoulder-torque flags --tmax, --tu, --te; ``families``: also --torque and the two-step's
     --t1, --t2, --switch, --ramp (its --tu is the trapezoid's flag)."""
-    g = parser.add_argument_group("shoulder torque, a symmetric trapezoid (defaults: the paper's base case)")
+    g = parser.add_argument_group("shoulder torque, " + ("a symmetric trapezoid by default" if families else
+                                  "a symmetric trapezoid") + " (defaults: the paper's base case)")
     if families:
         g.add_argument("--torque", choices=TORQUES, default="trapezoid",
                        help="the torque's family: trapezoid (--tmax, --tu, --te: the default) or two-step "

@@ -12,6 +12,7 @@ from flexswing.common.files import open_input
 from flexswing.common.numerics import finite_or_none as _finite_or_none
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
+from flexswing.planning.objectives import OBJECTIVES
 from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, TORQUES, add_two_step_arguments, check_family_flags,
                                   describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
@@ -40,8 +41,10 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
         "plan", help="plan the shoulder torque for a club and a commanded head speed",
         description="Find the trapezoid shoulder torque (Tmax, Tu) that swings the club at the commanded head "
                     "speed with the impact posture theta_im = 3 pi/2: by the paper's method (fitted lines and five "
-                    "trial swings, +/-3 %) or exactly (|e_hv| <= 0.05 %). The club's calibration (~1 s) is done "
-                    "once per run and reused for every speed of a series.", allow_abbrev=False)
+                    "trial swings, +/-3 %) or exactly (|e_hv| <= 0.05 %); or, with --torque two-step, a two-step "
+                    "torque whose shape maximises the efficiency (or --objective min-peak-torque). The club's "
+                    "calibration (~1 s) is done once per run and reused for every speed of a series.",
+        allow_abbrev=False)
     p.add_argument("--head-speed", required=True, metavar="MPS",
                    help="commanded head speed Hvs [m/s], or a series START:STOP:STEP (e.g. 33:42:1)")
     add_club_arguments(p)
@@ -77,9 +80,6 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                                                           "as JSON (one speed only)")
     p.set_defaults(func=cmd_plan)
     return p
-
-
-OBJECTIVES = ("efficiency", "min-peak-torque")   # flexswing.planning.optimise.OBJECTIVES (not imported: --help stays fast)
 
 
 def _two_step_row(plan) -> str:

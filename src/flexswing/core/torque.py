@@ -346,7 +346,7 @@ class TorqueFamily:
         return _from_mapping(kind, kw)
 
 
-def _bounds(name: str, bounds, low: float, high: float, unit: str) -> tuple[float, float]:
+def bounds_within(name: str, bounds, low: float, high: float, unit: str) -> tuple[float, float]:
     """A (low, high) pair within [low, high], low <= high, as floats."""
     if isinstance(bounds, (str, bytes)) or not hasattr(bounds, "__len__") or len(bounds) != 2:
         raise SpecError(name, bounds, f"(low, high) within [{low:g}, {high:g}] {unit}")
@@ -417,7 +417,7 @@ class TwoStepFamily(TorqueFamily):
         for name, low, high, unit in (("t1_bounds_nm", -5000.0, 5000.0, "N m"), ("t2_bounds_nm", -5000.0, 5000.0, "N m"),
                                       ("switch_bounds_s", 0.0, 20.0, "s"), ("tu_bounds_s", 0.0, 20.0, "s"),
                                       ("ramp_bounds_s", 1.0e-6, 0.1, "s")):
-            object.__setattr__(self, name, _bounds(f"TwoStepFamily.{name}", getattr(self, name), low, high, unit))
+            object.__setattr__(self, name, bounds_within(f"TwoStepFamily.{name}", getattr(self, name), low, high, unit))
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
@@ -504,6 +504,6 @@ class TwoStepShape(TorqueFamily, register=False):
                 "bounds": {p.name: {"unit": p.unit, "low": p.low, "high": p.high} for p in self.parameters}}
 
 
-__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "TwoStepShape", "Parameter",
+__all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "TwoStepShape", "Parameter", "bounds_within",
            "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
            "torque_to_dict", "torque_from_dict"]

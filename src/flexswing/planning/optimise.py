@@ -29,25 +29,15 @@ import numpy as np
 
 from flexswing.core.specs import ShaftModel, SimulationOptions, SpecError
 from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque, TwoStepFamily, TwoStepShape
-from flexswing.core.torque import _bounds as bounds_pair   # a (low, high) pair within limits, as the families check theirs
+from flexswing.core.torque import bounds_within
+from flexswing.planning.objectives import OBJECTIVES, objective_value, peak_torque_nm  # noqa: F401 (re-exported)
 from flexswing.planning.planner import PlanningError, SwingPlan, correct_on_exact_engine, plan
 
-OBJECTIVES = ("efficiency", "min-peak-torque")
 T2_PER_T1_BOUNDS = (0.25, 4.0)          # the second step a quarter to four times the first
 SWITCH_FRACTION_BOUNDS = (0.1, 0.9)     # the switch between a tenth and nine tenths of tu
 MAX_EVALUATIONS = 100                   # inner plans (each some 4 to 10 swings)
 SEARCH_STEPS = (0.5, 0.15)              # the first simplex's size in log2(t2/t1) and switch/tu
 SEARCH_TOLERANCES = (0.01, 1.0e-4)      # Nelder-Mead's xatol (log2 ratio, fraction) and fatol (objective)
-
-
-def peak_torque_nm(torque) -> float:
-    """The largest |torque| [N m] of a torque (its knots: the profile is linear between them)."""
-    return max(abs(v) for v in torque.profile().values_nm)
-
-
-def objective_value(objective: str, plan_: SwingPlan) -> float:
-    """The objective's value of a plan in its own sense: the efficiency index, or the peak torque [N m]."""
-    return plan_.swing.efficiency if objective == "efficiency" else peak_torque_nm(plan_.torque)
 
 
 def trapezoid_start(trapezoid: TrapezoidTorque, shape: TwoStepShape) -> tuple[float, float]:
@@ -99,8 +89,8 @@ def plan_optimised(club=None, head_speed_mps: float = 40.0, robot=None, *, famil
     family = TwoStepFamily() if family is None else family
     if not isinstance(family, TwoStepFamily):
         raise SpecError("family", family, "a TwoStepFamily")
-    ratio_bounds = bounds_pair("t2_per_t1_bounds", t2_per_t1_bounds, 0.01, 100.0, "(t2/t1)")
-    fraction_bounds = bounds_pair("switch_fraction_bounds", switch_fraction_bounds, 0.01, 0.99, "(of tu)")
+    ratio_bounds = bounds_within("t2_per_t1_bounds", t2_per_t1_bounds, 0.01, 100.0, "(t2/t1)")
+    fraction_bounds = bounds_within("switch_fraction_bounds", switch_fraction_bounds, 0.01, 0.99, "(of tu)")
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or not 1 <= max_evaluations <= 1000:
         raise SpecError("max_evaluations", max_evaluations, "an integer in [1, 1000]")
     options = options if options is not None else SimulationOptions()
