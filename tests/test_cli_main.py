@@ -56,15 +56,16 @@ def test_python_dash_m_in_a_subprocess():
 
 # Parsing imports no heavy module: the command line answers --help, --version and a bad flag at
 # once (issue 21, item 2: 2.6 s when every command imported numba and scipy before parsing).
-_HEAVY_MODULES = ("numba", "scipy", "pandas", "matplotlib", "flexswing.simulator", "flexswing.planning",
-                  "flexswing.sweeps")
+# (flexswing.planning.objectives is light on purpose: plan's --objective choices are its names)
+_HEAVY_MODULES = ("numba", "scipy", "pandas", "matplotlib", "flexswing.simulator", "flexswing.planning.planner",
+                  "flexswing.planning.adapt", "flexswing.planning.optimise", "flexswing.sweeps")
 _PARSE_ONLY = """
 import contextlib, io, json, sys
 from flexswing.cli.main import main
 codes = []
 for argv in (["--help"], ["--version"], ["--bogus"], ["club", "--lenght-in", "45"], ["simulate", "--help"],
              ["plan", "--help"], ["club", "--help"], ["compare", "--help"], ["identify", "--help"],
-             ["sweep", "--help"], ["animate", "--help"], ["reproduce", "--help"]):
+             ["sweep", "--help"], ["animate", "--help"], ["view", "--help"], ["reproduce", "--help"]):
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         codes.append(main(argv))
 print(json.dumps({"codes": codes, "loaded": [m for m in %r if m in sys.modules]}))
@@ -78,7 +79,7 @@ def test_parsing_imports_neither_numba_nor_scipy():
     done = subprocess.run([sys.executable, "-c", _PARSE_ONLY], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout)
-    assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0, 0]
+    assert out["codes"] == [0, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     assert out["loaded"] == []
     # --version alone builds no parser and loads not even numpy
     version = subprocess.run([sys.executable, "-c", "import sys; from flexswing.cli.main import main; "
