@@ -20,6 +20,7 @@ from pathlib import Path
 
 import flexswing as fs
 from flexswing import animation
+from flexswing.core.kinematics import drawn_end_s
 
 TARGET_S = 60.0
 
@@ -34,7 +35,7 @@ def main(argv=None) -> int:
     torque = fs.TrapezoidTorque(tmax_nm=70.0)
     clubs = [("EI 80", fs.Club()), ("EI 200", fs.Club(shaft_ei_nm2=200.0))][:args.clubs]
     swings = [(label, fs.simulate(club=club, torque=torque)) for label, club in clubs]
-    end = max(animation.swing_end_s(r) for _, r in swings)
+    end = max(drawn_end_s(r) for _, r in swings)
     fps, slow = animation.DEFAULT_FPS, animation.DEFAULT_SLOW_MOTION
     times = animation.frame_times(end, fps, slow)
     folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench_animate_"))

@@ -11,7 +11,7 @@ import pytest
 import flexswing
 from flexswing import animation
 from flexswing.animation import SwingScene, frame_count, frame_times, gif_delay_cs
-from flexswing.core.kinematics import drawn_end_s as swing_end_s
+from flexswing.core.kinematics import drawn_end_s
 from flexswing.cli.main import main
 from flexswing.cli.swings import describe_status
 
@@ -29,7 +29,7 @@ def test_a_gif_reads_back_with_its_frames_size_and_delay(tmp_path, capsys, base)
     out = tmp_path / "swing.gif"
     assert main(["animate", *FEW, "--out", str(out)]) == 0
     line = capsys.readouterr().out.strip()
-    n = frame_count(swing_end_s(base), 30, 1)
+    n = frame_count(drawn_end_s(base), 30, 1)
     assert line.startswith(f"wrote {out} ({n} frames, 800x480 px") and "Pillow GIF writer" in line
     with Image.open(out) as im:
         assert im.n_frames == n == 13 and im.size == (800, 480)
@@ -50,7 +50,7 @@ def test_an_mp4_reads_back_with_its_frames_and_size(tmp_path, capsys, base):
     shown = subprocess.run([probe, "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
                             "stream=nb_read_frames,width,height,codec_name", "-of", "csv=p=0", str(out)],
                            capture_output=True, text=True, check=True).stdout.strip().split(",")
-    assert shown == ["h264", "800", "480", str(frame_count(swing_end_s(base), 30, 1))]
+    assert shown == ["h264", "800", "480", str(frame_count(drawn_end_s(base), 30, 1))]
     from PIL import Image
 
     with Image.open(still) as im:
@@ -102,6 +102,6 @@ def test_a_swing_without_impact_is_animated_to_its_end_with_its_status(tmp_path,
     weak = flexswing.simulate(torque=flexswing.TrapezoidTorque(tmax_nm=5.0),
                               options=flexswing.SimulationOptions(end_time_s=0.3))
     line = describe_status(weak)
-    scene = SwingScene([("weak", weak)], frame_times(swing_end_s(weak), 30, 1), status_lines=[line])
-    assert swing_end_s(weak) == 0.3 and line.startswith("status no_impact")
+    scene = SwingScene([("weak", weak)], frame_times(drawn_end_s(weak), 30, 1), status_lines=[line])
+    assert drawn_end_s(weak) == 0.3 and line.startswith("status no_impact")
     assert any(" ".join(t.get_text().split()) == line for t in scene.axes[0].texts)   # wrapped in its column
