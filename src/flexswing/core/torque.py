@@ -23,6 +23,7 @@ from flexswing.common.errors import check_number as _check, spec_from_mapping as
 from flexswing.common.errors import SpecError
 
 MAX_KNOTS = 100_000
+MAX_TORQUE_NM = 5000.0   # the largest shoulder torque any torque takes [N m] (either sign for a profile)
 TWO_STEP_RAMP_S = 1.0e-3   # a two-step torque's default ramp: a motor cannot jump
 
 
@@ -40,7 +41,7 @@ class TorqueProfile:
 
     def __post_init__(self):
         times = tuple(_check(f"TorqueProfile.times_s[{k}]", t, 0.0, 20.0, unit="s") for k, t in enumerate(self.times_s))
-        values = tuple(_check(f"TorqueProfile.values_nm[{k}]", v, -5000.0, 5000.0, unit="N m")
+        values = tuple(_check(f"TorqueProfile.values_nm[{k}]", v, -MAX_TORQUE_NM, MAX_TORQUE_NM, unit="N m")
                        for k, v in enumerate(self.values_nm))
         if len(times) != len(values) or not 2 <= len(times) <= MAX_KNOTS:
             raise SpecError("TorqueProfile.times_s", f"{len(times)} times and {len(values)} values",
@@ -65,8 +66,8 @@ class TorqueProfile:
         Each change takes ``ramp_s`` (a motor cannot jump; and a jump costs the fixed-step
         integrator its order in the step that ends on it, see :func:`flexswing.core.kernels.torque_at`).
         """
-        first_nm = _check("TorqueProfile.first_nm", first_nm, -5000.0, 5000.0, unit="N m")
-        second_nm = _check("TorqueProfile.second_nm", second_nm, -5000.0, 5000.0, unit="N m")
+        first_nm = _check("TorqueProfile.first_nm", first_nm, -MAX_TORQUE_NM, MAX_TORQUE_NM, unit="N m")
+        second_nm = _check("TorqueProfile.second_nm", second_nm, -MAX_TORQUE_NM, MAX_TORQUE_NM, unit="N m")
         ramp = _check("TorqueProfile.ramp_s", ramp_s, 1.0e-6, 0.1, unit="s")
         switch = _check("TorqueProfile.switch_s", switch_s, ramp, 20.0, unit="s (after the first ramp)")
         end = _check("TorqueProfile.end_s", end_s, switch + ramp, 20.0, unit="s (after switch_s and its ramp)")
@@ -130,10 +131,10 @@ def trapezoid_arrays(tmax_nm, tu_s, te_s) -> tuple[np.ndarray, np.ndarray, np.nd
         raise SpecError("tmax_nm, tu_s, te_s", "arrays", f"numbers or arrays of one length ({err})") from None
     if tmax.ndim != 1:
         raise SpecError("tmax_nm", f"an array of shape {tmax.shape}", "one-dimensional arrays")
-    bad_t = ~((tmax >= 0.0) & (tmax <= 5000.0))
+    bad_t = ~((tmax >= 0.0) & (tmax <= MAX_TORQUE_NM))
     bad_e = ~((te >= 0.0) & (te <= 5.0))
     bad_u = ~((tu >= te) & (tu <= 5.0) & ((tu > 0.0) | (te > 0.0) | (tu > te)))
-    for name, bad, allowed, values in (("tmax_nm", bad_t, "0 to 5000 N m", tmax), ("te_s", bad_e, "0 to 5 s", te),
+    for name, bad, allowed, values in (("tmax_nm", bad_t, f"0 to {MAX_TORQUE_NM:g} N m", tmax), ("te_s", bad_e, "0 to 5 s", te),
                                        ("tu_s", bad_u, "te_s to 5 s (and above 0)", tu)):
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
@@ -161,7 +162,7 @@ class TrapezoidTorque:
     te_s: float = DEFAULT_TE_S
 
     def __post_init__(self):
-        object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, 5000.0, unit="N m"))
+        object.__setattr__(self, "tmax_nm", _check("TrapezoidTorque.tmax_nm", self.tmax_nm, 0.0, MAX_TORQUE_NM, unit="N m"))
         with milliseconds_hint():
             object.__setattr__(self, "te_s", _check("TrapezoidTorque.te_s", self.te_s, 0.0, 5.0, unit="s"))
             object.__setattr__(self, "tu_s", _check("TrapezoidTorque.tu_s", self.tu_s, self.te_s, 5.0,
@@ -380,7 +381,7 @@ class TrapezoidFamily(TorqueFamily):
     def sweep_parameters(self) -> tuple[Parameter, Parameter, Parameter]:
         """A sweep grids the plateau too: (tmax_nm, tu_s, te_s) over TrapezoidTorque's ranges, by default
         the paper's Tmax and Tu and this family's plateau."""
-        return (Parameter("tmax_nm", "N m", 0.0, 5000.0, default=DEFAULT_TMAX_NM),
+        return (Parameter("tmax_nm", "N m", 0.0, MAX_TORQUE_NM, default=DEFAULT_TMAX_NM),
                 Parameter("tu_s", "s", 0.0, 5.0, scale=MS, default=DEFAULT_TU_S),
                 Parameter("te_s", "s", 0.0, 5.0, scale=MS, default=self.te_s))
 
@@ -414,7 +415,8 @@ class TwoStepFamily(TorqueFamily):
     ramp_bounds_s: tuple[float, float] = (TWO_STEP_RAMP_S, TWO_STEP_RAMP_S)
 
     def __post_init__(self):
-        for name, low, high, unit in (("t1_bounds_nm", -5000.0, 5000.0, "N m"), ("t2_bounds_nm", -5000.0, 5000.0, "N m"),
+        for name, low, high, unit in (("t1_bounds_nm", -MAX_TORQUE_NM, MAX_TORQUE_NM, "N m"),
+                                      ("t2_bounds_nm", -MAX_TORQUE_NM, MAX_TORQUE_NM, "N m"),
                                       ("switch_bounds_s", 0.0, 20.0, "s"), ("tu_bounds_s", 0.0, 20.0, "s"),
                                       ("ramp_bounds_s", 1.0e-6, 0.1, "s")):
             object.__setattr__(self, name, bounds_within(f"TwoStepFamily.{name}", getattr(self, name), low, high, unit))
@@ -505,5 +507,5 @@ class TwoStepShape(TorqueFamily, register=False):
 
 
 __all__ = ["TorqueProfile", "TrapezoidTorque", "milliseconds_hint", "Torque", "trapezoid_knots", "trapezoid_arrays", "TorqueFamily", "TrapezoidFamily", "TwoStepFamily", "TwoStepShape", "Parameter", "bounds_within",
-           "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S",
+           "TORQUE_FAMILIES", "DEFAULT_TMAX_NM", "DEFAULT_TU_S", "DEFAULT_TE_S", "MAX_TORQUE_NM",
            "torque_to_dict", "torque_from_dict"]

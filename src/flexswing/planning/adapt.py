@@ -60,7 +60,7 @@ from .planner import POSTURE_ANGLE_RAD, CountingSwing, PlanBounds, PlanningError
 from flexswing.common.errors import check_number as _check, is_sequence
 from flexswing.core.specs import Club, Robot, SimulationOptions, SpecError
 from flexswing.simulator.swing import PreparedSwing
-from flexswing.core.torque import DEFAULT_TE_S, TorqueFamily, TrapezoidFamily, TrapezoidTorque, milliseconds_hint
+from flexswing.core.torque import DEFAULT_TE_S, MAX_TORQUE_NM, TorqueFamily, TrapezoidFamily, TrapezoidTorque, milliseconds_hint
 
 HV_TOLERANCE = 2.5e-3               # |Hv / Hvs - 1| of the measured trial
 THETA_TOLERANCE_RAD = 5.0e-3        # |theta_im - 3 pi/2| of the measured trial
@@ -96,7 +96,7 @@ class Trial:
             object.__setattr__(self, "tu_s", math.nan)
         else:
             object.__setattr__(self, "tmax_nm",
-                               _check("Trial.tmax_nm", self.tmax_nm, 0.0, 5000.0, low_open=True, unit="N m"))
+                               _check("Trial.tmax_nm", self.tmax_nm, 0.0, MAX_TORQUE_NM, low_open=True, unit="N m"))
             with milliseconds_hint():   # a trials file in ms: say so
                 object.__setattr__(self, "tu_s", _check("Trial.tu_s", self.tu_s, 0.0, 5.0, low_open=True, unit="s"))
         for name in ("head_speed_mps", "theta_im_rad"):

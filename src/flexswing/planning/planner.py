@@ -44,7 +44,7 @@ from flexswing.common.errors import check_instance, check_number as _check, is_s
 from flexswing.common.progress import report
 from flexswing.core.impact import DEFAULT_COR, ball_speed_mps
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
-from flexswing.core.torque import DEFAULT_TE_S, TrapezoidTorque
+from flexswing.core.torque import DEFAULT_TE_S, MAX_TORQUE_NM, TrapezoidTorque
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
 from flexswing.core.torque import TorqueFamily, TrapezoidFamily
 
@@ -79,11 +79,11 @@ class PlanBounds:
     tu_scan_points: int = 28     # Tu samples per Tmax when looking for every posture root
 
     def __post_init__(self):
-        object.__setattr__(self, "tmax_min_nm", _check("PlanBounds.tmax_min_nm", self.tmax_min_nm, 0.0, 5000.0,
+        object.__setattr__(self, "tmax_min_nm", _check("PlanBounds.tmax_min_nm", self.tmax_min_nm, 0.0, MAX_TORQUE_NM,
                                                        low_open=True, unit="N m"))
         # Checked against the smallest Tmax searched, so that the error names the bound a user sets.
         object.__setattr__(self, "tmax_max_nm", _check("PlanBounds.tmax_max_nm", self.tmax_max_nm, self.tmax_min_nm,
-                                                       5000.0,
+                                                       MAX_TORQUE_NM,
                                                        unit=f"N m (at least the smallest Tmax searched, "
                                                             f"{self.tmax_min_nm:g} N m)"))
         object.__setattr__(self, "tu_max_s", _check("PlanBounds.tu_max_s", self.tu_max_s, 0.0, 5.0, low_open=True, unit="s"))

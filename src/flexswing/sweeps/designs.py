@@ -17,7 +17,7 @@ import numpy as np
 
 from flexswing.clubs.fitting import SHOP_KEYS
 from flexswing.core.specs import SpecError
-from flexswing.core.torque import Parameter, TorqueFamily, TrapezoidFamily
+from flexswing.core.torque import MAX_TORQUE_NM, Parameter, TorqueFamily, TrapezoidFamily
 
 
 # --- the torque parameters -------------------------------------------------------------------
@@ -58,7 +58,7 @@ SHORT_NAMES = {short_name(c): c for c in AXES}      # tmax -> tmax_nm, tu -> tu_
 DEFAULT_TORQUE = {p.name: p.sweep_default for p in _TRAPEZOID.sweep_parameters}
 # column -> (low, high, low_open, unit, what): the trapezoid's columns (TrapezoidTorque's ranges) and the head speed
 _RULES = {
-    "tmax_nm": (0.0, 5000.0, False, "N m", "Tmax"),
+    "tmax_nm": (0.0, MAX_TORQUE_NM, False, "N m", "Tmax"),
     "tu_s": (0.0, 5.0, True, "s", "Tu"),
     "te_s": (0.0, 5.0, False, "s", "Te"),
     "head_speed_mps": (0.0, 150.0, True, "m/s", "the head speed"),
