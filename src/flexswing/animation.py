@@ -97,7 +97,7 @@ class SwingScene:
             end = drawn_end_s(result)
             clipped = np.minimum(self.times_s, end)
             self.frames.append(frames_at(result, clipped, n_points, deflection_scale=self.exaggerate))
-            self.speeds.append(_head_speed_at(result, clipped, end))
+            self.speeds.append(result.history_at("head_speed_mps", clipped))
             events = []
             for name in ("release", "impact"):
                 t = float(getattr(result, f"{name}_time_s"))
@@ -240,18 +240,6 @@ class SwingScene:
         finally:
             for artist in self.moving:
                 artist.set_animated(True)
-
-
-def _head_speed_at(result, times_s: np.ndarray, end_s: float) -> np.ndarray:
-    """The head speed [m/s] at ``times_s``: the stored steps' history up to the end, and the swing's
-    own figure at impact (the impact event, between two steps), interpolated linearly between."""
-    t = np.asarray(result.time_s, float)
-    v = np.asarray(result.history("head_speed_mps"), float)
-    keep = t < end_s
-    t, v = t[keep], v[keep]
-    end_speed = result.head_speed_mps if math.isfinite(result.impact_time_s) else float(
-        np.interp(end_s, result.time_s, result.history("head_speed_mps")))
-    return np.interp(times_s, np.append(t, end_s), np.append(v, end_speed))
 
 
 def ffmpeg_available() -> bool:

@@ -546,6 +546,13 @@ class SwingResult:
                               wrist_locked=np.array([bool(locked > 0.5)]))
         return {name: float(v[0]) for name, v in history_table(one, with_torque(system, self.torque)).items()}
 
+    def history_at(self, name: str, times_s) -> np.ndarray:
+        """The history ``name`` at ``times_s`` [s] (within the run), linear between the rows of
+        :meth:`histories_with_impact`: the stored steps and the impact's own row, so that a time at the
+        impact gives its figure (Hv, the tip deflection there) exactly. Needs the histories."""
+        h = self.histories_with_impact()
+        return np.interp(np.asarray(times_s, float), h["time_s"], h[name])
+
     def histories_with_impact(self) -> dict[str, np.ndarray]:
         """The time histories with a row at the impact instant (:meth:`impact_row`) inserted in time
         order: what :meth:`to_csv` writes. The steps themselves (:attr:`histories`, the dense

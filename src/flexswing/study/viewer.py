@@ -65,23 +65,13 @@ def _finite(x: float, digits: int) -> float | None:
     return round(float(x), digits) if math.isfinite(x) else None
 
 
-def _curve(result, times_s: np.ndarray, name: str) -> np.ndarray:
-    """A history at the frame times: between the steps linearly, and at an impact (the last frame)
-    the impact's own value (:meth:`SwingResult.impact_row`), so the curve ends on Hv."""
-    values = np.interp(times_s, result.time_s, result.history(name))
-    row = result.impact_row()
-    if row is not None:
-        values[-1] = row[name]
-    return values
-
-
 def club_data(swing: ViewedSwing, colour: str, every_s: float = FRAME_S, n_points: int = SHAFT_POINTS) -> dict:
     """The page's data for one club: frames (wrist, shaft, head in POSITION_UNIT_M), the curves at the
     frame times, the events [ms], the delivery and the text."""
     r = swing.result
     t = frame_times(drawn_end_s(r), every_s)
     frames = frames_at(r, t, n_points)
-    curves = {name: _curve(r, t, name) for name in ("tip_deflection_m", "head_speed_mps")}
+    curves = {name: r.history_at(name, t) for name in ("tip_deflection_m", "head_speed_mps")}
     return {
         "label": swing.label, "colour": colour, "status": swing.status, "inputs": list(swing.inputs),
         "frames": len(t), "t_ms": [round(1e3 * x, 3) for x in t],
