@@ -129,8 +129,20 @@ def _add_entry_flag(group, entry, exclusive: dict[str, Any]) -> None:
     group.add_argument(entry.flag, type=None if entry.text else number_or_text, metavar=entry.metavar, help=text)
 
 
-def add_club_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the club flags, the same on every command: a preset or club file, fitting units, SI.
+CLUBS_DEST = "clubs_given"   # with several clubs: the namespace's (dest, value) of each --club / --club-file, in order
+
+
+class _AppendClub(argparse.Action):
+    """``--club`` and ``--club-file`` of a command taking several clubs: each appends ``(dest, value)`` to one
+    list (:data:`CLUBS_DEST`), so that the clubs keep the order they were given in."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, CLUBS_DEST, [*(getattr(namespace, CLUBS_DEST, None) or []), (self.dest, values)])
+
+
+def add_club_arguments(parser: argparse.ArgumentParser, *, several: bool = False) -> None:
+    """Add the club flags, the same on every command: a preset or club file, fitting units, SI; ``several``:
+    ``--club`` and ``--club-file`` may be repeated, each naming one more club (:data:`CLUBS_DEST`).
 
     Any fitting-unit flag makes a club entered in fitting units (solved by
     :func:`flexswing.clubs.fitting.solve_club`, held by the robot where its grip part ends); SI
@@ -139,8 +151,13 @@ def add_club_arguments(parser: argparse.ArgumentParser) -> None:
     """
     g = parser.add_argument_group("club: a preset or file, SI units (defaults: the paper's lightest club, EI "
                                   f"{_default(Club, 'shaft_ei_nm2'):g} N m^2)")
-    g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R")
-    g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)")
+    more = {"action": _AppendClub} if several else {}
+    again = " (repeat for each club: several are drawn together)" if several else ""
+    g.add_argument("--club", metavar="NAME", help="a preset club (see 'flexswing club --list'), e.g. driver-R" + again,
+                   **more)
+    g.add_argument("--club-file", metavar="PATH", help="a TOML club file (docs/clubs.md)" + again, **more)
+    if several:
+        parser.set_defaults(**{CLUBS_DEST: []})
     exclusive: dict[str, Any] = {}
     for entry in SI_FLAG_ENTRIES:
         _add_entry_flag(g, entry, exclusive)

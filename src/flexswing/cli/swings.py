@@ -13,22 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from flexswing.cli.common import (CliError, add_club_arguments, add_options_arguments, add_torque_arguments,
-                                  announce_compilation, club_choice_from_args, number_or_text, options_from_args,
-                                  release_from_args, robot_from_args, torque_from_args)
+from flexswing.cli.common import (CLUBS_DEST, CliError, add_club_arguments, add_options_arguments,
+                                  add_torque_arguments, announce_compilation, club_choice_from_args, number_or_text,
+                                  options_from_args, release_from_args, robot_from_args, torque_from_args)
 from flexswing.common.files import printable
-
-CLUBS_DEST = "shown_clubs"   # the namespace's list of (flag, value) for each --club / --club-file, in order
-
-
-class _AppendClub(argparse.Action):
-    """``--club`` and ``--club-file`` append ``(flag, value)`` to one list, so that the clubs keep their order."""
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        clubs = list(getattr(namespace, CLUBS_DEST, None) or [])
-        clubs.append((self.dest, values))
-        setattr(namespace, CLUBS_DEST, clubs)
-
 
 @dataclass(frozen=True)
 class ShownSwing:
@@ -43,12 +31,7 @@ class ShownSwing:
 def add_swing_arguments(p: argparse.ArgumentParser) -> None:
     """simulate's club, torque and model flags (``--club``/``--club-file`` repeatable), ``--head-speed`` and
     ``--no-progress``."""
-    add_club_arguments(p)
-    for action in p._actions:   # the same flags, repeatable: each names one more club
-        if action.dest in ("club", "club_file"):
-            action.__class__ = _AppendClub
-            action.help += " (repeat for each club: several are drawn side by side)"
-    p.set_defaults(**{CLUBS_DEST: []})
+    add_club_arguments(p, several=True)
     add_torque_arguments(p)
     g = p.add_argument_group("plan instead of --tmax/--tu")
     g.add_argument("--head-speed", type=number_or_text, metavar="MPS",
