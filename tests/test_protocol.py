@@ -62,7 +62,7 @@ def test_a_new_release_rule_is_one_class(tmp_path):
     swing frees the wrist where that deflection crosses zero going down."""
     from dataclasses import dataclass
 
-    from flexswing.cli.common import describe_release
+    from flexswing.simulator.describe import describe_release
     from flexswing.core.specs import RELEASE_RULES, ReleaseRule, ReleaseWatch, release_from_text
 
     @dataclass(frozen=True)

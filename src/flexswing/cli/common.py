@@ -21,7 +21,7 @@ from flexswing.clubs.entries import entries_of
 from flexswing.clubs.units import GRAM_KG, INCH_M
 from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none as _finite_or_none
-from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
+from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, Robot, ShaftModel,
                                   SimulationOptions, SpecError, release_from_text)
 from flexswing.core.impact import BALL_MASS_KG
 from flexswing.core.torque import TORQUE_FAMILIES, TorqueProfile, TrapezoidTorque, TwoStepFamily, milliseconds_hint
@@ -341,19 +341,6 @@ def torque_from_args(args: argparse.Namespace) -> TrapezoidTorque | TorqueProfil
         return family.build(*(given.get(p.name, p.sweep_default) for p in family.parameters))
 
 
-def describe_torque(torque) -> str:
-    """A torque in words: a trapezoid's Tmax, Tu, Te; a two-step's steps; else a table's knots and peak."""
-    if isinstance(torque, TrapezoidTorque):
-        return f"Tmax {torque.tmax_nm:g} N m, Tu {torque.tu_s * 1e3:g} ms, Te {torque.te_s * 1e3:g} ms"
-    try:
-        t1, t2, switch, tu, ramp = TwoStepFamily().values_of(torque)
-    except SpecError:
-        p = torque.profile()
-        return (f"torque table of {len(p.times_s)} knots, peak {max(p.values_nm, key=abs):g} N m, "
-                f"until {p.times_s[-1] * 1e3:g} ms")
-    return (f"two steps: t1 {t1:g} N m until {switch * 1e3:g} ms, t2 {t2:g} N m until {tu * 1e3:g} ms, "
-            f"ramps {ramp * 1e3:g} ms")
-
 
 SHAFT_MODELS = tuple(m.value for m in ShaftModel)
 
@@ -456,11 +443,6 @@ def summary_json(result) -> str:
     return json.dumps(_finite_or_none(result.summary()), indent=2, allow_nan=False)
 
 
-def describe_release(rule) -> str:
-    """The release rule in words (its own :meth:`~flexswing.core.specs.ReleaseRule.describe`)."""
-    return rule.describe() if isinstance(rule, ReleaseRule) else repr(rule)
-
-
 def _ms(t_s: float) -> str:
     return "not reached" if not math.isfinite(t_s) else f"{t_s * 1e3:.2f} ms"
 
@@ -470,39 +452,11 @@ def _clean(x: float) -> float:
     return 0.0 if abs(x) < 5e-7 else x
 
 
-def robot_club_text(club) -> str:
-    """The club as the robot swings it, in one clause: EI, the flexible mass, the head (4 digits).
-
-    A club held beyond its butt (fitting units: the part inside the robot's clamp is rigid)
-    swings a flexible part that is the shaft and the grip beyond the clamp, not the shaft
-    alone, and a profiled one an EI that is its tip-equivalent; both are said. The paper's
-    club reads as before: ``EI 80 N m^2, shaft 0.075 kg, head 0.2 kg``.
-    """
-    ei = f"EI {club.shaft_ei_nm2:.4g} N m^2" + (" (tip-equivalent)" if club.shaft_profile is not None else "")
-    mass = (f"flexible part {club.shaft_mass_kg:.4g} kg (shaft and grip beyond the robot's clamp)"
-            if club.clamped_mass_kg > 0.0 else f"shaft {club.shaft_mass_kg:.4g} kg")
-    return f"{ei}, {mass}, head {club.head_mass_kg:.4g} kg"
-
-
-def describe_inputs(result) -> tuple[str, str]:
-    """Two lines: the club and the torque a swing had, then its release rule and model (shaft model,
-    modes, integrator, initial shaft, damping)."""
-    club, torque, opts = result.club, result.torque, result.options
-    step = {"rk4": f"dt {opts.dt_s * 1e3:g} ms", "adaptive": "adaptive DOP853"}.get(result.method)
-    if step is None:
-        step = f"{result.integrator.n_elements} ANCF elements, dt {result.integrator.dt_s * 1e3:g} ms"
-    shaft = "rigid shaft" if opts.n_modes == 0 else f"{opts.n_modes} shaft modes"
-    if result.method == "exact":
-        shaft = "exact shaft"
-    damping = f", damping ratio {opts.damping_ratio:g}" if opts.damping_ratio else ""
-    return (f"{robot_club_text(club)}; {describe_torque(torque)}",
-            f"release {describe_release(result.release)}; {opts.shaft_model.value} shaft model, {shaft}, {step}, "
-            f"{opts.initial_shaft.value} initial shaft{damping}")
-
-
 def format_summary(result) -> str:
     """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
     club, opts = result.club, result.options
+    from flexswing.simulator.describe import describe_inputs
+
     club_line, model_line = describe_inputs(result)
     rows = [
         ("inputs", club_line),

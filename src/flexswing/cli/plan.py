@@ -16,7 +16,7 @@ from flexswing.planning.objectives import OBJECTIVES
 from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, TORQUES, add_two_step_arguments, check_family_flags,
                                   describes_more, add_club_arguments, add_model_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
-                                  number_or_text, options_from_args, robot_club_text, robot_from_args)
+                                  number_or_text, options_from_args, robot_from_args)
 
 
 def parse_speeds(text: str) -> list[float]:
@@ -154,6 +154,7 @@ def calibration_progress(args: argparse.Namespace | None):
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from flexswing.planning.planner import PlanBounds, PlanningError, plan
+    from flexswing.simulator.describe import robot_club_text
 
     speeds = parse_speeds(args.head_speed)
     check_output_path("--csv", args.csv)

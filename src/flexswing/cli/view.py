@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from flexswing.cli.common import CliError, check_output_path, describe_inputs
+from flexswing.cli.common import CliError, check_output_path
 from flexswing.cli.swings import add_swing_arguments, refuse_the_exact_engine, swings_from_args
 
 VIEWER_SUFFIX = ".html"
@@ -39,6 +39,7 @@ def check_viewer_path(path: str) -> None:
 
 def cmd_view(args: argparse.Namespace) -> int:
     from flexswing.common.files import atomic_write, printable
+    from flexswing.simulator.describe import describe_inputs
     from flexswing.study.viewer import ViewedSwing, viewer_html
 
     check_viewer_path(args.out)

@@ -113,6 +113,7 @@ BASE_CASE_VIEWER = "viewer-base-case.html"
 def base_case_viewer(grid: Grid) -> str:
     """The swing viewer's page of the base case (Fig. 4's solid line: released at the zero crossing),
     swung again here with its histories (one swing, some 0.1 s), as the release study swings it."""
+    from flexswing.simulator.describe import describe_inputs
     from flexswing.simulator.swing import PreparedSwing
     from .figures.fig04 import case_title
     from .pieces import base_case
@@ -122,10 +123,7 @@ def base_case_viewer(grid: Grid) -> str:
     options = grid.options()
     swing = PreparedSwing(club, options=options).simulate(torque)
     label = case_title("base", {"tmax_nm": torque.tmax_nm, "tu_s": torque.tu_s})   # as Fig. 4's panel names it
-    inputs = (f"Te {torque.te_s * 1e3:g} ms; the default club, EI {club.shaft_ei_nm2:g} N m^2",
-              f"{options.shaft_model.value} shaft model, {options.n_modes} modes, RK4 at {options.dt_s * 1e3:g} ms; "
-              "released at the first zero crossing of the tip deflection")
-    return viewer_html([ViewedSwing(label, swing, inputs)], title="flexswing: the base case's swing (Fig. 4)",
+    return viewer_html([ViewedSwing(label, swing, describe_inputs(swing))], title="flexswing: the base case's swing (Fig. 4)",
                        note="The paper's base case as the reproduction swings it: Fig. 4's solid line. "
                             "Move the slider or press play.")
 
