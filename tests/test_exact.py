@@ -166,6 +166,7 @@ def test_a_correction_that_does_not_converge_raises_a_clear_planning_error(exudy
         correct_on_exact_engine(stiffened, speed_tolerance=1e-7, theta_tolerance_rad=1e-7, max_swings=1)
 
 
+@pytest.mark.exact   # it runs Exudyn: slow too (conftest), so the fast set never starts it
 def test_a_two_step_torque_swings_on_the_exact_engine_as_on_the_stiffened_model(exudyn):
     """Any TorqueProfile, not only a trapezoid: a falling two-step torque (100 then 60 N m,
     10 ms ramps) on the stiff shaft of test_stiff_shaft_agrees_with_the_modal_model, within
@@ -193,6 +194,7 @@ def test_a_two_step_torque_swings_on_the_exact_engine_as_on_the_stiffened_model(
     assert s.status is fs.SwingStatus.IMPACT and s.head_speed_mps == r.head_speed_mps and s.torque == torque
 
 
+@pytest.mark.exact   # it runs Exudyn: slow too (conftest), so the fast set never starts it
 def test_the_exact_engine_runs_the_protocol_table(exudyn):
     """The exact engine takes the compiled loop's event rows: an extra clock row's time is
     stepped onto, a release at a fixed time frees the wrist on the step that lands on it, and

@@ -13,6 +13,7 @@ what it re-exports is tested under the module that defines it), and those in
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -57,6 +58,7 @@ def _accepted(path: Path) -> list[str]:
     return out or [f"test_{name}.py"]
 
 
+@functools.lru_cache(maxsize=None)   # each module parsed once (every module's check asks about every other)
 def _is_reexport_shim(path: Path) -> bool:
     """A docstring, imports and ``__all__``: nothing of its own to test."""
     for node in ast.parse(path.read_text()).body:
