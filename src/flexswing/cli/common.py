@@ -194,8 +194,59 @@ ENTRY_FLAGS = tuple(e.key for e in ENTRY_FLAG_ENTRIES)   # the club flags read a
 
 
 def robot_from_args(args: argparse.Namespace) -> Robot:
-    """The Robot the robot flags describe. Raises SpecError."""
-    return Robot(**{name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None})
+    """The Robot the robot flags describe: the paper's, or the --swinger's links, with each robot flag
+    given on top. Raises SpecError or CliError."""
+    import dataclasses
+
+    swinger = swinger_from_args(args)
+    base = swinger.robot if swinger is not None else Robot()
+    given = {name: getattr(args, dest) for name, dest in ROBOT_FLAGS if getattr(args, dest, None) is not None}
+    return dataclasses.replace(base, **given) if given else base
+
+
+SWINGER_DEST = "swinger"
+
+
+def add_swinger_arguments(parser: argparse.ArgumentParser, *, several: bool = False) -> None:
+    """Add --swinger NAME|FILE (``several``: repeatable, each one more swinger side by side)."""
+    more = {"action": "append"} if several else {}
+    parser.add_argument("--swinger", metavar="NAME|FILE", **more,
+                        help="who swings: a preset (robot, slow, average, fast: docs/swingers.md) or a swinger file "
+                             "(.toml): its arm and grip part, its peak torque and its torque"
+                             + (" (repeat for each swinger)" if several else "")
+                             + "; robot flags given replace its links")
+
+
+def _read_swinger(text: str):
+    from flexswing.clubs.swingerfiles import read_swinger
+
+    try:
+        return read_swinger(text)
+    except (OSError, ValueError) as exc:
+        if isinstance(exc, OSError) or "no such file" in str(exc).lower():
+            raise input_file_error("--swinger", text, exc) from None
+        raise CliError(str(exc)) from None
+
+
+def swingers_from_args(args: argparse.Namespace) -> list:
+    """Every --swinger given, read (presets by name, files by path), in order; [] when none."""
+    given = getattr(args, SWINGER_DEST, None)
+    if given is None:
+        return []
+    texts = given if isinstance(given, list) else [given]
+    return [_read_swinger(t) for t in texts]
+
+
+def swinger_from_args(args: argparse.Namespace):
+    """The --swinger of a command taking one (None when not given), read once per namespace."""
+    given = getattr(args, SWINGER_DEST, None)
+    if given is None or isinstance(given, list):
+        return None
+    cache = getattr(args, "_swinger_read", None)
+    if cache is None or cache[0] != given:
+        cache = (given, _read_swinger(given))
+        setattr(args, "_swinger_read", cache)
+    return cache[1]
 
 
 def input_file_error(flag: str, path, exc: Exception) -> CliError:

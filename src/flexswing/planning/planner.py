@@ -34,6 +34,7 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import Iterable, Iterator
 
 import numpy as np
 
@@ -313,14 +314,20 @@ def posture_roots(swing: CountingSwing, tmax_nm: float, bounds: PlanBounds,
     method, and a sign change that does not converge to a zero (a jump) is dropped.
     ``scan_errors``: theta_im - 3 pi / 2 on the scan (:func:`scan_tu`), computed beforehand.
     """
-    tus = scan_tu(swing, bounds)
-    roots = []
-    for r in scan_roots(lambda tu: swing.theta_error(tmax_nm, tu), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True,
+    return list(roots_in_tu(swing, lambda tu: (tmax_nm, tu), scan_tu(swing, bounds), tmax_nm, scan_errors))
+
+
+def roots_in_tu(swing: CountingSwing, values, tus, tmax_nm: float,
+                scan_errors: np.ndarray | None = None) -> Iterator[PosturePoint]:
+    """The posture roots along a scan ``tus`` of a torque's duration, in scan order, each refined as
+    it is taken: ``values(tu)`` gives the family's parameter values at a duration (``(tmax, tu)`` for a
+    trapezoid of one Tmax, ``(tu,)`` for a swinger at capacity), ``tmax_nm`` the points' peak torque.
+    A sign change that does not converge to a zero (a jump in theta_im) is dropped."""
+    for r in scan_roots(lambda tu: swing.theta_error(*values(tu)), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True,
                         values=scan_errors):
-        hv, theta = swing(tmax_nm, r.x)
+        hv, theta = swing(*values(r.x))
         if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
-            roots.append(PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising))
-    return roots
+            yield PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising)
 
 
 def scan_tu(swing: CountingSwing, bounds: PlanBounds) -> np.ndarray:
@@ -340,21 +347,29 @@ def scan_errors_batched(swing: CountingSwing, grid_nm: np.ndarray, bounds: PlanB
     tmax, tu = np.meshgrid(grid_nm, tus, indexing="ij")
     out = run_batch(swing.prepared, tmax.ravel(), tu.ravel(), swing.te_s, engine="batched")
     swing.count += tmax.size
-    theta = np.where(out["diverged"], np.nan, out["theta_im_rad"])   # as head_speed_and_theta_im
-    return (theta - POSTURE_ANGLE_RAD).reshape(tmax.shape)
+    return posture_errors(out).reshape(tmax.shape)
 
 
-def choose_root(roots: list[PosturePoint]) -> PosturePoint | None:
+def posture_errors(columns: dict) -> np.ndarray:
+    """theta_im - 3 pi / 2 of batched swings' columns, NaN where a swing diverged (as
+    :meth:`~flexswing.simulator.swing.PreparedSwing.head_speed_and_theta_im` gives it)."""
+    return np.where(columns["diverged"], np.nan, columns["theta_im_rad"]) - POSTURE_ANGLE_RAD
+
+
+def choose_root(roots: Iterable[PosturePoint]) -> PosturePoint | None:
     """The posture solution the planner uses: the smallest Tu on the rising branch.
 
     On the rising branch theta_im grows with Tu, as in the paper's Fig. 9; the smallest
     such Tu is the shortest acceleration, so the least work for the shoulder. A falling
-    root is used only when no rising one exists.
+    root is used only when no rising one exists. ``roots`` in ascending Tu, a list or an
+    iterator (:func:`roots_in_tu`: taken only as far as the first rising root).
     """
-    if not roots:
-        return None
-    rising = [r for r in roots if r.rising]
-    return min(rising or roots, key=lambda r: r.tu_s)
+    first = None
+    for r in roots:   # in ascending Tu (a scan's order): the first rising one, else the first
+        if r.rising:
+            return r
+        first = r if first is None else first
+    return first
 
 
 def _monotone_fit_points(curve: tuple[PosturePoint, ...], lo: float, hi: float) -> list[PosturePoint]:
