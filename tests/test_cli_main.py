@@ -104,7 +104,7 @@ def test_the_public_api_is_imported_on_first_use():
 def test_every_subcommand_is_registered():
     parser = build_parser()
     choices = parser._subparsers._group_actions[0].choices
-    assert list(choices) == ["simulate", "plan", "club", "compare", "identify", "sweep", "animate", "view",
+    assert list(choices) == ["simulate", "plan", "club", "compare", "identify", "sweep", "fit", "animate", "view",
                              "reproduce"]
     assert len(SUBCOMMANDS) == len(choices)
 

@@ -79,6 +79,9 @@ PUBLIC_NAMES = {
     **{name: "core.impact" for name in ("BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps", "efficiency_index")},
     "correct_plan": "planning.adapt",
     "plan_optimised": "planning.optimise",
+    "Swinger": "core.swingers",
+    **{name: "planning.capacity" for name in ("CapacityPlan", "plan_at_capacity")},
+    "read_swinger": "clubs.swingerfiles",
     "simulate_many": "simulator.batch",
     "sweep": "sweeps",
 }

@@ -463,3 +463,74 @@ __all__ = ["COLOURS", "new_figure", "figure_bytes", "save_figure", "draw_stick_f
            "labelled_vline",
            "club_figure", "plot_club", "swing_histories", "compare_figure", "plot_compare", "identification_figure",
            "plot_identification"]
+
+
+# --- a fit: the ball speed over a grid of clubs ------------------------------------------------
+def _axis_text(key: str) -> str:
+    """A fit axis's label: its club flag's description (``head_g`` -> "head mass [g]")."""
+    from flexswing.clubs.entries import ENTRIES
+
+    entry = {e.key: e for e in ENTRIES}.get(key)
+    return entry.file_text if entry is not None and entry.file_text else key
+
+
+def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
+    """The Figure of a fit (:func:`flexswing.sweeps.fit_summary`'s ``optima``), one panel per swinger.
+
+    Two axes or more: the ball speed [m/s] as a colour map over the first two (the others at the
+    optimum's values), the optimum a star, the clubs within the flat fraction of it inside a white
+    line, iso-lines of swingweight (labelled D0, D2, ...). One axis: the ball speed against it, the
+    optimum a star. A swinger with no planned club is an empty panel that says so.
+    """
+    from flexswing.clubs.units import swingweight_label
+    from flexswing.sweeps import FLAT_FRACTION
+
+    n = max(1, len(optima))
+    fig = new_figure(4.2 * n + 0.8, 4.2)
+    panels = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
+    for ax, o in zip(panels, optima):
+        rows = table[table["swinger"] == o["swinger"]]
+        best = o["optimum"]
+        ax.set_title(f"{o['swinger']}", fontsize=10)
+        if best is None:
+            ax.text(0.5, 0.5, "no club planned\nat this swinger's capacity", ha="center", va="center",
+                    transform=ax.transAxes)
+            continue
+        ok = rows["status"] == "ok"
+        if len(axes) == 1:
+            x = rows[axes[0]].to_numpy(float)
+            y = np.where(ok, rows["ball_speed_mps"].to_numpy(float), np.nan)
+            ax.plot(x, y, "-o", ms=3, lw=1.2)
+            ax.plot([best[axes[0]]], [best["ball_speed_mps"]], "*", ms=14, color="gold", mec="k", zorder=5)
+            ax.set_xlabel(_axis_text(axes[0]))
+            ax.set_ylabel("ball speed [m/s]")
+            ax.grid(alpha=0.25)
+            continue
+        for other in axes[2:]:   # the map's slice through the optimum
+            rows, ok = rows[rows[other] == best[other]], ok[rows[other] == best[other]]
+        xs = np.unique(rows[axes[0]].to_numpy(float))
+        ys = np.unique(rows[axes[1]].to_numpy(float))
+        grid = {name: np.full((ys.size, xs.size), np.nan) for name in ("ball_speed_mps", "swingweight_gin")}
+        ix = np.searchsorted(xs, rows[axes[0]].to_numpy(float))
+        iy = np.searchsorted(ys, rows[axes[1]].to_numpy(float))
+        for name in grid:
+            values = rows[name].to_numpy(float)
+            grid[name][iy, ix] = np.where(ok, values, np.nan) if name == "ball_speed_mps" else values
+        mesh = ax.pcolormesh(xs, ys, grid["ball_speed_mps"], shading="nearest", cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label="ball speed [m/s]", shrink=0.9)
+        if xs.size > 1 and ys.size > 1:
+            level = (1.0 - FLAT_FRACTION) * best["ball_speed_mps"]
+            if np.nanmax(grid["ball_speed_mps"]) > level > np.nanmin(grid["ball_speed_mps"]):
+                ax.contour(xs, ys, grid["ball_speed_mps"], levels=[level], colors="w", linewidths=1.4)
+            sw = grid["swingweight_gin"]
+            if np.isfinite(sw).all() and np.ptp(sw) > 0:
+                iso = ax.contour(xs, ys, sw, levels=6, colors="0.85", linewidths=0.7, linestyles="--")
+                ax.clabel(iso, fmt=lambda v: swingweight_label(v), fontsize=7)
+        ax.plot([best[axes[0]]], [best[axes[1]]], "*", ms=15, color="gold", mec="k", zorder=5)
+        ax.set_title(f"{o['swinger']}: best {best['ball_speed_mps']:.1f} m/s at {best[axes[0]]:g}, {best[axes[1]]:g}",
+                     fontsize=9)
+        ax.set_xlabel(_axis_text(axes[0]))
+        ax.set_ylabel(_axis_text(axes[1]))
+    fig.suptitle(f"ball speed at each swinger's capacity (white: within {100 * FLAT_FRACTION:g} % of the best; "
+                 "dashed: swingweight)", fontsize=9)
+    return fig

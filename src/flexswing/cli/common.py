@@ -279,13 +279,14 @@ def _file_entries(args: argparse.Namespace) -> dict[str, Any]:
         raise input_file_error("--club-file", args.club_file, exc) from None
 
 
-def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
-    """The ClubChoice (club in the robot, its build, how it was solved) the club flags describe."""
-    from flexswing.clubs.entries import EntryError, club_from_entries, merge_entries
-    from flexswing.clubs.fitting import FittingError
+def club_entries_from_args(args: argparse.Namespace, skip: tuple[str, ...] = ()) -> tuple[dict, dict]:
+    """The club flags' entries (a preset's or file's with the flags on top, a --shaft-profile read) and, by
+    key, where each came from (``names`` for :func:`~flexswing.clubs.entries.club_from_entries`); ``skip``:
+    the flags' keys left out (a fit's gridded entries)."""
+    from flexswing.clubs.entries import merge_entries
 
     entries = _file_entries(args)
-    flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS}
+    flags = {k: getattr(args, k, None) for k in ENTRY_FLAGS if k not in skip}
     source = f"--club {args.club}" if getattr(args, "club", None) is not None else getattr(args, "club_file", None)
     names = {k: f"{source}, key '{k}'" for k in entries if flags.get(k) is None}   # errors name the file and key
     if getattr(args, "shaft_profile", None) is not None:
@@ -299,7 +300,15 @@ def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
         names["shaft_profile"] = f"--shaft-profile {args.shaft_profile}"
         entries.pop("profile_warnings", None)
         flags["profile_warnings"] = warnings or None
-    merged = merge_entries(entries, flags)
+    return merge_entries(entries, flags), names
+
+
+def club_choice_from_args(args: argparse.Namespace, robot: Robot | None = None):
+    """The ClubChoice (club in the robot, its build, how it was solved) the club flags describe."""
+    from flexswing.clubs.entries import EntryError, club_from_entries
+    from flexswing.clubs.fitting import FittingError
+
+    merged, names = club_entries_from_args(args)
     try:
         return club_from_entries(merged, robot if robot is not None else robot_from_args(args), names=names)
     except (EntryError, FittingError) as exc:
@@ -625,3 +634,46 @@ def announce_compilation() -> None:
         return
     print("flexswing: compiling the numerical kernels for this installation (once, some 30 to 90 s) ...",
           file=sys.stderr, flush=True)
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, *, chunk_help: str, folder_help: str) -> None:
+    """Add the flags of work run in resumable chunks into a folder (``sweep``, ``fit``): --out, --chunk-size,
+    --force, --dask-local or --scheduler, --no-progress, --json."""
+    r = parser.add_argument_group("output and execution")
+    r.add_argument("--out", required=True, metavar="DIR", help=folder_help)
+    r.add_argument("--chunk-size", metavar="N",
+                   help=chunk_help + "; on Dask the default is split evenly among the workers where it would leave one "
+                                     "idle, and a rerun without it resumes DIR's work as it was cut")
+    r.add_argument("--force", action="store_true", help="discard the work DIR holds (its chunks and results) "
+                                                        "and start afresh")
+    ex = r.add_mutually_exclusive_group()
+    ex.add_argument("--dask-local", metavar="N", help="run the chunks on a local Dask cluster of N worker processes "
+                                                     "(pip install flexswing[dask])")
+    ex.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run the chunks on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar or lines on stderr")
+    r.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def int_flag(text, flag: str, low: int, high: int) -> int | None:
+    """An integer flag's value (None when not given), or CliError naming the flag and the range."""
+    if text is None:
+        return None
+    try:
+        x = float(text)
+    except ValueError:
+        raise CliError(f"{flag} {text!r} is not a number: give an integer from {low:,} to {high:,}") from None
+    if not (math.isfinite(x) and x == int(x) and low <= x <= high):
+        raise CliError(f"{flag} {text!r} is out of range: give an integer from {low:,} to {high:,}")
+    return int(x)
+
+
+def run_arguments(args: argparse.Namespace) -> dict[str, Any]:
+    """The run flags (:func:`add_run_arguments`) checked: out, chunk_size, force, dask_local, scheduler, progress."""
+    if args.out == "":
+        raise CliError("--out '': give a folder")
+    return dict(out=args.out, chunk_size=int_flag(args.chunk_size, "--chunk-size", 1, 10_000_000),
+                force=args.force, dask_local=int_flag(args.dask_local, "--dask-local", 1, 1024),
+                scheduler=args.scheduler,
+                progress="none" if args.no_progress else ("bar" if sys.stderr.isatty() else "lines"))
+

@@ -63,6 +63,11 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     return add(subparsers)
 
 
+def add_fit_parser(subparsers) -> argparse.ArgumentParser:
+    from flexswing.cli.fit import add_fit_parser as add
+    return add(subparsers)
+
+
 def add_animate_parser(subparsers) -> argparse.ArgumentParser:
     from flexswing.cli.animate import add_animate_parser as add
     return add(subparsers)
@@ -75,7 +80,7 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
 
 # Registration functions, in the order the subcommands are listed by --help.
 SUBCOMMANDS: list[Callable] = [add_simulate_parser, add_plan_parser, add_club_parser, add_compare_parser,
-                               add_identify_parser, add_sweep_parser, add_animate_parser, add_view_parser,
+                               add_identify_parser, add_sweep_parser, add_fit_parser, add_animate_parser, add_view_parser,
                                add_reproduce_parser]
 
 
@@ -152,6 +157,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version and argparse errors
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    args.argv = list(sys.argv[1:] if argv is None else argv)   # the flags in the order given (fit's grid axes)
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _notices_in_one_line(warnings.showwarning)

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import warnings
 
 from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, TORQUES, CliError, number_or_text, add_club_arguments,
-                                add_model_arguments, add_torque_arguments, announce_compilation,
+                                add_model_arguments, add_run_arguments, add_torque_arguments, announce_compilation,
+                                int_flag, run_arguments,
                                 club_choice_from_args, family_from_args, options_from_args, release_from_args,
                                 robot_from_args)
 from flexswing.common.numerics import finite_or_none
@@ -78,23 +78,10 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
     g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
-    r = p.add_argument_group("output and execution")
-    r.add_argument("--out", required=True, metavar="DIR",
-                   help="the sweep's folder: results.parquet, results.csv, sweep.json and chunks/ (created if needed)")
-    r.add_argument("--chunk-size", metavar="N",
-                   help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog (default 4); "
-                        "on Dask the default is split evenly among the workers where it would leave one idle, and "
-                        "a rerun without it resumes DIR's sweep as it was cut")
-    r.add_argument("--force", action="store_true", help="discard the sweep DIR holds (its chunks and results) "
-                                                        "and start afresh")
-    ex = r.add_mutually_exclusive_group()
-    ex.add_argument("--dask-local", metavar="N", help="run the chunks on a local Dask cluster of N worker processes "
-                                                     "(pip install flexswing[dask])")
-    ex.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run the chunks on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)")
-    r.add_argument("--no-progress", action="store_true", help="no progress bar or lines on stderr")
-    r.add_argument("--json", action="store_true", help="print the sweep's summary (sweep.json without the inputs) "
-                                                       "as JSON")
+    add_run_arguments(p, chunk_help="swings per chunk of a torque sweep (default 5000), clubs per chunk of a catalog "
+                                    "(default 4)",
+                      folder_help="the sweep's folder: results.parquet, results.csv, sweep.json and chunks/ (created "
+                                  "if needed)")
     p.set_defaults(func=cmd_sweep)
     return p
 
@@ -102,19 +89,6 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
 def _club_flags_given(args: argparse.Namespace) -> list[str]:
     names = list(ENTRY_FLAGS) + ["club", "club_file", "shaft_profile"]
     return ["--" + n.replace("_", "-") for n in names if getattr(args, n, None) is not None]
-
-
-def _int_flag(text, flag: str, low: int, high: int) -> int | None:
-    """An integer flag's value (None when not given), or CliError naming the flag and the range."""
-    if text is None:
-        return None
-    try:
-        x = float(text)
-    except ValueError:
-        raise CliError(f"{flag} {text!r} is not a number: give an integer from {low:,} to {high:,}") from None
-    if not (math.isfinite(x) and x == int(x) and low <= x <= high):
-        raise CliError(f"{flag} {text!r} is out of range: give an integer from {low:,} to {high:,}")
-    return int(x)
 
 
 def _fixed(args: argparse.Namespace, sweeps, family=None) -> dict:
@@ -165,14 +139,9 @@ def _run(args: argparse.Namespace, sweeps) -> int:
         raise CliError("--seed goes with --lhs N (a Latin hypercube design)")
     if args.head_speed is not None and args.catalog is None:
         raise CliError("--head-speed goes with --catalog: a torque sweep sets --tmax, --tu, --te or sweeps them")
-    if args.out == "":
-        raise CliError("--out '': give a folder")
+    common = run_arguments(args)
     robot = robot_from_args(args)
     options = options_from_args(args)
-    common = dict(out=args.out, chunk_size=_int_flag(args.chunk_size, "--chunk-size", 1, 10_000_000),
-                  force=args.force, dask_local=_int_flag(args.dask_local, "--dask-local", 1, 1024),
-                  scheduler=args.scheduler,
-                  progress="none" if args.no_progress else ("bar" if sys.stderr.isatty() else "lines"))
     if args.catalog is not None:
         if args.torque != "trapezoid":
             raise CliError(f"--torque {args.torque} applies to torque sweeps: a catalog's plans are trapezoids")
@@ -239,8 +208,8 @@ def _run(args: argparse.Namespace, sweeps) -> int:
             if not ranges:
                 raise CliError("--lhs N needs a --range NAME=LOW:HIGH for each parameter it draws (e.g. "
                                "--range tmax=20:200 --range tu=0.1:0.5)")
-            seed = _int_flag(args.seed, "--seed", 0, 2**63 - 1)
-            work = sweeps.prepare_sweep(lhs=_int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
+            seed = int_flag(args.seed, "--seed", 0, 2**63 - 1)
+            work = sweeps.prepare_sweep(lhs=int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
                                         seed=0 if seed is None else seed, **kw)
     serial = common["dask_local"] is None and common["scheduler"] is None
     with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens

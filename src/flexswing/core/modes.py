@@ -502,11 +502,9 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
         e = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, ne - 1)
         h = nodes[e + 1] - nodes[e]
         t = (x - nodes[e]) / h
-        out = np.zeros((n_modes, x.size))
-        for k in range(x.size):
-            basis = _hermite(np.array([t[k]]), h[k], derivative)[:, 0]
-            out[:, k] = basis @ dofs[2 * e[k]:2 * e[k] + 4]
-        return out
+        basis = _hermite(t, h, derivative)                    # (4, points): each point's element's functions
+        local = dofs[2 * e[None, :] + np.arange(4)[:, None]]  # (4, points, modes): that element's dofs
+        return np.matmul(basis.T[:, None, :], local.transpose(1, 0, 2))[:, 0, :].T   # each point's basis @ dofs
 
     mbar, sbar = profile.outboard(x_all)
     ddphi = shape(x_all, 2)

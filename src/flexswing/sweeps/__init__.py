@@ -31,7 +31,8 @@ from flexswing.sweeps.designs import (MAX_AXIS_VALUES, MAX_SWINGS, parse_values,
                                       MANIFEST, grid_columns, short_name, sweep_parameters)
 from flexswing.sweeps.catalogs import CatalogClub, read_catalog
 from flexswing.sweeps.chunks import compute_chunk, TorqueChunk, CatalogChunk
-from flexswing.sweeps.work import prepare_sweep, SweepWork
+from flexswing.sweeps.work import prepare_fit, prepare_sweep, SweepWork
+from flexswing.sweeps.fits import FitChunk, fit_summary, FLAT_FRACTION
 from flexswing.sweeps.store import chunk_path
 from flexswing.sweeps.executors import WorkersCappedWarning, run_sweep
 from flexswing.sweeps.sweeps import sweep
@@ -41,6 +42,10 @@ __all__ = [
     "MAX_SWINGS",
     "sweep",
     "prepare_sweep",
+    "prepare_fit",
+    "FitChunk",
+    "fit_summary",
+    "FLAT_FRACTION",
     "run_sweep",
     "compute_chunk",
     "SweepWork",

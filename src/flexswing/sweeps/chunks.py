@@ -179,6 +179,8 @@ def compute_chunk(chunk, threads: int | None = None) -> tuple[Any, dict]:
         frame, swings = _torque_rows(chunk, threads)
     elif isinstance(chunk, CatalogChunk):
         frame, swings = _catalog_rows_of(chunk)
+    elif hasattr(chunk, "compute_rows"):   # a kind of chunk that computes its own rows (a fit's FitChunk)
+        frame, swings = chunk.compute_rows(threads)
     else:
         raise TypeError(f"not a sweep chunk: {chunk!r}")
     return frame, {"index": chunk.index, "rows": len(frame), "swings": int(swings),

@@ -90,8 +90,8 @@ CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "hea
 # Appended to every sweep's rows when they are read, after the chunks' columns (SweepWork.with_read_columns):
 # the ball's speed from the row's head speed (flexswing.core.impact), so that no chunk depends on --cor.
 READ_COLUMNS = ("ball_speed_mps",)
-STRING_COLUMNS = ("status", "name", "message", "warnings", "swingweight")
-INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row")
+STRING_COLUMNS = ("status", "name", "message", "warnings", "swingweight", "swinger", "family")
+INT_COLUMNS = ("swing", "simulations", "calibration_simulations", "catalog_row", "point")
 
 MANIFEST = "sweep.json"
 FORMAT = "flexswing-sweep/1"
@@ -169,9 +169,12 @@ def _ms_hint(spec: str, short: str) -> str:
     return f"{short}=" + re.sub(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?", div, spec)
 
 
-def check_values(column: str, values: np.ndarray, where: str, spec: str, family: TorqueFamily | None = None) -> None:
-    """Every value within the column's range; a time beyond it that is in range as milliseconds is taken for them."""
-    lo, hi, lo_open, unit, what = _rule(column, family)
+def check_values(column: str, values: np.ndarray, where: str, spec: str, family: TorqueFamily | None = None,
+                 rule: tuple | None = None) -> None:
+    """Every value within the column's range; a time beyond it that is in range as milliseconds is taken for them.
+    ``rule``: (low, high, low_open, unit, what) of a column that is not a torque's nor the head speed (a fit's
+    club entries)."""
+    lo, hi, lo_open, unit, what = _rule(column, family) if rule is None else rule
     short = short_name(column) if column in sweep_parameters(family) else column
     for v in np.atleast_1d(values):
         v = float(v)
@@ -190,13 +193,14 @@ def check_values(column: str, values: np.ndarray, where: str, spec: str, family:
 
 
 def parse_values(text: str, column: str, *, label: str = "grid", where: str | None = None,
-                 family: TorqueFamily | None = None) -> np.ndarray:
+                 family: TorqueFamily | None = None, rule: tuple | None = None) -> np.ndarray:
     """The values a text gives: ``START:STOP:STEP`` (STOP included when it lands on the grid,
     to 1e-9 of a step), one value (``0.05``) or a comma list (``0.1,0.12``), in the column's
     unit (tmax_nm: N m; tu_s, te_s: s; head_speed_mps: m/s; another ``family``'s parameter: its unit).
 
     A range gives sorted values within [START, STOP], rounded to 12 significant digits (so
-    ``0.1:0.3:0.1`` is 0.1, 0.2, 0.3); a list keeps its order. Raises :class:`GridSpecError`
+    ``0.1:0.3:0.1`` is 0.1, 0.2, 0.3); a list keeps its order. ``rule``: another column's range, as
+    :func:`check_values` takes it. Raises :class:`GridSpecError`
     (a SpecError, so a ValueError) whose message begins with ``where`` (default: the label
     and the name) and says what is wrong.
 
@@ -205,7 +209,8 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
     >>> parse_values("0.1,0.12", "tu_s").tolist()
     [0.1, 0.12]
     """
-    _rule(column, family, label)
+    if rule is None:
+        _rule(column, family, label)
     spec = str(text).strip()
     if where is None:
         where = f"{label} {short_name(column)}" if column in sweep_parameters(family) else label
@@ -218,7 +223,7 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
             raise GridSpecError(where, spec, form, f"{where} {spec!r}: a range is START:STOP:STEP "
                                                    f"(e.g. 20:200:10), not {len(parts)} parts")
         start, stop, step = (_float(p, where, spec) for p in parts)
-        check_values(column, np.array([start, stop]), where, spec, family)
+        check_values(column, np.array([start, stop]), where, spec, family, rule)
         if not step > 0.0:
             raise GridSpecError(where, spec, "STEP > 0", f"{where} {spec!r}: STEP must be above 0")
         if stop < start:
@@ -237,7 +242,7 @@ def parse_values(text: str, column: str, *, label: str = "grid", where: str | No
             raise GridSpecError(where, spec, f"at most {MAX_AXIS_VALUES} values",
                                 f"{where}: more than {MAX_AXIS_VALUES:,} values")
         values = np.array([_float(p, where, spec) for p in pieces])
-    check_values(column, values, where, spec, family)
+    check_values(column, values, where, spec, family, rule)
     return values
 
 

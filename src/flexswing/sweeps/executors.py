@@ -16,7 +16,7 @@ from flexswing.core.specs import SpecError
 from flexswing.sweeps.designs import MANIFEST, SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
-from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
+from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk, result_names,
                                     read_manifest, write_chunk, write_manifest)
 
 
@@ -284,9 +284,10 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
                 "wall_seconds": time.perf_counter() - started}
     summary = manifest_data(work, status="complete", run=run_info, cost=cost)
     if out_dir is not None:
-        write_inside(out_dir, "results.parquet", parquet_bytes(table))
-        write_inside(out_dir, "results.csv", table.to_csv(index=False, lineterminator="\n"))
-        summary["results"] = ["results.parquet", "results.csv"]
+        parquet, csv, _ = result_names(work)
+        write_inside(out_dir, parquet, parquet_bytes(table))
+        write_inside(out_dir, csv, table.to_csv(index=False, lineterminator="\n"))
+        summary["results"] = [parquet, csv]
         write_manifest(out_dir, _clean_json(summary))
     table.attrs["sweep"] = {k: v for k, v in summary.items() if k != "inputs"}
     return table

@@ -90,7 +90,13 @@ def read_chunk(out: Path, work: SweepWork, index: int):
     return frame, meta
 
 
-def _clear(out: Path) -> None:
+def result_names(work: SweepWork) -> tuple[str, str, str]:
+    """The files a sweep writes in DIR beside its chunks: its rows (``results`` or a fit's ``fit``, as
+    .parquet and .csv) and the manifest."""
+    return (f"{work.results_stem}.parquet", f"{work.results_stem}.csv", MANIFEST)
+
+
+def _clear(out: Path, names: tuple[str, ...]) -> None:
     """Remove what a sweep wrote in DIR (chunks, temporaries, results, manifest); nothing else, nothing
     outside DIR (a ``chunks`` link is refused, not followed)."""
     chunks = inside(out, "chunks", directory=True)
@@ -98,7 +104,7 @@ def _clear(out: Path) -> None:
         for p in chunks.iterdir():
             if re.fullmatch(r"chunk-\d{6}\.parquet|\.chunk-\d{6}\.parquet\..*\.partial", p.name) and p.is_file():
                 p.unlink()
-    for name in ("results.parquet", "results.csv", MANIFEST):
+    for name in names:
         for p in [out / name, *out.glob(f".{name}.*.partial")]:
             if p.is_file():
                 p.unlink()
@@ -127,11 +133,12 @@ def open_store(out: Path, work: SweepWork, force: bool) -> None:
     """Make DIR (created and locked: :func:`locked_store`) ready for this sweep: refuse another sweep's DIR
     unless ``force`` (which clears it). A link or anything but a regular file where the sweep writes
     (``chunks/``, its chunks, the results, the manifest) is NotARegularFileError, before anything is written."""
-    for name in ("results.parquet", "results.csv", MANIFEST):
+    names = result_names(work)
+    for name in names:
         inside(out, name)
     inside(out, "chunks", directory=True)
     if force:
-        _clear(out)
+        _clear(out, names)
     elif (held := read_manifest(out)) is not None:
         old_digest, old_inputs = held["digest"], held["inputs"]
         if old_digest != work.digest:
@@ -144,7 +151,7 @@ def open_store(out: Path, work: SweepWork, force: bool) -> None:
                          f"to discard them, or choose another --out")
     (out / "chunks").mkdir(exist_ok=True)
     leftovers = list((out / "chunks").glob(".chunk-*.partial")) + [
-        p for name in ("results.parquet", "results.csv", MANIFEST) for p in out.glob(f".{name}.*.partial")]
+        p for name in names for p in out.glob(f".{name}.*.partial")]
     for p in leftovers:   # left by a run killed while writing
         if p.is_file():
             p.unlink()

@@ -6,25 +6,29 @@ import dataclasses
 import enum
 import hashlib
 import json
+import itertools
 import math
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from flexswing.common.errors import check_instance
 from flexswing.core.impact import DEFAULT_COR, ball_speed_mps
-from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel, SimulationOptions,
-                                  SpecError)
+from flexswing.core.specs import (DEFAULT_RELEASE, Club, ReleaseAtZeroCrossing, ReleaseRule, Robot, ShaftModel,
+                                  SimulationOptions, SpecError)
+from flexswing.core.swingers import Swinger
 from flexswing.core.torque import TorqueFamily
 from flexswing.sweeps.designs import (CATALOG_CHUNK_CLUBS, CATALOG_COLUMNS, DEFAULT_TORQUE,
                                       GRID_CHUNK_SWINGS, READ_COLUMNS, GridSpecError, SweepError, axis_name, axis_values,
                                       check_values, checked_int, grid_axes, grid_columns, grid_points, lhs_points,
                                       parse_values, points_from, range_pair, sweep_family, sweep_parameters,
                                       trapezoid_sweep)
-from flexswing.sweeps.catalogs import read_catalog
+from flexswing.sweeps.catalogs import CatalogClub, read_catalog
 from flexswing.sweeps.chunks import CatalogChunk, TorqueChunk
+from flexswing.sweeps.fits import (FIT_CHUNK_CLUBS, MAX_FIT_CLUBS, FitChunk, axis_rule, fit_axis_values, fit_chunks,
+                                   fit_columns)
 
 
 # --- inputs, digest, manifest ------------------------------------------------------------------------
@@ -83,7 +87,7 @@ def _version() -> str:
 class SweepWork:
     """A sweep made ready: its kind, its inputs (what the digest covers), its chunks and their columns."""
 
-    kind: str                       # "torques" or "catalog"
+    kind: str                       # "torques", "catalog" or "fit"
     inputs: dict
     digest: str
     chunks: list
@@ -93,6 +97,7 @@ class SweepWork:
     about: dict = dataclasses.field(default_factory=dict)   # shown in the manifest, not digested
     chunk_size_given: bool = True   # False: the default size, which run_sweep may cut again (with_chunk_size)
     cor: float = DEFAULT_COR        # the ball speed's coefficient of restitution: not digested (with_read_columns)
+    results_stem: str = "results"   # the rows' files in DIR: <stem>.parquet and <stem>.csv ("fit" for a fit)
 
     @property
     def result_columns(self) -> tuple[str, ...]:
@@ -104,7 +109,9 @@ class SweepWork:
         ``head_speed_mps`` and its club's head mass at :attr:`cor` (:func:`flexswing.core.impact.ball_speed_mps`;
         NaN where the head speed is). Computed here, not in the chunks, so that no chunk depends on ``cor``."""
         hv = table["head_speed_mps"].to_numpy(dtype=float)
-        if self.kind == "catalog":
+        if "head_mass_kg" in table:   # a fit's rows carry their club's head mass
+            mass = table["head_mass_kg"].to_numpy(dtype=float)
+        elif self.kind == "catalog":
             masses = {entry.row: entry.club.head_mass_kg for chunk in self.chunks for entry in chunk.clubs}
             mass = table["catalog_row"].map(masses).to_numpy(dtype=float)
         else:
@@ -129,6 +136,8 @@ class SweepWork:
         where that leaves one of ``workers`` parallel workers idle: the work split evenly among them."""
         if self.kind == "catalog":
             return max(1, min(CATALOG_CHUNK_CLUBS, math.ceil(len(self.inputs["clubs"]) / max(1, workers))))
+        if self.kind == "fit":
+            return max(1, min(FIT_CHUNK_CLUBS, math.ceil(self.rows / max(1, workers))))
         return max(1, min(GRID_CHUNK_SWINGS, math.ceil(self.rows / max(1, workers))))
 
     def with_chunk_size(self, size: int) -> "SweepWork":
@@ -139,6 +148,8 @@ class SweepWork:
         first = self.chunks[0]
         if self.kind == "catalog":
             chunks = _catalog_chunks(first, [e for c in self.chunks for e in c.clubs], size)
+        elif self.kind == "fit":
+            chunks = fit_chunks(first, [item for c in self.chunks for item in c.items], size)
         else:
             chunks = _torque_chunks(first, {n: np.concatenate([c.values[n] for c in self.chunks]) for n in first.values},
                                     size)
@@ -146,6 +157,8 @@ class SweepWork:
         return dataclasses.replace(self, inputs=inputs, digest=_digest(inputs), chunks=chunks)
 
     def describe_chunk(self, stats: Mapping[str, Any]) -> str:
+        if self.kind == "fit":
+            return f"{stats['rows']} clubs at capacity ({stats['swings']} swings)"
         if self.kind == "catalog":
             clubs = len(self.chunks[stats["index"]].clubs)
             return f"{clubs} club{'s' if clubs != 1 else ''}, {stats['rows']} plans ({stats['swings']} swings)"
@@ -335,3 +348,75 @@ def _prepare_catalog(catalog, head_speeds_mps, *, club, robot, release, options,
     about = {"catalog": str(catalog) if not hasattr(catalog, "columns") else "a DataFrame"}
     return SweepWork("catalog", inputs, _digest(inputs), chunks, CATALOG_COLUMNS, len(clubs) * len(speeds), "plans",
                      about=about, chunk_size_given=chunk_size is not None, cor=options.cor)
+
+
+def prepare_fit(axes: Mapping[str, Any], *, entries: Mapping[str, Any] | None = None,
+                swingers: Sequence[Swinger] = (), release: ReleaseRule | None = None,
+                options: SimulationOptions | None = None, chunk_size: int | None = None,
+                about: Mapping[str, Any] | None = None):
+    """The work of a fit (a :class:`~flexswing.sweeps.work.SweepWork` of kind ``"fit"``), every club built.
+
+    ``axes``: club entry key -> its values (an array, or a text ``START:STOP:STEP``), one or more,
+    the last varying fastest; ``entries``: the base club's entries (a preset's or file's, the club
+    flags': :func:`flexswing.clubs.entries.merge_entries` puts each grid point's on top);
+    ``swingers``: one or more :class:`~flexswing.core.swingers.Swinger` (default: the Swinger default, the
+    paper's robot). Every club of the grid is built as each swinger holds it before anything runs: a
+    point whose club cannot be built is a SweepError naming it.
+    """
+    from flexswing.clubs.entries import CLUB_KEYS, EntryError, club_from_entries, merge_entries
+    from flexswing.clubs.fitting import FittingError
+    options = check_instance("options", SimulationOptions() if options is None else options, SimulationOptions)
+    release = check_instance("release", DEFAULT_RELEASE if release is None else release, ReleaseRule)
+    if options.shaft_model is ShaftModel.EXACT:
+        raise SpecError("SimulationOptions.shaft_model", "exact", "'linear' or 'stiffened' for a fit (the exact "
+                                                                  "engine swings one at a time)")
+    if options.n_modes == 0:
+        raise SpecError("SimulationOptions.n_modes", 0, "1 to 6 for a fit: the planner releases at the shaft's zero "
+                                                        "crossing")
+    swingers = tuple(swingers) or (Swinger(),)
+    for s in swingers:
+        check_instance("swinger", s, Swinger)
+    names = [s.name for s in swingers]
+    if len(set(names)) != len(names):
+        raise SweepError(f"swinger {next(n for n in names if names.count(n) > 1)!r} is given twice: give each once")
+    if not axes:
+        raise SweepError("a fit needs at least one gridded club entry (e.g. head_g=185:215:2.5, ei=40:140:5)")
+    grid: dict[str, np.ndarray] = {}
+    for key, values in axes.items():
+        if key not in CLUB_KEYS or key in ("name", "source", "description", "shaft_profile", "swingweight",
+                                           "profile_warnings"):
+            raise SweepError(f"{key!r} cannot be gridded: a fit grids a club's numeric entries (head_g, ei, shaft_g, "
+                             "length_in, cpm, ...)")
+        arr = fit_axis_values(key, values) if isinstance(values, str) else np.atleast_1d(np.asarray(values, float))
+        check_values(key, arr, f"--{key.replace('_', '-')}", ",".join(f"{v:g}" for v in arr[:6]), rule=axis_rule(key))
+        grid[key] = arr
+    n_points = math.prod(len(v) for v in grid.values())
+    if n_points * len(swingers) > MAX_FIT_CLUBS:
+        raise SweepError(f"{n_points:,} clubs x {len(swingers)} swingers is more than {MAX_FIT_CLUBS:,} plans: take "
+                         "larger steps")
+    base = dict(entries or {})
+    keys = tuple(grid)
+    items = []
+    # Point by point, each swinger in turn: a point's clubs share their shaft's modes (the mode solver's cache),
+    # in the analyzer's clamp always and in the swingers' hands where their grip parts are as long.
+    for k, values in enumerate(itertools.product(*(grid[c] for c in keys))):
+        given = dict(zip(keys, (float(v) for v in values)))
+        label = ", ".join(f"{c} {v:g}" for c, v in given.items())
+        for swinger in swingers:
+            try:
+                choice = club_from_entries(merge_entries(base, given), swinger.robot)
+            except (SpecError, EntryError, FittingError) as exc:
+                raise SweepError(f"the club at {label} (swinger {swinger.name}) cannot be built: {exc}") from None
+            club = CatalogClub(row=k + 1, name=label, club=choice.club, entries=tuple(given.items()),
+                               warnings=tuple(choice.warnings), build=choice.build, reading=choice.reading)
+            items.append((swinger, club, tuple(given.values())))
+    size = _chunk_size(chunk_size, FIT_CHUNK_CLUBS, "clubs")
+    inputs = {"kind": "fit", "flexswing_version": _version(),
+              "axes": [[c, _canon(v)] for c, v in grid.items()],   # a list: the axes' order is the rows'
+              "entries": _canon(base), "swingers": [_canon(s) for s in swingers], "release": _canon(release),
+              "options": _canon_options(options), "chunk_size": size}
+    spec = FitChunk(index=0, items=(), axes=keys, release=release, options=options)
+    work = SweepWork("fit", inputs, _digest(inputs), fit_chunks(spec, items, size), fit_columns(keys), len(items),
+                     "plans", about=dict(about or {}), chunk_size_given=chunk_size is not None, cor=options.cor,
+                     results_stem="fit")
+    return work
