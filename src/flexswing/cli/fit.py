@@ -165,6 +165,10 @@ def _print_optima(args, optima, axes, summary) -> None:
               f"m/s, efficiency {b['efficiency']:.3f}, {b['swingweight']}, MOI {b['moi_butt_kgcm2']:.0f} kg cm^2, "
               f"{b['frequency_cpm']:.0f} cpm; within {100 * summary['flat_fraction']:g} % of it: {flat['clubs']} clubs, "
               f"{spans}")
+        v = o["optimum_within_validity"]
+        if o["beyond_validity"] and v is not None:
+            print(f"  {o['beyond_validity']} of its swings left the shaft model's validated range; the best within "
+                  f"it: {', '.join(f'{k} {v[k]:g}' for k in axes)}, ball {v['ball_speed_mps']:.2f} m/s")
     if cost.get("beyond_validity"):
         print(f"warning: {cost['beyond_validity']} of {sum(o['clubs'] for o in optima)} plans left the range where the "
               "shaft model was validated (column warnings; docs/validation.md)")

@@ -145,8 +145,10 @@ def _flat_range(rows, axes: Sequence[str], best: float) -> dict:
 
 def fit_summary(table, axes: Sequence[str], swingers: Sequence[str]) -> list[dict]:
     """Each swinger's optimum: the club of the largest ball speed among its planned ("ok") rows, with its
-    figures, and the flat range (every axis's span over the clubs within FLAT_FRACTION of that speed).
-    A swinger with no planned club has ``optimum`` None and says why."""
+    figures, the axes on whose edge it lies, and the flat range (every axis's span over the clubs within
+    FLAT_FRACTION of that speed); and the best club whose swing stayed where the shaft model was
+    validated (no warning; ``optimum_within_validity``, None when none did). A swinger with no planned
+    club has ``optimum`` None and says why."""
     out = []
     for name in swingers:
         rows = table[(table["swinger"] == name)]
@@ -157,17 +159,26 @@ def fit_summary(table, axes: Sequence[str], swingers: Sequence[str]) -> list[dic
                         "flat": None, "reason": "no club of the grid was planned at this swinger's capacity"})
             continue
         best = ok.loc[ok["ball_speed_mps"].idxmax()]
-        optimum = {c: float(best[c]) for c in axes}
-        optimum.update({k: (best[k] if isinstance(best[k], str) else float(best[k])) for k in
-                        ("ball_speed_mps", "head_speed_mps", "efficiency", "head_mass_kg", "shaft_ei_nm2",
-                         "frequency_cpm", "swingweight", "swingweight_gin", "moi_butt_kgcm2",
-                         "club_moment_of_inertia_kgm2", "tu_s", "theta_im_error_rad", "max_tip_deflection_m",
-                         "warnings")})
-        optimum["point"] = int(best["point"])
         edges = [c for c in axes if float(best[c]) in (float(rows[c].min()), float(rows[c].max()))
                  and rows[c].nunique() > 1]
-        out.append({"swinger": name, "clubs": int(len(rows)), "statuses": statuses, "optimum": optimum,
-                    "at_grid_edge": edges, "flat": _flat_range(ok, axes, float(best["ball_speed_mps"]))})
+        valid = ok[ok["warnings"] == ""]
+        out.append({"swinger": name, "clubs": int(len(rows)), "statuses": statuses,
+                    "optimum": _club_figures(best, axes), "at_grid_edge": edges,
+                    "flat": _flat_range(ok, axes, float(best["ball_speed_mps"])),
+                    "beyond_validity": int(len(ok) - len(valid)),
+                    "optimum_within_validity": (None if valid.empty else
+                                                _club_figures(valid.loc[valid["ball_speed_mps"].idxmax()], axes))})
+    return out
+
+
+def _club_figures(row, axes: Sequence[str]) -> dict:
+    """A fit row's club and its swing at capacity, JSON-ready: the axes' values, then the figures."""
+    out = {c: float(row[c]) for c in axes}
+    out.update({k: (row[k] if isinstance(row[k], str) else float(row[k])) for k in
+                ("ball_speed_mps", "head_speed_mps", "efficiency", "head_mass_kg", "shaft_ei_nm2", "frequency_cpm",
+                 "swingweight", "swingweight_gin", "moi_butt_kgcm2", "club_moment_of_inertia_kgm2", "tu_s",
+                 "theta_im_error_rad", "max_tip_deflection_m", "warnings")})
+    out["point"] = int(row["point"])
     return out
 
 
