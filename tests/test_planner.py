@@ -3,6 +3,7 @@
 import math
 import re
 
+import numpy as np
 import pytest
 
 import flexswing as fs
@@ -212,3 +213,26 @@ def test_plans_differing_only_in_cor_share_one_calibration():
     assert calibrate.cache_info().misses == misses
     assert (b.tmax_nm, b.tu_s) == (a.tmax_nm, a.tu_s)
     assert b.ball_speed_mps == pytest.approx(fs.ball_speed_mps(b.head_speed_mps, club.head_mass_kg, 0.7), rel=1e-12)
+
+
+def test_the_calibration_grid_ends_on_the_largest_tmax():
+    """PlanBounds.tmax_grid: the default grid is the plain 10 N m range (500 on it: no default result moves);
+    a bound off the step (a swinger's peak, 112 N m) ends the grid, so that the reachable range is the bounds'."""
+    assert np.array_equal(PlanBounds().tmax_grid(), np.arange(20.0, 500.0 + 1e-9, 10.0))
+    grid = PlanBounds(tmax_max_nm=112.0).tmax_grid()
+    assert grid[-2:].tolist() == [110.0, 112.0] and len(grid) == 11
+    assert PlanBounds(tmax_min_nm=70.0, tmax_max_nm=70.0).tmax_grid().tolist() == [70.0]
+
+
+@pytest.mark.parametrize("peak, low, step", [(150.0, 20.0, 10.0), (64.0, 20.0, 10.0), (40.0, 20.0, 5.0),
+                                             (15.0, 7.5, 1.875), (0.3, 0.15, 0.1)])
+def test_bounds_up_to_a_peak_keep_a_grid_below_it(peak, low, step):
+    b = PlanBounds.up_to(peak, tu_max_s=0.5)
+    assert (b.tmax_min_nm, b.tmax_step_nm, b.tmax_max_nm, b.tu_max_s) == (low, step, peak, 0.5)
+    grid = b.tmax_grid()
+    assert grid[-1] == peak and grid.max() <= peak and len(grid) >= 2 and (len(grid) >= 5 or step == 0.1)
+
+
+def test_bounds_up_to_refuse_a_bad_peak():
+    with pytest.raises(fs.SpecError, match="tmax_max_nm"):
+        PlanBounds.up_to(0.0)

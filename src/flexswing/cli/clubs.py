@@ -17,7 +17,8 @@ from typing import Any
 
 from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.cli.common import (CliError, check_output_path, number_or_text, add_club_arguments, add_model_arguments,
-                                add_robot_arguments, club_choice_from_args, options_from_args, robot_from_args)
+                                add_robot_arguments, add_swinger_arguments, club_choice_from_args, options_from_args,
+                                plan_bounds_from_args, plan_te_from_args, robot_from_args, swinger_line)
 from flexswing.common.files import printable
 from flexswing.common.numerics import finite_or_none
 
@@ -162,8 +163,10 @@ def add_compare_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--club-file", action="append", default=[], metavar="PATH",
                    help="a TOML club file (repeat for each club)")
     p.add_argument("--head-speed", required=True, type=number_or_text, metavar="MPS", help="commanded head speed [m/s]")
-    p.add_argument("--te", type=number_or_text, metavar="S", help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g})")
+    p.add_argument("--te", type=number_or_text, metavar="S",
+                   help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g}, or the --swinger's)")
     add_model_arguments(p.add_argument_group("shaft model and integration"), rigid=False)
+    add_swinger_arguments(p)
     add_robot_arguments(p)
     out = p.add_argument_group("output")
     out.add_argument("--out", metavar="DIR", help="write compare.png and compare.csv into DIR (created if needed)")
@@ -223,7 +226,8 @@ def _compare(args: argparse.Namespace, clubs, out_dir: Path | None) -> int:
 
     robot = robot_from_args(args)
     options = options_from_args(args)
-    te = args.te if args.te is not None else DEFAULT_TE_S
+    te = plan_te_from_args(args)
+    bounds = plan_bounds_from_args(args)   # with --swinger: Tmax up to its peak torque, as plan's
     choices = [club_choice_from_args(_club_args(kind, value), robot) for kind, value in clubs]   # errors first
     labels = [c.name or Path(v).stem for c, (_, v) in zip(choices, clubs)]
     rows, plans, failures = [], [], []
@@ -232,12 +236,12 @@ def _compare(args: argparse.Namespace, clubs, out_dir: Path | None) -> int:
                   intro=f"{args.prog}: planning {len(choices)} club{'s' if len(choices) != 1 else ''} for "
                         f"{float(args.head_speed):g} m/s") as progress:
         for label, choice in zip(labels, choices):
-            _compare_one(args, label, choice, robot, te, options, rows, plans, failures)
+            _compare_one(args, label, choice, robot, te, bounds, options, rows, plans, failures)
             progress.step(lambda k, total: f"{args.prog}: planned {printable(label)} ({k} of {total})")
-    return _compare_output(args, out_dir, te, options, labels, rows, plans, failures)
+    return _compare_output(args, out_dir, te, options, labels, rows, plans, failures, robot)
 
 
-def _compare_one(args, label, choice, robot, te, options, rows, plans, failures) -> None:
+def _compare_one(args, label, choice, robot, te, bounds, options, rows, plans, failures) -> None:
     """Plan one club of ``compare`` and append its row (or its failure)."""
     from flexswing.clubs.fitting import club_report
     from flexswing.planning.planner import PlanningError, plan
@@ -245,7 +249,7 @@ def _compare_one(args, label, choice, robot, te, options, rows, plans, failures)
 
     rep = club_report(choice.build, robot, 1, frequency=choice.reading)
     try:
-        pl = plan(choice.club, float(args.head_speed), robot, te_s=te, options=options)
+        pl = plan(choice.club, float(args.head_speed), robot, te_s=te, bounds=bounds, options=options)
     except PlanningError as exc:
         failures.append(f"{label}: {exc}")
         rows.append({"club": label, "status": "error"})
@@ -285,7 +289,7 @@ def _print_delivery(rows, width: int) -> None:
         print(fmt.format(printable(r["club"]), *(delivery_cell(key, r[key]) for key in DELIVERY_SHOWN)))
 
 
-def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -> int:
+def _compare_output(args, out_dir, te, options, labels, rows, plans, failures, robot) -> int:
     """Write compare's files and print its table (or JSON); the exit status."""
     written = []
     if out_dir is not None:
@@ -314,6 +318,9 @@ def _compare_output(args, out_dir, te, options, labels, rows, plans, failures) -
     else:
         print(f"clubs planned for Hv = {float(args.head_speed):g} m/s, Te {te * 1e3:g} ms; "
               f"{options.shaft_model.value} shaft model, {options.n_modes} modes; deflection + = lead")
+        line = swinger_line(args, robot, planned="trapezoid")
+        if line is not None:
+            print(line)
         head = ("club", "Tmax", "Tu", "release", "impact", "defl", "Hv", "theta_im", "cpm", "SW", "MOI")
         units = ("", "[N m]", "[ms]", "[ms]", "[ms]", "[mm]", "[m/s]", "[rad]", "", "", "[kg cm2]")
         width = max(12, max(len(printable(r["club"])) for r in rows))

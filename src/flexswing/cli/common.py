@@ -214,7 +214,8 @@ def add_swinger_arguments(parser: argparse.ArgumentParser, *, several: bool = Fa
                         help="who swings: a preset (robot, slow, average, fast: docs/swingers.md) or a swinger file "
                              "(.toml): its arm and grip part, its peak torque and its torque"
                              + (" (repeat for each swinger)" if several else "")
-                             + "; robot flags given replace its links")
+                             + "; robot flags given replace its links. Its peak torque bounds the torque swung "
+                               "and the planner's Tmax")
 
 
 def _read_swinger(text: str):
@@ -247,6 +248,91 @@ def swinger_from_args(args: argparse.Namespace):
         cache = (given, _read_swinger(given))
         setattr(args, "_swinger_read", cache)
     return cache[1]
+
+
+def above_peak_error(what: str, swinger, hint: str = "") -> CliError:
+    """The one line for a torque (``what``: the flag that set it, its value) above a swinger's peak torque."""
+    return CliError(f"{what} is above swinger {printable(swinger.name)}'s peak torque, "
+                    f"{swinger.peak_torque_nm:g} N m{hint}")
+
+
+def check_torque_within_peak(args: argparse.Namespace, torque) -> None:
+    """With --swinger, a CliError naming the torque flag whose value (given or the default) is above the
+    swinger's peak torque (:func:`flexswing.core.swingers.check_within_peak`); nothing without one."""
+    swinger = swinger_from_args(args)
+    if swinger is None:
+        return
+    from flexswing.core.swingers import check_within_peak
+
+    try:
+        check_within_peak(swinger, torque)
+    except SpecError:
+        if isinstance(torque, TrapezoidTorque):
+            family, levels = "trapezoid", {"tmax_nm": torque.tmax_nm}
+        else:   # the two-step the torque flags build (torque_from_args)
+            t1, t2 = TwoStepFamily().values_of(torque)[:2]
+            family, levels = "two_step", {"t1_nm": t1, "t2_nm": t2}
+        name = max(levels, key=lambda k: abs(levels[k]))
+        flag, dest = FAMILY_FLAGS[family][name]
+        value = levels[name]
+        given = getattr(args, dest, None) is not None
+        any_given = any(getattr(args, d, None) is not None for f in FAMILY_FLAGS.values() for _, d in f.values())
+        raise above_peak_error(f"{flag} = {value:g} N m{'' if given else ' (the default)'}", swinger,
+                               "" if any_given else ": --tmax (--t1, --t2 with --torque two-step) choose the torque"
+                               ) from None
+
+
+def plan_bounds_from_args(args: argparse.Namespace):
+    """The planner's PlanBounds the flags give (--tmax-max, --tu-min, --tu-max); with --swinger, Tmax up to its
+    peak torque (:meth:`~flexswing.planning.planner.PlanBounds.up_to`; a --tmax-max above it is a CliError).
+    Raises SpecError for a bad bound."""
+    from flexswing.planning.planner import PlanBounds
+
+    given = {name: getattr(args, dest) for name, dest in
+             (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
+             if getattr(args, dest, None) is not None}
+    bounds = PlanBounds(**given)   # each bound checked as without a swinger
+    swinger = swinger_from_args(args)
+    if swinger is None:
+        return bounds
+    top = given.pop("tmax_max_nm", swinger.peak_torque_nm)
+    if top > swinger.peak_torque_nm:
+        raise above_peak_error(f"--tmax-max {top:g}", swinger, ": the planner searches Tmax up to it")
+    return PlanBounds.up_to(top, **given)
+
+
+def plan_te_from_args(args: argparse.Namespace) -> float:
+    """The trapezoid plan's plateau: --te, else the --swinger's te_s, else the default (DEFAULT_TE_S)."""
+    from flexswing.core.torque import DEFAULT_TE_S
+
+    if getattr(args, "te", None) is not None:
+        return args.te
+    swinger = swinger_from_args(args)
+    return swinger.te_s if swinger is not None else DEFAULT_TE_S
+
+
+def two_step_bounds_from_args(args: argparse.Namespace) -> dict[str, tuple[float, float]]:
+    """TwoStepFamily's torque bounds with --swinger: t1 and t2 from 0 to its peak torque ({} without one)."""
+    swinger = swinger_from_args(args)
+    if swinger is None:
+        return {}
+    return {"t1_bounds_nm": (0.0, swinger.peak_torque_nm), "t2_bounds_nm": (0.0, swinger.peak_torque_nm)}
+
+
+def swinger_line(args: argparse.Namespace, robot: Robot, planned: str | None = None) -> str | None:
+    """The text outputs' line on the --swinger (None without one): its name, peak torque, its torque and the
+    links swung (``robot``); ``planned`` ("trapezoid", "two_step"): the plan's family, said where the
+    swinger's own torque is of another."""
+    swinger = swinger_from_args(args)
+    if swinger is None:
+        return None
+    from flexswing.simulator.describe import describe_swinger
+
+    line = f"swinger: {describe_swinger(swinger, robot)}"
+    if planned is not None and planned != swinger.family:
+        line += (f"; planned here as a {planned.replace('_', '-')} (--torque "
+                 f"{swinger.family.replace('_', '-')} plans its family)")
+    return line
 
 
 def input_file_error(flag: str, path, exc: Exception) -> CliError:
@@ -489,9 +575,11 @@ def spec_error_text(err: SpecError, args: argparse.Namespace | None = None) -> s
 
 
 # --- output --------------------------------------------------------------------------------
-def summary_json(result) -> str:
-    """The result's summary() as one strict JSON object (NaN becomes null)."""
-    return json.dumps(_finite_or_none(result.summary()), indent=2, allow_nan=False)
+def summary_json(result, **more) -> str:
+    """The result's summary() as one strict JSON object (NaN becomes null), with the blocks ``more`` not None
+    (``swinger=``) after it."""
+    data = {**result.summary(), **{k: v for k, v in more.items() if v is not None}}
+    return json.dumps(_finite_or_none(data), indent=2, allow_nan=False)
 
 
 def _ms(t_s: float) -> str:
@@ -503,8 +591,9 @@ def _clean(x: float) -> float:
     return 0.0 if abs(x) < 5e-7 else x
 
 
-def format_summary(result) -> str:
-    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic."""
+def format_summary(result, swinger: str | None = None) -> str:
+    """A short readable table of one swing: inputs line, events, Hv, theta_im, frequencies, Ic; ``swinger``:
+    the --swinger's line (:func:`swinger_line`), an input row of its own."""
     club, opts = result.club, result.options
     from flexswing.simulator.describe import describe_inputs
 
@@ -512,6 +601,7 @@ def format_summary(result) -> str:
     rows = [
         ("inputs", club_line),
         ("", model_line),
+        *([("", swinger)] if swinger is not None else []),
         ("status", result.status.value),
         ("message", result.message),
         ("release time", _ms(result.release_time_s)),

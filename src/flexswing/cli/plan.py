@@ -14,9 +14,10 @@ from flexswing.core.torque import DEFAULT_TE_S
 from flexswing.core.specs import SpecError
 from flexswing.planning.objectives import OBJECTIVES
 from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, TORQUES, add_two_step_arguments, check_family_flags,
-                                  describes_more, add_club_arguments, add_model_arguments,
+                                  describes_more, add_club_arguments, add_model_arguments, add_swinger_arguments,
                                   announce_compilation, check_output_path, club_choice_from_args, describe_choice,
-                                  number_or_text, options_from_args, robot_from_args)
+                                  number_or_text, options_from_args, plan_bounds_from_args, plan_te_from_args,
+                                  robot_from_args, swinger_from_args, swinger_line, two_step_bounds_from_args)
 
 
 def parse_speeds(text: str) -> list[float]:
@@ -47,11 +48,13 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
         allow_abbrev=False)
     p.add_argument("--head-speed", required=True, metavar="MPS",
                    help="commanded head speed Hvs [m/s], or a series START:STOP:STEP (e.g. 33:42:1)")
+    add_swinger_arguments(p)
     add_club_arguments(p)
     g = p.add_argument_group("planner")
     g.add_argument("--method", choices=("paper", "exact"), default="exact",
                    help="the paper's lines-and-five-trials method, or the exact solver (default)")
-    g.add_argument("--te", type=number_or_text, metavar="S", help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g})")
+    g.add_argument("--te", type=number_or_text, metavar="S",
+                   help=f"torque plateau Te [s] (default {DEFAULT_TE_S:g}, or the --swinger's)")
     g.add_argument("--torque", choices=TORQUES, default="trapezoid",
                    help="the torque's family: trapezoid (Tmax and Tu fixed by the speed and the posture: the default) "
                         "or two-step (t1, t2, switch, tu: the conditions fix t1 and tu for each shape, t2/t1 and the "
@@ -59,7 +62,8 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--objective", choices=OBJECTIVES, default=None,
                    help="--torque two-step: what the shape optimises: 'efficiency' (the head's kinetic energy at "
                         "impact over the shoulder's work up to impact, maximised: the default) or 'min-peak-torque'")
-    g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
+    g.add_argument("--tmax-max", type=number_or_text, metavar="NM",
+                   help="largest Tmax searched [N m] (default 500, or the --swinger's peak torque)")
     g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
     g.add_argument("--trials", metavar="CSV",
@@ -153,7 +157,7 @@ def calibration_progress(args: argparse.Namespace | None):
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    from flexswing.planning.planner import PlanBounds, PlanningError, plan
+    from flexswing.planning.planner import PlanningError, plan
     from flexswing.simulator.describe import robot_club_text
 
     speeds = parse_speeds(args.head_speed)
@@ -167,11 +171,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     options = options_from_args(args)
     if options.n_modes == 0:
         raise CliError("--modes 0: the planner needs a flexible shaft (its release is the shaft's zero crossing)")
-    bounds_kw = {name: getattr(args, dest) for name, dest in
-                 (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
-                 if getattr(args, dest) is not None}
-    bounds = PlanBounds(**bounds_kw)
-    te = args.te if args.te is not None else DEFAULT_TE_S
+    bounds = plan_bounds_from_args(args)   # with --swinger: Tmax up to its peak torque
+    te = plan_te_from_args(args)
     two_step = args.torque == "two-step"
     ramp = check_family_flags(args, allowed=("ramp_s",) if two_step else None).get("ramp_s")
     if args.objective is not None and not two_step:
@@ -186,7 +187,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from flexswing.core.torque import TwoStepFamily
         from flexswing.planning.optimise import plan_optimised
 
-        family = TwoStepFamily() if ramp is None else TwoStepFamily(ramp_bounds_s=(ramp, ramp))
+        settings = two_step_bounds_from_args(args)   # with --swinger: t1 and t2 up to its peak torque
+        family = TwoStepFamily(**settings, **({} if ramp is None else {"ramp_bounds_s": (ramp, ramp)}))
         objective = args.objective or "efficiency"
 
         def planner(club, speed, robot, method, te_s, bounds, options):
@@ -254,6 +256,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(json.dumps(_finite_or_none(advice.summary()), indent=2))
             return 0
         mp = advice.model_plan
+        line = swinger_line(args, robot, planned="trapezoid")
+        if line is not None:
+            print(line)
         print(f"club: {robot_club_text(club)}, "
               f"Ic {club.moment_of_inertia_kgm2:.4g} kg m^2; {options.shaft_model.value} shaft model")
         print(f"model plan for {mp.commanded_speed_mps:g} m/s: Tmax {mp.tmax_nm:.3f} N m, Tu {mp.tu_s * 1e3:.3f} ms, "
@@ -300,14 +305,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
     written = _write_planned_swing(args, plans[0] if len(plans) == 1 else None, robot)
     if written is None:
         return 1
+    swinger = swinger_from_args(args)
     if args.json:
         objs = []
         for speed, pl in zip(speeds, plans):
             objs.append(pl.summary() if pl is not None else
                         {"status": "error", "commanded_speed_mps": speed, "method": args.method,
                          "message": dict(failures)[speed]})
+            if swinger is not None:
+                objs[-1]["swinger"] = swinger.to_dict()
         print(json.dumps(_finite_or_none(objs[0] if len(objs) == 1 else objs), indent=2))
     else:
+        line = swinger_line(args, robot, planned="two_step" if two_step else "trapezoid")
+        if line is not None:
+            print(line)
         if describes_more(choice):
             print(f"club: {describe_choice(choice)}")
         print(f"club: {robot_club_text(club)}, "
@@ -359,6 +370,9 @@ def _write_planned_swing(args: argparse.Namespace, plan, robot) -> list[str] | N
             written.append(f"histories of the planned swing written to {args.csv}")
         if args.out_json is not None:
             data = {"plan": plan.summary(), "swing": swing.summary()}
+            swinger = swinger_from_args(args)
+            if swinger is not None:
+                data["swinger"] = swinger.to_dict()
             from flexswing.common.files import atomic_write
             atomic_write(args.out_json, json.dumps(_finite_or_none(data), indent=2, allow_nan=False) + "\n")
             written.append(f"plan and swing written to {args.out_json}")

@@ -8,9 +8,10 @@ import sys
 from flexswing.core.specs import ShaftModel
 
 from flexswing.cli.common import (CliError, FLAG_FOR_FIELD, describes_more, add_club_arguments,
-                                  add_options_arguments, add_torque_arguments, check_output_path,
-                                  club_choice_from_args, describe_choice, format_summary, options_from_args,
-                                  release_from_args, robot_from_args, summary_json, torque_from_args,
+                                  add_options_arguments, add_swinger_arguments, add_torque_arguments,
+                                  check_output_path, check_torque_within_peak, club_choice_from_args,
+                                  describe_choice, format_summary, options_from_args, release_from_args,
+                                  robot_from_args, summary_json, swinger_from_args, swinger_line, torque_from_args,
                                   warn_about_cost)
 
 
@@ -21,6 +22,7 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
                     "times, theta_im and the shaft's natural frequencies. Every flag defaults to the specs' "
                     "defaults, the paper's base case (Tmax 100 N m, Tu 116 ms, Te 50 ms, EI 80 N m^2, RK4 at "
                     "1 ms, two modes). Units are SI.", allow_abbrev=False)
+    add_swinger_arguments(p)
     add_club_arguments(p)
     add_torque_arguments(p, families=True)
     add_options_arguments(p)
@@ -41,6 +43,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     choice = club_choice_from_args(args, robot)
     club = choice.club
     torque = torque_from_args(args)
+    check_torque_within_peak(args, torque)
     options = options_from_args(args)
     release = release_from_args(args, options)
     if options.shaft_model is ShaftModel.EXACT and args.method != "rk4":
@@ -64,12 +67,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
         return 1
+    swinger = swinger_from_args(args)
     if args.json:
-        print(summary_json(result))
+        print(summary_json(result, swinger=swinger.to_dict() if swinger is not None else None))
     else:
         if describes_more(choice):
             print(f"club: {describe_choice(choice)}")
-        print(format_summary(result))
+        print(format_summary(result, swinger=swinger_line(args, robot)))
         for line in choice.warnings:
             print(f"warning: {line}")
         for line in written:

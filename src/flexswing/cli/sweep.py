@@ -17,9 +17,10 @@ import sys
 import warnings
 
 from flexswing.cli.common import (ENTRY_FLAGS, FLAG_FOR_FIELD, TORQUES, CliError, number_or_text, add_club_arguments,
-                                add_model_arguments, add_torque_arguments, announce_compilation,
-                                club_choice_from_args, family_from_args, options_from_args, release_from_args,
-                                robot_from_args)
+                                add_model_arguments, add_swinger_arguments, add_torque_arguments,
+                                announce_compilation, club_choice_from_args, family_from_args, options_from_args,
+                                above_peak_error, plan_bounds_from_args, plan_te_from_args, release_from_args,
+                                robot_from_args, swinger_from_args)
 from flexswing.common.numerics import finite_or_none
 
 FLAG_FOR_FIELD.update({
@@ -65,6 +66,7 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     w.add_argument("--head-speed", metavar="MPS",
                    help="with --catalog: the commanded head speeds [m/s], START:STOP:STEP (35:45:1), one or a "
                         "comma list")
+    add_swinger_arguments(p)
     add_club_arguments(p)
     add_torque_arguments(p)
     m = p.add_argument_group("release, shaft model and integration")
@@ -75,7 +77,8 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     m.add_argument("--method", choices=METHODS, default=None,
                    help="torque sweeps: rk4 (default) or adaptive; catalogs: the planner, exact (default) or paper")
     g = p.add_argument_group("planner (catalogs)")
-    g.add_argument("--tmax-max", type=number_or_text, metavar="NM", help="largest Tmax searched [N m] (default 500)")
+    g.add_argument("--tmax-max", type=number_or_text, metavar="NM",
+                   help="largest Tmax searched [N m] (default 500, or the --swinger's peak torque)")
     g.add_argument("--tu-min", type=number_or_text, metavar="S", help="shortest Tu searched [s] (default 0.04)")
     g.add_argument("--tu-max", type=number_or_text, metavar="S", help="longest Tu searched [s] (default 0.6)")
     r = p.add_argument_group("output and execution")
@@ -135,6 +138,41 @@ def _fixed(args: argparse.Namespace, sweeps, family=None) -> dict:
     return out
 
 
+def _check_within_peak(args: argparse.Namespace, sweeps, work, fixed: dict) -> None:
+    """With --swinger, a torque sweep whose torque levels (tmax; t1, t2) reach above its peak torque is a
+    CliError naming what set the level: the --grid or --range, the fixed flag, or the family's default."""
+    swinger = swinger_from_args(args)
+    if swinger is None or not work.chunks:
+        return
+    import numpy as np
+
+    family = work.chunks[0].family
+    ranges = {}   # a Latin hypercube's ranges: within the peak whatever the draws
+    for text in args.range:
+        column, (low, high) = sweeps.parse_range_spec(text, "--range", family)
+        ranges[column] = (text, max(abs(low), abs(high)))
+    for p in family.sweep_parameters:
+        if p.unit != "N m":   # a torque's levels: its peak is the largest of them
+            continue
+        top = max(float(np.abs(chunk.values[p.name]).max()) for chunk in work.chunks)
+        if p.name in ranges:
+            text, top = ranges[p.name]
+            if top > swinger.peak_torque_nm * (1.0 + 1e-12):
+                raise above_peak_error(f"--range {text} (up to {top:g} N m)", swinger)
+            continue
+        if top <= swinger.peak_torque_nm * (1.0 + 1e-12):
+            continue
+        short = sweeps.short_name(p.name)
+        given = [text for text in args.grid if sweeps.parse_grid_spec(text, "--grid", family)[0] == p.name]
+        if given:
+            raise above_peak_error(f"--grid {given[0]} (up to {top:g} N m)", swinger)
+        if p.name in fixed:
+            raise above_peak_error(f"--{short} {top:g} N m", swinger)
+        raise above_peak_error(f"{short} = {top:g} N m (the default)", swinger,
+                               f": sweep {short} within it (--grid {short}=...)"
+                               + (" or set --tmax" if p.name == "tmax_nm" else ""))
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     import flexswing.sweeps as sweeps
     from flexswing.clubs.entries import EntryError
@@ -192,15 +230,12 @@ def _run(args: argparse.Namespace, sweeps) -> int:
                            "(e.g. 35:45:1)")
         if options.n_modes == 0:
             raise CliError("--modes 0: the planner needs a flexible shaft (its release is the shaft's zero crossing)")
-        from flexswing.planning.planner import PlanBounds
-
-        bounds = PlanBounds(**{name: getattr(args, dest) for name, dest in
-                               (("tmax_max_nm", "tmax_max"), ("tu_min_s", "tu_min"), ("tu_max_s", "tu_max"))
-                               if getattr(args, dest) is not None})
+        bounds = plan_bounds_from_args(args)   # with --swinger: Tmax up to its peak torque, as plan's
         speeds = sweeps.parse_values(args.head_speed, "head_speed_mps", where="--head-speed")
         fixed = _fixed(args, sweeps)
+        te = fixed.get("te_s", plan_te_from_args(args) if swinger_from_args(args) is not None else None)
         work = sweeps.prepare_sweep(catalog=args.catalog, head_speeds_mps=speeds, robot=robot, options=options,
-                                    te_s=fixed.get("te_s"), method=args.method, bounds=bounds,
+                                    te_s=te, method=args.method, bounds=bounds,
                                     chunk_size=common["chunk_size"])
     else:
         for flag, dest in (("--tmax-max", "tmax_max"), ("--tu-min", "tu_min"), ("--tu-max", "tu_max")):
@@ -242,6 +277,7 @@ def _run(args: argparse.Namespace, sweeps) -> int:
             seed = _int_flag(args.seed, "--seed", 0, 2**63 - 1)
             work = sweeps.prepare_sweep(lhs=_int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
                                         seed=0 if seed is None else seed, **kw)
+        _check_within_peak(args, sweeps, work, fixed)
     serial = common["dask_local"] is None and common["scheduler"] is None
     with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
         warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)

@@ -14,8 +14,10 @@ from pathlib import Path
 from typing import Any
 
 from flexswing.cli.common import (CLUBS_DEST, CliError, add_club_arguments, add_options_arguments,
-                                  add_torque_arguments, announce_compilation, club_choice_from_args, number_or_text,
-                                  options_from_args, release_from_args, robot_from_args, torque_from_args)
+                                  add_swinger_arguments, add_torque_arguments, announce_compilation,
+                                  check_torque_within_peak, club_choice_from_args, number_or_text, options_from_args,
+                                  plan_bounds_from_args, plan_te_from_args, release_from_args, robot_from_args,
+                                  torque_from_args)
 from flexswing.common.files import printable
 
 @dataclass(frozen=True)
@@ -29,8 +31,9 @@ class ShownSwing:
 
 
 def add_swing_arguments(p: argparse.ArgumentParser) -> None:
-    """simulate's club, torque and model flags (``--club``/``--club-file`` repeatable), ``--head-speed`` and
-    ``--no-progress``."""
+    """simulate's swinger, club, torque and model flags (``--club``/``--club-file`` repeatable), ``--head-speed``
+    and ``--no-progress``."""
+    add_swinger_arguments(p)
     add_club_arguments(p, several=True)
     add_torque_arguments(p)
     g = p.add_argument_group("plan instead of --tmax/--tu")
@@ -64,7 +67,9 @@ def swings_from_args(args: argparse.Namespace) -> list[ShownSwing]:
     if args.head_speed is not None and (args.tmax is not None or args.tu is not None):
         raise CliError("--head-speed plans the torque: drop --tmax and --tu (or drop --head-speed)")
     torque = torque_from_args(args) if args.head_speed is None else None
-    if torque is None:
+    if torque is not None:
+        check_torque_within_peak(args, torque)
+    else:
         from flexswing.planning.planner import check_head_speed
         check_head_speed(args.head_speed)   # before any club is built or said
     given = getattr(args, CLUBS_DEST, None) or [(None, None)]
@@ -95,16 +100,16 @@ def swings_from_args(args: argparse.Namespace) -> list[ShownSwing]:
 
 
 def _plan(args, club, robot, options, release, label: str):
-    """The exact plan of ``club`` for --head-speed (--te its plateau); CliError when it cannot be planned."""
-    from flexswing.core.torque import DEFAULT_TE_S
+    """The exact plan of ``club`` for --head-speed (--te its plateau; with --swinger, within its peak torque, as
+    plan's); CliError when it cannot be planned."""
     from flexswing.planning.planner import PlanningError, plan
 
     if options.n_modes == 0:
         raise CliError("--head-speed with a rigid shaft: the planner needs a flexible shaft (its release is the "
                        "shaft's zero crossing)")
-    te = args.te if args.te is not None else DEFAULT_TE_S
     try:
-        return plan(club, args.head_speed, robot, te_s=te, options=options, release=release)
+        return plan(club, args.head_speed, robot, te_s=plan_te_from_args(args), bounds=plan_bounds_from_args(args),
+                    options=options, release=release)
     except PlanningError as exc:
         raise CliError(f"{printable(label)}: cannot plan {float(args.head_speed):g} m/s: {exc}") from None
 

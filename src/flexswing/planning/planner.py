@@ -98,6 +98,33 @@ class PlanBounds:
         """The torque family searched: trapezoids with plateau ``te_s``, Tmax and Tu within these bounds."""
         return TrapezoidFamily(te_s, (self.tmax_min_nm, self.tmax_max_nm), (self.tu_min_s, self.tu_max_s))
 
+    @classmethod
+    def up_to(cls, peak_nm: float, **changes) -> "PlanBounds":
+        """The bounds of a driver whose torque tops out at ``peak_nm`` (a swinger's peak torque): Tmax up to it.
+
+        Where the default grid (from 20 N m in 10 N m steps) would leave fewer than five Tmax values
+        up to the peak, the grid starts at half the peak at the lowest (below 40 N m) and steps a
+        quarter of the span (at least 0.1 N m), so that the calibration keeps a curve to plan on.
+        ``changes``: the other bounds (tu_min_s, tu_max_s, ...).
+        """
+        peak = _check("PlanBounds.tmax_max_nm", peak_nm, 0.0, MAX_TORQUE_NM, low_open=True, unit="N m")
+        default = cls()
+        low = min(default.tmax_min_nm, 0.5 * peak)
+        step = max(0.1, min(default.tmax_step_nm, (peak - low) / 4.0))
+        return cls(**{"tmax_min_nm": low, "tmax_step_nm": step, **changes, "tmax_max_nm": peak})
+
+    def tmax_grid(self) -> np.ndarray:
+        """The calibration's Tmax values: from tmax_min_nm in steps of tmax_step_nm, and tmax_max_nm last.
+
+        The bound itself ends the grid where it is not on the step (a swinger's peak torque, 112 N m
+        on the 10 N m grid from 20), so that the reachable range is the bounds' own; on the default
+        bounds (500 N m is on the grid) the grid is the plain range.
+        """
+        grid = np.arange(self.tmax_min_nm, self.tmax_max_nm + 1e-9, self.tmax_step_nm)
+        if self.tmax_max_nm - grid[-1] > 1e-6 * self.tmax_step_nm:
+            grid = np.append(grid, self.tmax_max_nm)
+        return grid
+
 
 @dataclass(frozen=True)
 class PosturePoint:
@@ -404,8 +431,8 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
               release: ReleaseRule | None = None, options: SimulationOptions | None = None) -> Calibration:
     """The club's posture curve on a Tmax grid and the paper's fitted lines (cached).
 
-    For each Tmax from ``bounds.tmax_min_nm`` to ``bounds.tmax_max_nm`` every posture root in
-    Tu is found; :func:`choose_root` picks one. The lines Tmax(Hv) and Tu(Hv) are fitted to
+    For each Tmax from ``bounds.tmax_min_nm`` to ``bounds.tmax_max_nm`` (:meth:`PlanBounds.tmax_grid`)
+    every posture root in Tu is found; :func:`choose_root` picks one. The lines Tmax(Hv) and Tu(Hv) are fitted to
     the curve's points with Hv in ``fit_speed_range_mps`` on its first rising stretch.
     """
     club = club or Club()
@@ -414,7 +441,7 @@ def calibrate(club: Club | None = None, robot: Robot | None = None, *, te_s: flo
     te, (lo, hi) = _calibration_arguments(te_s, bounds, fit_speed_range_mps)
     swing = CountingSwing(PreparedSwing(club, robot, release or DEFAULT_RELEASE,
                                          options or SimulationOptions()), bounds.family(te))
-    grid = np.arange(bounds.tmax_min_nm, bounds.tmax_max_nm + 1e-9, bounds.tmax_step_nm)
+    grid = bounds.tmax_grid()
     curve, every = [], []
     report(CALIBRATION_STAGE, 0, len(grid))   # the total known before the first swing (a bar's total)
     scan = scan_errors_batched(swing, grid, bounds)

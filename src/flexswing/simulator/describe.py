@@ -43,6 +43,18 @@ def robot_club_text(club) -> str:
     return f"{ei}, {mass}, head {club.head_mass_kg:.4g} kg"
 
 
+def describe_swinger(swinger, robot=None) -> str:
+    """A swinger in one clause: its name and kind, its peak torque, its torque, and the links it swings with
+    (``robot``: its own, or the robot flags' on top of them)."""
+    from flexswing.common.files import printable
+
+    r = swinger.robot if robot is None else robot
+    return (f"{printable(swinger.name)} ({swinger.kind}), peak torque {swinger.peak_torque_nm:g} N m, its torque "
+            f"{swinger.describe_torque()}; arm {r.arm_length_m:g} m, {r.arm_mass_kg:g} kg, "
+            f"{r.arm_inertia_kgm2:g} kg m^2; grip part {r.grip_length_m:g} m, {r.grip_mass_kg:g} kg, "
+            f"{r.grip_inertia_kgm2:g} kg m^2")
+
+
 def describe_inputs(result) -> tuple[str, str]:
     """Two lines: the club and the torque a swing had, then its release rule and model (shaft model,
     modes, integrator, initial shaft, damping)."""
@@ -59,4 +71,4 @@ def describe_inputs(result) -> tuple[str, str]:
             f"{opts.initial_shaft.value} initial shaft{damping}")
 
 
-__all__ = ["describe_torque", "describe_release", "robot_club_text", "describe_inputs"]
+__all__ = ["describe_torque", "describe_release", "robot_club_text", "describe_swinger", "describe_inputs"]
