@@ -18,7 +18,7 @@ import warnings
 
 from flexswing.cli.common import (CliError, ENTRY_FLAGS, add_club_arguments, add_model_arguments, add_run_arguments,
                                   add_swinger_arguments, announce_compilation, club_entries_from_args,
-                                  options_from_args, robot_from_args, run_arguments, swingers_from_args)
+                                  options_from_args, run_arguments, swingers_from_args, with_robot_flags)
 
 FIT_JSON = "fit.json"
 FIT_PNG = "fit.png"
@@ -82,21 +82,13 @@ def cmd_fit(args: argparse.Namespace) -> int:
 
 
 def _swingers(args: argparse.Namespace) -> list:
-    """The --swinger's (default: the paper's robot), each with the robot flags' links on top."""
+    """The --swinger's (default: the preset robot, the paper's), each with the robot flags' links on top."""
     import dataclasses
 
-    from flexswing.core.swingers import Swinger
+    from flexswing.clubs.swingerfiles import read_swinger_preset
 
-    given = swingers_from_args(args) or [Swinger(name="robot")]
-    single = argparse.Namespace(**{k: v for k, v in vars(args).items() if k != "swinger"})
-    out = []
-    for s in given:
-        single.swinger = None
-        links = robot_from_args(single)   # the robot flags alone (on the paper's robot)
-        changed = {f.name: getattr(links, f.name) for f in dataclasses.fields(links)
-                   if getattr(links, f.name) != getattr(type(links)(), f.name)}
-        out.append(dataclasses.replace(s, robot=dataclasses.replace(s.robot, **changed)) if changed else s)
-    return out
+    return [dataclasses.replace(s, robot=with_robot_flags(args, s.robot))
+            for s in (swingers_from_args(args) or [read_swinger_preset("robot")])]
 
 
 def _run(args: argparse.Namespace, sweeps) -> int:
