@@ -114,4 +114,5 @@ __all__ = [
     "Calibration", "PlanBounds", "PlanningError", "SwingPlan", "calibrate", "plan", "correct_plan",
     "plan_optimised", "simulate_many", "sweep",
     "TorqueFamily", "TwoStepFamily", "BALL_MASS_KG", "DEFAULT_COR", "ball_speed_mps", "efficiency_index",
+    "Swinger", "CapacityPlan", "plan_at_capacity", "read_swinger",
 ]

@@ -196,8 +196,6 @@ ENTRY_FLAGS = tuple(e.key for e in ENTRY_FLAG_ENTRIES)   # the club flags read a
 def robot_from_args(args: argparse.Namespace) -> Robot:
     """The Robot the robot flags describe: the paper's, or the --swinger's links, with each robot flag
     given on top. Raises SpecError or CliError."""
-    import dataclasses
-
     swinger = swinger_from_args(args)
     return with_robot_flags(args, swinger.robot if swinger is not None else Robot())
 
