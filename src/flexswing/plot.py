@@ -474,12 +474,16 @@ def _axis_text(key: str) -> str:
     return entry.file_text if entry is not None and entry.file_text else key
 
 
+MAP_SPAN = 0.10   # a fit's map colours the ball speeds within 10 % of each swinger's best (lower ones as the lowest)
+
+
 def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
     """The Figure of a fit (:func:`flexswing.sweeps.fit_summary`'s ``optima``), one panel per swinger.
 
     Two axes or more: the ball speed [m/s] as a colour map over the first two (the others at the
-    optimum's values), the optimum a star, the clubs within the flat fraction of it inside a white
-    line, iso-lines of swingweight (labelled D0, D2, ...). One axis: the ball speed against it, the
+    optimum's values) over the top MAP_SPAN of the swinger's, the optimum a star, the clubs within
+    the flat fraction of it inside a white line, the edge of the shaft model's validated range a
+    red dotted line, iso-lines of swingweight (labelled D0, D2, ...). One axis: the ball speed against it, the
     optimum a star. A swinger with no planned club is an empty panel that says so.
     """
     from flexswing.clubs.units import swingweight_label
@@ -510,18 +514,22 @@ def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
             rows, ok = rows[rows[other] == best[other]], ok[rows[other] == best[other]]
         xs = np.unique(rows[axes[0]].to_numpy(float))
         ys = np.unique(rows[axes[1]].to_numpy(float))
-        grid = {name: np.full((ys.size, xs.size), np.nan) for name in ("ball_speed_mps", "swingweight_gin")}
+        grid = {name: np.full((ys.size, xs.size), np.nan) for name in ("ball_speed_mps", "swingweight_gin", "beyond")}
         ix = np.searchsorted(xs, rows[axes[0]].to_numpy(float))
         iy = np.searchsorted(ys, rows[axes[1]].to_numpy(float))
-        for name in grid:
-            values = rows[name].to_numpy(float)
-            grid[name][iy, ix] = np.where(ok, values, np.nan) if name == "ball_speed_mps" else values
-        mesh = ax.pcolormesh(xs, ys, grid["ball_speed_mps"], shading="nearest", cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label="ball speed [m/s]", shrink=0.9)
+        grid["ball_speed_mps"][iy, ix] = np.where(ok, rows["ball_speed_mps"].to_numpy(float), np.nan)
+        grid["swingweight_gin"][iy, ix] = rows["swingweight_gin"].to_numpy(float)
+        grid["beyond"][iy, ix] = (rows["warnings"].astype(str) != "").to_numpy(float)
+        top = best["ball_speed_mps"]   # the colours span the top tenth: a far-off branch is not the scale
+        mesh = ax.pcolormesh(xs, ys, grid["ball_speed_mps"], shading="nearest", cmap="viridis",
+                             vmin=(1.0 - MAP_SPAN) * top, vmax=top)
+        fig.colorbar(mesh, ax=ax, label="ball speed [m/s]", shrink=0.9, extend="min")
         if xs.size > 1 and ys.size > 1:
-            level = (1.0 - FLAT_FRACTION) * best["ball_speed_mps"]
+            level = (1.0 - FLAT_FRACTION) * top
             if np.nanmax(grid["ball_speed_mps"]) > level > np.nanmin(grid["ball_speed_mps"]):
                 ax.contour(xs, ys, grid["ball_speed_mps"], levels=[level], colors="w", linewidths=1.4)
+            if 0.0 < np.nanmax(grid["beyond"]) and np.nanmin(grid["beyond"]) < 1.0:
+                ax.contour(xs, ys, grid["beyond"], levels=[0.5], colors="r", linewidths=1.0, linestyles=":")
             sw = grid["swingweight_gin"]
             if np.isfinite(sw).all() and np.ptp(sw) > 0:
                 iso = ax.contour(xs, ys, sw, levels=6, colors="0.85", linewidths=0.7, linestyles="--")
@@ -532,5 +540,5 @@ def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
         ax.set_xlabel(_axis_text(axes[0]))
         ax.set_ylabel(_axis_text(axes[1]))
     fig.suptitle(f"ball speed at each swinger's capacity (white: within {100 * FLAT_FRACTION:g} % of the best; "
-                 "dashed: swingweight)", fontsize=9)
+                 "dashed: swingweight; red dots: where the shaft model's validated range ends)", fontsize=9)
     return fig

@@ -143,8 +143,8 @@ def _print_optima(args, optima, axes, summary) -> None:
     run, cost = summary["run"], summary["cost"]
     print(f"{summary['cost'].get('swings', 0)} swings, {sum(o['clubs'] for o in optima)} plans in {args.out}/fit.parquet "
           f"and fit.csv; the map in {args.out}/{FIT_PNG}, the optima in {args.out}/{FIT_JSON}")
-    print(f"chunks: {run['chunks_computed']} computed, {run['chunks_reused']} reused, in {run['wall_seconds']:.1f} s "
-          f"on {run['executor']}")
+    print(f"chunks: {run['chunks_computed']} computed, {run['chunks_reused']} reused, on {run['executor']} (the time "
+          f"in {FIT_JSON})")
     for o in optima:
         if o["optimum"] is None:
             print(f"{o['swinger']}: no club planned ({', '.join(f'{k} {v}' for k, v in o['statuses'].items())})")
