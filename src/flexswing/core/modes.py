@@ -338,13 +338,13 @@ def one_blas_thread(n_dofs: int):
     return threadpool_limits(limits=1, user_api="blas")
 
 
-def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
+def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int, factor=None) -> tuple[np.ndarray, np.ndarray]:
     """The lowest eigenpairs of K v = w^2 M v, accurate to rounding for the low modes.
 
     A dense generalized eigensolver loses the lowest eigenvalues of a fine beam mesh to
     K's conditioning (1e-6 relative for the first mode at 240 elements); subspace
     iteration with K's Cholesky factor (K^-1 M favours the low modes) then Rayleigh-Ritz
-    recovers them, started from the dense solver's vectors.
+    recovers them, started from the dense solver's vectors. ``factor``: K's ``cho_factor``, if made.
     """
     from scipy.linalg import cho_factor, cho_solve, eigh
 
@@ -353,7 +353,7 @@ def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarra
     m = min(n_modes + 4, K.shape[0])
     with one_blas_thread(K.shape[0]):
         _, V = eigh(K, M, subset_by_index=[0, m - 1])
-        factor = cho_factor(K)
+        factor = cho_factor(K) if factor is None else factor
         for _ in range(4):
             V = cho_solve(factor, M @ V)
             vals, Q = eigh(V.T @ K @ V, V.T @ M @ V)
@@ -415,17 +415,17 @@ class ModeSolverError(ArithmeticError):
     """The finite-element modes failed their own checks (out of order, or the first mode missed)."""
 
 
-def _rayleigh_first(K: np.ndarray, M: np.ndarray) -> float:
+def _rayleigh_first(K: np.ndarray, M: np.ndarray, factor=None) -> float:
     """A Rayleigh quotient of the first mode, independent of the eigensolver (an upper bound on w1^2).
 
     The static deflection under a uniform acceleration, then one inverse iteration:
     u = K^-1 M u0, R = (u . M u0) / (u . M u), with no cancellation (K u = M u0 gives u K u
-    as a sum of positive mass terms), within about (w1 / w2)^4 of w1^2.
+    as a sum of positive mass terms), within about (w1 / w2)^4 of w1^2. ``factor``: K's ``cho_factor``, if made.
     """
     from scipy.linalg import cho_factor, cho_solve
 
     with one_blas_thread(K.shape[0]):
-        factor = cho_factor(K)
+        factor = cho_factor(K) if factor is None else factor
         u0 = np.zeros(K.shape[0])
         u0[0::2] = 1.0                      # w = 1, w' = 0 at every node
         u0 = cho_solve(factor, M @ u0)
@@ -469,28 +469,33 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     K = np.zeros((ndof, ndof))
     M = np.zeros((ndof, ndof))
     xi, wxi = _gauss_rule(FE_GAUSS_POINTS)
-    xq, wq = [], []
     lo = np.searchsorted(stations, nodes[:-1], side="right")
     hi = np.searchsorted(stations, nodes[1:], side="left")
-    for e in range(ne):
-        x0, h = nodes[e], nodes[e + 1] - nodes[e]
-        t, w = _element_rule(x0, h, stations[lo[e]:hi[e]], xi, wxi)
-        x = x0 + h * t
-        N0, N2 = _hermite(t, h, 0), _hermite(t, h, 2)
-        ke = (N2 * (w * profile.ei_at(x))) @ N2.T
-        me = (N0 * (w * profile.mass_at(x))) @ N0.T
+    widths = np.diff(nodes)
+    rules = [_element_rule(nodes[e], widths[e], stations[lo[e]:hi[e]], xi, wxi) for e in range(ne)]
+    ends = np.cumsum([t.size for t, _ in rules])
+    t_all = np.concatenate([t for t, _ in rules])
+    h_all = np.repeat(widths, [t.size for t, _ in rules])
+    # Every element's points at once; each product below is the one a loop over the elements forms (same bits)
+    x_all = np.repeat(nodes[:-1], [t.size for t, _ in rules]) + h_all * t_all
+    w_all = np.concatenate([w for _, w in rules])
+    N0, N2 = _hermite(t_all, h_all, 0), _hermite(t_all, h_all, 2)
+    N2w, N0w = N2 * (w_all * profile.ei_at(x_all)), N0 * (w_all * profile.mass_at(x_all))
+    for e, (a, b) in enumerate(zip(np.concatenate([[0], ends[:-1]]), ends)):
         sl = slice(2 * e, 2 * e + 4)
-        K[sl, sl] += ke
-        M[sl, sl] += me
-        xq.append(x)
-        wq.append(w)
+        K[sl, sl] += N2w[:, a:b] @ N2[:, a:b].T
+        M[sl, sl] += N0w[:, a:b] @ N0[:, a:b].T
     mp, rp, ip = head.mass_kg, head.radius_m, head.inertia_kgm2
     M[-2:, -2:] += mp * np.array([[1.0, rp], [rp, rp * rp]]) + ip * np.array([[0.0, 0.0], [0.0, 1.0]])
     free = slice(2, ndof)   # clamped: w(0) = w'(0) = 0
-    vals, vecs = _lowest_modes(K[free, free], M[free, free], n_modes)
+    Kf, Mf = K[free, free], M[free, free]
+    with one_blas_thread(Kf.shape[0]):
+        from scipy.linalg import cho_factor
+
+        factor = cho_factor(Kf)   # one factor for the eigensolver and the independent Rayleigh check
+    vals, vecs = _lowest_modes(Kf, Mf, n_modes, factor)
     dofs = np.zeros((ndof, n_modes))
     dofs[2:] = vecs
-    x_all, w_all = np.concatenate(xq), np.concatenate(wq)
     shaft_mass = float(w_all @ profile.mass_at(x_all))
     # eq. (7): mass inner product with the head = shaft mass; tip deflection positive
     norms = np.sqrt(np.einsum("ij,ik,kj->j", dofs, M, dofs) / shaft_mass) if n_modes else np.zeros(0)
@@ -512,7 +517,7 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     # no cancellation (K's entries are ~1e9 times the first mode's stiffness), and an
     # eigenvector error eps costs only eps^2.
     omega = np.sqrt((ddphi**2 * (w_all * profile.ei_at(x_all))).sum(axis=1) / shaft_mass)
-    _check_frequencies(omega, _rayleigh_first(K[free, free], M[free, free]) if n_modes else 0.0)
+    _check_frequencies(omega, _rayleigh_first(Kf, Mf, factor) if n_modes else 0.0)
     return ModeShapes(
         length_m=L, x_m=x_all, weights_m=w_all, mass_per_length_kg_m=profile.mass_at(x_all),
         ei_nm2=profile.ei_at(x_all), outboard_mass_kg=mbar, outboard_moment_kgm=sbar,
