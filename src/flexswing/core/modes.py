@@ -338,13 +338,13 @@ def one_blas_thread(n_dofs: int):
     return threadpool_limits(limits=1, user_api="blas")
 
 
-def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int, factor=None) -> tuple[np.ndarray, np.ndarray]:
+def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
     """The lowest eigenpairs of K v = w^2 M v, accurate to rounding for the low modes.
 
     A dense generalized eigensolver loses the lowest eigenvalues of a fine beam mesh to
     K's conditioning (1e-6 relative for the first mode at 240 elements); subspace
     iteration with K's Cholesky factor (K^-1 M favours the low modes) then Rayleigh-Ritz
-    recovers them, started from the dense solver's vectors. ``factor``: K's ``cho_factor``, if made.
+    recovers them, started from the dense solver's vectors.
     """
     from scipy.linalg import cho_factor, cho_solve, eigh
 
@@ -353,7 +353,7 @@ def _lowest_modes(K: np.ndarray, M: np.ndarray, n_modes: int, factor=None) -> tu
     m = min(n_modes + 4, K.shape[0])
     with one_blas_thread(K.shape[0]):
         _, V = eigh(K, M, subset_by_index=[0, m - 1])
-        factor = cho_factor(K) if factor is None else factor
+        factor = cho_factor(K)
         for _ in range(4):
             V = cho_solve(factor, M @ V)
             vals, Q = eigh(V.T @ K @ V, V.T @ M @ V)
@@ -415,17 +415,17 @@ class ModeSolverError(ArithmeticError):
     """The finite-element modes failed their own checks (out of order, or the first mode missed)."""
 
 
-def _rayleigh_first(K: np.ndarray, M: np.ndarray, factor=None) -> float:
+def _rayleigh_first(K: np.ndarray, M: np.ndarray) -> float:
     """A Rayleigh quotient of the first mode, independent of the eigensolver (an upper bound on w1^2).
 
     The static deflection under a uniform acceleration, then one inverse iteration:
     u = K^-1 M u0, R = (u . M u0) / (u . M u), with no cancellation (K u = M u0 gives u K u
-    as a sum of positive mass terms), within about (w1 / w2)^4 of w1^2. ``factor``: K's ``cho_factor``, if made.
+    as a sum of positive mass terms), within about (w1 / w2)^4 of w1^2.
     """
     from scipy.linalg import cho_factor, cho_solve
 
     with one_blas_thread(K.shape[0]):
-        factor = cho_factor(K) if factor is None else factor
+        factor = cho_factor(K)
         u0 = np.zeros(K.shape[0])
         u0[0::2] = 1.0                      # w = 1, w' = 0 at every node
         u0 = cho_solve(factor, M @ u0)
@@ -461,9 +461,14 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     frequencies are checked to ascend and the first against an independent Rayleigh
     quotient (:func:`_rayleigh_first`, :data:`RAYLEIGH_TOLERANCE`).
     """
+    nodes = _mesh_nodes(np.asarray(profile.x_m), n_elements)
+    with one_blas_thread(2 * nodes.size):   # the whole solve on one BLAS thread (its products are small)
+        return _profile_shaft_shapes(profile, head, n_modes, nodes)
+
+
+def _profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int, nodes: np.ndarray) -> ModeShapes:
     L = profile.length_m
     stations = np.asarray(profile.x_m)
-    nodes = _mesh_nodes(stations, n_elements)
     ne = nodes.size - 1
     ndof = 2 * (ne + 1)
     K = np.zeros((ndof, ndof))
@@ -489,11 +494,7 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     M[-2:, -2:] += mp * np.array([[1.0, rp], [rp, rp * rp]]) + ip * np.array([[0.0, 0.0], [0.0, 1.0]])
     free = slice(2, ndof)   # clamped: w(0) = w'(0) = 0
     Kf, Mf = K[free, free], M[free, free]
-    with one_blas_thread(Kf.shape[0]):
-        from scipy.linalg import cho_factor
-
-        factor = cho_factor(Kf)   # one factor for the eigensolver and the independent Rayleigh check
-    vals, vecs = _lowest_modes(Kf, Mf, n_modes, factor)
+    vals, vecs = _lowest_modes(Kf, Mf, n_modes)
     dofs = np.zeros((ndof, n_modes))
     dofs[2:] = vecs
     shaft_mass = float(w_all @ profile.mass_at(x_all))
@@ -517,7 +518,7 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     # no cancellation (K's entries are ~1e9 times the first mode's stiffness), and an
     # eigenvector error eps costs only eps^2.
     omega = np.sqrt((ddphi**2 * (w_all * profile.ei_at(x_all))).sum(axis=1) / shaft_mass)
-    _check_frequencies(omega, _rayleigh_first(Kf, Mf, factor) if n_modes else 0.0)
+    _check_frequencies(omega, _rayleigh_first(Kf, Mf) if n_modes else 0.0)
     return ModeShapes(
         length_m=L, x_m=x_all, weights_m=w_all, mass_per_length_kg_m=profile.mass_at(x_all),
         ei_nm2=profile.ei_at(x_all), outboard_mass_kg=mbar, outboard_moment_kgm=sbar,
