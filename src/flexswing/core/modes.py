@@ -461,14 +461,9 @@ def profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int,
     frequencies are checked to ascend and the first against an independent Rayleigh
     quotient (:func:`_rayleigh_first`, :data:`RAYLEIGH_TOLERANCE`).
     """
-    nodes = _mesh_nodes(np.asarray(profile.x_m), n_elements)
-    with one_blas_thread(2 * nodes.size):   # the whole solve on one BLAS thread (its products are small)
-        return _profile_shaft_shapes(profile, head, n_modes, nodes)
-
-
-def _profile_shaft_shapes(profile: ShaftProfile, head: Head, n_modes: int, nodes: np.ndarray) -> ModeShapes:
     L = profile.length_m
     stations = np.asarray(profile.x_m)
+    nodes = _mesh_nodes(stations, n_elements)
     ne = nodes.size - 1
     ndof = 2 * (ne + 1)
     K = np.zeros((ndof, ndof))
