@@ -49,7 +49,7 @@ def scalar_loop(prepared: PreparedSwing, tmax, tu, te):
     dim = prepared._y0.shape[0]
     n_ev = proto.table.shape[0]
     out = (np.empty(2), np.empty((2, dim)), np.empty((2, dim)), np.empty(2, dtype=np.bool_), np.empty((1, 4, dim)),
-           np.empty(1), np.empty(n_ev), np.empty((n_ev, dim)), np.zeros(n_ev, dtype=np.bool_), np.zeros(2))
+           np.empty(1), np.empty(n_ev), np.empty((n_ev, dim)), np.zeros(n_ev, dtype=np.bool_), np.zeros(K.N_EXTREMES))
     systems = [with_torque(prepared.system, TrapezoidTorque(a, b, te)) for a, b in zip(tmax, tu)]
     breaks = [np.array(sorted(b for b in set(TrapezoidTorque(a, c, te).corner_times_s) if b < opt.end_time_s))
               for a, c in zip(tmax, tu)]

@@ -214,6 +214,10 @@ DENSE_ROWS = (4, 8)                                  # rows of one step's interp
 # Loop outcome flags.
 OUTCOME_OK, OUTCOME_DIVERGED, OUTCOME_FULL, OUTCOME_STEP_TOO_SMALL = 0, 1, 2, 3
 
+# The loops' read-outs of the tip over a swing (out_extremes, run_protocol's order): the largest
+# |tip deflection| and |tip slope|, the most negative tip deflection (the largest lag) and its time.
+N_EXTREMES = 4
+
 DIVERGENCE_LIMIT = 1.0e3  # |q| or |rate| beyond this is a blown-up swing
 
 
@@ -1007,6 +1011,28 @@ def larger_extreme(largest, weight, value):
     return max(largest, weight * abs(value))
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def lag_window_end(table, ev_t, ev_found):
+    """The last time a swing's largest lag is looked for: the first release or impact found so far
+    (inf before either). The delivery's largest lag is the one from the start to the release, or
+    to the impact for a swing not released before it (result.Delivery): the earlier of the two."""
+    end = np.inf
+    for e in range(table.shape[0]):
+        action = table[e, EV_ACTION]
+        if ev_found[e] and (action == ACTION_RELEASE or action == ACTION_IMPACT):
+            end = min(end, ev_t[e])
+    return end
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def deeper_lag(least, least_t, t, end, value):
+    """The most negative tip deflection so far and its time, with a sample ``value`` at ``t``
+    counted when t <= end (:func:`lag_window_end`); the first of equal ones kept (selects, not a
+    branch around array code)."""
+    take = (t <= end) & (value < least)
+    return (value if take else least), (t if take else least_t)
+
+
 @njit(cache=True, forceinline=True, error_model="numpy")
 def energy_drift(e0, kinetic, gravity, strain, work):
     """The energy balance of a swing: (E - E0 - W) / max(|W|, kinetic energy, 1 mJ), W the
@@ -1037,7 +1063,9 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     release, its end rate is the locked one), which goes to ``out_dense[0]``.
 
     ``out_extremes`` receives the largest |tip deflection| [m] and |tip slope| [rad] up to
-    the impact (at the step ends and the impact itself; to the end when there is none).
+    the impact (at the step ends and the impact itself; to the end when there is none), then
+    the most negative tip deflection [m] at the step ends (the samples) from the start to the
+    first release or impact (:func:`lag_window_end`; to the end without either) and its time [s].
 
     Returns (number of recorded points, outcome flag, number of steps, RK4 release step or -1).
     """
@@ -1070,6 +1098,8 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
     tracking = True
     t = 0.0
     locked = start_events(y, start_locked, table, ev_params, ev_t, ev_y, ev_found)
+    lag_end = lag_window_end(table, ev_t, ev_found)
+    least_tip, least_tip_t = tip_now, 0.0
     derivatives_call(t, y, locked, s, f0, f)
     out_t[0] = t
     out_locked[0] = locked
@@ -1152,6 +1182,8 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         else:
             for i in range(dim):
                 f0[i] = f1[i]
+        if crossing:
+            lag_end = lag_window_end(table, ev_t, ev_found)
         # The validity read-outs at the step ends before the impact (the impact state itself is
         # added after the loop). Scalar weights, not a branch around the array code.
         tracking = tracking and not (impact_row >= 0 and ev_found[impact_row])
@@ -1159,6 +1191,7 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         tip_now, slope_now = tip_and_slope(y, 0, 1, tip, slope, n)
         largest_tip = larger_extreme(largest_tip, weight, tip_now)
         largest_slope = larger_extreme(largest_slope, weight, slope_now)
+        least_tip, least_tip_t = deeper_lag(least_tip, least_tip_t, t, lag_end, tip_now)
         if keep_steps:
             if k >= capacity:
                 outcome = OUTCOME_FULL
@@ -1176,6 +1209,8 @@ def run_protocol(settings, coefficients, dense_kind, h_first, y0, start_locked, 
         largest_slope = larger_extreme(largest_slope, 1.0, slope_now)
     out_extremes[0] = largest_tip
     out_extremes[1] = largest_slope
+    out_extremes[2] = least_tip
+    out_extremes[3] = least_tip_t
     return k, outcome, n_steps, release_step
 
 
@@ -1344,7 +1379,8 @@ def lane_breaks(times, t_end, table, params, out):
 @njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                ev_params, ev_weights, impact_row, theta_row, energy_check,
-               out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, out_extremes, nm):
+               out_ev_t, out_diverged, out_hv, out_theta_im, out_energy, out_steps, out_extremes, out_impact_y,
+               nm):
     """Every swing k with the torque of knots (knot_t[k, :n_knots[k]], knot_v[k, :n_knots[k]]):
     RK4 at dt, the protocol's events.
 
@@ -1354,8 +1390,10 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     event row, reached a break or blew up is handled alone by the scalar loop's own routine
     (:func:`handle_crossings`), so events are located exactly as :func:`run_protocol`
     locates them. Outputs per swing: event times (NaN: not found), whether it diverged, Hv,
-    theta_im, the energy balance at the impact (or the end) and the largest tip deflection
-    and slope up to the impact (:func:`run_protocol`'s ``out_extremes``).
+    theta_im, the energy balance at the impact (or the end), :func:`run_protocol`'s four
+    ``out_extremes`` (the largest tip deflection and slope up to the impact, the most negative
+    tip deflection up to the release or impact and its time, at the same step ends) and the
+    state at the impact ``out_impact_y`` (NaN without one).
     """
     n_sw = n_knots.shape[0]
     dim = y0.shape[0]
@@ -1410,6 +1448,9 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
     largest_tip = np.zeros(lanes)       # the validity read-outs, as run_protocol tracks them
     largest_slope = np.zeros(lanes)
     tracking = np.zeros(lanes)          # 1.0 until the lane's impact is found
+    least_tip = np.zeros(lanes)         # the most negative tip deflection (run_protocol's), its time,
+    least_tip_t = np.zeros(lanes)       # and the time after which it is not looked for (lag_window_end)
+    lag_end = np.zeros(lanes)
     # per-lane scalar work vectors (the rare path)
     yv = np.empty(dim)
     f0v = np.empty(dim)
@@ -1467,6 +1508,9 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
             largest_tip[l] = abs(tip_now)
             largest_slope[l] = abs(slope_now)
             tracking[l] = 1.0
+            least_tip[l] = tip_now
+            least_tip_t[l] = 0.0
+            lag_end[l] = lag_window_end(table, ev_t[l], ev_found[l])
             sl = unpack_system(buffer, layout, floats, stiffened, times_k, values_k)
             derivatives_call(0.0, y0, lk, sl, f0v, fs)
             for i in range(dim):
@@ -1605,6 +1649,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                     else:
                         for i in range(dim):
                             F0[i, l] = f1v[i]
+                    lag_end[l] = lag_window_end(table, ev_t[l], ev_found[l])
                     phase = PHASE_LOCKED if locked[l] != 0.0 else PHASE_FREE
                     for e in range(n_ev):
                         watch[e, l] = 1.0 if (not ev_found[l, e] and (table[e, EV_PHASES] & phase) != 0) else 0.0
@@ -1636,10 +1681,12 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                 out_energy[k] = np.nan
                 found_impact = impact_row >= 0 and ev_found[l, impact_row]
                 lt, ls_ = largest_tip[l], largest_slope[l]
+                lq, lqt = least_tip[l], least_tip_t[l]
                 if not diverged:   # the last step's end counts, as in run_protocol (a blown-up one does not)
                     tip_now, slope_now = tip_and_slope(Yf, l, LANES, tip, slope, n)
                     lt = larger_extreme(lt, tracking[l], tip_now)
                     ls_ = larger_extreme(ls_, tracking[l], slope_now)
+                    lq, lqt = deeper_lag(lq, lqt, t[l], lag_end[l], tip_now)
                 if found_impact:   # (a swing that blew up after its impact keeps it, as the scalar path)
                     for i in range(dim):
                         yv[i] = ev_y[l, impact_row, i]
@@ -1648,11 +1695,16 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
                     ls_ = larger_extreme(ls_, 1.0, slope_now)
                     _, _, vx, vy = head_kinematics(yv, s)
                     out_hv[k] = math.hypot(vx, vy)
+                    for i in range(dim):
+                        out_impact_y[k, i] = yv[i]
                 else:
                     for i in range(dim):
                         yv[i] = Y[i, l]
+                        out_impact_y[k, i] = np.nan
                 out_extremes[k, 0] = lt
                 out_extremes[k, 1] = ls_
+                out_extremes[k, 2] = lq
+                out_extremes[k, 3] = lqt
                 if theta_row >= 0 and ev_found[l, theta_row]:
                     out_theta_im[k] = ev_y[l, theta_row, 0]
                 if energy_check and (found_impact or not diverged):
@@ -1678,6 +1730,7 @@ def _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, kn
             tip_now, slope_now = tip_and_slope(Yf, l, LANES, tip, slope, nm)
             largest_tip[l] = larger_extreme(largest_tip[l], tracking[l], tip_now)
             largest_slope[l] = larger_extreme(largest_slope[l], tracking[l], slope_now)
+            least_tip[l], least_tip_t[l] = deeper_lag(least_tip[l], least_tip_t[l], t[l], lag_end[l], tip_now)
 
 
 # The lane kernels as the batched loop inlines them: the same functions, inlined at numba's
@@ -1707,55 +1760,55 @@ globals().update(_unrolled_twins(UNROLLED))
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_1(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 1)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_2(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 2)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 2)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_3(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 3)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 3)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_4(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 4)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 4)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_5(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 5)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 5)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _batch_6(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
              ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-             out_theta_im, out_energy, out_steps, out_extremes):
+             out_theta_im, out_energy, out_steps, out_extremes, out_impact_y):
     return _run_batch(dt, t_end, post_impact, y0, buffer, layout, floats, stiffened, knot_t, knot_v, n_knots, table,
                       ev_params, ev_weights, impact_row, theta_row, energy_check, out_ev_t, out_diverged, out_hv,
-                      out_theta_im, out_energy, out_steps, out_extremes, 6)
+                      out_theta_im, out_energy, out_steps, out_extremes, out_impact_y, 6)
 
 
 BATCH_LOOPS = {1: _batch_1, 2: _batch_2, 3: _batch_3, 4: _batch_4, 5: _batch_5, 6: _batch_6}

@@ -17,10 +17,11 @@ import math
 import numpy as np
 
 from . import compiled
-from flexswing.core.kernels import BATCH_LOOPS, LANES
+from flexswing.core.kernels import BATCH_LOOPS, LANES, N_EXTREMES
 from .integrators import RK4
 from .protocol import IMPACT, RELEASE, THETA_IM
-from .result import SwingStatus
+from .histories import tip_readouts
+from .result import DELIVERY_COLUMNS, SwingStatus, delivery_of
 from flexswing.common.errors import is_sequence
 from flexswing.core.impact import ball_speed_mps
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
@@ -31,9 +32,10 @@ from flexswing.core.torque import (DEFAULT_TE_S, DEFAULT_TMAX_NM, DEFAULT_TU_S, 
 from flexswing.core.validity import validity_warnings
 
 # The columns of a batch, in order (units in their names); ``status`` holds SwingStatus values,
-# ``warnings`` each swing's validity warnings (a tuple of strings, as ``simulate --json`` gives them).
+# ``warnings`` each swing's validity warnings (a tuple of strings, as ``simulate --json`` gives them);
+# then the delivery at impact under simulate --json's keys and units (result.DELIVERY_COLUMNS: mm, deg, m/s, s).
 RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "theta_im_time_s", "status",
-                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad")
+                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad") + DELIVERY_COLUMNS
 # ``ball_speed_mps``, last: the ball's speed from the head's at impact (flexswing.core.impact; NaN without impact).
 BATCH_COLUMNS = ("tmax_nm", "tu_s", "te_s") + RESULT_COLUMNS + ("warnings", "ball_speed_mps")
 TORQUE_COLUMNS = ("torque",) + RESULT_COLUMNS + ("warnings", "ball_speed_mps")   # simulate_many(torques=[...])
@@ -48,8 +50,11 @@ def _run_scalar(prepared: PreparedSwing, torques) -> dict[str, np.ndarray]:
     status = np.empty(n, dtype=object)
     for k, torque in enumerate(torques):
         r = prepared.simulate(torque, keep="events")
+        delivery = r.delivery.summary()
         for name in RESULT_COLUMNS:
-            if name != "status":
+            if name in delivery:
+                out[name][k] = math.nan if delivery[name] is None else delivery[name]
+            elif name != "status":
                 out[name][k] = getattr(r, name)
         out["steps"][k] = r.steps
         out["diverged"][k] = r.status is SwingStatus.DIVERGED
@@ -117,13 +122,14 @@ def _run_batched(prepared: PreparedSwing, knot_t, knot_v, n_knots, *, threads: i
     diverged = np.zeros(n, dtype=np.bool_)
     hv, theta, energy = np.full(n, math.nan), np.full(n, math.nan), np.full(n, math.nan)
     steps = np.zeros(n, dtype=np.int64)
-    extremes = np.zeros((n, 2))
+    extremes = np.zeros((n, N_EXTREMES))
+    impact_y = np.empty((n, prepared._y0.shape[0]))
     threads = threads or os.cpu_count() or 1
     threads = max(1, min(threads, n // (4 * LANES)))   # a thread is worth it from 4 lanes' worth of swings
     cuts = np.linspace(0, n, threads + 1).astype(int)
     blocks = [slice(a, b) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
     args = [(knot_t[b], knot_v[b], n_knots[b], (ev_t[b], diverged[b], hv[b], theta[b], energy[b], steps[b],
-                                                 extremes[b]))
+                                                 extremes[b], impact_y[b]))
             for b in blocks]
     if len(blocks) == 1:
         _run_block(prepared, *args[0])
@@ -139,10 +145,12 @@ def _run_batched(prepared: PreparedSwing, knot_t, knot_v, n_knots, *, threads: i
     verdict = classify(diverged=diverged, release_time_s=release_t, impact_time_s=impact_t, energy_error=energy,
                        releases=prepared.protocol.releases, end_time_s=prepared.options.end_time_s)
     status, release_t, drift = verdict.values(), verdict.kept_release_time_s, verdict.energy_error
+    delivery = delivery_of(tip_readouts(impact_y, prepared.system), extremes[:, 2], extremes[:, 3], release_t,
+                           impact_t)
     return {"head_speed_mps": hv, "theta_im_rad": theta, "release_time_s": release_t,
             "impact_time_s": impact_t.copy(), "theta_im_time_s": theta_t.copy(), "status": status,
             "energy_error": drift, "max_tip_deflection_m": extremes[:, 0].copy(),
-            "max_tip_slope_rad": extremes[:, 1].copy(), "steps": steps, "diverged": diverged}
+            "max_tip_slope_rad": extremes[:, 1].copy(), **delivery.columns(), "steps": steps, "diverged": diverged}
 
 
 def _engine(prepared: PreparedSwing, engine: str, n: int) -> str:
@@ -205,7 +213,11 @@ def simulate_many(club: Club | None = None, tmax_nm=DEFAULT_TMAX_NM, tu_s=DEFAUL
     ``release_time_s``, ``impact_time_s``, ``theta_im_time_s`` (NaN where not reached),
     ``status`` (as :class:`~flexswing.result.SwingStatus` values), ``energy_error``,
     ``max_tip_deflection_m``, ``max_tip_slope_rad`` (up to impact) and ``warnings`` (the
-    validity warnings ``simulate`` gives), then ``ball_speed_mps`` (the ball's speed from a
+    validity warnings ``simulate`` gives); before ``warnings``, the delivery at impact under
+    ``simulate --json``'s keys and units (``lead_deflection_mm``, ``shaft_loft_change_deg``,
+    ``kick_speed_mps``, ``max_lag_mm``, ``max_lag_time_s``, ``release_to_impact_s``: each
+    swing's ``result.delivery.summary()``, NaN where it has None; to 1e-12, the loops summing the
+    tip's modal terms in their own order); then ``ball_speed_mps`` (the ball's speed from a
     collinear impact at Hv, e = ``options.cor``: :func:`flexswing.core.impact.ball_speed_mps`;
     NaN without impact). ``keep="steps"`` adds a column ``result``: each
     swing's full :class:`~flexswing.result.SwingResult` with its histories (computed one

@@ -53,6 +53,10 @@ class RawSwing:
     step_too_small: bool = False
     max_tip_deflection_m: float = math.nan   # largest |phi(L) . q| up to the impact (the end without one)
     max_tip_slope_rad: float = math.nan      # largest |phi'(L) . q| over the same stretch
+    # the most negative phi(L) . q at the samples up to the first release or impact (the end without
+    # either: kernels.lag_window_end), and its time: the delivery's largest lag (result.delivery_of)
+    least_tip_deflection_m: float = math.nan
+    least_tip_deflection_time_s: float = math.nan
 
     @functools.cached_property
     def dense(self) -> np.ndarray:
@@ -225,7 +229,7 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
         ev_t = np.empty(n_ev)
         ev_y = np.full((n_ev, dim), np.nan)
         ev_found = np.zeros(n_ev, dtype=np.bool_)
-        extremes = np.zeros(2)
+        extremes = np.zeros(K.N_EXTREMES)
         k, outcome, steps, release_step = call(
             "run_protocol",
             integrator.settings(), integrator.coefficients(), integrator.code, float(integrator.first_step_s),
@@ -244,7 +248,8 @@ def integrate(system: ModalSystem, protocol: Protocol, integrator: Integrator, y
                     protocol.names, ev_t, ev_y, ev_found, steps, diverged=outcome == K.OUTCOME_DIVERGED,
                     ran_out_of_storage=outcome == K.OUTCOME_FULL,
                     step_too_small=outcome == K.OUTCOME_STEP_TOO_SMALL,
-                    max_tip_deflection_m=float(extremes[0]), max_tip_slope_rad=float(extremes[1]))
+                    max_tip_deflection_m=float(extremes[0]), max_tip_slope_rad=float(extremes[1]),
+                    least_tip_deflection_m=float(extremes[2]), least_tip_deflection_time_s=float(extremes[3]))
 
 
 __all__ = ["RK4", "DOP853", "ExactEngine", "Integrator", "RawSwing", "integrate", "integrator_from_dict"]

@@ -28,6 +28,8 @@ from flexswing.common.numerics import finite_float, readonly
 from flexswing.core.impact import ball_speed_mps, efficiency_index
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.core.torque import Torque, torque_from_dict, torque_to_dict
+from .delivery import (DELIVERY_COLUMNS, DELIVERY_KEYS, DELIVERY_SHOWN, Delivery, _float_or_nan,  # noqa: F401
+                       delivery_cell, delivery_of)
 
 
 class SwingStatus(str, enum.Enum):
@@ -136,68 +138,6 @@ class DenseOutput:
         return out
 
 
-@dataclass(frozen=True)
-class Delivery:
-    """The club's delivery at impact in a fitter's words, in SI (NaN where not reached).
-
-    ``lead_deflection_m``: the tip's deflection at impact, + lead (ahead of the straight shaft
-    in the swing's direction), - lag. ``shaft_loft_change_rad``: the tip's slope at impact
-    (against the straight shaft), read as the loft the shaft's bend adds (+, the tip turned
-    forward, as in lead) or takes away (-) in the swing plane; the model is planar, so the
-    head's droop and the face's rotation are not in it. ``kick_speed_mps``: the tip's velocity
-    relative to the rigid club at impact, the rate of the tip deflection (perpendicular to the
-    shaft; + toward lead), whose magnitude is the kick's speed. ``max_lag_m``: the magnitude of
-    the most negative (lag) tip deflection from the start to the release (0 when the shaft
-    never lags; from the samples), at ``max_lag_time_s`` (NaN then); for a swing that never
-    released, up to the impact (or over the whole run without one). ``release_to_impact_s``: impact minus release time.
-    :meth:`summary` gives them in the units and keys of the JSON (mm, deg).
-    """
-
-    lead_deflection_m: float = math.nan
-    shaft_loft_change_rad: float = math.nan
-    kick_speed_mps: float = math.nan
-    max_lag_m: float = math.nan
-    max_lag_time_s: float = math.nan
-    release_to_impact_s: float = math.nan
-
-    def summary(self) -> dict[str, float | None]:
-        """The figures under their JSON keys, in mm, deg, m/s and s (None where NaN)."""
-        return {key: finite_float(getattr(self, name) * scale) for key, (name, scale) in DELIVERY_KEYS.items()}
-
-    @classmethod
-    def from_summary(cls, data: Mapping[str, Any]) -> "Delivery":
-        """Inverse of :meth:`summary` (a key absent or None reads as NaN)."""
-        return cls(**{name: _float_or_nan(data.get(key)) / scale for key, (name, scale) in DELIVERY_KEYS.items()})
-
-
-# JSON key -> (Delivery field, the factor from SI to the key's unit)
-DELIVERY_KEYS: Mapping[str, tuple[str, float]] = MappingProxyType({
-    "lead_deflection_mm": ("lead_deflection_m", 1.0e3),
-    "shaft_loft_change_deg": ("shaft_loft_change_rad", 180.0 / math.pi),
-    "kick_speed_mps": ("kick_speed_mps", 1.0),
-    "max_lag_mm": ("max_lag_m", 1.0e3),
-    "max_lag_time_s": ("max_lag_time_s", 1.0),
-    "release_to_impact_s": ("release_to_impact_s", 1.0),
-})
-
-# How a table shows each figure: JSON key -> (words, short heading, unit shown, factor from the key's unit, format)
-DELIVERY_SHOWN: Mapping[str, tuple[str, str, str, float, str]] = MappingProxyType({
-    "lead_deflection_mm": ("lead deflection", "lead", "mm", 1.0, "+.1f"),
-    "shaft_loft_change_deg": ("loft change", "loft", "deg", 1.0, "+.2f"),
-    "kick_speed_mps": ("kick speed", "kick", "m/s", 1.0, "+.2f"),
-    "max_lag_mm": ("largest lag", "max lag", "mm", 1.0, ".1f"),
-    "max_lag_time_s": ("largest lag at", "at", "ms", 1.0e3, ".1f"),
-    "release_to_impact_s": ("release to impact", "rel-imp", "ms", 1.0e3, ".1f"),
-})
-
-
-def delivery_cell(key: str, value: float | None) -> str:
-    """One delivery figure (under its JSON key, in the key's unit) as a table shows it: in
-    :data:`DELIVERY_SHOWN`'s unit and format, "-" where there is none (None or NaN)."""
-    _, _, _, factor, spec = DELIVERY_SHOWN[key]
-    return "-" if value is None or not math.isfinite(value) else format(value * factor, spec)
-
-
 @dataclass(frozen=True, eq=False)
 class SwingResult:
     """One swing: inputs, events, status, headline figures, and time histories with units.
@@ -236,6 +176,10 @@ class SwingResult:
     warnings: tuple[str, ...] = ()
     energy_error: float = math.nan   # (E - E0 - W) / max(|W|, kinetic energy, 1 mJ) at the impact (or the end)
     stored_delivery: Delivery | None = field(repr=False, default=None, compare=False)
+    # the loop's own most negative tip deflection at its steps up to the release (or impact) and its time
+    # (integrators.RawSwing): the largest lag of a modal result that kept the events only
+    least_tip_deflection_m: float = field(repr=False, default=math.nan, compare=False)
+    least_tip_deflection_time_s: float = field(repr=False, default=math.nan, compare=False)
 
     @property
     def histories(self) -> Mapping[str, np.ndarray]:
@@ -257,7 +201,10 @@ class SwingResult:
         The figures at impact are the impact row's (:meth:`impact_row`: the tip deflection, the
         tip slope and the tip deflection rate there); the largest lag is the histories'. A
         result that kept the events only has its impact figures from the impact event's state
-        and no largest lag (NaN); one read from JSON without histories, the figures it was written with.
+        and its largest lag from the loop's own read-out at the same steps
+        (``least_tip_deflection_m``; NaN without one: the exact engine's); one read from JSON
+        without histories, the figures it was written with. :func:`delivery_of` makes them, as it
+        makes the batched loop's.
         """
         if self.stored_delivery is None:
             object.__setattr__(self, "stored_delivery", self._compute_delivery())
@@ -265,22 +212,19 @@ class SwingResult:
 
     def _compute_delivery(self) -> Delivery:
         row = self.impact_row() if self.histories else self._modal_impact_row(locked=0.0)
-        row = row or {}
-        lag, lag_t = math.nan, math.nan
+        least, least_t = self.least_tip_deflection_m, self.least_tip_deflection_time_s
         h = self.histories
-        if "tip_deflection_m" in h and h["time_s"].size:
+        if "tip_deflection_m" in h and h["time_s"].size:   # from the samples
             release, impact = self.release_time_s, self.impact_time_s
+            # (the same stretch as the loops' kernels.lag_window_end: a kept release is never after the impact)
             end = release if math.isfinite(release) else impact if math.isfinite(impact) else math.inf
             before = h["time_s"] <= end
+            least, least_t = math.nan, math.nan
             if before.any():
                 y = h["tip_deflection_m"][before]
                 j = int(np.argmin(y))
-                lag, lag_t = (float(-y[j]), float(h["time_s"][before][j])) if y[j] < 0.0 else (0.0, math.nan)
-        return Delivery(lead_deflection_m=row.get("tip_deflection_m", math.nan),
-                        shaft_loft_change_rad=row.get("tip_slope_rad", math.nan),
-                        kick_speed_mps=row.get("tip_deflection_rate_mps", math.nan),
-                        max_lag_m=lag, max_lag_time_s=lag_t,
-                        release_to_impact_s=self.impact_time_s - self.release_time_s)
+                least, least_t = float(y[j]), float(h["time_s"][before][j])
+        return delivery_of(row or {}, least, least_t, self.release_time_s, self.impact_time_s)
 
     def _event_time(self, name: str) -> float:
         ev = self.events.get(name)
@@ -583,10 +527,6 @@ class SwingResult:
         atomic_write(path, buf.getvalue())
 
 
-def _float_or_nan(value) -> float:
-    return math.nan if value is None else float(value)
-
-
 def spec_dict(spec: Any) -> dict[str, Any]:
     """A frozen spec as plain JSON-ready values (enums by value)."""
     return {k: (v.value if isinstance(v, enum.Enum) else v) for k, v in asdict(spec).items()}
@@ -607,6 +547,6 @@ def release_from_dict(data: Mapping[str, Any]) -> ReleaseRule:
     return ReleaseRule.from_dict(data)
 
 
-__all__ = ["SwingResult", "SwingStatus", "Delivery", "DELIVERY_KEYS", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
+__all__ = ["SwingResult", "SwingStatus", "Delivery", "DELIVERY_KEYS", "DELIVERY_COLUMNS", "DELIVERY_SHOWN", "delivery_cell", "delivery_of", "SwingEvent", "DenseOutput", "Keep", "HISTORY_UNITS",
            "spec_dict", "release_dict", "release_from_dict", "CSV_SIGNIFICANT_DIGITS", "csv_number", "csv_cell",
            "csv_column"]

@@ -263,7 +263,9 @@ class PreparedSwing:
             natural_frequencies_hz=tuple(float(f) for f in self.modes.frequencies_hz),
             stored_histories=None if histories is None else MappingProxyType(histories), states=states, dense=dense,
             steps=raw.steps, history_source=source, max_tip_deflection_m=raw.max_tip_deflection_m,
-            max_tip_slope_rad=raw.max_tip_slope_rad, warnings=warnings, energy_error=drift)
+            max_tip_slope_rad=raw.max_tip_slope_rad, warnings=warnings, energy_error=drift,
+            least_tip_deflection_m=raw.least_tip_deflection_m,
+            least_tip_deflection_time_s=raw.least_tip_deflection_time_s)
 
 
 def simulate(club: Club | None = None, torque=None, robot: Robot | None = None,
