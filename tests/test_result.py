@@ -298,12 +298,14 @@ def test_max_lag_is_the_most_negative_tip_deflection_before_the_release(base_rk4
 
 
 def test_delivery_without_histories(base_rk4, tmp_path):
-    """A result kept lean has the figures at impact from the impact event (no largest lag); one read
-    back from a summary JSON without histories has the figures it was written with."""
+    """A result kept lean has the figures at impact from the impact event and the largest lag from its
+    loop's read-out at the same steps; one read back from a summary JSON without histories has the
+    figures it was written with."""
     lean = fs.simulate(options=base_rk4.options, keep="events")
     assert lean.delivery.lead_deflection_m == pytest.approx(base_rk4.delivery.lead_deflection_m, rel=1e-12)
     assert lean.delivery.kick_speed_mps == pytest.approx(base_rk4.delivery.kick_speed_mps, rel=1e-12)
-    assert math.isnan(lean.delivery.max_lag_m) and lean.summary()["max_lag_mm"] is None
+    assert lean.delivery.max_lag_m == pytest.approx(base_rk4.delivery.max_lag_m, rel=1e-12)
+    assert lean.delivery.max_lag_time_s == base_rk4.delivery.max_lag_time_s
     path = tmp_path / "s.json"
     base_rk4.to_json(path)
     back = fs.SwingResult.from_json(path)

@@ -6,6 +6,7 @@ Moved unchanged from tests/test_sweeps.py; the read_catalog test is new.
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pandas as pd
@@ -105,6 +106,8 @@ def _assert_rows_warn_as_simulate(df, clubs) -> None:
         assert row["warnings"] == "; ".join(r.warnings)
         assert row["max_tip_deflection_m"] == pytest.approx(r.max_tip_deflection_m, rel=1e-12)
         assert row["max_tip_slope_rad"] == pytest.approx(r.max_tip_slope_rad, rel=1e-12)
+        for key, want in r.delivery.summary().items():   # the delivery at impact (issue 26), simulate's
+            assert row[key] == pytest.approx(want if want is not None else math.nan, rel=1e-12, nan_ok=True), key
     assert df.attrs["sweep"]["cost"]["beyond_validity"] == int((df["warnings"] != "").sum())
 
 

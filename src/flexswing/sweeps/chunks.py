@@ -14,6 +14,7 @@ from flexswing.core.specs import (Club, ReleaseAtZeroCrossing, ReleaseRule, Robo
 from flexswing.core.torque import TorqueFamily
 from flexswing.sweeps.designs import CATALOG_COLUMNS, INT_COLUMNS, STRING_COLUMNS, grid_columns, trapezoid_sweep
 from flexswing.sweeps.catalogs import CatalogClub
+from flexswing.simulator.delivery import DELIVERY_COLUMNS
 
 
 # --- chunks: the tasks -----------------------------------------------------------------------------
@@ -151,14 +152,16 @@ def _catalog_rows_of(chunk: CatalogChunk):
             except PlanningError as exc:
                 row.update(tmax_nm=nan, tu_s=nan, head_speed_mps=nan, theta_im_rad=nan, e_hv_percent=nan,
                            status=_failure_status(str(exc)), theta_im_error_rad=nan, release_time_s=nan,
-                           impact_time_s=nan, max_tip_deflection_m=nan, max_tip_slope_rad=nan, warnings="",
-                           simulations=0, message=str(exc))
+                           impact_time_s=nan, max_tip_deflection_m=nan, max_tip_slope_rad=nan,
+                           **dict.fromkeys(DELIVERY_COLUMNS, nan), warnings="", simulations=0, message=str(exc))
             else:
                 row.update(tmax_nm=p.tmax_nm, tu_s=p.tu_s, te_s=p.te_s, head_speed_mps=p.head_speed_mps,
                            theta_im_rad=p.theta_im_rad, e_hv_percent=p.e_hv_percent, status=p.status,
                            theta_im_error_rad=p.theta_im_error_rad, release_time_s=p.swing.release_time_s,
                            impact_time_s=p.swing.impact_time_s, max_tip_deflection_m=p.swing.max_tip_deflection_m,
-                           max_tip_slope_rad=p.swing.max_tip_slope_rad, warnings="; ".join(p.swing.warnings),
+                           max_tip_slope_rad=p.swing.max_tip_slope_rad,
+                           **{k: nan if v is None else v for k, v in p.swing.delivery.summary().items()},
+                           warnings="; ".join(p.swing.warnings),
                            simulations=p.simulations + 1, message=p.message)
                 swings += p.simulations + 1
             rows.append(row)

@@ -18,6 +18,7 @@ import numpy as np
 from flexswing.clubs.fitting import SHOP_KEYS
 from flexswing.core.specs import SpecError
 from flexswing.core.torque import MAX_TORQUE_NM, Parameter, TorqueFamily, TrapezoidFamily
+from flexswing.simulator.delivery import DELIVERY_COLUMNS
 
 
 # --- the torque parameters -------------------------------------------------------------------
@@ -70,9 +71,11 @@ CATALOG_CHUNK_CLUBS = 4       # clubs per chunk of a catalog sweep (default)
 
 # Output columns: the issue's contract first, then the extras.
 # ``warnings``: a swing's validity warnings as simulate gives them, joined by "; " (empty: none).
+# The delivery at impact (DELIVERY_COLUMNS: lead_deflection_mm, ..., release_to_impact_s) under simulate --json's
+# keys and units, after the validity read-outs.
 # A torque sweep's columns: the family's sweep parameters, then RESULT_COLUMNS (grid_columns).
 RESULT_COLUMNS = ("head_speed_mps", "theta_im_rad", "release_time_s", "impact_time_s", "status", "theta_im_time_s",
-                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad", "warnings", "swing")
+                  "energy_error", "max_tip_deflection_m", "max_tip_slope_rad") + DELIVERY_COLUMNS + ("warnings", "swing")
 
 
 def grid_columns(family: TorqueFamily | None = None) -> tuple[str, ...]:
@@ -85,7 +88,7 @@ GRID_COLUMNS = grid_columns(_TRAPEZOID)
 # last, the club's fitting-shop figures under club --json's keys (EI, cpm, swingweight, MOI: SHOP_KEYS).
 CATALOG_COLUMNS = ("name", "head_speed_cmd_mps", "tmax_nm", "tu_s", "te_s", "head_speed_mps", "theta_im_rad",
                    "e_hv_percent", "status", "theta_im_error_rad", "release_time_s", "impact_time_s",
-                   "max_tip_deflection_m", "max_tip_slope_rad", "warnings",
+                   "max_tip_deflection_m", "max_tip_slope_rad") + DELIVERY_COLUMNS + ("warnings",
                    "simulations", "calibration_simulations", "catalog_row", "message") + SHOP_KEYS
 # Appended to every sweep's rows when they are read, after the chunks' columns (SweepWork.with_read_columns):
 # the ball's speed from the row's head speed (flexswing.core.impact), so that no chunk depends on --cor.
