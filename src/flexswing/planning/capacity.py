@@ -63,7 +63,8 @@ class CapacityPlan:
         return ball_speed_mps(self.head_speed_mps, self.swing.club.head_mass_kg, self.swing.options.cor)
 
     def summary(self) -> dict:
-        """JSON-ready figures: the swinger, the torque's parameters, Hv, ball speed, efficiency, posture, warnings."""
+        """JSON-ready figures: the swinger, the torque's parameters, Hv, ball speed, efficiency, posture, the
+        delivery at impact (``lead_deflection_mm`` ...: :class:`~flexswing.simulator.result.Delivery`), warnings."""
         s, num = self.swing, finite_float
         out = {"status": self.status, "message": self.message, "swinger": self.swinger.name,
                "peak_torque_nm": self.swinger.peak_torque_nm, "family": self.swinger.family,
@@ -73,7 +74,7 @@ class CapacityPlan:
         if s is not None:
             out.update(efficiency=num(s.efficiency), release_time_s=num(s.release_time_s),
                        impact_time_s=num(s.impact_time_s), max_tip_deflection_m=num(s.max_tip_deflection_m),
-                       max_tip_slope_rad=num(s.max_tip_slope_rad), warnings=list(s.warnings))
+                       max_tip_slope_rad=num(s.max_tip_slope_rad), **s.delivery.summary(), warnings=list(s.warnings))
         return out
 
 

@@ -16,7 +16,8 @@ import numpy as np
 from flexswing.common.numerics import finite_float
 
 
-def _float_or_nan(value) -> float:
+def float_or_nan(value) -> float:
+    """A JSON number as a float, null (None) as NaN."""
     return math.nan if value is None else float(value)
 
 
@@ -56,7 +57,7 @@ class Delivery:
     @classmethod
     def from_summary(cls, data: Mapping[str, Any]) -> "Delivery":
         """Inverse of :meth:`summary` (a key absent or None reads as NaN)."""
-        return cls(**{name: _float_or_nan(data.get(key)) / scale for key, (name, scale) in DELIVERY_KEYS.items()})
+        return cls(**{name: float_or_nan(data.get(key)) / scale for key, (name, scale) in DELIVERY_KEYS.items()})
 
 
 def delivery_of(impact: Mapping[str, Any], least_tip_deflection_m, least_tip_deflection_time_s,

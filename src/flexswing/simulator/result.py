@@ -28,7 +28,7 @@ from flexswing.common.numerics import finite_float, readonly
 from flexswing.core.impact import ball_speed_mps, efficiency_index
 from flexswing.core.specs import Club, ReleaseRule, Robot, SimulationOptions, SpecError
 from flexswing.core.torque import Torque, torque_from_dict, torque_to_dict
-from .delivery import (DELIVERY_COLUMNS, DELIVERY_KEYS, DELIVERY_SHOWN, Delivery, _float_or_nan,  # noqa: F401
+from .delivery import (DELIVERY_COLUMNS, DELIVERY_KEYS, DELIVERY_SHOWN, Delivery, float_or_nan,  # noqa: F401
                        delivery_cell, delivery_of)
 
 
@@ -424,10 +424,10 @@ class SwingResult:
             head_position_m=(math.nan, math.nan) if hp is None else (float(hp[0]), float(hp[1])),
             natural_frequencies_hz=tuple(float(f) for f in data.get("natural_frequencies_hz", [])),
             stored_histories=MappingProxyType(histories), states=states, dense=dense, steps=int(data.get("steps", 0)),
-            max_tip_deflection_m=_float_or_nan(data.get("max_tip_deflection_m")),
-            max_tip_slope_rad=_float_or_nan(data.get("max_tip_slope_rad")),
+            max_tip_deflection_m=float_or_nan(data.get("max_tip_deflection_m")),
+            max_tip_slope_rad=float_or_nan(data.get("max_tip_slope_rad")),
             warnings=tuple(str(w) for w in data.get("warnings", ())),
-            energy_error=_float_or_nan(data.get("energy_error")),
+            energy_error=float_or_nan(data.get("energy_error")),
             stored_delivery=Delivery.from_summary(data) if any(k in data for k in DELIVERY_KEYS) else None)
 
     def to_json(self, path: str | os.PathLike, *, include_histories: bool = False) -> None:

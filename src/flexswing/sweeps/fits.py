@@ -22,6 +22,7 @@ import numpy as np
 
 from flexswing.core.specs import ReleaseRule, SimulationOptions
 from flexswing.core.swingers import Swinger
+from flexswing.simulator.delivery import DELIVERY_COLUMNS
 from flexswing.sweeps.catalogs import CatalogClub
 
 FIT_CHUNK_CLUBS = 32          # clubs per chunk of a fit (default)
@@ -32,8 +33,8 @@ PLAN_COLUMNS = ("tu_s", "tmax_nm", "te_s", "t1_nm", "t2_nm", "switch_s")
 FIT_COLUMNS = ("name", "point", "head_mass_kg", "club_moment_of_inertia_kgm2", "shaft_ei_nm2", "frequency_cpm",
                "swingweight", "swingweight_gin", "moi_butt_kgcm2", "peak_torque_nm", "family") + PLAN_COLUMNS + (
                "head_speed_mps", "efficiency", "theta_im_rad", "theta_im_error_rad", "release_time_s",
-               "impact_time_s", "max_tip_deflection_m", "max_tip_slope_rad", "warnings", "status", "message",
-               "simulations")
+               "impact_time_s", "max_tip_deflection_m", "max_tip_slope_rad") + DELIVERY_COLUMNS + (
+               "warnings", "status", "message", "simulations")
 
 
 def fit_columns(axes: Sequence[str]) -> tuple[str, ...]:
@@ -98,7 +99,7 @@ def fit_rows(chunk: FitChunk):
                      "head_speed_mps": p.head_speed_mps, "efficiency": s.get("efficiency", math.nan),
                      "theta_im_rad": p.theta_im_rad, "theta_im_error_rad": s["theta_im_error_rad"],
                      **{k: s.get(k, math.nan) for k in ("release_time_s", "impact_time_s", "max_tip_deflection_m",
-                                                        "max_tip_slope_rad")},
+                                                        "max_tip_slope_rad") + DELIVERY_COLUMNS},
                      "warnings": "; ".join(s.get("warnings", ())), "status": p.status, "message": p.message,
                      "simulations": p.simulations})
     columns = fit_columns(chunk.axes)
