@@ -964,6 +964,104 @@ class Fuzzer:
         finally:
             case.close()
 
+    def swinger_case(self, deep: bool):
+        """A swinger file (issue 24's TOML beside club files), mutated: its reader, then plan or simulate."""
+        from flexswing.clubs import swingerfiles
+        rng = self.rng
+        preset = rng.choice(["robot", "slow", "average", "fast"])
+        lines = swingerfiles.swinger_preset_path(preset).read_text().splitlines()
+        tags = [f"swinger {preset}"]
+        for _ in range(rng.choice([0, 1, 1, 2])):
+            kind = rng.choice(["value", "nan", "unknown", "type", "family", "kind", "robot", "robot-key", "syntax",
+                               "control-name", "huge", "drop", "dup"])
+            keyed = [i for i, ln in enumerate(lines) if "=" in ln and not ln.lstrip().startswith("#")]
+            i = rng.choice(keyed) if keyed else 0
+            key = lines[i].split("=")[0].strip() if keyed else "x"
+            if kind == "value":
+                lines[i] = f"{key} = {rng.choice(['0', '-5', '1e300', '5e-324', '0.5', '250', '1e6', '0.0001'])}"
+            elif kind == "nan":
+                lines[i] = f"{key} = {rng.choice(['nan', 'inf', '-inf'])}"
+            elif kind == "unknown":
+                lines.insert(0, rng.choice(["colour = 'red'", "peak_torque = 100", "arm_length_m = 0.5"]))
+            elif kind == "type":
+                lines[i] = key + " = " + rng.choice(["true", "[1, 2]", "{a = 1}", "1979-05-27", '"250"', "1"])
+            elif kind == "family":
+                lines.insert(0, "family = " + json.dumps(rng.choice(["two-step", "two_step", "trapezoid", "three-step",
+                                                                     "", "TRAPEZOID"])))
+            elif kind == "kind":
+                lines.insert(0, "kind = " + json.dumps(rng.choice(["golfer", "robot", "human", ""])))
+            elif kind == "robot":
+                lines.insert(0, rng.choice(["robot = 5", "robot = 'paper'", "robot = [1, 2]"]))
+            elif kind == "robot-key":
+                lines += ["[robot]" if "[robot]" not in lines else "",
+                          rng.choice(["arm_length_m = -1", "arm_mass_kg = 0", "wrist = 3", "grip_length_m = 1e9",
+                                      "plane_tilt_rad = 4", "arm_inertia_kgm2 = nan"])]
+            elif kind == "syntax":
+                lines.insert(rng.randrange(len(lines) + 1), rng.choice(["= 3", "x = ", "[[", "a = 'open", "\x00"]))
+            elif kind == "control-name":
+                lines = [ln for ln in lines if not ln.startswith("name")]
+                lines.insert(0, "name = " + json.dumps(rng.choice(["\x1b[31mred\x1b[0m", "a\u202eb", "bell\x07"])))
+            elif kind == "huge":
+                lines.insert(0, "description = " + json.dumps("d" * rng.choice([10_000, 200_000])))
+            elif kind == "drop":
+                del lines[i]
+            elif kind == "dup":
+                lines.append(lines[i])
+            tags.append(kind)
+        data = encode(rng, "\n".join(lines) + "\n", tags)
+        if not self._keep(tags):
+            return
+        case = self.new_case()
+        try:
+            path = case.write(rng, "swinger.toml", data, tags)
+            self.reader("swinger", lambda: swingerfiles.read_swinger_file(path), tags, case, None)
+            if deep:
+                if rng.random() < 0.5:
+                    argv = ["plan", "--swinger", str(path), "--club", "driver-R", "--head-speed",
+                            pick(rng, ["30", "35"], ["60", "0"]), "--no-progress"]
+                else:
+                    argv = ["simulate", "--swinger", str(path), "--tmax", pick(rng, ["40", "60"], ["1e4", "-1"]),
+                            "--end-time", "0.6"]
+                if rng.random() < 0.6:
+                    argv.append("--json")
+                self.command(case, f"{argv[0]} --swinger", argv, tags)
+        finally:
+            case.close()
+
+    def fit_case(self):
+        """``flexswing fit`` into a fresh, reused or hostile folder, with a small grid and a swinger or a bad one."""
+        rng = self.rng
+        case = self.new_case()
+        tags = ["fit"]
+        try:
+            out = self.sweep_out(case, tags)
+            if rng.random() < 0.15 and not os.path.lexists(out):
+                out.mkdir()
+                name = rng.choice(["fit.csv", "fit.png", "fit.json", "fit.parquet"])
+                os.symlink(self.root / "outside" / "victim.txt", out / name)
+                tags.append(f"{name} symlink out")
+            heads = pick(rng, ["195", "195,205", "190:200:10"], ["0", "-5", "190:200:0", "nan", "200:190:5", "1e9"], 0.1)
+            eis = pick(rng, ["60", "60,90"], ["0", "-1", "abc", "60:90:-5"], 0.1)
+            argv = ["fit", "--club", "driver-R", "--head-g", heads, "--ei", eis, "--out", str(out), "--no-progress"]
+            for _ in range(rng.choice([0, 1, 1, 2])):
+                r = rng.random()
+                if r < 0.75:
+                    argv += ["--swinger", pick(rng, ["slow", "average", "fast", "robot"], ["nosuch", ""], 0.1)]
+                else:
+                    p = case.write(rng, f"s{len(argv)}.toml", b'name = "weak"\npeak_torque_nm = 3.0\n'
+                                   if rng.random() < 0.6 else b"\xff\xfe\x00junk", tags)
+                    argv += ["--swinger", str(p)]
+            if rng.random() < 0.5:
+                argv.append("--json")
+            if rng.random() < 0.3:
+                argv.append("--force")
+            if rng.random() < 0.2:
+                argv += rng.choice([["--modes", "1"], ["--chunk-size", "1"], ["--chunk-size", "0"],
+                                    ["--shaft-model", "linear"], ["--cor", "0.7"], ["--cor", "2"]])
+            self.command(case, "fit", argv, tags, check=lambda o: check_fit(out, argv))
+        finally:
+            case.close()
+
     def new_case(self) -> Case:
         self.index += 1
         return Case(self.root, self.index, plain=bool(self.skip_tags & {"fifo", "device"}))
@@ -971,7 +1069,8 @@ class Fuzzer:
     # (surface, files read by their reader at 5,200 inputs, of them also run through main); a deep case
     # is two inputs, the file and its command line; the command-line surfaces are all deep
     PLAN = (("profile", 1500, 20), ("toml", 1100, 25), ("measured", 1200, 15), ("catalog", 500, 20),
-            ("trials", 450, 15), ("preset-save", 10, 10), ("compare", 30, 30), ("sweep", 120, 120))
+            ("trials", 450, 15), ("preset-save", 10, 10), ("compare", 30, 30), ("sweep", 120, 120),
+            ("swinger", 400, 40), ("fit", 40, 40))
 
     def warm_up(self):
         """One valid run of each costly command, uncounted: kernels compile on first use (minutes), not a hang."""
@@ -1019,11 +1118,12 @@ class Fuzzer:
     def one(self, name: str, deep: bool):
         """One case of a surface (``deep``: its file also runs through main)."""
         cases = {"profile": self.profile_case, "toml": self.toml_case, "measured": self.measured_case,
-                 "catalog": self.catalog_case, "trials": self.trials_case}
+                 "catalog": self.catalog_case, "trials": self.trials_case, "swinger": self.swinger_case}
         if name in cases:
             cases[name](deep)
         elif self.only_tags is None:   # the command-line surfaces have no file to filter by its mutations
-            {"preset-save": self.preset_save_case, "compare": self.compare_case, "sweep": self.sweep_case}[name]()
+            {"preset-save": self.preset_save_case, "compare": self.compare_case, "sweep": self.sweep_case,
+             "fit": self.fit_case}[name]()
 
     def defects(self) -> collections.Counter:
         total = collections.Counter()
@@ -1157,6 +1257,29 @@ def check_sweep_folder(out: Path, expected=None) -> str | None:
         ok = df[df["status"] == "ok"]
         if not ok["e_hv_percent"].map(lambda v: math.isfinite(v) and abs(v) <= 0.05 + 1e-9).all():
             return "sweep --catalog: an ok plan misses its head speed (0.05 %)"
+    return None
+
+
+def check_fit(out: Path, argv: list[str]) -> str | None:
+    """A fit that exits 0: its files there and consistent, one row per club and swinger, the optimum in its rows."""
+    import pandas as pd
+    for name in ("fit.parquet", "fit.csv", "fit.json", "fit.png", "sweep.json"):
+        if not (out / name).is_file() or (out / name).is_symlink():
+            return f"fit: exit 0 without DIR/{name}"
+    df = pd.read_parquet(out / "fit.parquet")
+    summary = json.loads((out / "fit.json").read_text())
+    clubs = 1
+    for values in summary["axes"].values():
+        clubs *= len(values)
+    if len(df) != clubs * len(summary["swingers"]) or len(pd.read_csv(out / "fit.csv")) != len(df):
+        return "fit: the rows are not one per club and swinger"
+    for o in summary["optima"]:
+        ok = df[(df["swinger"] == o["swinger"]) & (df["status"] == "ok")]
+        if o["optimum"] is None:
+            if len(ok):
+                return "fit: a swinger with planned clubs has no optimum"
+        elif not math.isclose(o["optimum"]["ball_speed_mps"], ok["ball_speed_mps"].max(), rel_tol=1e-12):
+            return "fit: the optimum is not the best planned row"
     return None
 
 

@@ -103,13 +103,18 @@ def swinger_names() -> list[str]:
     return sorted(found, key=lambda n: (PRESET_ORDER.index(n) if n in PRESET_ORDER else len(PRESET_ORDER), n))
 
 
-def read_swinger_preset(name: str) -> Swinger:
-    """A preset swinger by name (case aside); ValueError listing the presets."""
+def swinger_preset_path(name: str) -> Path:
+    """The swinger file of a preset (names match without regard to case); ValueError listing the presets."""
     names = {n.lower(): n for n in swinger_names()}
     if str(name).lower() not in names:
         raise ValueError(f"unknown swinger {name!r}: the presets are {', '.join(names.values())}, or give a swinger "
                          f"file (.toml)")
-    return read_swinger_file(_presets_dir() / f"{names[str(name).lower()]}.toml")
+    return _presets_dir() / f"{names[str(name).lower()]}.toml"
+
+
+def read_swinger_preset(name: str) -> Swinger:
+    """A preset swinger by name (case aside); ValueError listing the presets."""
+    return read_swinger_file(swinger_preset_path(name))
 
 
 def read_swinger(text: str) -> Swinger:
@@ -121,5 +126,5 @@ def read_swinger(text: str) -> Swinger:
     return read_swinger_preset(text)
 
 
-__all__ = ["SwingerFileError", "read_swinger_file", "read_swinger_preset", "read_swinger", "swinger_names",
-           "swinger_from_data", "SWINGER_KEYS", "ROBOT_KEYS"]
+__all__ = ["SwingerFileError", "read_swinger_file", "read_swinger_preset", "swinger_preset_path", "read_swinger",
+           "swinger_names", "swinger_from_data", "SWINGER_KEYS", "ROBOT_KEYS"]

@@ -74,8 +74,10 @@ class BracketedRoot:
 
 
 def scan_roots(f: Callable[[float], float], x: Sequence[float], *, xtol: float, rtol: float = 1e-12,
-               hold_nonfinite: bool = False, values: Sequence[float] | None = None) -> Iterator[BracketedRoot]:
-    """Scan f on the grid ``x``, then refine each sign change by Brent's method, in grid order.
+               hold_nonfinite: bool = False, values: Sequence[float] | None = None,
+               rising_first: bool = False) -> Iterator[BracketedRoot]:
+    """Scan f on the grid ``x``, then refine each sign change by Brent's method, in grid order
+    (``rising_first``: the rising ones, f from negative to positive, in grid order, then the others).
 
     f is evaluated on the whole grid first; each root is then refined lazily, as the caller
     takes it. A grid point where f is exactly zero is the root itself (and, lying in two
@@ -92,7 +94,10 @@ def scan_roots(f: Callable[[float], float], x: Sequence[float], *, xtol: float, 
 
     xs = list(x)
     values = np.array([f(v) for v in xs]) if values is None else np.asarray(values, dtype=float)
-    for i in sign_changes(values):
+    brackets = list(sign_changes(values))
+    if rising_first:   # (a bracket's direction is known from the scan, before its root is refined)
+        brackets = [i for i in brackets if values[i] < 0.0] + [i for i in brackets if not values[i] < 0.0]
+    for i in brackets:
         a, b, fa, fb = xs[i], xs[i + 1], values[i], values[i + 1]
         if fa == 0.0:
             root = a

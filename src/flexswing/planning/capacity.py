@@ -122,7 +122,7 @@ def plan_at_capacity(club: Club | None = None, swinger: Swinger | None = None, *
     if batchable(prepared):
         errors = posture_errors(run_torques(prepared, [family.build(t) for t in tus], engine="batched"))
         swing.count += len(tus)
-    chosen = choose_root(roots_in_tu(swing, lambda tu: (tu,), tus, swinger.peak_torque_nm, errors))
+    chosen = choose_root(roots_in_tu(swing, lambda tu: (tu,), tus, swinger.peak_torque_nm, errors, rising_first=True))
     low, high = family.tu_bounds_s
     if chosen is None:
         return CapacityPlan(swinger, "posture_not_met",

@@ -345,13 +345,15 @@ def posture_roots(swing: CountingSwing, tmax_nm: float, bounds: PlanBounds,
 
 
 def roots_in_tu(swing: CountingSwing, values, tus, tmax_nm: float,
-                scan_errors: np.ndarray | None = None) -> Iterator[PosturePoint]:
+                scan_errors: np.ndarray | None = None, rising_first: bool = False) -> Iterator[PosturePoint]:
     """The posture roots along a scan ``tus`` of a torque's duration, in scan order, each refined as
     it is taken: ``values(tu)`` gives the family's parameter values at a duration (``(tmax, tu)`` for a
     trapezoid of one Tmax, ``(tu,)`` for a swinger at capacity), ``tmax_nm`` the points' peak torque.
-    A sign change that does not converge to a zero (a jump in theta_im) is dropped."""
+    A sign change that does not converge to a zero (a jump in theta_im) is dropped. ``rising_first``: the
+    rising branch's roots first (then the others), so that :func:`choose_root` refines no falling root
+    before the rising one it takes (the same root, fewer swings)."""
     for r in scan_roots(lambda tu: swing.theta_error(*values(tu)), tus, xtol=1e-10, rtol=1e-12, hold_nonfinite=True,
-                        values=scan_errors):
+                        values=scan_errors, rising_first=rising_first):
         hv, theta = swing(*values(r.x))
         if math.isfinite(theta) and abs(theta - POSTURE_ANGLE_RAD) < 1e-6 and math.isfinite(hv):
             yield PosturePoint(tmax_nm, float(r.x), hv, theta, rising=r.rising)
@@ -389,7 +391,8 @@ def choose_root(roots: Iterable[PosturePoint]) -> PosturePoint | None:
     On the rising branch theta_im grows with Tu, as in the paper's Fig. 9; the smallest
     such Tu is the shortest acceleration, so the least work for the shoulder. A falling
     root is used only when no rising one exists. ``roots`` in ascending Tu, a list or an
-    iterator (:func:`roots_in_tu`: taken only as far as the first rising root).
+    iterator (:func:`roots_in_tu`: taken only as far as the first rising root); with its rising roots first
+    (``rising_first``), the same choice.
     """
     first = None
     for r in roots:   # in ascending Tu (a scan's order): the first rising one, else the first
