@@ -490,7 +490,7 @@ def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
     from flexswing.sweeps import FLAT_FRACTION
 
     n = max(1, len(optima))
-    fig = new_figure(4.2 * n + 0.8, 4.2)
+    fig = new_figure(max(5.5, 4.2 * n + 0.8), 4.4)
     panels = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
     for ax, o in zip(panels, optima):
         rows = table[table["swinger"] == o["swinger"]]
@@ -539,6 +539,13 @@ def fit_figure(table, axes: Sequence[str], optima: Sequence[dict]):
                      fontsize=9)
         ax.set_xlabel(_axis_text(axes[0]))
         ax.set_ylabel(_axis_text(axes[1]))
-    fig.suptitle(f"ball speed at each swinger's capacity (white: within {100 * FLAT_FRACTION:g} % of the best; "
-                 "dashed: swingweight; red dots: where the shaft model's validated range ends)", fontsize=9)
+    if len(axes) == 1:
+        fig.suptitle("ball speed at each swinger's capacity (the star: the best)", fontsize=9)
+    else:
+        import textwrap
+
+        key = (f"white: within {100 * FLAT_FRACTION:g} % of the best; dashed: swingweight; red dots: where the "
+               "shaft model's validated range ends")
+        width = int(12 * fig.get_figwidth())   # characters a line of 9 pt text holds
+        fig.suptitle("ball speed at each swinger's capacity\n" + textwrap.fill(key, width), fontsize=9)
     return fig

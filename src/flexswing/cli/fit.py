@@ -159,7 +159,7 @@ def _print_optima(args, optima, axes, summary) -> None:
               f"{spans}")
         v = o["optimum_within_validity"]
         if o["beyond_validity"] and v is not None:
-            print(f"  {o['beyond_validity']} of its swings left the shaft model's validated range; the best within "
+            print(f"  {o['beyond_validity']} of its plans left the shaft model's validated range; the best within "
                   f"it: {', '.join(f'{k} {v[k]:g}' for k in axes)}, ball {v['ball_speed_mps']:.2f} m/s")
     if cost.get("beyond_validity"):
         print(f"warning: {cost['beyond_validity']} of {sum(o['clubs'] for o in optima)} plans left the range where the "
