@@ -218,3 +218,32 @@ def test_any_hostile_folder_layout_is_written_inside_or_refused(tmp_path_factory
                 assert (out / name).is_file() and not (out / name).is_symlink()
     assert snapshot() == before
     assert not (out / ".flexswing.lock").exists()
+
+
+_FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, -0.0, 1e-5, 1e22, 5e-324]))
+_TEXTS = st.text(alphabet=st.sampled_from(list('ab ,"\n\réD;')), max_size=6)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rows=st.lists(st.tuples(_FLOATS, st.integers(-2**62, 2**62), _TEXTS), min_size=0, max_size=8),
+       name=_TEXTS.filter(bool))
+def test_csv_text_is_pandas_to_csv_byte_for_byte(rows, name):
+    """The sweep's results.csv writer: the text pandas writes (floats as repr, NaN empty, minimal quoting),
+    for any floats, integers and strings, an odd column name included."""
+    import pandas as pd
+
+    from flexswing.sweeps.store import csv_text
+
+    frame = pd.DataFrame({"x": pd.Series([r[0] for r in rows], dtype="float64"),
+                          "n": pd.Series([r[1] for r in rows], dtype="int64"),
+                          name: pd.Series([r[2] for r in rows], dtype=object)})
+    assert csv_text(frame) == frame.to_csv(index=False, lineterminator="\n")
+
+
+def test_csv_text_leaves_other_columns_to_pandas():
+    import pandas as pd
+
+    from flexswing.sweeps.store import csv_text
+
+    frame = pd.DataFrame({"b": [True, False], "s": ["a", None], "f": pd.Series([1.5, 2.5], dtype="float32")})
+    assert csv_text(frame) == frame.to_csv(index=False, lineterminator="\n")

@@ -16,8 +16,8 @@ from flexswing.core.specs import SpecError
 from flexswing.sweeps.designs import MANIFEST, SweepError, checked_int
 from flexswing.sweeps.chunks import compute_chunk, normalized_frame
 from flexswing.sweeps.work import SweepWork
-from flexswing.sweeps.store import (locked_store, manifest_data, open_store, parquet_bytes, read_chunk, result_names,
-                                    read_manifest, write_chunk, write_manifest)
+from flexswing.sweeps.store import (csv_text, locked_store, manifest_data, open_store, parquet_bytes, read_chunk,
+                                    read_manifest, result_names, write_chunk, write_manifest)
 
 
 # --- progress ---------------------------------------------------------------------------------------
@@ -286,7 +286,7 @@ def _run_sweep(work: SweepWork, out_dir: Path | None, force: bool, dask_local, s
     if out_dir is not None:
         parquet, csv, _ = result_names(work)
         write_inside(out_dir, parquet, parquet_bytes(table))
-        write_inside(out_dir, csv, table.to_csv(index=False, lineterminator="\n"))
+        write_inside(out_dir, csv, csv_text(table))
         summary["results"] = [parquet, csv]
         write_manifest(out_dir, _clean_json(summary))
     table.attrs["sweep"] = {k: v for k, v in summary.items() if k != "inputs"}
