@@ -259,6 +259,20 @@ def _checked(entries: Mapping[str, Any], path, writing: bool = False) -> dict[st
 CLUB_FILE_BYTES = 1 << 20   # a club file is a few dozen keys; a larger file is something else
 
 
+def read_toml(path: Path, error, max_bytes: int, what: str) -> dict[str, Any]:
+    """A small TOML file's table (UTF-8, with or without a BOM): ``error(path, message)`` for a file that
+    cannot be read, is longer than ``max_bytes`` (not ``what``), is not UTF-8 text or not valid TOML."""
+    with open_input(path, error) as fh:
+        raw = fh.read(max_bytes + 1)
+    if len(raw) > max_bytes:
+        raise error(path, f"longer than {max_bytes:,} bytes: not {what}")
+    text = utf8_text(path, raw, error)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(path, f"not valid TOML: {exc}") from None
+
+
 def read_club_file(path) -> dict[str, Any]:
     """A club file's entries (numbers as floats); ``shaft_profile`` loaded as a ShaftProfile.
 
@@ -269,16 +283,7 @@ def read_club_file(path) -> dict[str, Any]:
     ProfileFileError naming the CSV's line, and quotes none of a file that is not a profile.
     """
     path = Path(path)
-    with open_input(path, ClubFileError) as fh:
-        raw = fh.read(CLUB_FILE_BYTES + 1)
-    if len(raw) > CLUB_FILE_BYTES:
-        raise ClubFileError(path, f"longer than {CLUB_FILE_BYTES:,} bytes: not a club file")
-    text = utf8_text(path, raw, ClubFileError)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ClubFileError(path, f"not valid TOML: {exc}") from None
-    entries = _checked(data, path)
+    entries = _checked(read_toml(path, ClubFileError, CLUB_FILE_BYTES, "a club file"), path)
     if "shaft_profile" in entries:
         csv_path = path.parent / entries["shaft_profile"]
         if not csv_path.exists():   # a FIFO or folder there: read_profile_csv says what it is
@@ -339,6 +344,6 @@ def read_preset(name: str) -> dict[str, Any]:
     return read_club_file(preset_path(name))
 
 
-__all__ = ["ProfileFileError", "ClubFileError", "read_profile_csv", "write_profile_csv", "read_club_file",
+__all__ = ["ProfileFileError", "ClubFileError", "read_profile_csv", "write_profile_csv", "read_club_file", "read_toml",
            "write_club_file", "preset_names", "preset_path", "read_preset", "CLUB_KEYS", "FITTING_KEYS",
            "SI_KEYS", "METADATA_KEYS"]

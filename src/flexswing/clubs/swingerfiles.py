@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from flexswing.common.errors import SpecError
-from flexswing.common.files import open_input, utf8_text
+from flexswing.clubs.files import read_toml
 from flexswing.core.specs import Robot
 from flexswing.core.swingers import Swinger
 
@@ -74,16 +73,7 @@ def swinger_from_data(data: dict, path) -> Swinger:
 def read_swinger_file(path) -> Swinger:
     """The Swinger a swinger file describes (UTF-8 TOML). Raises SwingerFileError naming the file and the key."""
     path = Path(path)
-    with open_input(path, SwingerFileError) as fh:
-        raw = fh.read(SWINGER_FILE_BYTES + 1)
-    if len(raw) > SWINGER_FILE_BYTES:
-        raise SwingerFileError(path, f"longer than {SWINGER_FILE_BYTES:,} bytes: not a swinger file")
-    text = utf8_text(path, raw, SwingerFileError)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SwingerFileError(path, f"not valid TOML: {exc}") from None
-    return swinger_from_data(data, path)
+    return swinger_from_data(read_toml(path, SwingerFileError, SWINGER_FILE_BYTES, "a swinger file"), path)
 
 
 def _presets_dir() -> Path:
