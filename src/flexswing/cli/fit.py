@@ -13,12 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-import warnings
 
 from flexswing.cli.common import (CliError, ENTRY_FLAGS, add_club_arguments, add_model_arguments, add_run_arguments,
-                                  add_swinger_arguments, announce_compilation, club_entries_from_args,
+                                  add_swinger_arguments, club_entries_from_args,
                                   options_from_args, run_arguments, swingers_from_args, with_robot_flags)
+from flexswing.cli.sweep import run_in_folder, run_work
 
 FIT_JSON = "fit.json"
 FIT_PNG = "fit.png"
@@ -64,21 +63,7 @@ def _axes(args: argparse.Namespace) -> dict[str, str]:
 
 
 def cmd_fit(args: argparse.Namespace) -> int:
-    import flexswing.sweeps as sweeps
-    from flexswing.clubs.entries import EntryError
-    from flexswing.clubs.fitting import FittingError
-    from flexswing.common.files import LocatedFileError
-
-    try:
-        return _run(args, sweeps)
-    except (sweeps.GridSpecError, sweeps.SweepError, LocatedFileError, EntryError, FittingError) as exc:
-        raise CliError(str(exc).replace(" (force=True)", "")) from None
-    except ImportError as exc:
-        print(f"{args.prog}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"{args.prog}: error: cannot write output: {exc}", file=sys.stderr)
-        return 1
+    return run_in_folder(args, _run)
 
 
 def _swingers(args: argparse.Namespace) -> list:
@@ -105,12 +90,7 @@ def _run(args: argparse.Namespace, sweeps) -> int:
     swingers = _swingers(args)
     work = sweeps.prepare_fit(axes, entries=entries, swingers=swingers, options=options,
                               chunk_size=run["chunk_size"])
-    serial = run["dask_local"] is None and run["scheduler"] is None
-    with warnings.catch_warnings():
-        warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
-        table = sweeps.run_sweep(work, run["out"], force=run["force"], dask_local=run["dask_local"],
-                                 scheduler=run["scheduler"], progress=run["progress"],
-                                 on_compute=announce_compilation if serial else None)
+    table = run_work(args, sweeps, work, run)
     names = [s.name for s in swingers]
     optima = sweeps.fit_summary(table, tuple(axes), names)
     summary = {"format": FORMAT, "axes": {k: sorted(set(table[k].tolist())) for k in axes},

@@ -147,13 +147,31 @@ def _check_within_peak(args: argparse.Namespace, sweeps, work, fixed: dict) -> N
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    return run_in_folder(args, _run)
+
+
+def run_work(args: argparse.Namespace, sweeps, work, run: dict):
+    """:func:`flexswing.sweeps.run_sweep` of prepared work with the run flags (:func:`run_arguments`' ``run``):
+    a warning (a capped --dask-local) as one line as it happens, the compile's note when a serial run computes."""
+    serial = run["dask_local"] is None and run["scheduler"] is None
+    with warnings.catch_warnings():
+        warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
+        return sweeps.run_sweep(work, run["out"], force=run["force"], dask_local=run["dask_local"],
+                                scheduler=run["scheduler"], progress=run["progress"],
+                                on_compute=announce_compilation if serial else None)   # not for nothing to do
+
+
+def run_in_folder(args: argparse.Namespace, run) -> int:
+    """``run(args, flexswing.sweeps)`` of a command whose work goes to a folder in chunks (``sweep``, ``fit``),
+    its errors as the command line says them: a bad grid, catalog, club or DIR one line (exit 2), a missing
+    extra (exit 2), an output that cannot be written (exit 1)."""
     import flexswing.sweeps as sweeps
     from flexswing.clubs.entries import EntryError
     from flexswing.common.files import LocatedFileError
     from flexswing.clubs.fitting import FittingError
 
     try:
-        return _run(args, sweeps)
+        return run(args, sweeps)
     except (sweeps.GridSpecError, sweeps.SweepError, LocatedFileError, EntryError, FittingError) as exc:
         raise CliError(str(exc).replace(" (force=True)", "")) from None
     except ImportError as exc:
@@ -246,12 +264,7 @@ def _run(args: argparse.Namespace, sweeps) -> int:
             work = sweeps.prepare_sweep(lhs=int_flag(args.lhs, "--lhs", 1, sweeps.MAX_SWINGS), ranges=ranges,
                                         seed=0 if seed is None else seed, **kw)
         _check_within_peak(args, sweeps, work, fixed)
-    serial = common["dask_local"] is None and common["scheduler"] is None
-    with warnings.catch_warnings():   # a warning (a capped --dask-local) as one line, as it happens
-        warnings.showwarning = lambda message, *_, **__: print(f"{args.prog}: warning: {message}", file=sys.stderr)
-        table = sweeps.run_sweep(work, common["out"], force=common["force"], dask_local=common["dask_local"],
-                                 scheduler=common["scheduler"], progress=common["progress"],
-                                 on_compute=announce_compilation if serial else None)   # not for nothing to do
+    table = run_work(args, sweeps, work, common)
     summary = table.attrs["sweep"]
     if args.json:
         print(json.dumps(finite_or_none(summary), indent=2))
@@ -274,4 +287,4 @@ def _run(args: argparse.Namespace, sweeps) -> int:
     return 0
 
 
-__all__ = ["add_sweep_parser", "cmd_sweep"]
+__all__ = ["add_sweep_parser", "cmd_sweep", "run_in_folder", "run_work"]
