@@ -127,13 +127,11 @@ def compare_optima(grid_best: dict, direct: dict, steps: dict) -> dict:
 
 
 def _cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+    """bench_swing.py's processor name (that file beside this one, the one reading of /proc/cpuinfo)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_swing import cpu_name
+
+    return cpu_name()
 
 
 def _same(a, b) -> bool:

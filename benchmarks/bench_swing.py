@@ -340,7 +340,7 @@ def run(repeats: int, pure_repeats: int) -> dict:
         "case": "paper base case: RK4 dt 1 ms, 2 modes, zero-crossing release, static initial shaft",
         "machine": {"python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__,
                     "flexswing": flexswing.__version__, "platform": platform.platform(),
-                    "processor": _cpu_name(), "cpu_count": os.cpu_count()},
+                    "processor": cpu_name(), "cpu_count": os.cpu_count()},
         "compiled_loop": loop, "compiled_loop_events_only": loop_events, "compiled_simulate": sim, "compiled_prepared_swing": prepared, "pure_python_loop": pure,
         "stiffened_over_linear": models,
         "pure_over_compiled": ratio, "pure_vs_compiled_event_time_difference_s": same_events,
@@ -350,7 +350,8 @@ def run(repeats: int, pure_repeats: int) -> dict:
     }
 
 
-def _cpu_name() -> str:
+def cpu_name() -> str:
+    """The processor's model name (Linux's /proc/cpuinfo), for the benchmarks' reports."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):

@@ -12,14 +12,9 @@ import pytest
 from PIL import Image
 
 from flexswing.cli.main import main
+from test_cli_swinger import run   # main() in this process: (exit status, stdout, stderr)
 
 GRID = ("--club", "driver-R", "--head-g", "190:200:10", "--ei", "60,90")
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def one_line_error(capsys, *argv) -> str:
