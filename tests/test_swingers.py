@@ -8,8 +8,7 @@ import math
 import pytest
 
 from flexswing.core.specs import Robot, SpecError
-from flexswing.core.swingers import (CAPACITY_TU_BOUNDS_S, CapacityFamily, Swinger, check_within_peak,
-                                     trapezoid_family_of)
+from flexswing.core.swingers import CAPACITY_TU_BOUNDS_S, CapacityFamily, Swinger, check_within_peak
 from flexswing.core.torque import TorqueProfile, TrapezoidTorque
 
 TWO_STEP = Swinger(name="two", kind="golfer", peak_torque_nm=120.0, family="two-step", t2_per_t1=1.5,
@@ -95,11 +94,6 @@ def test_check_within_peak_is_either_sign_and_exact_at_the_peak():
                    TorqueProfile.two_step(-150.0, 20.0, 0.05, 0.1, 0.001)):
         with pytest.raises(SpecError, match="swinger arm's peak torque, 100 N m"):
             check_within_peak(s, torque)
-
-
-def test_trapezoid_family_of_is_the_planners_up_to_the_peak():
-    f = trapezoid_family_of(Swinger(peak_torque_nm=64.0, te_s=0.03))
-    assert f.tmax_bounds_nm == (0.0, 64.0) and f.te_s == 0.03 and f.tu_bounds_s == CAPACITY_TU_BOUNDS_S
 
 
 def test_to_dict_and_from_dict_round_trip():

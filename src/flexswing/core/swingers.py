@@ -21,12 +21,12 @@ from typing import Any, Mapping
 
 from flexswing.common.errors import SpecError, check_number, spec_from_mapping
 from flexswing.core.specs import Robot
-from flexswing.core.torque import (DEFAULT_TE_S, MAX_TORQUE_NM, MS, TWO_STEP_RAMP_S, Parameter, TorqueFamily,
-                                   TorqueProfile, TrapezoidFamily, TrapezoidTorque)
+from flexswing.core.torque import (DEFAULT_TE_S, MAX_TORQUE_NM, MS, PLAN_TU_BOUNDS_S, TWO_STEP_RAMP_S, Parameter,
+                                   TorqueFamily, TorqueProfile, TrapezoidTorque)
 
 KINDS = ("robot", "golfer")
 FAMILIES = ("trapezoid", "two_step")
-CAPACITY_TU_BOUNDS_S = (0.040, 0.600)   # the durations searched at capacity: the planner's Tu bounds (PlanBounds)
+CAPACITY_TU_BOUNDS_S = PLAN_TU_BOUNDS_S   # the durations searched at capacity: the planner's Tu bounds
 
 
 @dataclass(frozen=True)
@@ -166,11 +166,6 @@ class CapacityFamily(TorqueFamily, register=False):
                 "bounds": {"tu_s": {"unit": "s", "low": self.tu_bounds_s[0], "high": self.tu_bounds_s[1]}}}
 
 
-def trapezoid_family_of(swinger: Swinger) -> TrapezoidFamily:
-    """The trapezoids a swinger can give: plateau ``te_s``, Tmax up to its peak (the planner's family)."""
-    return TrapezoidFamily(swinger.te_s, (0.0, swinger.peak_torque_nm), CAPACITY_TU_BOUNDS_S)
-
-
 def check_within_peak(swinger: Swinger, torque) -> None:
     """SpecError when a torque asks more of the shoulder than the swinger's peak torque (either sign)."""
     p = torque.profile() if hasattr(torque, "profile") else torque
@@ -180,5 +175,5 @@ def check_within_peak(swinger: Swinger, torque) -> None:
                         f"at most swinger {swinger.name}'s peak torque, {swinger.peak_torque_nm:g} N m")
 
 
-__all__ = ["Swinger", "CapacityFamily", "KINDS", "FAMILIES", "CAPACITY_TU_BOUNDS_S", "trapezoid_family_of",
+__all__ = ["Swinger", "CapacityFamily", "KINDS", "FAMILIES", "CAPACITY_TU_BOUNDS_S",
            "check_within_peak"]

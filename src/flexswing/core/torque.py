@@ -143,6 +143,9 @@ def trapezoid_arrays(tmax_nm, tu_s, te_s) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 # The paper's trapezoid: Tmax 100 N m, Tu 116 ms, Te 50 ms. Every default Te in the package is DEFAULT_TE_S.
+# The planner's search box, by default (PlanBounds, the trapezoid family, a swinger at capacity): Tmax [N m], Tu [s].
+PLAN_TMAX_BOUNDS_NM = (20.0, 500.0)
+PLAN_TU_BOUNDS_S = (0.040, 0.600)
 DEFAULT_TMAX_NM = 100.0
 DEFAULT_TU_S = 0.116
 DEFAULT_TE_S = 0.050
@@ -366,8 +369,8 @@ class TrapezoidFamily(TorqueFamily):
 
     name = "trapezoid"
     te_s: float = DEFAULT_TE_S
-    tmax_bounds_nm: tuple[float, float] = (20.0, 500.0)
-    tu_bounds_s: tuple[float, float] = (0.040, 0.600)
+    tmax_bounds_nm: tuple[float, float] = PLAN_TMAX_BOUNDS_NM
+    tu_bounds_s: tuple[float, float] = PLAN_TU_BOUNDS_S
 
     @property
     def parameters(self) -> tuple[Parameter, Parameter]:

@@ -29,7 +29,6 @@ from flexswing.simulator.result import SwingResult
 from flexswing.simulator.swing import PreparedSwing, stable_options
 
 CAPACITY_SCAN_POINTS = 28   # the tu samples scanned for posture roots (the calibration's, PlanBounds.tu_scan_points)
-CAPACITY_STATUSES = ("ok", "posture_not_met")
 
 
 @dataclass(frozen=True)
@@ -136,4 +135,4 @@ def plan_at_capacity(club: Club | None = None, swinger: Swinger | None = None, *
     return CapacityPlan(swinger, "ok", f"{msg}; {step_note}" if step_note else msg, torque, result, swing.count + 1)
 
 
-__all__ = ["CapacityPlan", "plan_at_capacity", "capacity_scan", "CAPACITY_SCAN_POINTS", "CAPACITY_STATUSES"]
+__all__ = ["CapacityPlan", "plan_at_capacity", "capacity_scan", "CAPACITY_SCAN_POINTS"]

@@ -45,7 +45,8 @@ from flexswing.common.errors import check_instance, check_number as _check, is_s
 from flexswing.common.progress import report
 from flexswing.core.impact import DEFAULT_COR, ball_speed_mps
 from flexswing.core.specs import DEFAULT_RELEASE, Club, ReleaseRule, Robot, ShaftModel, SimulationOptions, SpecError
-from flexswing.core.torque import DEFAULT_TE_S, MAX_TORQUE_NM, TrapezoidTorque
+from flexswing.core.torque import (DEFAULT_TE_S, MAX_TORQUE_NM, PLAN_TMAX_BOUNDS_NM, PLAN_TU_BOUNDS_S,
+                                   TrapezoidTorque)
 from flexswing.simulator.swing import PreparedSwing, simulate_exact_result, stable_options
 from flexswing.core.torque import TorqueFamily, TrapezoidFamily
 
@@ -72,10 +73,10 @@ class PlanningError(ValueError):
 class PlanBounds:
     """Search limits for the torque: Tmax in [tmax_min_nm, tmax_max_nm], Tu in [tu_min_s, tu_max_s]."""
 
-    tmax_max_nm: float = 500.0
-    tu_min_s: float = 0.040
-    tu_max_s: float = 0.600
-    tmax_min_nm: float = 20.0
+    tmax_max_nm: float = PLAN_TMAX_BOUNDS_NM[1]
+    tu_min_s: float = PLAN_TU_BOUNDS_S[0]
+    tu_max_s: float = PLAN_TU_BOUNDS_S[1]
+    tmax_min_nm: float = PLAN_TMAX_BOUNDS_NM[0]
     tmax_step_nm: float = 10.0   # calibration grid spacing
     tu_scan_points: int = 28     # Tu samples per Tmax when looking for every posture root
 
